@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(matfit VERSION 0.1.0 LANGUAGES CXX)
+
+option(MATFIT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MATFIT_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
+set(MATFIT_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Every dependency is a Debian package (scripts/install-deps.sh); nothing is downloaded here.
+find_package(embree 3 REQUIRED CONFIG)
+find_package(assimp REQUIRED CONFIG)
+find_package(OpenEXR 3 REQUIRED CONFIG)
+find_package(TBB REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(PNG REQUIRED)
+
+add_library(matfit_warnings INTERFACE)
+target_compile_options(matfit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
+
+if(MATFIT_SANITIZE)
+  add_compile_options(-fsanitize=${MATFIT_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${MATFIT_SANITIZE})
+endif()
+
+add_subdirectory(src/matfit)
+add_subdirectory(apps/matfit)
+
+if(MATFIT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(MATFIT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

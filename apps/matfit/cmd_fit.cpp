@@ -1,0 +1,175 @@
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "commands.h"
+#include "matfit/core/error.h"
+#include "matfit/core/file_util.h"
+#include "matfit/core/image.h"
+#include "matfit/core/parallel.h"
+#include "matfit/fit/objective.h"
+#include "matfit/fit/parameter_space.h"
+#include "matfit/render/material_io.h"
+#include "matfit/render/renderer.h"
+#include "matfit/scene/scene_io.h"
+
+namespace matfit::app {
+namespace {
+
+std::string fmt(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+std::string progress_name(int generation) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "gen_%03d.png", generation);
+    return buf;
+}
+
+}  // namespace
+
+int run_fit(const FitArgs& args) {
+    ThreadLimit limit(args.threads);
+    // Validate every flag before any work.
+    if (const std::string err = args.ga.validate(); !err.empty()) throw InputError("--" + err);
+    if (args.init != "paper" && args.init != "random")
+        throw InputError("--init: '" + args.init + "': expected 'paper' or 'random'");
+    if (args.spp < 1) throw InputError("--spp: expected at least 1 sample per pixel");
+    ParameterSpace space = ParameterSpace::for_model(args.model);
+    for (const auto& f : args.fixes) space.fix(f);
+    if (space.free_indices().empty()) throw InputError("--fix: every parameter is fixed; nothing to fit");
+    std::vector<double> truth;
+    if (!args.truth.empty()) truth = space.from_material(load_material(args.truth));
+
+    const Scene scene = load_scene(args.scene);
+    const Target target = load_target(args.target, scene.camera);
+    std::vector<std::uint8_t> mask;
+    if (!args.mask.empty()) mask = read_mask(args.mask, scene.camera.width, scene.camera.height);
+
+    std::filesystem::create_directories(args.outdir);
+    const auto t0 = std::chrono::steady_clock::now();
+    const RayScene rays(scene);
+    const std::vector<std::uint32_t> pixels = objective_pixels(visible_pixels(scene, rays), mask);
+    if (pixels.empty())
+        throw InputError(args.scene + ": the object covers no pixel of the camera" +
+                         std::string(mask.empty() ? "" : " inside the mask"));
+    const Material model_tag = space.to_material(space.expand(space.free_paper_initial()));
+    const ShadingCache cache(scene, rays, pixels, model_tag, RenderOptions{.samples_per_pixel = args.spp});
+    const ImageObjective objective(cache, space, target);
+    const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    const auto& params = space.parameters();
+    const int total = args.ga.generations;
+    auto write_progress = [&](const optim::GaGeneration& g) {
+        const Material m = space.to_material(space.expand(g.best));
+        write_image((std::filesystem::path(args.outdir) / progress_name(g.generation)).string(), cache.image(m));
+    };
+    auto callback = [&](const optim::GaGeneration& g) {
+        if (!args.quiet) {
+            const double per_gen = g.generation > 0 ? g.seconds / g.generation : 0;
+            std::fprintf(stderr, "generation %d/%d  best %.6e  mean %.6e  elapsed %.2fs  remaining %.2fs\n",
+                         g.generation, total, g.best_error, g.mean_error, g.seconds,
+                         per_gen * (total - g.generation));
+        }
+        if (args.progress_every > 0 && g.generation % args.progress_every == 0) write_progress(g);
+        return true;
+    };
+    const std::vector<double> initial = args.init == "paper" ? space.free_paper_initial() : std::vector<double>{};
+    const optim::GaResult result = run_ga(objective, space.free_bounds(), initial, args.ga, callback);
+
+    // Outputs.
+    const std::vector<double> best = space.expand(result.best);
+    const Material fitted = space.to_material(best);
+    const std::filesystem::path out(args.outdir);
+    write_material((out / "material.json").string(), fitted);
+    write_image((out / "best.png").string(), cache.image(fitted));
+    if (args.progress_every > 0 && result.generations % args.progress_every != 0)
+        write_progress(result.history.back());
+
+    std::ostringstream csv;
+    csv << "generation,evaluations,seconds,best_error,mean_error";
+    for (const auto& p : params) csv << "," << p.name;
+    csv << "\n";
+    for (const auto& g : result.history) {
+        csv << g.generation << "," << g.evaluations << "," << fmt(g.seconds) << "," << fmt(g.best_error) << ","
+            << fmt(g.mean_error);
+        for (double v : space.expand(g.best)) csv << "," << fmt(v);
+        csv << "\n";
+    }
+    write_text_atomic((out / "history.csv").string(), csv.str());
+
+    Json res;
+    res["model"] = space.model();
+    res["material"] = material_to_json(fitted);
+    for (std::size_t i = 0; i < params.size(); ++i) {
+        res["parameters"][params[i].name] = best[i];
+        if (space.is_fixed(i)) res["fixed"][params[i].name] = best[i];
+    }
+    res["final_error"] = result.best_error;
+    res["evaluations"] = result.evaluations;
+    res["generations"] = result.generations;
+    res["stop_reason"] = result.stop_reason;
+    res["seconds"] = result.seconds;
+    res["setup_seconds"] = setup_s;
+    res["pixels"] = pixels.size();
+    res["scene"] = args.scene;
+    res["target"] = args.target;
+    res["target_range"] = target.ldr ? "ldr" : "hdr";
+    if (!args.mask.empty()) res["mask"] = args.mask;
+    res["samples_per_pixel"] = args.spp;
+    res["threads"] = args.threads > 0 ? args.threads : hardware_threads();
+    res["optimizer"] = {{"method", "ga"},
+                        {"init", args.init},
+                        {"population", args.ga.population},
+                        {"generations", args.ga.generations},
+                        {"replacement", args.ga.replacement},
+                        {"crossover", args.ga.crossover},
+                        {"mutation", args.ga.mutation},
+                        {"mutation_range", args.ga.mutation_range},
+                        {"target_error", args.ga.target_error},
+                        {"time_limit_s", args.ga.time_limit_s},
+                        {"seed", args.ga.seed}};
+    double pct_sum = 0;
+    int pct_n = 0;
+    if (!truth.empty()) {
+        for (std::size_t i = 0; i < params.size(); ++i) {
+            res["truth"][params[i].name] = truth[i];
+            if (truth[i] != 0) {
+                const double pct = 100.0 * std::abs(best[i] - truth[i]) / std::abs(truth[i]);
+                res["percent_error"][params[i].name] = pct;
+                if (!space.is_fixed(i)) { pct_sum += pct; ++pct_n; }
+            } else {
+                res["percent_error"][params[i].name] = nullptr;  // undefined for a zero truth
+                res["absolute_error"][params[i].name] = std::abs(best[i]);
+            }
+        }
+        if (pct_n) res["mean_percent_error"] = pct_sum / pct_n;
+    }
+    write_text_atomic((out / "result.json").string(), res.dump(2) + "\n");
+
+    // Summary table on stdout.
+    std::printf("%-8s %12s", "param", "fit");
+    if (!truth.empty()) std::printf(" %12s %10s", "truth", "error %");
+    std::printf("\n");
+    for (std::size_t i = 0; i < params.size(); ++i) {
+        std::printf("%-8s %12.6g", params[i].name.c_str(), best[i]);
+        if (!truth.empty()) {
+            std::printf(" %12.6g", truth[i]);
+            if (space.is_fixed(i)) std::printf(" %10s", "fixed");
+            else if (truth[i] != 0) std::printf(" %10.3f", 100.0 * std::abs(best[i] - truth[i]) / std::abs(truth[i]));
+            else std::printf(" %10s", "n/a");
+        }
+        std::printf("\n");
+    }
+    std::printf("image error %.6e after %zu evaluations, %d generations (%s), %.2f s (+%.2f s set-up), %zu pixels\n",
+                result.best_error, result.evaluations, result.generations, result.stop_reason.c_str(), result.seconds,
+                setup_s, pixels.size());
+    std::printf("wrote %s/{material.json,result.json,history.csv,best.png}\n", args.outdir.c_str());
+    return 0;
+}
+
+}  // namespace matfit::app

@@ -1,0 +1,87 @@
+// matfit: single-image appearance acquisition (Munoz et al.). This file only parses the command
+// line and turns errors into one line and an exit code: 2 for bad input, 1 for internal errors.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "matfit/core/error.h"
+
+using namespace matfit;
+
+namespace {
+
+void add_ga_options(CLI::App* cmd, optim::GaOptions& ga) {
+    cmd->add_option("--population", ga.population, "individuals per generation")->capture_default_str();
+    cmd->add_option("--generations", ga.generations, "generations after the initial one")->capture_default_str();
+    cmd->add_option("--replacement", ga.replacement, "fraction replaced each generation, in [0, 1]")->capture_default_str();
+    cmd->add_option("--crossover", ga.crossover, "crossover probability, in [0, 1]")->capture_default_str();
+    cmd->add_option("--mutation", ga.mutation, "per-gene mutation probability, in [0, 1]")->capture_default_str();
+    cmd->add_option("--mutation-range", ga.mutation_range, "largest relative change of a mutated gene")->capture_default_str();
+    cmd->add_option("--target-error", ga.target_error, "stop once the image error is at most this (0 = off)")->capture_default_str();
+    cmd->add_option("--time-limit", ga.time_limit_s, "stop after this many seconds (0 = off)")->capture_default_str();
+    cmd->add_option("--seed", ga.seed, "random seed")->capture_default_str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"matfit: measure a material from one photograph (Phong or Jensen dipole BSSRDF, genetic algorithm)"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "matfit 0.1.0");
+
+    app::RenderArgs render;
+    auto* rc = app.add_subcommand("render", "render a scene with a material (reference renderer)");
+    rc->add_option("scene", render.scene, "scene JSON file")->required();
+    rc->add_option("--material", render.material, "material JSON file, or inline JSON")->required();
+    rc->add_option("-o,--output", render.output, "output image (.exr, .pfm: linear; .png: sRGB)")->required();
+    rc->add_option("--spp", render.spp, "samples per pixel")->capture_default_str()->check(CLI::Range(1, 4096));
+    rc->add_option("--png-bits", render.png_bits, "PNG bit depth (8 or 16)")->capture_default_str()->check(CLI::IsMember({8, 16}));
+    rc->add_option("--threads", render.threads, "worker threads (0 = all cores)")->capture_default_str();
+
+    app::FitArgs fit;
+    auto* fc = app.add_subcommand("fit", "fit a material to a target image with the paper's genetic algorithm");
+    fc->add_option("scene", fit.scene, "scene JSON file")->required();
+    fc->add_option("target", fit.target, "target image (.png/.jpg: sRGB LDR; .exr/.pfm/.hdr: linear)")->required();
+    fc->add_option("--model", fit.model, "reflectance model: phong")->capture_default_str();
+    fc->add_option("-o,--outdir", fit.outdir, "output folder")->required();
+    fc->add_option("--truth", fit.truth, "ground-truth material (reports percent error per parameter)");
+    fc->add_option("--mask", fit.mask, "image restricting the objective to its bright pixels");
+    fc->add_option("--init", fit.init, "initial population: paper (Table 2) or random")->capture_default_str();
+    fc->add_option("--fix", fit.fixes, "hold a parameter at a value, NAME=VALUE (repeatable)");
+    fc->add_option("--spp", fit.spp, "samples per pixel of the candidate renders")->capture_default_str();
+    fc->add_option("--threads", fit.threads, "worker threads (0 = all cores)")->capture_default_str();
+    fc->add_option("--progress-every", fit.progress_every, "write gen_NNN.png every N generations (0 = never)")->capture_default_str();
+    fc->add_flag("-q,--quiet", fit.quiet, "no per-generation progress on stderr");
+    add_ga_options(fc, fit.ga);
+
+    app::DemoArgs demo;
+    auto* dc = app.add_subcommand("demo", "render the built-in bunny scene with a known material and fit it back");
+    dc->add_option("-o,--outdir", demo.outdir, "output folder")->capture_default_str();
+    dc->add_option("--model", demo.model, "phong")->capture_default_str();
+    dc->add_option("--seed", demo.seed, "random seed")->capture_default_str();
+    dc->add_option("--threads", demo.threads, "worker threads (0 = all cores)")->capture_default_str();
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? 0 : 2;
+    }
+
+    try {
+        if (*rc) return app::run_render(render);
+        if (*fc) return app::run_fit(fit);
+        if (*dc) return app::run_demo(demo);
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "matfit: error: %s\n", e.what());
+        return 2;
+    } catch (const InternalError& e) {
+        std::fprintf(stderr, "matfit: internal error: %s\n", e.what());
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "matfit: error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

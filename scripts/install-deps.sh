@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs the Debian packages matfit builds against, only those that are missing.
+# Usage: scripts/install-deps.sh        (run as root, or with sudo available)
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libembree-dev      # Embree 3: every ray query (camera, shadow, single-scattering rays)
+  libassimp-dev      # Assimp: OBJ / PLY / STL mesh loading
+  libopenexr-dev     # OpenEXR 3: linear HDR images
+  libstb-dev         # stb_image / stb_image_write: PNG, JPEG, HDR
+  libtbb-dev         # oneTBB: parallel loops
+  nlohmann-json3-dev # scene and material files
+  libcli11-dev       # command line
+  libgtest-dev libgmock-dev  # unit tests
+  libbenchmark-dev   # bench/
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "install-deps: not root and no sudo; install: ${missing[*]}" >&2; exit 1; }
+  SUDO=sudo
+fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

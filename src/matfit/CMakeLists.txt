@@ -1,0 +1,32 @@
+# One library per module; dependencies point one way: optim depends on core only,
+# fit joins render and optim, apps only wire.
+function(matfit_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(matfit_${name} ${M_SOURCES})
+  add_library(matfit::${name} ALIAS matfit_${name})
+  target_include_directories(matfit_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(matfit_${name} PUBLIC ${M_DEPS} PRIVATE matfit_warnings ${M_PRIVATE_DEPS})
+endfunction()
+
+matfit_module(core
+  SOURCES core/error.cpp core/file_util.cpp core/image.cpp core/json_reader.cpp core/parallel.cpp
+  DEPS nlohmann_json::nlohmann_json
+  PRIVATE_DEPS TBB::tbb OpenEXR::OpenEXR PkgConfig::STB PNG::PNG)
+
+matfit_module(scene
+  SOURCES scene/camera.cpp scene/mesh_io.cpp scene/scene_io.cpp
+  DEPS matfit::core
+  PRIVATE_DEPS assimp::assimp)
+
+matfit_module(render
+  SOURCES render/material_io.cpp render/phong.cpp render/ray_scene.cpp render/renderer.cpp
+  DEPS matfit::scene
+  PRIVATE_DEPS embree)
+
+matfit_module(optim
+  SOURCES optim/ga.cpp
+  DEPS matfit::core)
+
+matfit_module(fit
+  SOURCES fit/objective.cpp fit/parameter_space.cpp
+  DEPS matfit::render matfit::optim)

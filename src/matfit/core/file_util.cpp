@@ -1,0 +1,38 @@
+#include "matfit/core/file_util.h"
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "matfit/core/error.h"
+
+namespace matfit {
+
+std::string temp_path_for(const std::string& path) { return path + ".tmp" + std::to_string(::getpid()); }
+
+void commit_temp_file(const std::string& tmp, const std::string& path) {
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::filesystem::remove(tmp, ec);
+        throw_input_error(path, "", "cannot write file: " + ec.message());
+    }
+}
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+    const std::string tmp = temp_path_for(path);
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        if (!out) throw_input_error(path, "", "cannot open file for writing");
+        out << text;
+        out.flush();
+        if (!out) {
+            std::error_code ec;
+            std::filesystem::remove(tmp, ec);
+            throw_input_error(path, "", "write failed");
+        }
+    }
+    commit_temp_file(tmp, path);
+}
+
+}  // namespace matfit

@@ -1,0 +1,15 @@
+// Atomic file output: write to a temporary file in the same folder, then rename over the target,
+// so an interrupted or failed write never leaves a half-written file behind.
+#pragma once
+
+#include <string>
+
+namespace matfit {
+
+// Temporary name beside `path` (same folder, so the rename is atomic).
+std::string temp_path_for(const std::string& path);
+// Renames `tmp` over `path`; on failure removes `tmp` and throws InputError naming `path`.
+void commit_temp_file(const std::string& tmp, const std::string& path);
+void write_text_atomic(const std::string& path, const std::string& text);
+
+}  // namespace matfit

@@ -1,0 +1,66 @@
+#include "matfit/fit/objective.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "matfit/core/error.h"
+
+namespace matfit {
+
+Target load_target(const std::string& path, const Camera& camera) {
+    Target t;
+    t.file = path;
+    t.ldr = !is_linear_format(image_format_from_path(path));
+    t.image = read_image(path);
+    if (t.image.width != camera.width || t.image.height != camera.height) {
+        std::ostringstream os;
+        os << "target is " << t.image.width << "x" << t.image.height << " but the camera is " << camera.width << "x"
+           << camera.height << " (camera.width, camera.height in the scene)";
+        throw_input_error(path, "", os.str());
+    }
+    for (std::size_t i = 0; i < t.image.pixels.size(); ++i) {
+        const float v = t.image.pixels[i];
+        if (!std::isfinite(v) || v < 0) {
+            const std::size_t p = i / 3;
+            std::ostringstream os;
+            os << "pixel (" << p % t.image.width << ", " << p / t.image.width << ") channel " << "RGB"[i % 3] << " is "
+               << v << ", expected a finite value >= 0";
+            throw_input_error(path, "", os.str());
+        }
+    }
+    return t;
+}
+
+std::vector<std::uint32_t> objective_pixels(std::span<const std::uint32_t> visible, std::span<const std::uint8_t> mask) {
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t p : visible)
+        if (mask.empty() || mask[p]) out.push_back(p);
+    return out;
+}
+
+ImageObjective::ImageObjective(const ShadingCache& cache, const ParameterSpace& space, const Target& target)
+    : m_cache(cache), m_space(space), m_ldr(target.ldr) {
+    m_target.reserve(cache.size());
+    for (std::uint32_t p : cache.pixels()) {
+        const Rgb v = target.image.at(p);
+        const EncodedRgb e = target.ldr ? EncodedRgb{v.r, v.g, v.b} : srgb_encode(v);
+        m_target.push_back(to_ycbcr(e));
+    }
+}
+
+double ImageObjective::error(const Material& m) const {
+    if (m_target.empty()) return 0;
+    thread_local std::vector<Rgb> radiance;
+    radiance.resize(m_target.size());
+    m_cache.shade(m, radiance);
+    double sum = 0;
+    for (std::size_t k = 0; k < m_target.size(); ++k)
+        sum += squared_distance(to_ycbcr(encode_for_comparison(radiance[k], m_ldr)), m_target[k]);
+    return sum / static_cast<double>(m_target.size());
+}
+
+double ImageObjective::operator()(std::span<const double> free) const {
+    return error(m_space.to_material(m_space.expand(free)));
+}
+
+}  // namespace matfit

@@ -1,0 +1,56 @@
+// The paper's objective (sections 3.1, 3.2): per-pixel least squares between the target and a
+// candidate render in BT.601 Y'CbCr of sRGB-encoded values, averaged over the pixels where the
+// object is visible (optionally restricted by a mask). This is the only place where rendering
+// and parameter vectors meet.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "matfit/core/image.h"
+#include "matfit/fit/parameter_space.h"
+#include "matfit/optim/objective.h"
+#include "matfit/render/renderer.h"
+
+namespace matfit {
+
+struct Target {
+    std::string file;
+    Image image;      // PNG/JPEG: the stored (sRGB-encoded) values in [0, 1]; EXR/PFM/HDR: linear
+    bool ldr = true;  // LDR targets are compared with candidates clamped to [0, 1] after exposure
+};
+
+// Loads a target photograph or render; its size must equal the camera's.
+// Throws InputError on a size mismatch or on NaN, infinite or negative pixels.
+Target load_target(const std::string& path, const Camera& camera);
+
+// The pixels the objective averages over: visible (centre ray hits) and, if a mask is given, inside it.
+std::vector<std::uint32_t> objective_pixels(std::span<const std::uint32_t> visible, std::span<const std::uint8_t> mask);
+
+// Display encoding as the objective applies it to a linear value (after exposure).
+inline EncodedRgb encode_for_comparison(const Rgb& linear, bool ldr) {
+    return srgb_encode(ldr ? clamp01(linear) : linear);
+}
+
+class ImageObjective final : public optim::Objective {
+public:
+    // `cache` must hold exactly the objective's pixels; the objective keeps references to it and `space`.
+    ImageObjective(const ShadingCache& cache, const ParameterSpace& space, const Target& target);
+
+    // Error of the free parameter vector (the optimiser's view).
+    double operator()(std::span<const double> free) const override;
+    // Error of a material.
+    double error(const Material& m) const;
+
+    std::size_t pixel_count() const { return m_target.size(); }
+
+private:
+    const ShadingCache& m_cache;
+    const ParameterSpace& m_space;
+    std::vector<YCbCr> m_target;
+    bool m_ldr;
+};
+
+}  // namespace matfit

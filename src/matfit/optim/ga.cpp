@@ -1,0 +1,169 @@
+#include "matfit/optim/ga.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "matfit/core/parallel.h"
+
+namespace matfit::optim {
+
+std::string GaOptions::validate() const {
+    std::ostringstream os;
+    auto prob = [&](const char* name, double v) {
+        if (!(v >= 0 && v <= 1) && os.tellp() == 0) os << name << ": " << v << ": expected a probability in [0, 1]";
+    };
+    if (population < 2) os << "population: " << population << ": expected at least 2 individuals";
+    else if (generations < 0) os << "generations: " << generations << ": expected >= 0";
+    prob("replacement", replacement);
+    prob("crossover", crossover);
+    prob("mutation", mutation);
+    if (os.tellp() == 0 && !(mutation_range > 0 && mutation_range <= 1))
+        os << "mutation-range: " << mutation_range << ": expected a value in (0, 1]";
+    if (os.tellp() == 0 && !(target_error >= 0)) os << "target-error: " << target_error << ": expected >= 0";
+    if (os.tellp() == 0 && !(time_limit_s >= 0)) os << "time-limit: " << time_limit_s << ": expected >= 0 seconds";
+    return os.str();
+}
+
+std::vector<double> one_point_crossover(const std::vector<double>& a, const std::vector<double>& b, std::size_t cut) {
+    std::vector<double> child(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(cut));
+    child.insert(child.end(), b.begin() + static_cast<std::ptrdiff_t>(cut), b.end());
+    return child;
+}
+
+void mutate(std::vector<double>& genes, const BoxBounds& bounds, double probability, double range, Rng& rng) {
+    for (std::size_t j = 0; j < genes.size(); ++j) {
+        if (!(rng.uniform() < probability)) continue;
+        const double u = rng.uniform(-range, range);
+        const double scale = std::max(std::abs(genes[j]), 0.01 * (bounds.upper[j] - bounds.lower[j]));
+        genes[j] = std::clamp(genes[j] + u * scale, bounds.lower[j], bounds.upper[j]);
+    }
+}
+
+namespace {
+
+struct Individual {
+    std::vector<double> genes;
+    double error = std::numeric_limits<double>::infinity();
+};
+
+void evaluate(const Objective& f, std::vector<Individual>& pop, std::size_t from) {
+    parallel_for(pop.size() - from, [&](std::size_t i) {
+        const double e = f(pop[from + i].genes);
+        pop[from + i].error = std::isnan(e) ? std::numeric_limits<double>::infinity() : e;
+    });
+}
+
+// Rank order: error ascending, ties by position (stable), so selection is deterministic.
+void rank(std::vector<Individual>& pop) {
+    std::stable_sort(pop.begin(), pop.end(), [](const Individual& a, const Individual& b) { return a.error < b.error; });
+}
+
+GaGeneration summarise(const std::vector<Individual>& pop, int generation, std::size_t evaluations, double seconds) {
+    GaGeneration g;
+    g.generation = generation;
+    g.evaluations = evaluations;
+    g.best_error = pop.front().error;
+    g.best = pop.front().genes;
+    double sum = 0;
+    for (const auto& ind : pop) sum += ind.error;
+    g.mean_error = sum / static_cast<double>(pop.size());
+    g.seconds = seconds;
+    return g;
+}
+
+}  // namespace
+
+GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::vector<double>& initial,
+                const GaOptions& options, const GaCallback& callback) {
+    if (const std::string err = options.validate(); !err.empty()) throw std::invalid_argument(err);
+    const std::size_t n = bounds.dimension();
+    if (n == 0 || bounds.upper.size() != n) throw std::invalid_argument("bounds: expected matching, non-empty lower and upper");
+    for (std::size_t j = 0; j < n; ++j)
+        if (!(bounds.lower[j] <= bounds.upper[j])) throw std::invalid_argument("bounds: lower > upper for gene " + std::to_string(j));
+    if (!initial.empty() && initial.size() != n) throw std::invalid_argument("initial: wrong number of genes");
+
+    using clock = std::chrono::steady_clock;
+    const auto start = clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+
+    const auto pop_size = static_cast<std::size_t>(options.population);
+    std::vector<Individual> pop(pop_size);
+    for (std::size_t i = 0; i < pop_size; ++i) {
+        if (!initial.empty()) {
+            pop[i].genes = initial;
+            for (std::size_t j = 0; j < n; ++j) pop[i].genes[j] = std::clamp(initial[j], bounds.lower[j], bounds.upper[j]);
+        } else {
+            Rng rng(options.seed, 0, i, 0x1417);
+            pop[i].genes.resize(n);
+            for (std::size_t j = 0; j < n; ++j) pop[i].genes[j] = rng.uniform(bounds.lower[j], bounds.upper[j]);
+        }
+    }
+    // A shared initial chromosome is evaluated once: identical individuals have identical errors.
+    std::size_t evaluations = 0;
+    if (!initial.empty()) {
+        const double e = objective(pop[0].genes);
+        for (auto& ind : pop) ind.error = std::isnan(e) ? std::numeric_limits<double>::infinity() : e;
+        evaluations = 1;
+    } else {
+        evaluate(objective, pop, 0);
+        evaluations = pop_size;
+    }
+    rank(pop);
+
+    GaResult result;
+    auto record = [&](int generation) {
+        result.history.push_back(summarise(pop, generation, evaluations, elapsed()));
+        return callback ? callback(result.history.back()) : true;
+    };
+    result.stop_reason = "generations";
+    bool go_on = record(0);
+    if (!go_on) result.stop_reason = "interrupted";
+
+    // Replaced per generation: round(replacement * P), at most P - 1 so the best survives.
+    const std::size_t replaced = std::min<std::size_t>(
+        pop_size - 1, static_cast<std::size_t>(std::llround(options.replacement * static_cast<double>(pop_size))));
+    const std::size_t survivors = pop_size - replaced;
+
+    int generation = 0;
+    while (go_on && generation < options.generations) {
+        if (options.target_error > 0 && pop.front().error <= options.target_error) { result.stop_reason = "target_error"; break; }
+        if (options.time_limit_s > 0 && elapsed() >= options.time_limit_s) { result.stop_reason = "time_limit"; break; }
+        ++generation;
+        for (std::size_t i = survivors; i < pop_size; ++i) {
+            Rng rng(options.seed, static_cast<std::uint64_t>(generation), i);
+            const std::size_t a = rng.below(survivors);
+            std::vector<double> child;
+            if (rng.uniform() < options.crossover && survivors > 1 && n > 1) {
+                std::size_t b = rng.below(survivors - 1);
+                if (b >= a) ++b;  // two distinct parents
+                const std::size_t cut = 1 + rng.below(n - 1);
+                child = one_point_crossover(pop[a].genes, pop[b].genes, cut);
+            } else {
+                child = pop[a].genes;
+            }
+            mutate(child, bounds, options.mutation, options.mutation_range, rng);
+            pop[i].genes = std::move(child);
+        }
+        evaluate(objective, pop, survivors);
+        evaluations += replaced;
+        rank(pop);
+        go_on = record(generation);
+        if (!go_on) result.stop_reason = "interrupted";
+    }
+    if (go_on && generation == options.generations && options.target_error > 0 && pop.front().error <= options.target_error)
+        result.stop_reason = "target_error";
+
+    result.best = pop.front().genes;
+    result.best_error = pop.front().error;
+    result.evaluations = evaluations;
+    result.generations = generation;
+    result.seconds = elapsed();
+    return result;
+}
+
+}  // namespace matfit::optim

@@ -1,0 +1,45 @@
+// Phong shading (paper section 3.1.1, eq. 1, 2), exactly as the paper writes it:
+//   I = ka Ia + sum_lights v (kd I_l max(0, N.L) + ks I_l max(0, R.V)^alpha),
+// the specular term zero where N.L <= 0, R = 2 (N.L) N - L, V towards the eye, no 1/pi.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "matfit/render/material.h"
+#include "matfit/render/ray_scene.h"
+#include "matfit/scene/scene.h"
+
+namespace matfit {
+
+// Radiance leaving `hit` towards the unit direction `to_eye` (reference path: traces shadow rays).
+Rgb shade_phong(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& to_eye,
+                const PhongMaterial& m);
+
+// Everything Phong shading needs that does not depend on the material, per visible pixel.
+// kd enters linearly, so the diffuse part is one Rgb per pixel; the highlight keeps one
+// (weight, R.V) pair per (sample, lit light) with R.V > 0.
+struct PhongTerms {
+    std::vector<std::uint32_t> pixel;         // image index of each visible pixel
+    std::vector<Rgb> diffuse;                 // sum over samples (weight) and lights of v I_l max(0, N.L)
+    std::vector<double> coverage;             // fraction of the pixel's samples that hit the object
+    std::vector<std::uint32_t> specular_begin;  // CSR offsets into the two arrays below, size pixels + 1
+    std::vector<Rgb> specular_weight;         // weight * v * I_l
+    std::vector<double> specular_cosine;      // max(0, R.V) > 0
+};
+
+// `visible` lists the image indices to precompute (pixels whose centre ray hits the object).
+PhongTerms precompute_phong_terms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> visible,
+                                  int samples_per_pixel);
+
+// Radiance of visible pixel k (before exposure), from the precomputed terms.
+inline Rgb phong_radiance(const PhongTerms& t, std::size_t k, const PhongMaterial& m, double alpha,
+                          const Rgb& ambient) {
+    Rgb spec_rgb;
+    for (std::uint32_t j = t.specular_begin[k]; j < t.specular_begin[k + 1]; ++j)
+        spec_rgb += t.specular_weight[j] * std::pow(t.specular_cosine[j], alpha);
+    return m.ambient_reflectance() * ambient * t.coverage[k] + m.kd * t.diffuse[k] + spec_rgb * m.ks;
+}
+
+}  // namespace matfit

@@ -1,0 +1,160 @@
+#include "matfit/render/ray_scene.h"
+
+#include <embree3/rtcore.h>
+
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <string>
+
+#include "matfit/core/error.h"
+
+namespace matfit {
+
+namespace {
+void embree_error(void* user, RTCError code, const char* str) {
+    auto* msg = static_cast<std::string*>(user);
+    *msg = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (str ? str : "");
+}
+}  // namespace
+
+struct RayScene::Impl {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    std::string error;
+    ~Impl() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) rtcReleaseDevice(device);
+    }
+    void check(const char* what) {
+        if (!error.empty()) throw InternalError(std::string(what) + ": " + error);
+        const RTCError e = rtcGetDeviceError(device);
+        if (e != RTC_ERROR_NONE) throw InternalError(std::string(what) + ": Embree error " + std::to_string(e));
+    }
+};
+
+RayScene::RayScene(const Scene& scene) : m_impl(std::make_unique<Impl>()), m_scene(&scene) {
+    m_impl->device = rtcNewDevice(nullptr);
+    if (!m_impl->device) throw InternalError("cannot create the Embree device");
+    rtcSetDeviceErrorFunction(m_impl->device, embree_error, &m_impl->error);
+    m_impl->scene = rtcNewScene(m_impl->device);
+    rtcSetSceneBuildQuality(m_impl->scene, RTC_BUILD_QUALITY_HIGH);
+
+    const Bounds3 b = scene_bounds(scene);
+    double extent = b.diagonal();
+    for (int i = 0; i < 3; ++i) extent = std::max({extent, std::abs(b.lo[i]), std::abs(b.hi[i])});
+    m_epsilon = 1e-5 * extent;
+
+    for (std::size_t s = 0; s < scene.shapes.size(); ++s) {
+        RTCGeometry geom = nullptr;
+        if (const auto* mesh = std::get_if<TriangleMesh>(&scene.shapes[s])) {
+            geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                                  3 * sizeof(float), mesh->positions.size()));
+            for (std::size_t i = 0; i < mesh->positions.size(); ++i)
+                for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(mesh->positions[i][k]);
+            auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                       3 * sizeof(unsigned), mesh->triangle_count()));
+            std::copy(mesh->indices.begin(), mesh->indices.end(), idx);
+        } else {
+            const auto& sp = std::get<Sphere>(scene.shapes[s]);
+            geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+            auto* v = static_cast<float*>(
+                rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+            v[0] = static_cast<float>(sp.center.x);
+            v[1] = static_cast<float>(sp.center.y);
+            v[2] = static_cast<float>(sp.center.z);
+            v[3] = static_cast<float>(sp.radius);
+        }
+        m_impl->check("creating geometry");
+        rtcCommitGeometry(geom);
+        rtcAttachGeometryByID(m_impl->scene, geom, static_cast<unsigned>(s));
+        rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(m_impl->scene);
+    m_impl->check("building the scene");
+}
+
+RayScene::~RayScene() = default;
+
+std::optional<SurfaceHit> RayScene::intersect(const Ray& ray, double tmax) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh{};
+    rh.ray.org_x = static_cast<float>(ray.origin.x);
+    rh.ray.org_y = static_cast<float>(ray.origin.y);
+    rh.ray.org_z = static_cast<float>(ray.origin.z);
+    rh.ray.dir_x = static_cast<float>(ray.direction.x);
+    rh.ray.dir_y = static_cast<float>(ray.direction.y);
+    rh.ray.dir_z = static_cast<float>(ray.direction.z);
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = static_cast<float>(std::min(tmax, 3e38));
+    rh.ray.mask = 0xffffffffu;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(m_impl->scene, &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+
+    SurfaceHit hit;
+    hit.shape = static_cast<int>(rh.hit.geomID);
+    hit.primitive = static_cast<int>(rh.hit.primID);
+    const Shape& shape = m_scene->shapes[hit.shape];
+    if (const auto* mesh = std::get_if<TriangleMesh>(&shape)) {
+        const std::uint32_t* tri = &mesh->indices[3 * static_cast<std::size_t>(hit.primitive)];
+        const double u = rh.hit.u, v = rh.hit.v, w = 1.0 - u - v;
+        const Vec3 &a = mesh->positions[tri[0]], &b = mesh->positions[tri[1]], &c = mesh->positions[tri[2]];
+        hit.position = w * a + u * b + v * c;  // barycentric point, in double
+        hit.geometric_normal = normalize(cross(b - a, c - a));
+        const Vec3 n = w * mesh->normals[tri[0]] + u * mesh->normals[tri[1]] + v * mesh->normals[tri[2]];
+        hit.normal = length(n) > 0 ? normalize(n) : hit.geometric_normal;
+        hit.t = dot(hit.position - ray.origin, ray.direction);
+    } else {
+        // Refine the sphere hit in double precision: |o + t d - c|^2 = r^2, nearest root ahead.
+        const auto& sp = std::get<Sphere>(shape);
+        const Vec3 oc = ray.origin - sp.center;
+        const double bq = dot(oc, ray.direction), cq = dot(oc, oc) - sp.radius * sp.radius;
+        const double disc = bq * bq - cq;
+        double t = rh.ray.tfar;
+        if (disc >= 0) {
+            const double sq = std::sqrt(disc);
+            const double t0 = -bq - sq, t1 = -bq + sq;
+            t = (t0 > m_epsilon * 0.1 || t1 <= m_epsilon * 0.1) ? t0 : t1;
+            if (std::abs(t - rh.ray.tfar) > 1e-3 * (std::abs(t) + m_epsilon)) t = rh.ray.tfar;
+        }
+        hit.t = t;
+        hit.position = ray.origin + t * ray.direction;
+        hit.geometric_normal = normalize(hit.position - sp.center);
+        hit.normal = hit.geometric_normal;
+    }
+    // Face the ray origin: scanned meshes are often inconsistently oriented or open.
+    if (dot(hit.geometric_normal, ray.direction) > 0) hit.geometric_normal = -hit.geometric_normal;
+    if (dot(hit.normal, hit.geometric_normal) < 0) hit.normal = -hit.normal;
+    return hit;
+}
+
+bool RayScene::occluded(const Vec3& origin, const Vec3& dir, double tmax) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRay r{};
+    r.org_x = static_cast<float>(origin.x);
+    r.org_y = static_cast<float>(origin.y);
+    r.org_z = static_cast<float>(origin.z);
+    r.dir_x = static_cast<float>(dir.x);
+    r.dir_y = static_cast<float>(dir.y);
+    r.dir_z = static_cast<float>(dir.z);
+    r.tnear = 0.0f;
+    r.tfar = static_cast<float>(std::min(tmax - m_epsilon, 3e38));
+    r.mask = 0xffffffffu;
+    r.flags = 0;
+    if (!(r.tfar > 0)) return false;
+    rtcOccluded1(m_impl->scene, &ctx, &r);
+    return r.tfar < 0;  // Embree sets tfar = -inf on a hit
+}
+
+Vec3 RayScene::offset_origin(const SurfaceHit& hit, const Vec3& dir) const {
+    const double side = dot(hit.geometric_normal, dir) >= 0 ? 1.0 : -1.0;
+    return hit.position + (side * m_epsilon) * hit.geometric_normal;
+}
+
+}  // namespace matfit

@@ -1,0 +1,46 @@
+// Embree 3 wrapper (RAII, STYLE.md habit 8): every ray query of matfit goes through here.
+// Meshes are Embree triangle geometry; spheres are Embree's exact sphere primitive with the hit
+// refined in double precision. Hits carry a smooth shading normal facing the incoming ray.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "matfit/scene/camera.h"
+#include "matfit/scene/scene.h"
+
+namespace matfit {
+
+struct SurfaceHit {
+    Vec3 position;
+    Vec3 normal;            // shading normal, unit, flipped to face the ray origin
+    Vec3 geometric_normal;  // unit, same side as `normal`
+    double t = 0;           // ray distance, scene units
+    int shape = -1;         // index into Scene::shapes
+    int primitive = -1;     // triangle index within a mesh
+};
+
+class RayScene {
+public:
+    explicit RayScene(const Scene& scene);
+    ~RayScene();
+    RayScene(const RayScene&) = delete;
+    RayScene& operator=(const RayScene&) = delete;
+
+    std::optional<SurfaceHit> intersect(const Ray& ray, double tmax = 1e30) const;
+    // True when something blocks the segment from `origin` along unit `dir` before `tmax`.
+    bool occluded(const Vec3& origin, const Vec3& dir, double tmax) const;
+
+    // Offset for secondary rays, relative to the scene's size (float precision of Embree).
+    double epsilon() const { return m_epsilon; }
+    // Origin for a secondary ray leaving `hit` towards `dir` (pushed off the surface on that side).
+    Vec3 offset_origin(const SurfaceHit& hit, const Vec3& dir) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+    const Scene* m_scene;
+    double m_epsilon;
+};
+
+}  // namespace matfit

@@ -1,0 +1,78 @@
+#include "matfit/render/renderer.h"
+
+#include "matfit/core/error.h"
+#include "matfit/core/parallel.h"
+#include "matfit/render/lighting.h"
+
+namespace matfit {
+
+std::vector<std::uint32_t> visible_pixels(const Scene& scene, const RayScene& rays) {
+    const Camera& cam = scene.camera;
+    const CameraFrame frame = camera_frame(cam);
+    std::vector<std::uint8_t> hit(static_cast<std::size_t>(cam.width) * cam.height);
+    parallel_for(static_cast<std::size_t>(cam.height), [&](std::size_t y) {
+        for (int x = 0; x < cam.width; ++x)
+            hit[y * cam.width + x] = rays.intersect(camera_ray(cam, frame, x + 0.5, y + 0.5)).has_value();
+    });
+    std::vector<std::uint32_t> out;
+    for (std::size_t i = 0; i < hit.size(); ++i)
+        if (hit[i]) out.push_back(static_cast<std::uint32_t>(i));
+    return out;
+}
+
+Image render(const Scene& scene, const RayScene& rays, const Material& material, const RenderOptions& options) {
+    const Camera& cam = scene.camera;
+    const CameraFrame frame = camera_frame(cam);
+    const int spp = std::max(1, options.samples_per_pixel);
+    Image img(cam.width, cam.height);
+    parallel_for(static_cast<std::size_t>(cam.height), [&](std::size_t y) {
+        for (int x = 0; x < cam.width; ++x) {
+            Rgb sum;
+            for (int s = 0; s < spp; ++s) {
+                double dx, dy;
+                pixel_sample(s, spp, dx, dy);
+                const Ray ray = camera_ray(cam, frame, x + dx, y + dy);
+                const auto hit = rays.intersect(ray);
+                if (!hit) continue;
+                sum += std::visit([&](const auto& m) { return shade_phong(scene, rays, *hit, -ray.direction, m); },
+                                  material);
+            }
+            img.set(x, static_cast<int>(y), sum * (scene.exposure / spp));
+        }
+    });
+    return img;
+}
+
+ShadingCache::ShadingCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
+                           const Material& model, const RenderOptions& options)
+    : m_scene(&scene), m_pixels(pixels.begin(), pixels.end()) {
+    std::visit([&](const auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, PhongMaterial>)
+            m_phong = precompute_phong_terms(scene, rays, m_pixels, options.samples_per_pixel);
+    }, model);
+}
+
+void ShadingCache::shade(const Material& material, std::span<Rgb> out) const {
+    MATFIT_CHECK_EQ(out.size(), m_pixels.size());
+    std::visit([&](const auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, PhongMaterial>) {
+            MATFIT_CHECK_EQ(m_phong.pixel.size(), m_pixels.size());
+            const double alpha = phong_exponent(m.highlight_angle_deg);
+            const double exposure = m_scene->exposure;
+            for (std::size_t k = 0; k < out.size(); ++k)
+                out[k] = phong_radiance(m_phong, k, m, alpha, m_scene->ambient) * exposure;
+        }
+    }, material);
+}
+
+Image ShadingCache::image(const Material& material) const {
+    std::vector<Rgb> rad(m_pixels.size());
+    shade(material, rad);
+    Image img(m_scene->camera.width, m_scene->camera.height);
+    for (std::size_t k = 0; k < m_pixels.size(); ++k) img.set(m_pixels[k], rad[k]);
+    return img;
+}
+
+}  // namespace matfit

@@ -1,0 +1,50 @@
+// Rendering entry points.
+//  - render(): the reference renderer behind `matfit render`: traces every sample and shades it
+//    directly from the model's equations.
+//  - ShadingCache: the fit's fast path: traces once, keeps per visible pixel what the material does
+//    not change, and shades any material of the same model from that.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "matfit/core/image.h"
+#include "matfit/render/material.h"
+#include "matfit/render/phong.h"
+#include "matfit/render/ray_scene.h"
+#include "matfit/scene/scene.h"
+
+namespace matfit {
+
+struct RenderOptions {
+    int samples_per_pixel = 1;  // 1: the pixel centre; more: R2 sub-pixel pattern, box filtered
+};
+
+// Image indices (y * width + x) of the pixels whose centre ray hits an object, in raster order.
+std::vector<std::uint32_t> visible_pixels(const Scene& scene, const RayScene& rays);
+
+// Linear radiance times the scene's exposure; background 0.
+Image render(const Scene& scene, const RayScene& rays, const Material& material, const RenderOptions& options = {});
+
+class ShadingCache {
+public:
+    // `model` names which model's terms to keep (a material of that model: only its type is used).
+    ShadingCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
+                 const Material& model, const RenderOptions& options = {});
+
+    std::size_t size() const { return m_pixels.size(); }
+    std::span<const std::uint32_t> pixels() const { return m_pixels; }
+
+    // Radiance times exposure of every cached pixel, in the order of pixels().
+    void shade(const Material& material, std::span<Rgb> out) const;
+    // A full image (background 0) of `material` from the cache.
+    Image image(const Material& material) const;
+
+private:
+    const Scene* m_scene;
+    std::vector<std::uint32_t> m_pixels;
+    PhongTerms m_phong;
+};
+
+}  // namespace matfit

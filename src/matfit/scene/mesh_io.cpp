@@ -1,0 +1,123 @@
+#include "matfit/scene/mesh_io.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <utility>
+
+#include "matfit/core/error.h"
+
+namespace matfit {
+
+std::vector<Vec3> smooth_vertex_normals(const std::vector<Vec3>& positions, const std::vector<std::uint32_t>& indices) {
+    std::vector<Vec3> n(positions.size());
+    for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
+        const Vec3 &a = positions[indices[t]], &b = positions[indices[t + 1]], &c = positions[indices[t + 2]];
+        const Vec3 face = cross(b - a, c - a);  // length = 2 * area: area weighting for free
+        for (int k = 0; k < 3; ++k) n[indices[t + k]] += face;
+    }
+    for (auto& v : n) {
+        const double l = length(v);
+        v = l > 0 ? v / l : Vec3(0, 0, 1);
+    }
+    return n;
+}
+
+std::size_t count_boundary_edges(const std::vector<std::uint32_t>& indices) {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+    edges.reserve(indices.size());
+    for (std::size_t t = 0; t + 2 < indices.size(); t += 3)
+        for (int k = 0; k < 3; ++k) {
+            std::uint32_t a = indices[t + k], b = indices[t + (k + 1) % 3];
+            if (a > b) std::swap(a, b);
+            edges.emplace_back(a, b);
+        }
+    std::sort(edges.begin(), edges.end());
+    std::size_t boundary = 0;
+    for (std::size_t i = 0; i < edges.size();) {
+        std::size_t j = i;
+        while (j < edges.size() && edges[j] == edges[i]) ++j;
+        if (j - i == 1) ++boundary;
+        i = j;
+    }
+    return boundary;
+}
+
+static Vec3 rotate_xyz(const Vec3& p, const Vec3& deg) {
+    Vec3 q = p;
+    const double ax = radians(deg.x), ay = radians(deg.y), az = radians(deg.z);
+    q = {q.x, std::cos(ax) * q.y - std::sin(ax) * q.z, std::sin(ax) * q.y + std::cos(ax) * q.z};
+    q = {std::cos(ay) * q.x + std::sin(ay) * q.z, q.y, -std::sin(ay) * q.x + std::cos(ay) * q.z};
+    q = {std::cos(az) * q.x - std::sin(az) * q.y, std::sin(az) * q.x + std::cos(az) * q.y, q.z};
+    return q;
+}
+
+TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf) {
+    if (!std::filesystem::exists(path)) throw_input_error(path, "", "mesh file not found");
+    Assimp::Importer importer;
+    // Drop points and lines; keep only triangles.
+    importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+    const aiScene* ai = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                                    aiProcess_PreTransformVertices | aiProcess_SortByPType);
+    if (!ai || (ai->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || ai->mNumMeshes == 0)
+        throw_input_error(path, "", std::string("cannot read mesh: ") +
+                                        (importer.GetErrorString()[0] ? importer.GetErrorString() : "no meshes in file"));
+
+    TriangleMesh mesh;
+    mesh.file = path;
+    bool all_have_normals = true;
+    std::vector<Vec3> file_normals;
+    for (unsigned m = 0; m < ai->mNumMeshes; ++m) {
+        const aiMesh* am = ai->mMeshes[m];
+        if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+        const auto base = static_cast<std::uint32_t>(mesh.positions.size());
+        all_have_normals = all_have_normals && am->HasNormals();
+        for (unsigned v = 0; v < am->mNumVertices; ++v) {
+            const aiVector3D& p = am->mVertices[v];
+            mesh.positions.emplace_back(p.x, p.y, p.z);
+            file_normals.push_back(am->HasNormals() ? Vec3(am->mNormals[v].x, am->mNormals[v].y, am->mNormals[v].z)
+                                                    : Vec3());
+        }
+        for (unsigned f = 0; f < am->mNumFaces; ++f) {
+            const aiFace& face = am->mFaces[f];
+            if (face.mNumIndices != 3) continue;
+            for (int k = 0; k < 3; ++k) mesh.indices.push_back(base + face.mIndices[k]);
+        }
+    }
+
+    // Transform: p' = T R S p; normals rotate only (uniform scale).
+    if (!(xf.scale > 0) || !std::isfinite(xf.scale)) throw_input_error(path, "transform.scale", "must be > 0");
+    for (auto& p : mesh.positions) p = rotate_xyz(p * xf.scale, xf.rotate_deg) + xf.translate;
+    for (auto& n : file_normals) n = rotate_xyz(n, xf.rotate_deg);
+
+    for (const auto& p : mesh.positions)
+        if (!is_finite(p)) throw_input_error(path, "", "mesh has a vertex that is not a finite number");
+
+    // Drop degenerate (zero-area) triangles: they have no normal and no area.
+    std::vector<std::uint32_t> kept;
+    kept.reserve(mesh.indices.size());
+    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const Vec3 &a = mesh.positions[mesh.indices[t]], &b = mesh.positions[mesh.indices[t + 1]],
+                   &c = mesh.positions[mesh.indices[t + 2]];
+        if (length(cross(b - a, c - a)) > 0) kept.insert(kept.end(), mesh.indices.begin() + t, mesh.indices.begin() + t + 3);
+    }
+    mesh.indices = std::move(kept);
+    if (mesh.indices.empty()) throw_input_error(path, "", "mesh has no non-degenerate triangles");
+
+    bool usable = all_have_normals;
+    if (usable)
+        for (auto& n : file_normals) {
+            const double l = length(n);
+            if (!(l > 0) || !std::isfinite(l)) { usable = false; break; }
+            n = n / l;
+        }
+    mesh.normals = usable ? std::move(file_normals) : smooth_vertex_normals(mesh.positions, mesh.indices);
+    mesh.boundary_edges = count_boundary_edges(mesh.indices);
+    return mesh;
+}
+
+}  // namespace matfit

@@ -1,0 +1,149 @@
+#include "matfit/scene/scene_io.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "matfit/core/error.h"
+#include "matfit/core/json_reader.h"
+#include "matfit/scene/mesh_io.h"
+
+namespace matfit {
+namespace {
+
+Vec3 to_vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+Rgb to_rgb(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
+Rgb non_negative_rgb(JsonObject& o, const std::string& key) {
+    const Rgb c = to_rgb(o.vec3(key));
+    if (c.r < 0 || c.g < 0 || c.b < 0) o.fail(key, "expected non-negative values");
+    return c;
+}
+
+Camera parse_camera(JsonObject o) {
+    Camera cam;
+    const std::string type = o.string("type");
+    if (type == "perspective") {
+        cam.type = Camera::Type::perspective;
+        cam.fov_y_deg = o.number("fov_y_deg");
+        if (!(cam.fov_y_deg > 0 && cam.fov_y_deg < 180)) o.fail("fov_y_deg", "expected a value in (0, 180) degrees");
+    } else if (type == "orthographic") {
+        cam.type = Camera::Type::orthographic;
+        cam.view_height = o.number("view_height");
+        if (!(cam.view_height > 0)) o.fail("view_height", "expected a value > 0 (scene units)");
+    } else {
+        o.fail("type", "unknown camera type '" + type + "' (expected 'perspective' or 'orthographic')");
+    }
+    cam.eye = to_vec(o.vec3("eye"));
+    cam.look_at = to_vec(o.vec3("look_at"));
+    cam.up = to_vec(o.vec3("up", {0, 1, 0}));
+    cam.width = o.integer("width");
+    cam.height = o.integer("height");
+    constexpr int kMaxSide = 16384;
+    if (cam.width < 1 || cam.width > kMaxSide) o.fail("width", "expected an integer in [1, 16384]");
+    if (cam.height < 1 || cam.height > kMaxSide) o.fail("height", "expected an integer in [1, 16384]");
+    const Vec3 fwd = cam.look_at - cam.eye;
+    if (!(length(fwd) > 0)) o.fail("look_at", "must differ from eye");
+    if (!(length(cross(normalize(fwd), cam.up)) > 1e-9)) o.fail("up", "must not be parallel to the viewing direction");
+    o.finish({"type", "eye", "look_at", "up", "fov_y_deg", "view_height", "width", "height"});
+    return cam;
+}
+
+Light parse_light(JsonObject o) {
+    const std::string type = o.string("type");
+    if (type == "point") {
+        PointLight l{to_vec(o.vec3("position")), non_negative_rgb(o, "intensity")};
+        o.finish({"type", "position", "intensity"});
+        return l;
+    }
+    if (type == "directional") {
+        const Vec3 d = to_vec(o.vec3("direction"));
+        if (!(length(d) > 0)) o.fail("direction", "must be a non-zero vector");
+        DirectionalLight l{normalize(d), non_negative_rgb(o, "irradiance")};
+        o.finish({"type", "direction", "irradiance"});
+        return l;
+    }
+    o.fail("type", "unknown light type '" + type + "' (expected 'point' or 'directional')");
+}
+
+Shape parse_shape(JsonObject o, const std::string& base_dir) {
+    const std::string type = o.string("type");
+    if (type == "sphere") {
+        Sphere s{to_vec(o.vec3("center")), o.number("radius")};
+        if (!(s.radius > 0)) o.fail("radius", "expected a value > 0");
+        o.finish({"type", "center", "radius"});
+        return s;
+    }
+    if (type == "mesh") {
+        std::string file = o.string("file");
+        if (std::filesystem::path(file).is_relative()) file = (std::filesystem::path(base_dir) / file).string();
+        MeshTransform xf;
+        if (o.has("transform")) {
+            JsonObject t = o.object("transform");
+            xf.scale = t.number("scale", 1.0);
+            if (!(xf.scale > 0)) t.fail("scale", "expected a value > 0");
+            xf.rotate_deg = to_vec(t.vec3("rotate_deg", {0, 0, 0}));
+            xf.translate = to_vec(t.vec3("translate", {0, 0, 0}));
+            t.finish({"scale", "rotate_deg", "translate"});
+        }
+        o.finish({"type", "file", "transform"});
+        if (!std::filesystem::exists(file)) o.fail("file", "mesh file not found: " + file);
+        return load_mesh(file, xf);
+    }
+    o.fail("type", "unknown shape type '" + type + "' (expected 'mesh' or 'sphere')");
+}
+
+}  // namespace
+
+void Bounds3::extend(const Vec3& p) {
+    for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], p[i]);
+        hi[i] = std::max(hi[i], p[i]);
+    }
+}
+
+Bounds3 scene_bounds(const Scene& scene) {
+    Bounds3 b;
+    for (const auto& s : scene.shapes) {
+        if (const auto* m = std::get_if<TriangleMesh>(&s)) {
+            for (const auto& p : m->positions) b.extend(p);
+        } else {
+            const auto& sp = std::get<Sphere>(s);
+            b.extend(sp.center - Vec3(sp.radius, sp.radius, sp.radius));
+            b.extend(sp.center + Vec3(sp.radius, sp.radius, sp.radius));
+        }
+    }
+    return b;
+}
+
+Scene parse_scene(const std::string& json_text, const std::string& name, const std::string& base_dir) {
+    const Json j = parse_json_text(json_text, name);
+    JsonObject root(j, name, "");
+    Scene scene;
+    scene.file = name;
+    scene.camera = parse_camera(root.object("camera"));
+    for (auto& l : root.object_list("lights")) scene.lights.push_back(parse_light(l));
+    for (auto& s : root.object_list("shapes")) scene.shapes.push_back(parse_shape(s, base_dir));
+    if (root.has("ambient")) scene.ambient = non_negative_rgb(root, "ambient");
+    scene.unit_mm = root.number("unit_mm", 1.0);
+    if (!(scene.unit_mm > 0)) root.fail("unit_mm", "expected a value > 0 (millimetres per scene unit)");
+    scene.exposure = root.number("exposure", 1.0);
+    if (!(scene.exposure > 0)) root.fail("exposure", "expected a value > 0");
+    root.finish({"camera", "lights", "shapes", "ambient", "unit_mm", "exposure"});
+    if (scene.shapes.empty()) root.fail("shapes", "the scene needs at least one shape");
+    if (scene.lights.empty() && scene.ambient.is_black())
+        root.fail("lights", "the scene needs at least one light (or a non-zero ambient)");
+    return scene;
+}
+
+Scene load_scene(const std::string& path) {
+    if (!std::filesystem::exists(path)) throw_input_error(path, "", "scene file not found");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw_input_error(path, "", "cannot open scene file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string dir = std::filesystem::path(path).parent_path().string();
+    return parse_scene(ss.str(), path, dir.empty() ? "." : dir);
+}
+
+}  // namespace matfit

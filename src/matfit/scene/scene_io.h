@@ -1,0 +1,16 @@
+// Scene files (JSON, docs/scene-format.md). Every error names the file and the field.
+#pragma once
+
+#include <string>
+
+#include "matfit/scene/scene.h"
+
+namespace matfit {
+
+// Reads and validates a scene; mesh paths resolve against the scene file's folder.
+Scene load_scene(const std::string& path);
+
+// Same, from JSON text; `base_dir` resolves relative mesh paths, `name` labels errors.
+Scene parse_scene(const std::string& json_text, const std::string& name, const std::string& base_dir);
+
+}  // namespace matfit
