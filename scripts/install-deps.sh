@@ -14,6 +14,7 @@ packages=(
   libcli11-dev       # command line
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev   # bench/
+  libpng-dev         # writing 8- and 16-bit PNG (stb_image_write has no 16-bit output)
 )
 
 missing=()

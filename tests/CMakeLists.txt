@@ -1,0 +1,23 @@
+include(GoogleTest)
+
+function(matfit_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main matfit_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE MATFIT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                             MATFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             MATFIT_BINARY="$<TARGET_FILE:matfit>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+matfit_test(core_test SOURCES core/color_test.cpp core/image_test.cpp core/json_reader_test.cpp core/rng_test.cpp
+            DEPS matfit::core)
+matfit_test(scene_test SOURCES scene/camera_test.cpp scene/scene_io_test.cpp scene/mesh_io_test.cpp
+            DEPS matfit::scene)
+matfit_test(render_test SOURCES render/phong_test.cpp render/material_io_test.cpp
+            DEPS matfit::render)
+matfit_test(optim_test SOURCES optim/ga_test.cpp DEPS matfit::optim)
+matfit_test(fit_test SOURCES fit/parameter_space_test.cpp fit/fit_end_to_end_test.cpp DEPS matfit::fit)
+matfit_test(cli_test SOURCES apps/cli_test.cpp DEPS matfit::core)
+add_dependencies(cli_test matfit)

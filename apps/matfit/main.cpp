@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <string>
 #include <exception>
 
 #include "commands.h"
@@ -63,10 +64,22 @@ int main(int argc, char** argv) {
     dc->add_option("--seed", demo.seed, "random seed")->capture_default_str();
     dc->add_option("--threads", demo.threads, "worker threads (0 = all cores)")->capture_default_str();
 
+    const std::string first = argc > 1 ? argv[1] : "";
+    if (!first.empty() && first[0] != '-' && first != "render" && first != "fit" && first != "demo") {
+        std::fprintf(stderr, "matfit: error: unknown command '%s' (expected render, fit or demo; see --help)\n", argv[1]);
+        return 2;
+    }
     try {
         app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e) == 0 ? 0 : 2;
+        std::fprintf(stderr, "matfit: error: %s (see --help)\n", e.what());
+        return 2;
     }
 
     try {

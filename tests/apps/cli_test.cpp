@@ -1,0 +1,185 @@
+// Runs the matfit binary as a user would: exit codes, one-line errors, the files a fit writes.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "matfit/core/json_reader.h"
+#include "test_util.h"
+
+namespace matfit {
+namespace {
+
+struct CliRun {
+    int code;
+    std::string out;  // stdout and stderr together
+};
+
+CliRun run(const std::string& args) {
+    const std::string cmd = std::string(MATFIT_BINARY) + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string out;
+    std::array<char, 4096> buf;
+    while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+    const int status = pclose(p);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string read(const std::filesystem::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+const char* kScene = R"({
+  "camera": {"type": "perspective", "eye": [0, 0, 4], "look_at": [0, 0, 0], "fov_y_deg": 35, "width": 48, "height": 40},
+  "lights": [{"type": "point", "position": [3, 3, 4], "intensity": [14, 14, 14]},
+             {"type": "directional", "direction": [1, 0, -1], "irradiance": [0.4, 0.4, 0.4]}],
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]
+})";
+const char* kTruth = R"({"model": "phong", "kd": [0.6, 0.3, 0.2], "ks": 0.4, "b_deg": 12})";
+
+class Cli : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir = testing::temp_dir();
+        scene = testing::write_file(dir / "scene.json", kScene);
+        truth = testing::write_file(dir / "truth.json", kTruth);
+    }
+    std::filesystem::path dir;
+    std::string scene, truth;
+};
+
+}  // namespace
+
+TEST_F(Cli, RenderThenFitWritesEveryOutput) {
+    const std::string target = (dir / "t.exr").string();
+    CliRun r = run("render " + scene + " --material " + truth + " -o " + target);
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto out = dir / "fit";
+    r = run("fit " + scene + " " + target + " --model phong -o " + out.string() + " --truth " + truth +
+            " --generations 12 --seed 3");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("generation 12/12"), std::string::npos) << "progress line per generation";
+    EXPECT_NE(r.out.find("error %"), std::string::npos) << "summary table";
+    for (const char* f : {"material.json", "result.json", "history.csv", "best.png", "gen_000.png", "gen_010.png", "gen_012.png"})
+        EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+    const Json res = Json::parse(read(out / "result.json"));
+    EXPECT_EQ(res["model"], "phong");
+    EXPECT_EQ(res["evaluations"], 1 + 12 * 32);
+    EXPECT_EQ(res["optimizer"]["seed"], 3);
+    EXPECT_EQ(res["optimizer"]["population"], 40);
+    EXPECT_TRUE(res["percent_error"].contains("ks"));
+    EXPECT_DOUBLE_EQ(res["truth"]["kd_r"].get<double>(), 0.6);
+    // history.csv: header + generations 0..12.
+    std::istringstream hist(read(out / "history.csv"));
+    std::string line;
+    int lines = 0;
+    std::getline(hist, line);
+    EXPECT_EQ(line, "generation,evaluations,seconds,best_error,mean_error,kd_r,kd_g,kd_b,ks,b_deg");
+    while (std::getline(hist, line)) ++lines;
+    EXPECT_EQ(lines, 13);
+    // The fitted material renders again.
+    r = run("render " + scene + " --material " + (out / "material.json").string() + " -o " + (dir / "again.png").string());
+    EXPECT_EQ(r.code, 0) << r.out;
+}
+
+TEST_F(Cli, SameSeedSameResultWhateverTheThreadCount) {
+    const std::string target = (dir / "t.png").string();
+    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
+    std::string materials[2];
+    for (int t = 1; t <= 2; ++t) {
+        const auto out = dir / ("fit" + std::to_string(t));
+        const CliRun r = run("fit " + scene + " " + target + " -o " + out.string() + " --generations 8 -q --threads " +
+                          std::to_string(t));
+        ASSERT_EQ(r.code, 0) << r.out;
+        materials[t - 1] = read(out / "material.json");
+    }
+    EXPECT_EQ(materials[0], materials[1]);
+}
+
+struct BadRun {
+    std::string args, expected;
+};
+
+class CliErrors : public Cli, public ::testing::WithParamInterface<BadRun> {};
+
+TEST_P(CliErrors, ExitTwoWithOneLineNamingTheProblem) {
+    std::string args = GetParam().args;
+    auto subst = [&](const std::string& key, const std::string& value) {
+        for (auto pos = args.find(key); pos != std::string::npos; pos = args.find(key)) args.replace(pos, key.size(), value);
+    };
+    testing::write_file(dir / "small.exr", "");
+    subst("SCENE", scene);
+    subst("TRUTH", truth);
+    subst("DIR", dir.string());
+    if (args.find("TARGET") != std::string::npos) {
+        ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + (dir / "t.exr").string()).code, 0);
+        subst("TARGET", (dir / "t.exr").string());
+    }
+    const CliRun r = run(args);
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find(GetParam().expected), std::string::npos) << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, CliErrors,
+    ::testing::Values(
+        BadRun{"render DIR/none.json --material TRUTH -o DIR/x.exr", "none.json: scene file not found"},
+        BadRun{"render SCENE --material TRUTH -o DIR/x.tga", "unsupported image type '.tga'"},
+        BadRun{"render SCENE --material '{\"model\": \"phong\"}' -o DIR/x.exr", "--material: kd: missing required field"},
+        BadRun{"fit SCENE DIR/none.exr -o DIR/out", "none.exr: file not found"},
+        BadRun{"fit SCENE TARGET -o DIR/out --fix kz=1", "--fix: unknown parameter 'kz' for model phong; did you mean 'ks'?"},
+        BadRun{"fit SCENE TARGET -o DIR/out --crossover 1.5", "--crossover: 1.5: expected a probability in [0, 1]"},
+        BadRun{"fit SCENE TARGET -o DIR/out --population 1", "--population: 1: expected at least 2 individuals"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model ward", "--model: unknown model 'ward'"},
+        BadRun{"fit SCENE TARGET -o DIR/out --init clever", "--init: 'clever': expected 'paper' or 'random'"},
+        BadRun{"fit SCENE TARGET -o DIR/out --truth DIR/none.json", "none.json: file not found"},
+        BadRun{"fit SCENE TARGET -o DIR/out --mask DIR/small.exr", "small.exr: cannot read EXR"},
+        BadRun{"frobnicate", "frobnicate"}));
+
+TEST_F(Cli, TargetOfTheWrongSizeIsRefused) {
+    const std::string other = testing::write_file(dir / "other.json", std::string(kScene).replace(
+                                                                          std::string(kScene).find("\"width\": 48"), 11, "\"width\": 50"));
+    ASSERT_EQ(run("render " + other + " --material " + truth + " -o " + (dir / "t50.exr").string()).code, 0);
+    const CliRun r = run("fit " + scene + " " + (dir / "t50.exr").string() + " -o " + (dir / "out").string());
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.out.find("target is 50x40 but the camera is 48x40"), std::string::npos) << r.out;
+}
+
+TEST(CliDemo, RunsAndPrintsTheTable) {
+    const auto dir = testing::temp_dir();
+    const CliRun r = run("demo -o " + (dir / "demo").string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("kd_r"), std::string::npos);
+    EXPECT_NE(r.out.find("b_deg"), std::string::npos);
+    EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "fit" / "best.png"));
+}
+
+}  // namespace matfit
+
+namespace matfit {
+
+// The issue's acceptance case: the shipped bunny (256x256, two point lights), truth
+// kd = [0.7, 0.4, 0.2], ks = 0.3, b = 15 deg, every parameter within 5% (with mutation 0.3 and
+// 100 generations; docs/models.md gives what the paper's own defaults reach).
+TEST(CliBunny, EveryPhongParameterWithinFivePercent) {
+    const auto dir = testing::temp_dir();
+    const std::string scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json";
+    const std::string truth = testing::write_file(dir / "truth.json", R"({"model": "phong", "kd": [0.7, 0.4, 0.2], "ks": 0.3, "b_deg": 15})");
+    const std::string target = (dir / "t.exr").string();
+    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
+    const CliRun r = run("fit " + scene + " " + target + " -o " + (dir / "fit").string() + " --truth " + truth +
+                         " --mutation 0.3 --generations 100 --seed 1 -q --progress-every 0");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const Json res = Json::parse(read(dir / "fit" / "result.json"));
+    for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"}) EXPECT_LT(res["percent_error"][p].get<double>(), 5.0) << p;
+}
+
+}  // namespace matfit

@@ -1,0 +1,54 @@
+#include <gtest/gtest.h>
+
+#include "matfit/core/color.h"
+
+namespace matfit {
+
+TEST(Srgb, KnownValuesFromTheStandard) {
+    EXPECT_DOUBLE_EQ(srgb_encode(0.0), 0.0);
+    EXPECT_NEAR(srgb_encode(1.0), 1.0, 1e-12);
+    EXPECT_NEAR(srgb_encode(0.0031308), 12.92 * 0.0031308, 1e-12);  // the linear segment's end
+    EXPECT_NEAR(srgb_encode(0.5), 0.735356983, 1e-8);             // 1.055 * 0.5^(1/2.4) - 0.055
+    EXPECT_NEAR(srgb_decode(0.5), 0.214041140, 1e-8);
+    EXPECT_EQ(srgb_encode(-1.0), 0.0);
+}
+
+TEST(Srgb, RoundTripOverTheWholeRangeAndAboveOne) {
+    for (double v = 0; v <= 4.0; v += 0.001) EXPECT_NEAR(srgb_decode(srgb_encode(v)), v, 1e-12 * (1 + v)) << v;
+}
+
+TEST(Srgb, ExtendedCurveIsMonotoneAboveOne) {
+    double prev = srgb_encode(1.0);
+    for (double v = 1.01; v < 10; v += 0.01) {
+        const double e = srgb_encode(v);
+        EXPECT_GT(e, prev);
+        prev = e;
+    }
+}
+
+TEST(YCbCr, Bt601Matrix) {
+    // White and black are achromatic.
+    auto w = to_ycbcr({1, 1, 1});
+    EXPECT_NEAR(w.y, 1, 1e-12);
+    EXPECT_NEAR(w.cb, 0, 1e-12);
+    EXPECT_NEAR(w.cr, 0, 1e-12);
+    // The rows of the BT.601 matrix (Poynton): Y = .299 R + .587 G + .114 B,
+    // Cb = -.168736 R - .331264 G + .5 B, Cr = .5 R - .418688 G - .081312 B.
+    auto r = to_ycbcr({1, 0, 0}), g = to_ycbcr({0, 1, 0}), b = to_ycbcr({0, 0, 1});
+    EXPECT_NEAR(r.y, 0.299, 1e-12);
+    EXPECT_NEAR(g.y, 0.587, 1e-12);
+    EXPECT_NEAR(b.y, 0.114, 1e-12);
+    EXPECT_NEAR(r.cb, -0.168736, 1e-6);
+    EXPECT_NEAR(g.cb, -0.331264, 1e-6);
+    EXPECT_NEAR(b.cb, 0.5, 1e-12);
+    EXPECT_NEAR(r.cr, 0.5, 1e-12);
+    EXPECT_NEAR(g.cr, -0.418688, 1e-6);
+    EXPECT_NEAR(b.cr, -0.081312, 1e-6);
+}
+
+TEST(YCbCr, SquaredDistance) {
+    EXPECT_DOUBLE_EQ(squared_distance({1, 2, 3}, {1, 2, 3}), 0);
+    EXPECT_DOUBLE_EQ(squared_distance({1, 0, 0}, {0, 1, 1}), 3);
+}
+
+}  // namespace matfit

@@ -1,0 +1,75 @@
+#include <gtest/gtest.h>
+
+#include "matfit/fit/objective.h"
+#include "matfit/optim/ga.h"
+#include "matfit/render/renderer.h"
+#include "test_util.h"
+
+namespace matfit {
+
+// A Phong sphere under three point lights, rendered, then fitted back with a fixed seed.
+static Scene three_light_sphere() {
+    Scene s;
+    s.camera.eye = {0, 0, 4};
+    s.camera.look_at = {0, 0, 0};
+    s.camera.fov_y_deg = 35;
+    s.camera.width = s.camera.height = 96;
+    s.shapes.push_back(Sphere{{0, 0, 0}, 1});
+    s.lights.push_back(PointLight{{3, 3, 4}, Rgb(14, 14, 14)});
+    s.lights.push_back(PointLight{{-4, 1, 2}, Rgb(6, 6, 6)});
+    s.lights.push_back(PointLight{{0, -3, 3}, Rgb(3, 3, 3)});
+    return s;
+}
+
+TEST(Objective, ZeroAtTheTruthAndPositiveElsewhere) {
+    const Scene s = three_light_sphere();
+    const RayScene rays(s);
+    const PhongMaterial truth{.kd = {0.6, 0.3, 0.2}, .ks = 0.4, .highlight_angle_deg = 12};
+    Target t{"t.exr", render(s, rays, truth), false};
+    const auto px = visible_pixels(s, rays);
+    const ShadingCache cache(s, rays, px, truth);
+    const ParameterSpace space = ParameterSpace::phong();
+    const ImageObjective f(cache, space, t);
+    EXPECT_LT(f.error(truth), 1e-12);
+    PhongMaterial off = truth;
+    off.ks = 0.5;
+    EXPECT_GT(f.error(off), 1e-6);
+}
+
+TEST(Objective, LdrTargetsClampCandidatesLikeACamera) {
+    Scene s = three_light_sphere();
+    s.exposure = 4;  // saturates much of the sphere
+    const RayScene rays(s);
+    const PhongMaterial truth{.kd = {0.6, 0.3, 0.2}, .ks = 0.4, .highlight_angle_deg = 12};
+    Image img = render(s, rays, truth);
+    for (std::size_t i = 0; i < img.size(); ++i) {  // what a PNG would store: encoded, clamped
+        const EncodedRgb e = encode_for_comparison(img.at(i), true);
+        img.set(i, Rgb(e.r, e.g, e.b));
+    }
+    const auto px = visible_pixels(s, rays);
+    const ShadingCache cache(s, rays, px, truth);
+    const ParameterSpace space = ParameterSpace::phong();
+    EXPECT_LT(ImageObjective(cache, space, Target{"t.png", img, true}).error(truth), 1e-12);
+    EXPECT_GT(ImageObjective(cache, space, Target{"t.exr", img, false}).error(truth), 1e-4);
+}
+
+TEST(FitEndToEnd, PhongSphereEveryParameterWithinFivePercent) {
+    const Scene s = three_light_sphere();
+    const RayScene rays(s);
+    const PhongMaterial truth{.kd = {0.6, 0.3, 0.2}, .ks = 0.4, .highlight_angle_deg = 12};
+    const Target t{"t.exr", render(s, rays, truth), false};
+    const auto px = visible_pixels(s, rays);
+    const ShadingCache cache(s, rays, px, truth);
+    const ParameterSpace space = ParameterSpace::phong();
+    const ImageObjective f(cache, space, t);
+    optim::GaOptions o;  // the paper's settings, but a lower mutation probability and 100 generations
+    o.mutation = 0.3;
+    o.generations = 100;
+    o.seed = 1;
+    const optim::GaResult r = run_ga(f, space.free_bounds(), space.free_paper_initial(), o);
+    const std::vector<double> want = space.from_material(truth);
+    for (std::size_t i = 0; i < want.size(); ++i)
+        EXPECT_NEAR(r.best[i], want[i], 0.05 * want[i]) << space.parameters()[i].name;
+}
+
+}  // namespace matfit

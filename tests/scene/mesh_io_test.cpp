@@ -1,0 +1,69 @@
+#include <gtest/gtest.h>
+
+#include "matfit/core/error.h"
+#include "matfit/scene/mesh_io.h"
+#include "test_util.h"
+
+namespace matfit {
+
+static const char* kTetrahedron =
+    "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+    "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
+TEST(MeshIo, LoadsObjComputesNormalsAndCountsNoBoundaryOnAClosedMesh) {
+    const auto dir = testing::temp_dir();
+    const TriangleMesh m = load_mesh(testing::write_file(dir / "t.obj", kTetrahedron), {});
+    EXPECT_EQ(m.triangle_count(), 4u);
+    EXPECT_EQ(m.positions.size(), 4u);
+    EXPECT_EQ(m.boundary_edges, 0u);
+    for (const auto& n : m.normals) EXPECT_NEAR(length(n), 1, 1e-12);
+    // The vertex at the origin is shared by three faces with outward normals -x, -y, -z
+    // of equal area: its smooth normal is -(1,1,1)/sqrt(3).
+    for (std::size_t i = 0; i < m.positions.size(); ++i)
+        if (length(m.positions[i]) == 0) {
+            EXPECT_NEAR(m.normals[i].x, -1 / std::sqrt(3.0), 1e-9);
+        }
+}
+
+TEST(MeshIo, OpenMeshReportsBoundaryEdges) {
+    const auto dir = testing::temp_dir();
+    const TriangleMesh m = load_mesh(testing::write_file(dir / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), {});
+    EXPECT_EQ(m.boundary_edges, 3u);
+}
+
+TEST(MeshIo, TransformScalesRotatesThenTranslates) {
+    const auto dir = testing::temp_dir();
+    MeshTransform xf;
+    xf.scale = 2;
+    xf.rotate_deg = {0, 0, 90};  // x -> y
+    xf.translate = {10, 0, 0};
+    const TriangleMesh m = load_mesh(testing::write_file(dir / "t.obj", kTetrahedron), xf);
+    bool found = false;
+    for (const auto& p : m.positions)
+        if (std::abs(p.x - 10) < 1e-9 && std::abs(p.y - 2) < 1e-9 && std::abs(p.z) < 1e-9) found = true;
+    EXPECT_TRUE(found) << "vertex (1,0,0) should land at (10, 2, 0)";
+}
+
+TEST(MeshIo, PlyAndStlLoad) {
+    const auto dir = testing::temp_dir();
+    const std::string ply =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    EXPECT_EQ(load_mesh(testing::write_file(dir / "t.ply", ply), {}).triangle_count(), 1u);
+    const std::string stl =
+        "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+    EXPECT_EQ(load_mesh(testing::write_file(dir / "t.stl", stl), {}).triangle_count(), 1u);
+}
+
+TEST(MeshIo, BadMeshesAreInputErrors) {
+    const auto dir = testing::temp_dir();
+    auto msg = testing::message_of<InputError>([&] { load_mesh((dir / "none.obj").string(), {}); });
+    EXPECT_NE(msg.find("not found"), std::string::npos);
+    msg = testing::message_of<InputError>(
+        [&] { load_mesh(testing::write_file(dir / "degenerate.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"), {}); });
+    EXPECT_NE(msg.find("degenerate.obj"), std::string::npos);
+    msg = testing::message_of<InputError>([&] { load_mesh(testing::write_file(dir / "junk.ply", "garbage"), {}); });
+    EXPECT_NE(msg.find("junk.ply"), std::string::npos);
+}
+
+}  // namespace matfit
