@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "matfit/core/error.h"
+#include "matfit/render/presets.h"
 
 using namespace matfit;
 
@@ -64,9 +65,13 @@ int main(int argc, char** argv) {
     dc->add_option("--seed", demo.seed, "random seed")->capture_default_str();
     dc->add_option("--threads", demo.threads, "worker threads (0 = all cores)")->capture_default_str();
 
+    auto* pc = app.add_subcommand("presets", "list the measured translucent materials (Jensen et al. 2001)");
+
     const std::string first = argc > 1 ? argv[1] : "";
-    if (!first.empty() && first[0] != '-' && first != "render" && first != "fit" && first != "demo") {
-        std::fprintf(stderr, "matfit: error: unknown command '%s' (expected render, fit or demo; see --help)\n", argv[1]);
+    if (!first.empty() && first[0] != '-' && first != "render" && first != "fit" && first != "demo" &&
+        first != "presets") {
+        std::fprintf(stderr, "matfit: error: unknown command '%s' (expected render, fit, demo or presets; see --help)\n",
+                     argv[1]);
         return 2;
     }
     try {
@@ -83,6 +88,17 @@ int main(int argc, char** argv) {
     }
 
     try {
+        if (*pc) {
+            std::printf("%-11s %28s %28s\n", "preset", "sigma_s' [1/mm] (R G B)", "sigma_a [1/mm] (R G B)");
+            for (const auto& m : jensen2001_presets())
+                std::printf("%-11s %8.4g %8.4g %8.4g   %8.4g %8.4g %8.4g\n", m.name, m.sigma_s_prime.r, m.sigma_s_prime.g,
+                            m.sigma_s_prime.b, m.sigma_a.r, m.sigma_a.g, m.sigma_a.b);
+            std::printf("source: Jensen, Marschner, Levoy, Hanrahan, SIGGRAPH 2001 (via pbrt-v3's table).\n"
+                        "a preset sets eta = %.1f, g = %.0f (sigma_s = sigma_s'), b_deg = %.0f; any field overrides it:\n"
+                        "  --material '{\"preset\": \"marble\", \"eta\": 1.5}'\n",
+                        kPresetEta, kPresetG, kPresetHighlightDeg);
+            return 0;
+        }
         if (*rc) return app::run_render(render);
         if (*fc) return app::run_fit(fit);
         if (*dc) return app::run_demo(demo);

@@ -19,7 +19,8 @@ matfit_module(scene
   PRIVATE_DEPS assimp::assimp)
 
 matfit_module(render
-  SOURCES render/material_io.cpp render/phong.cpp render/ray_scene.cpp render/renderer.cpp
+  SOURCES render/dipole.cpp render/irradiance.cpp render/material_io.cpp render/phong.cpp render/presets.cpp
+          render/ray_scene.cpp render/renderer.cpp
   DEPS matfit::scene
   PRIVATE_DEPS embree)
 

@@ -20,6 +20,7 @@ ParameterSpace ParameterSpace::phong() {
 
 ParameterSpace ParameterSpace::for_model(const std::string& model) {
     if (model == "phong") return phong();
+    if (model == "dipole") throw InputError("--model: fitting 'dipole' is not implemented yet (matfit render supports it)");
     throw InputError("--model: unknown model '" + model + "' (expected 'phong')");
 }
 

@@ -27,7 +27,23 @@ inline double phong_exponent(double highlight_angle_deg) {
     return -std::log(2.0) / std::log(std::cos(radians(highlight_angle_deg)));
 }
 
-using Material = std::variant<PhongMaterial>;
+// The paper's translucent model (section 3.1.2): Jensen et al. 2001 diffuse approximation, plus
+// a highlight rendered with b. Coefficients per millimetre, RGB; eta and g shared by the channels.
+struct DipoleMaterial {
+    double eta = 1.3;                 // relative index of refraction, >= 1
+    double g = 0;                     // Henyey-Greenstein mean cosine, in (-1, 1)
+    Rgb sigma_s{1, 1, 1};             // scattering coefficient, 1/mm
+    Rgb sigma_a{1, 1, 1};             // absorption coefficient, 1/mm
+    double highlight_angle_deg = 10;  // b of the highlight, in (0, 90)
+    bool multiple = true;             // dipole multiple scattering
+    bool single = false;              // single scattering (not implemented yet: see docs/models.md)
+    bool specular = true;             // Fresnel-weighted Phong highlight
+    // Entry transmission of the dipole: "fresnel" (Jensen 2001: E_i carries Ft(eta, cos theta_i))
+    // or "diffuse" (pbrt-v2's convention: no angular Fresnel, the sum times 1 - F_dr(eta)).
+    bool diffuse_entry = false;
+};
+
+using Material = std::variant<PhongMaterial, DipoleMaterial>;
 
 const char* model_name(const Material& m);
 

@@ -1,5 +1,7 @@
 #include "matfit/render/renderer.h"
 
+#include <memory>
+
 #include "matfit/core/error.h"
 #include "matfit/core/parallel.h"
 #include "matfit/render/lighting.h"
@@ -25,6 +27,12 @@ Image render(const Scene& scene, const RayScene& rays, const Material& material,
     const CameraFrame frame = camera_frame(cam);
     const int spp = std::max(1, options.samples_per_pixel);
     Image img(cam.width, cam.height);
+    std::unique_ptr<DipoleRenderer> dipole;
+    if (const auto* d = std::get_if<DipoleMaterial>(&material)) {
+        dipole = std::make_unique<DipoleRenderer>(scene, rays, dipole_spacing(*d, scene.unit_mm, options.dipole),
+                                                  options.dipole);
+        dipole->set_material(*d);
+    }
     parallel_for(static_cast<std::size_t>(cam.height), [&](std::size_t y) {
         for (int x = 0; x < cam.width; ++x) {
             Rgb sum;
@@ -34,8 +42,10 @@ Image render(const Scene& scene, const RayScene& rays, const Material& material,
                 const Ray ray = camera_ray(cam, frame, x + dx, y + dy);
                 const auto hit = rays.intersect(ray);
                 if (!hit) continue;
-                sum += std::visit([&](const auto& m) { return shade_phong(scene, rays, *hit, -ray.direction, m); },
-                                  material);
+                if (const auto* p = std::get_if<PhongMaterial>(&material))
+                    sum += shade_phong(scene, rays, *hit, -ray.direction, *p);
+                else
+                    sum += dipole->shade(*hit, -ray.direction);
             }
             img.set(x, static_cast<int>(y), sum * (scene.exposure / spp));
         }
@@ -50,6 +60,8 @@ ShadingCache::ShadingCache(const Scene& scene, const RayScene& rays, std::span<c
         using T = std::decay_t<decltype(m)>;
         if constexpr (std::is_same_v<T, PhongMaterial>)
             m_phong = precompute_phong_terms(scene, rays, m_pixels, options.samples_per_pixel);
+        else
+            throw InputError("fitting the dipole model is not implemented yet (rendering it is)");
     }, model);
 }
 
@@ -57,7 +69,9 @@ void ShadingCache::shade(const Material& material, std::span<Rgb> out) const {
     MATFIT_CHECK_EQ(out.size(), m_pixels.size());
     std::visit([&](const auto& m) {
         using T = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<T, PhongMaterial>) {
+        if constexpr (!std::is_same_v<T, PhongMaterial>) {
+            throw InternalError("ShadingCache: material model differs from the cached one");
+        } else {
             MATFIT_CHECK_EQ(m_phong.pixel.size(), m_pixels.size());
             const double alpha = phong_exponent(m.highlight_angle_deg);
             const double exposure = m_scene->exposure;

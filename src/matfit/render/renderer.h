@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "matfit/core/image.h"
+#include "matfit/render/dipole.h"
 #include "matfit/render/material.h"
 #include "matfit/render/phong.h"
 #include "matfit/render/ray_scene.h"
@@ -19,6 +20,7 @@ namespace matfit {
 
 struct RenderOptions {
     int samples_per_pixel = 1;  // 1: the pixel centre; more: R2 sub-pixel pattern, box filtered
+    DipoleOptions dipole;       // translucent materials only
 };
 
 // Image indices (y * width + x) of the pixels whose centre ray hits an object, in raster order.

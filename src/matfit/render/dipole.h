@@ -1,0 +1,48 @@
+// Rendering the translucent model (paper eq. 3-6): dipole multiple scattering over irradiance
+// sample points with the Jensen-Buhler hierarchy, plus the Fresnel-weighted highlight.
+//   L_d = (1/pi) Ft(eta, cos theta_o) sum_i Rd(|x_o - x_i|) E_i dA_i
+//   L_s = sum_lights v Fr(eta, N.L) I_l max(0, R.V)^alpha
+// The sum uses E(x_o) as a control variate: the constant part E(x_o) is integrated over the
+// tangent plane in closed form (Jensen 2001 eq. 15), the points carry only E_i - E(x_o), so the
+// sum stays accurate where Rd peaks within a spacing of x_o (1/sigma'_t far below the spacing).
+#pragma once
+
+#include <memory>
+
+#include "matfit/render/irradiance.h"
+#include "matfit/render/material.h"
+
+namespace matfit {
+
+struct DipoleOptions {
+    double max_solid_angle = 0.02;  // steradians: use a node's aggregate below this (0: brute force)
+    double max_spacing_mm = 2.0;    // irradiance point spacing never exceeds this
+    std::size_t max_points = 4'000'000;
+};
+
+// Spacing for a material: half the diffusion length 1 / sigma_tr of its most opaque channel,
+// at most max_spacing_mm; returned in scene units.
+double dipole_spacing(const DipoleMaterial& m, double unit_mm, const DipoleOptions& o);
+
+class DipoleRenderer {
+public:
+    DipoleRenderer(const Scene& scene, const RayScene& rays, double spacing, const DipoleOptions& options);
+
+    // Prepares the per-material state (point irradiance, node aggregates, channel constants).
+    void set_material(const DipoleMaterial& m);
+    Rgb shade(const SurfaceHit& hit, const Vec3& to_eye) const;
+
+    const IrradiancePoints& points() const { return m_points; }
+
+private:
+    const Scene* m_scene;
+    const RayScene* m_rays;
+    DipoleOptions m_options;
+    IrradiancePoints m_points;
+    std::unique_ptr<IrradianceOctree> m_tree;
+    DipoleMaterial m_material;
+    DipoleChannel m_channel[3]{{1, 1, 0, 1.3}, {1, 1, 0, 1.3}, {1, 1, 0, 1.3}};
+    double m_alpha = 1;
+};
+
+}  // namespace matfit

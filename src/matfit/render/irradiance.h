@@ -1,0 +1,73 @@
+// Irradiance sample points and the Jensen-Buhler 2002 hierarchy ("A rapid hierarchical rendering
+// technique for translucent materials"): points spread evenly over the object's surface, their
+// irradiance computed once, an octree whose nodes keep total area, area-weighted irradiance and
+// the irradiance-weighted centroid, and a per-pixel descent that uses a node's aggregate once it
+// subtends less than a solid-angle threshold. Distances here are in scene units; the dipole's
+// millimetres enter through `unit_mm` in the evaluation.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "matfit/render/bssrdf.h"
+#include "matfit/render/ray_scene.h"
+#include "matfit/scene/scene.h"
+
+namespace matfit {
+
+struct IrradiancePoints {
+    std::vector<Vec3> position, normal;  // scene units; unit normals
+    std::vector<double> area;            // dA_i, scene units^2
+    double spacing = 0;                  // mean distance between neighbours, scene units
+    // Material-independent lighting, per point and light (index point * lights + light):
+    std::vector<double> cos_light;       // max(0, n_i . w_l), 0 where the shadow ray is blocked
+    std::vector<Rgb> incident;           // I_l at the point
+    std::size_t lights = 0;
+
+    std::size_t size() const { return position.size(); }
+};
+
+// About one point per spacing^2 of surface: area-stratified over triangles (systematic sampling of
+// the cumulative area, R2 sequence inside each triangle) and a Fibonacci lattice on spheres.
+// Throws InputError if more than `max_points` would be needed.
+IrradiancePoints sample_irradiance_points(const Scene& scene, const RayScene& rays, double spacing,
+                                          std::size_t max_points);
+
+// E_i per point (paper eq. 4's E): sum over lights of v Ft(eta, cos theta_i) cos theta_i I_l, or
+// without the angular Fresnel factor for the "diffuse" entry convention.
+std::vector<Rgb> point_irradiance(const IrradiancePoints& pts, double eta, bool diffuse_entry);
+
+class IrradianceOctree {
+public:
+    explicit IrradianceOctree(const IrradiancePoints& pts);
+
+    // Recomputes the node aggregates for a new irradiance (same points, same structure).
+    void set_irradiance(const std::vector<Rgb>& irradiance);
+
+    struct Sums {
+        Rgb irradiance;  // sum_i Rd(|x - x_i|) E_i dA_i per channel (eq. 4's integral), dA in mm^2
+        Rgb area;        // sum_i Rd(|x - x_i|) dA_i: the same sum for a constant unit irradiance
+    };
+    // max_solid_angle <= 0 visits every point (brute force).
+    Sums sum(const Vec3& x, const DipoleChannel (&rd)[3], double unit_mm, double max_solid_angle) const;
+
+    struct Node {
+        Vec3 lo, hi;                       // bounds of the node's points
+        Vec3 centroid;                     // irradiance-weighted centroid
+        double area = 0;                   // sum dA
+        Rgb irradiance_area;               // sum E dA
+        std::uint32_t first_child = 0, child_count = 0;
+        std::uint32_t first_point = 0, point_count = 0;  // into the reordered points
+    };
+    const std::vector<Node>& nodes() const { return m_nodes; }
+
+private:
+    void build(std::uint32_t self, std::uint32_t begin, std::uint32_t end, int depth);
+    std::vector<Node> m_nodes;
+    std::vector<std::uint32_t> m_order;  // point indices, leaf-contiguous
+    std::vector<Vec3> m_pos;             // positions in m_order
+    std::vector<double> m_area;
+    std::vector<Rgb> m_e_area;           // E dA in m_order
+};
+
+}  // namespace matfit

@@ -1,0 +1,176 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "matfit/core/error.h"
+#include "matfit/render/dipole.h"
+#include "matfit/render/material_io.h"
+#include "matfit/render/presets.h"
+#include "matfit/scene/scene_io.h"
+#include "test_util.h"
+
+namespace matfit {
+
+static Scene lit_sphere(double radius_mm) {
+    Scene s;
+    s.camera.eye = {0, 0, 4 * radius_mm};
+    s.camera.look_at = {0, 0, 0};
+    s.camera.width = s.camera.height = 16;
+    s.shapes.push_back(Sphere{{0, 0, 0}, radius_mm});
+    s.lights.push_back(PointLight{{3 * radius_mm, 2 * radius_mm, 3 * radius_mm}, Rgb(100, 100, 100)});
+    s.lights.push_back(DirectionalLight{{-1, 0, -0.3}, Rgb(0.2, 0.2, 0.2)});
+    return s;
+}
+
+static DipoleMaterial marble() {
+    DipoleMaterial m;
+    m.sigma_s = Rgb(2.19, 2.62, 3.00);
+    m.sigma_a = Rgb(0.0021, 0.0041, 0.0071);
+    m.eta = 1.5;
+    m.g = 0.5;
+    m.specular = false;
+    return m;
+}
+
+// Probe points: the sphere's surface seen from directions spread over the camera's hemisphere.
+static std::vector<SurfaceHit> probes(const RayScene& rays, double radius, int n) {
+    std::vector<SurfaceHit> out;
+    for (int i = 0; i < n; ++i) {
+        const double z = 0.05 + 0.9 * (i + 0.5) / n, phi = 2.399963 * i, r = std::sqrt(1 - z * z);
+        const Vec3 dir(r * std::cos(phi), r * std::sin(phi), z);
+        auto h = rays.intersect(Ray{dir * (3 * radius), -dir});
+        if (h) out.push_back(*h);
+    }
+    return out;
+}
+
+static double rms_relative(const std::vector<Rgb>& a, const std::vector<Rgb>& b) {
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            num += (a[i][c] - b[i][c]) * (a[i][c] - b[i][c]);
+            den += b[i][c] * b[i][c];
+        }
+    return std::sqrt(num / den);
+}
+
+TEST(DipoleHierarchy, MatchesBruteForceOnAnAnalyticSphere) {
+    const Scene s = lit_sphere(20);
+    const RayScene rays(s);
+    DipoleOptions hier, brute;
+    brute.max_solid_angle = 0;
+    const DipoleMaterial m = marble();
+    const double h = dipole_spacing(m, s.unit_mm, hier);
+    DipoleRenderer a(s, rays, h, hier), b(s, rays, h, brute);
+    a.set_material(m);
+    b.set_material(m);
+    std::vector<Rgb> fast, ref;
+    for (const auto& hit : probes(rays, 20, 200)) {
+        fast.push_back(a.shade(hit, normalize(s.camera.eye - hit.position)));
+        ref.push_back(b.shade(hit, normalize(s.camera.eye - hit.position)));
+    }
+    ASSERT_GT(ref.size(), 150u);
+    EXPECT_LT(rms_relative(fast, ref), 0.01);
+}
+
+TEST(DipoleHierarchy, MatchesBruteForceOnTheBunnyMesh) {
+    const Scene s = load_scene(std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json");
+    const RayScene rays(s);
+    DipoleOptions hier, brute;
+    brute.max_solid_angle = 0;
+    DipoleMaterial m = marble();
+    m.sigma_a = Rgb(0.05, 0.1, 0.2);  // shorter diffusion length: exercises both near and far field
+    const double h = 2.0 / s.unit_mm;  // 2 mm
+    DipoleRenderer a(s, rays, h, hier), b(s, rays, h, brute);
+    a.set_material(m);
+    b.set_material(m);
+    const CameraFrame f = camera_frame(s.camera);
+    std::vector<Rgb> fast, ref;
+    for (int y = 8; y < s.camera.height; y += 16)
+        for (int x = 8; x < s.camera.width; x += 16) {
+            const Ray ray = camera_ray(s.camera, f, x + 0.5, y + 0.5);
+            if (auto hit = rays.intersect(ray)) {
+                fast.push_back(a.shade(*hit, -ray.direction));
+                ref.push_back(b.shade(*hit, -ray.direction));
+            }
+        }
+    ASSERT_GT(ref.size(), 60u);
+    EXPECT_LT(rms_relative(fast, ref), 0.01);
+}
+
+TEST(DipoleHierarchy, ConvergesAsTheSpacingShrinks) {
+    // Brute-force sums at spacings h, h/2 against a fine reference at h/4: the error falls.
+    const Scene s = lit_sphere(10);
+    const RayScene rays(s);
+    DipoleOptions brute;
+    brute.max_solid_angle = 0;
+    DipoleMaterial m = marble();
+    m.sigma_a = Rgb(0.2, 0.3, 0.5);  // diffusion length ~1 mm: the spacing matters
+    const double h = 1.6;
+    auto shade_all = [&](double spacing) {
+        DipoleRenderer r(s, rays, spacing, brute);
+        r.set_material(m);
+        std::vector<Rgb> out;
+        for (const auto& hit : probes(rays, 10, 60)) out.push_back(r.shade(hit, normalize(s.camera.eye - hit.position)));
+        return out;
+    };
+    const auto fine = shade_all(h / 4), mid = shade_all(h / 2), coarse = shade_all(h);
+    const double e_coarse = rms_relative(coarse, fine), e_mid = rms_relative(mid, fine);
+    EXPECT_LT(e_mid, e_coarse);
+    EXPECT_LT(e_mid, 0.02);
+}
+
+TEST(DipoleHierarchy, EveryPointIsInExactlyOneLeafAndAggregatesAddUp) {
+    const Scene s = lit_sphere(5);
+    const RayScene rays(s);
+    const IrradiancePoints pts = sample_irradiance_points(s, rays, 0.5, 1'000'000);
+    double area = 0;
+    for (double a : pts.area) area += a;
+    EXPECT_NEAR(area, 4 * kPi * 25, 1e-9 * area);
+    IrradianceOctree tree(pts);
+    const std::vector<Rgb> e = point_irradiance(pts, 1.3, false);
+    tree.set_irradiance(e);
+    Rgb total;
+    for (std::size_t i = 0; i < e.size(); ++i) total += e[i] * pts.area[i];
+    EXPECT_NEAR(tree.nodes()[0].irradiance_area.g, total.g, 1e-9 * total.g);
+    EXPECT_NEAR(tree.nodes()[0].area, area, 1e-9 * area);
+    std::size_t in_leaves = 0;
+    for (const auto& n : tree.nodes())
+        if (n.child_count == 0) in_leaves += n.point_count;
+    EXPECT_EQ(in_leaves, pts.size());
+}
+
+TEST(DipoleMaterialIo, PresetsWithOverridesAndReducedScattering) {
+    ASSERT_EQ(jensen2001_presets().size(), 12u);
+    auto m = std::get<DipoleMaterial>(load_material(R"({"preset": "marble"})"));
+    EXPECT_EQ(m.eta, 1.3);
+    EXPECT_EQ(m.sigma_s.r, 2.19);  // g = 0: sigma_s = sigma_s'
+    EXPECT_EQ(m.sigma_a.b, 0.0071);
+    m = std::get<DipoleMaterial>(load_material(R"({"preset": "Marble", "g": 0.5, "eta": 1.5})"));
+    EXPECT_NEAR(m.sigma_s.r, 4.38, 1e-12);  // the measured sigma_s' is kept
+    m = std::get<DipoleMaterial>(load_material(
+        R"({"model": "dipole", "eta": 1.5, "g": 0.5, "sigma_s_prime": [1, 2, 3], "sigma_a": [0.1, 0.1, 0.1], "b_deg": 20,
+            "components": ["multiple"], "entry_transmission": "diffuse"})"));
+    EXPECT_NEAR(m.sigma_s.b, 6, 1e-12);
+    EXPECT_FALSE(m.specular);
+    EXPECT_TRUE(m.diffuse_entry);
+    // Written and read back.
+    const auto back = std::get<DipoleMaterial>(parse_material(material_to_json(m), "x"));
+    EXPECT_EQ(back.sigma_s.b, m.sigma_s.b);
+    EXPECT_EQ(back.diffuse_entry, true);
+}
+
+TEST(DipoleMaterialIo, ErrorsNameTheField) {
+    EXPECT_EQ(testing::message_of<InputError>([] { load_material(R"({"preset": "marbel"})"); }),
+              "--material: preset: unknown preset 'marbel' (see matfit presets); did you mean 'marble'?");
+    EXPECT_EQ(testing::message_of<InputError>([] { load_material(R"({"preset": "marble", "g": 1})"); }),
+              "--material: g: expected a mean cosine in (-1, 1)");
+    EXPECT_EQ(testing::message_of<InputError>([] { load_material(R"({"preset": "marble", "eta": 0.9})"); }),
+              "--material: eta: expected a relative index of refraction in [1, 3]");
+    EXPECT_EQ(testing::message_of<InputError>([] { load_material(R"({"preset": "marble", "sigma_s": [1, 0, 1]})"); }),
+              "--material: sigma_s: expected values > 0 (per mm)");
+    EXPECT_EQ(testing::message_of<InputError>([] { load_material(R"({"preset": "marble", "sigmaA": [1, 1, 1]})"); }),
+              "--material: unknown field 'sigmaA'; did you mean 'sigma_a'?");
+}
+
+}  // namespace matfit
