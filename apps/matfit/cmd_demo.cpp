@@ -47,8 +47,9 @@ int run_demo(const DemoArgs& args) {
     const Scene scene = load_scene(scene_path);
     const RayScene rays(scene);
     const std::string target = (out / "target.exr").string();
-    write_image(target, render(scene, rays, truth));
-    write_image((out / "target.png").string(), render(scene, rays, truth));
+    const Image target_image = render(scene, rays, truth);
+    write_image(target, target_image);
+    write_image((out / "target.png").string(), target_image);
     std::printf("matfit demo: scene %s, truth kd=[0.7, 0.4, 0.2] ks=0.3 b=15 deg, target %s\n", scene_path.c_str(),
                 target.c_str());
     std::printf("fitting with the paper's GA (40 individuals, 50 generations, probabilities 0.8, Table 2 start)...\n");
