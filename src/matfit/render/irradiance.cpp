@@ -15,14 +15,16 @@ constexpr double kR2a = 0.7548776662466927, kR2b = 0.5698402909980532;
 
 double frac(double x) { return x - std::floor(x); }
 
+double triangle_area(const TriangleMesh& m, std::size_t t) {
+    const Vec3 &a = m.positions[m.indices[3 * t]], &b = m.positions[m.indices[3 * t + 1]],
+               &c = m.positions[m.indices[3 * t + 2]];
+    return 0.5 * length(cross(b - a, c - a));
+}
+
 void add_mesh_points(const TriangleMesh& m, double spacing, IrradiancePoints& out) {
     const std::size_t nt = m.triangle_count();
     std::vector<double> cum(nt + 1, 0.0);
-    for (std::size_t t = 0; t < nt; ++t) {
-        const Vec3 &a = m.positions[m.indices[3 * t]], &b = m.positions[m.indices[3 * t + 1]],
-                   &c = m.positions[m.indices[3 * t + 2]];
-        cum[t + 1] = cum[t] + 0.5 * length(cross(b - a, c - a));
-    }
+    for (std::size_t t = 0; t < nt; ++t) cum[t + 1] = cum[t] + triangle_area(m, t);
     const double total = cum[nt];
     const auto n = static_cast<std::size_t>(std::ceil(total / (spacing * spacing)));
     const double da = total / static_cast<double>(n);
@@ -59,11 +61,7 @@ std::size_t estimate_points(const Scene& scene, double spacing) {
     double area = 0;
     for (const auto& s : scene.shapes) {
         if (const auto* m = std::get_if<TriangleMesh>(&s)) {
-            for (std::size_t t = 0; t < m->triangle_count(); ++t) {
-                const Vec3 &a = m->positions[m->indices[3 * t]], &b = m->positions[m->indices[3 * t + 1]],
-                           &c = m->positions[m->indices[3 * t + 2]];
-                area += 0.5 * length(cross(b - a, c - a));
-            }
+            for (std::size_t t = 0; t < m->triangle_count(); ++t) area += triangle_area(*m, t);
         } else {
             const auto& sp = std::get<Sphere>(s);
             area += 4 * kPi * sp.radius * sp.radius;
