@@ -20,7 +20,7 @@ matfit_module(scene
 
 matfit_module(render
   SOURCES render/dipole.cpp render/irradiance.cpp render/material_io.cpp render/phong.cpp render/presets.cpp
-          render/ray_scene.cpp render/renderer.cpp
+          render/ray_scene.cpp render/renderer.cpp render/single_scatter.cpp
   DEPS matfit::scene
   PRIVATE_DEPS embree)
 

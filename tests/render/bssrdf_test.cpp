@@ -68,6 +68,10 @@ TEST(Dipole, RdOverThePlaneEqualsTheClosedFormTotalReflectance) {
             return 2 * kPi * r * d.rd(r) * r;
         }, std::log(1e-7), std::log(200.0 / d.sigma_tr + 50 * d.z_v), 400000);
         EXPECT_NEAR(numeric / d.rd_total(m.eta), 1.0, 1e-3) << m.sigma_s << " " << m.sigma_a;
+        // The closed-form disc integral agrees with both.
+        EXPECT_NEAR(d.rd_disc(1e6) / d.rd_total(m.eta), 1.0, 1e-9);
+        const double half = simpson([&](double r) { return 2 * kPi * r * d.rd(r); }, 0, 0.7, 20000);
+        EXPECT_NEAR(d.rd_disc(0.7) / half, 1.0, 1e-8);
     }
 }
 

@@ -67,6 +67,17 @@ struct DipoleChannel {
                 z_v * (sigma_tr + 1.0 / dv) * std::exp(-sigma_tr * dv) / (dv * dv));
     }
 
+    // Integral of Rd over the disc of radius r: int_0^r 2 pi s Rd(s) ds, in closed form.
+    // d/ds [ exp(-sigma_tr d(s)) / d(s) ] = -s (sigma_tr + 1/d) exp(-sigma_tr d) / d^2, so each
+    // pole integrates to 2 pi z (alpha' / 4 pi) [exp(-sigma_tr z)/z - exp(-sigma_tr d(r))/d(r)].
+    double rd_disc(double r) const {
+        auto pole = [&](double z) {
+            const double d = std::sqrt(r * r + z * z);
+            return z * (std::exp(-sigma_tr * z) / z - std::exp(-sigma_tr * d) / d);
+        };
+        return 0.5 * alpha_prime * (pole(z_r) + pole(z_v));
+    }
+
     // Total diffuse reflectance int_0^inf 2 pi r Rd(r) dr (Jensen 2001 eq. 15):
     // (alpha'/2) (1 + exp(-(4/3) A sqrt(3 (1 - alpha')))) exp(-sqrt(3 (1 - alpha'))).
     double rd_total(double eta) const {

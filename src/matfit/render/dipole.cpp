@@ -21,6 +21,13 @@ DipoleRenderer::DipoleRenderer(const Scene& scene, const RayScene& rays, double 
 void DipoleRenderer::set_material(const DipoleMaterial& m) {
     m_material = m;
     for (int c = 0; c < 3; ++c) m_channel[c] = DipoleChannel(m.sigma_s[c], m.sigma_a[c], m.g, m.eta);
+    // Near-field quadrature: a point stands for about spacing^2 of surface, so its kernel value is
+    // capped at the mean of Rd over a disc of that area centred on x_o (closed form, rd_disc).
+    // Where 1/sigma'_t is far below the spacing, Rd(r_i) dA_i of the nearest point would otherwise
+    // exceed the whole integral and amplify small variations of E into dark or bright pixels.
+    const double spacing_mm = m_points.spacing * m_scene->unit_mm;
+    const double rho = spacing_mm / std::sqrt(kPi);
+    for (int c = 0; c < 3; ++c) m_rd_cap[c] = m_channel[c].rd_disc(rho) / (spacing_mm * spacing_mm);
     m_alpha = phong_exponent(m.highlight_angle_deg);
     if (m.multiple) m_tree->set_irradiance(point_irradiance(m_points, m.eta, m.diffuse_entry));
 }
@@ -43,7 +50,7 @@ Rgb DipoleRenderer::shade(const SurfaceHit& hit, const Vec3& to_eye) const {
         // Control variate: sum Rd E dA = E(x_o) int_plane Rd dA + sum Rd (E_i - E(x_o)) dA. The
         // constant part is integrated in closed form (the total diffuse reflectance), so the
         // discrete sum only carries the variation of E, which vanishes where Rd peaks.
-        const IrradianceOctree::Sums s = m_tree->sum(hit.position, m_channel, m_scene->unit_mm, m_options.max_solid_angle);
+        const IrradianceOctree::Sums s = m_tree->sum(hit.position, m_channel, m_rd_cap, m_scene->unit_mm, m_options.max_solid_angle);
         Rgb sum;
         for (int c = 0; c < 3; ++c)
             sum[c] = std::max(0.0, e_here[c] * (m_channel[c].rd_total(m.eta) - s.area[c]) + s.irradiance[c]);

@@ -1,5 +1,6 @@
 // Rendering the translucent model (paper eq. 3-6): dipole multiple scattering over irradiance
-// sample points with the Jensen-Buhler hierarchy, plus the Fresnel-weighted highlight.
+// sample points with the Jensen-Buhler hierarchy, single scattering (single_scatter.h), plus the
+// Fresnel-weighted highlight.
 //   L_d = (1/pi) Ft(eta, cos theta_o) sum_i Rd(|x_o - x_i|) E_i dA_i
 //   L_s = sum_lights v Fr(eta, N.L) I_l max(0, R.V)^alpha
 // The sum uses E(x_o) as a control variate: the constant part E(x_o) is integrated over the
@@ -11,13 +12,15 @@
 
 #include "matfit/render/irradiance.h"
 #include "matfit/render/material.h"
+#include "matfit/render/single_scatter.h"
 
 namespace matfit {
 
 struct DipoleOptions {
     double max_solid_angle = 0.02;  // steradians: use a node's aggregate below this (0: brute force)
-    double max_spacing_mm = 2.0;    // irradiance point spacing never exceeds this
+    double max_spacing_mm = 1;    // irradiance point spacing never exceeds this
     std::size_t max_points = 4'000'000;
+    SingleScatterOptions single;    // the reference estimator of single scattering
 };
 
 // Spacing for a material: half the diffusion length 1 / sigma_tr of its most opaque channel,
@@ -42,6 +45,7 @@ private:
     std::unique_ptr<IrradianceOctree> m_tree;
     DipoleMaterial m_material;
     DipoleChannel m_channel[3]{{1, 1, 0, 1.3}, {1, 1, 0, 1.3}, {1, 1, 0, 1.3}};
+    Rgb m_rd_cap;  // per channel, per mm^2
     double m_alpha = 1;
 };
 

@@ -214,13 +214,14 @@ static double distance_to_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
     return std::sqrt(d2);
 }
 
-IrradianceOctree::Sums IrradianceOctree::sum(const Vec3& x, const DipoleChannel (&rd)[3], double unit_mm,
-                                             double max_solid_angle) const {
+IrradianceOctree::Sums IrradianceOctree::sum(const Vec3& x, const DipoleChannel (&rd)[3], const Rgb& rd_cap,
+                                             double unit_mm, double max_solid_angle) const {
     const double mm2 = unit_mm * unit_mm;
     Sums total;
     auto add = [&](double r_scene, const Rgb& e_area, double area) {
         const double r = r_scene * unit_mm;
-        const Rgb w(rd[0].rd(r) * mm2, rd[1].rd(r) * mm2, rd[2].rd(r) * mm2);
+        const Rgb w(std::min(rd[0].rd(r), rd_cap.r) * mm2, std::min(rd[1].rd(r), rd_cap.g) * mm2,
+                    std::min(rd[2].rd(r), rd_cap.b) * mm2);
         total.irradiance += w * e_area;
         total.area += w * area;
     };

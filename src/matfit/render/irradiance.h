@@ -48,8 +48,10 @@ public:
         Rgb irradiance;  // sum_i Rd(|x - x_i|) E_i dA_i per channel (eq. 4's integral), dA in mm^2
         Rgb area;        // sum_i Rd(|x - x_i|) dA_i: the same sum for a constant unit irradiance
     };
-    // max_solid_angle <= 0 visits every point (brute force).
-    Sums sum(const Vec3& x, const DipoleChannel (&rd)[3], double unit_mm, double max_solid_angle) const;
+    // max_solid_angle <= 0 visits every point (brute force). `rd_cap` (per mm^2, per channel) bounds
+    // the kernel: a point's weight is min(Rd(r), rd_cap) dA (see DipoleRenderer::set_material).
+    Sums sum(const Vec3& x, const DipoleChannel (&rd)[3], const Rgb& rd_cap, double unit_mm,
+             double max_solid_angle) const;
 
     struct Node {
         Vec3 lo, hi;                       // bounds of the node's points

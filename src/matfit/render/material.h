@@ -36,7 +36,7 @@ struct DipoleMaterial {
     Rgb sigma_a{1, 1, 1};             // absorption coefficient, 1/mm
     double highlight_angle_deg = 10;  // b of the highlight, in (0, 90)
     bool multiple = true;             // dipole multiple scattering
-    bool single = false;              // single scattering (not implemented yet: see docs/models.md)
+    bool single = true;               // single scattering (Jensen 2001 section 4)
     bool specular = true;             // Fresnel-weighted Phong highlight
     // Entry transmission of the dipole: "fresnel" (Jensen 2001: E_i carries Ft(eta, cos theta_i))
     // or "diffuse" (pbrt-v2's convention: no angular Fresnel, the sum times 1 - F_dr(eta)).

@@ -67,7 +67,6 @@ static Material parse_dipole(JsonObject& o, const std::optional<MeasuredMaterial
         }
         if (!m.multiple && !m.single && !m.specular) o.fail("components", "expected at least one component");
     }
-    if (m.single) o.fail("components", "single scattering is not implemented yet (use 'multiple' and 'specular')");
     const std::string entry = o.string("entry_transmission", "fresnel");
     if (entry != "fresnel" && entry != "diffuse")
         o.fail("entry_transmission", "expected 'fresnel' or 'diffuse', found '" + entry + "'");
