@@ -16,7 +16,7 @@ matfit_test(core_test SOURCES core/color_test.cpp core/image_test.cpp core/json_
 matfit_test(scene_test SOURCES scene/camera_test.cpp scene/scene_io_test.cpp scene/mesh_io_test.cpp
             DEPS matfit::scene)
 matfit_test(render_test SOURCES render/phong_test.cpp render/material_io_test.cpp render/bssrdf_test.cpp
-            render/dipole_test.cpp render/single_scatter_test.cpp
+            render/dipole_test.cpp render/single_scatter_test.cpp render/dipole_cache_test.cpp
             DEPS matfit::render)
 matfit_test(optim_test SOURCES optim/ga_test.cpp DEPS matfit::optim)
 matfit_test(fit_test SOURCES fit/parameter_space_test.cpp fit/fit_end_to_end_test.cpp DEPS matfit::fit)

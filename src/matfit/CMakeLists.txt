@@ -19,7 +19,7 @@ matfit_module(scene
   PRIVATE_DEPS assimp::assimp)
 
 matfit_module(render
-  SOURCES render/dipole.cpp render/irradiance.cpp render/material_io.cpp render/phong.cpp render/presets.cpp
+  SOURCES render/dipole.cpp render/dipole_cache.cpp render/irradiance.cpp render/material_io.cpp render/phong.cpp render/presets.cpp
           render/ray_scene.cpp render/renderer.cpp render/single_scatter.cpp
   DEPS matfit::scene
   PRIVATE_DEPS embree)

@@ -7,6 +7,7 @@
 namespace matfit {
 
 double dipole_spacing(const DipoleMaterial& m, double unit_mm, const DipoleOptions& o) {
+    if (o.spacing_mm > 0) return o.spacing_mm / unit_mm;
     double sigma_tr = 0;
     for (int c = 0; c < 3; ++c) sigma_tr = std::max(sigma_tr, DipoleChannel(m.sigma_s[c], m.sigma_a[c], m.g, m.eta).sigma_tr);
     const double mm = sigma_tr > 0 ? std::min(o.max_spacing_mm, 0.5 / sigma_tr) : o.max_spacing_mm;
@@ -21,13 +22,8 @@ DipoleRenderer::DipoleRenderer(const Scene& scene, const RayScene& rays, double 
 void DipoleRenderer::set_material(const DipoleMaterial& m) {
     m_material = m;
     for (int c = 0; c < 3; ++c) m_channel[c] = DipoleChannel(m.sigma_s[c], m.sigma_a[c], m.g, m.eta);
-    // Near-field quadrature: a point stands for about spacing^2 of surface, so its kernel value is
-    // capped at the mean of Rd over a disc of that area centred on x_o (closed form, rd_disc).
-    // Where 1/sigma'_t is far below the spacing, Rd(r_i) dA_i of the nearest point would otherwise
-    // exceed the whole integral and amplify small variations of E into dark or bright pixels.
     const double spacing_mm = m_points.spacing * m_scene->unit_mm;
-    const double rho = spacing_mm / std::sqrt(kPi);
-    for (int c = 0; c < 3; ++c) m_rd_cap[c] = m_channel[c].rd_disc(rho) / (spacing_mm * spacing_mm);
+    for (int c = 0; c < 3; ++c) m_rd_cap[c] = near_field_rd_cap(m_channel[c], spacing_mm);
     m_alpha = phong_exponent(m.highlight_angle_deg);
     if (m.multiple) m_tree->set_irradiance(point_irradiance(m_points, m.eta, m.diffuse_entry));
 }
@@ -59,6 +55,7 @@ Rgb DipoleRenderer::shade(const SurfaceHit& hit, const Vec3& to_eye) const {
         if (m.diffuse_entry) scale *= 1.0 - diffuse_fresnel_reflectance(m.eta);
         out += sum * scale;
     }
+    if (m.single) out += single_scattering(*m_scene, *m_rays, hit, to_eye, m, m_options.single);
     return out;
 }
 

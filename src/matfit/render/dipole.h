@@ -18,7 +18,8 @@ namespace matfit {
 
 struct DipoleOptions {
     double max_solid_angle = 0.02;  // steradians: use a node's aggregate below this (0: brute force)
-    double max_spacing_mm = 1;    // irradiance point spacing never exceeds this
+    double max_spacing_mm = 1.0;    // irradiance point spacing never exceeds this
+    double spacing_mm = 0;          // > 0: exactly this spacing (tests; a fit uses max_spacing_mm)
     std::size_t max_points = 4'000'000;
     SingleScatterOptions single;    // the reference estimator of single scattering
 };
@@ -26,6 +27,14 @@ struct DipoleOptions {
 // Spacing for a material: half the diffusion length 1 / sigma_tr of its most opaque channel,
 // at most max_spacing_mm; returned in scene units.
 double dipole_spacing(const DipoleMaterial& m, double unit_mm, const DipoleOptions& o);
+
+// Near-field quadrature: a point stands for about spacing^2 of surface, so its kernel value is
+// capped at the mean of Rd over a disc of that area centred on x_o (closed form, rd_disc). Where
+// 1/sigma'_t is far below the spacing, Rd(r_i) dA_i of the nearest point would otherwise exceed
+// the whole integral and turn small variations of E into dark or bright pixels. Per mm^2.
+inline double near_field_rd_cap(const DipoleChannel& ch, double spacing_mm) {
+    return ch.rd_disc(spacing_mm / std::sqrt(kPi)) / (spacing_mm * spacing_mm);
+}
 
 class DipoleRenderer {
 public:

@@ -132,6 +132,24 @@ IrradianceOctree::IrradianceOctree(const IrradiancePoints& pts) {
     }
     m_pos = std::move(pos);
     m_e_area.assign(pts.size(), Rgb());
+    for (std::size_t n = m_nodes.size(); n-- > 0;) {  // children come after their parent
+        Node& node = m_nodes[n];
+        Vec3 by_area;
+        node.area = 0;
+        if (node.child_count == 0) {
+            for (std::uint32_t k = node.first_point; k < node.first_point + node.point_count; ++k) {
+                node.area += m_area[k];
+                by_area += m_area[k] * m_pos[k];
+            }
+        } else {
+            for (std::uint32_t c = node.first_child; c < node.first_child + node.child_count; ++c) {
+                node.area += m_nodes[c].area;
+                by_area += m_nodes[c].area * m_nodes[c].area_centroid;
+            }
+        }
+        node.area_centroid = node.area > 0 ? by_area / node.area : 0.5 * (node.lo + node.hi);
+        node.centroid = node.area_centroid;
+    }
 }
 
 // Fills node `self` with points [begin, end) of m_order (reordering them), then its children.
@@ -176,42 +194,28 @@ void IrradianceOctree::set_irradiance(const std::vector<Rgb>& irradiance) {
     // Children come after their parent, so a reverse sweep sees children first.
     for (std::size_t n = m_nodes.size(); n-- > 0;) {
         Node& node = m_nodes[n];
-        node.area = 0;
         node.irradiance_area = Rgb();
-        Vec3 weighted, by_area;
+        Vec3 weighted;
         double wsum = 0;
         if (node.child_count == 0) {
             for (std::uint32_t k = node.first_point; k < node.first_point + node.point_count; ++k) {
                 const double w = m_e_area[k].r + m_e_area[k].g + m_e_area[k].b;
-                node.area += m_area[k];
                 node.irradiance_area += m_e_area[k];
                 weighted += w * m_pos[k];
-                by_area += m_area[k] * m_pos[k];
                 wsum += w;
             }
         } else {
             for (std::uint32_t c = node.first_child; c < node.first_child + node.child_count; ++c) {
                 const Node& ch = m_nodes[c];
                 const double w = ch.irradiance_area.r + ch.irradiance_area.g + ch.irradiance_area.b;
-                node.area += ch.area;
                 node.irradiance_area += ch.irradiance_area;
                 weighted += w * ch.centroid;
-                by_area += ch.area * ch.centroid;
                 wsum += w;
             }
         }
         // Irradiance-weighted centroid (Jensen & Buhler 2002); area-weighted where unlit.
-        node.centroid = wsum > 0 ? weighted / wsum : (node.area > 0 ? by_area / node.area : 0.5 * (node.lo + node.hi));
+        node.centroid = wsum > 0 ? weighted / wsum : node.area_centroid;
     }
-}
-
-static double distance_to_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
-    double d2 = 0;
-    for (int i = 0; i < 3; ++i) {
-        const double d = std::max({lo[i] - x[i], 0.0, x[i] - hi[i]});
-        d2 += d * d;
-    }
-    return std::sqrt(d2);
 }
 
 IrradianceOctree::Sums IrradianceOctree::sum(const Vec3& x, const DipoleChannel (&rd)[3], const Rgb& rd_cap,
@@ -225,33 +229,10 @@ IrradianceOctree::Sums IrradianceOctree::sum(const Vec3& x, const DipoleChannel 
         total.irradiance += w * e_area;
         total.area += w * area;
     };
-    std::uint32_t stack[256];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-        const Node& node = m_nodes[stack[--top]];
-        if (node.point_count == 0) continue;
-        if (node.child_count == 0) {
-            for (std::uint32_t k = node.first_point; k < node.first_point + node.point_count; ++k) {
-                add(length(x - m_pos[k]), m_e_area[k], m_area[k]);
-            }
-            continue;
-        }
-        if (max_solid_angle > 0) {
-            const double box = distance_to_box(x, node.lo, node.hi);
-            if (box > 0) {
-                const double d = length(x - node.centroid);
-                if (node.area / (d * d) < max_solid_angle) {  // the node subtends little: use its aggregate
-                    add(d, node.irradiance_area, node.area);
-                    continue;
-                }
-            }
-        }
-        for (std::uint32_t c = node.first_child; c < node.first_child + node.child_count; ++c) {
-            MATFIT_CHECK_LT(top, 256);
-            stack[top++] = c;
-        }
-    }
+    visit_cut(
+        x, max_solid_angle, [](const Node& n) -> const Vec3& { return n.centroid; },
+        [&](std::uint32_t n, double d) { add(d, m_nodes[n].irradiance_area, m_nodes[n].area); },
+        [&](std::uint32_t k, double d) { add(d, m_e_area[k], m_area[k]); });
     return total;
 }
 

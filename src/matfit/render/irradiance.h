@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "matfit/core/error.h"
 #include "matfit/render/bssrdf.h"
 #include "matfit/render/ray_scene.h"
 #include "matfit/scene/scene.h"
@@ -55,15 +56,29 @@ public:
 
     struct Node {
         Vec3 lo, hi;                       // bounds of the node's points
-        Vec3 centroid;                     // irradiance-weighted centroid
+        Vec3 centroid;                     // irradiance-weighted centroid (set_irradiance)
+        Vec3 area_centroid;                // area-weighted centroid (material independent)
         double area = 0;                   // sum dA
         Rgb irradiance_area;               // sum E dA
         std::uint32_t first_child = 0, child_count = 0;
         std::uint32_t first_point = 0, point_count = 0;  // into the reordered points
     };
     const std::vector<Node>& nodes() const { return m_nodes; }
+    // Point ids in leaf order: node n holds order()[first_point, first_point + point_count).
+    const std::vector<std::uint32_t>& order() const { return m_order; }
+
+    // The Jensen-Buhler descent from x: a node whose box does not contain x and that subtends less
+    // than max_solid_angle (area / |x - centroid(node)|^2) is used whole, on_node(node, distance);
+    // leaves are opened, on_point(leaf-order index k, distance). Distances in scene units.
+    // max_solid_angle <= 0 opens every node (brute force).
+    template <class Centroid, class OnNode, class OnPoint>
+    void visit_cut(const Vec3& x, double max_solid_angle, Centroid&& centroid, OnNode&& on_node,
+                   OnPoint&& on_point) const;
 
 private:
+    static bool box_contains(const Node& n, const Vec3& x) {
+        return x.x >= n.lo.x && x.x <= n.hi.x && x.y >= n.lo.y && x.y <= n.hi.y && x.z >= n.lo.z && x.z <= n.hi.z;
+    }
     void build(std::uint32_t self, std::uint32_t begin, std::uint32_t end, int depth);
     std::vector<Node> m_nodes;
     std::vector<std::uint32_t> m_order;  // point indices, leaf-contiguous
@@ -71,5 +86,34 @@ private:
     std::vector<double> m_area;
     std::vector<Rgb> m_e_area;           // E dA in m_order
 };
+
+template <class Centroid, class OnNode, class OnPoint>
+void IrradianceOctree::visit_cut(const Vec3& x, double max_solid_angle, Centroid&& centroid, OnNode&& on_node,
+                                 OnPoint&& on_point) const {
+    std::uint32_t stack[256];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const std::uint32_t id = stack[--top];
+        const Node& node = m_nodes[id];
+        if (node.point_count == 0) continue;
+        if (node.child_count == 0) {
+            for (std::uint32_t k = node.first_point; k < node.first_point + node.point_count; ++k)
+                on_point(k, length(x - m_pos[k]));
+            continue;
+        }
+        if (max_solid_angle > 0 && !box_contains(node, x)) {
+            const double d = length(x - centroid(node));
+            if (node.area < max_solid_angle * d * d) {  // the node subtends little: use it whole
+                on_node(id, d);
+                continue;
+            }
+        }
+        for (std::uint32_t c = node.first_child; c < node.first_child + node.child_count; ++c) {
+            MATFIT_CHECK_LT(top, 256);
+            stack[top++] = c;
+        }
+    }
+}
 
 }  // namespace matfit

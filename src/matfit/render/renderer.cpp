@@ -61,7 +61,8 @@ ShadingCache::ShadingCache(const Scene& scene, const RayScene& rays, std::span<c
         if constexpr (std::is_same_v<T, PhongMaterial>)
             m_phong = precompute_phong_terms(scene, rays, m_pixels, options.samples_per_pixel);
         else
-            throw InputError("fitting the dipole model is not implemented yet (rendering it is)");
+            m_dipole = std::make_shared<const DipoleCache>(scene, rays, m_pixels, options.samples_per_pixel,
+                                                           options.dipole, options.dipole_cache);
     }, model);
 }
 
@@ -69,9 +70,12 @@ void ShadingCache::shade(const Material& material, std::span<Rgb> out) const {
     MATFIT_CHECK_EQ(out.size(), m_pixels.size());
     std::visit([&](const auto& m) {
         using T = std::decay_t<decltype(m)>;
-        if constexpr (!std::is_same_v<T, PhongMaterial>) {
-            throw InternalError("ShadingCache: material model differs from the cached one");
+        if constexpr (std::is_same_v<T, DipoleMaterial>) {
+            if (!m_dipole) throw InternalError("ShadingCache: material model differs from the cached one");
+            m_dipole->shade(m, out);
+            for (Rgb& v : out) v *= m_scene->exposure;
         } else {
+            if (m_dipole) throw InternalError("ShadingCache: material model differs from the cached one");
             MATFIT_CHECK_EQ(m_phong.pixel.size(), m_pixels.size());
             const double alpha = phong_exponent(m.highlight_angle_deg);
             const double exposure = m_scene->exposure;

@@ -6,11 +6,13 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
 #include "matfit/core/image.h"
 #include "matfit/render/dipole.h"
+#include "matfit/render/dipole_cache.h"
 #include "matfit/render/material.h"
 #include "matfit/render/phong.h"
 #include "matfit/render/ray_scene.h"
@@ -21,6 +23,7 @@ namespace matfit {
 struct RenderOptions {
     int samples_per_pixel = 1;  // 1: the pixel centre; more: R2 sub-pixel pattern, box filtered
     DipoleOptions dipole;       // translucent materials only
+    DipoleCacheOptions dipole_cache;  // ShadingCache of a translucent material only
 };
 
 // Image indices (y * width + x) of the pixels whose centre ray hits an object, in raster order.
@@ -36,6 +39,8 @@ public:
                  const Material& model, const RenderOptions& options = {});
 
     std::size_t size() const { return m_pixels.size(); }
+    // Memory held by the precomputed terms (translucent; 0 for Phong, whose terms are small).
+    std::size_t dipole_bytes() const { return m_dipole ? m_dipole->bytes() : 0; }
     std::span<const std::uint32_t> pixels() const { return m_pixels; }
 
     // Radiance times exposure of every cached pixel, in the order of pixels().
@@ -47,6 +52,7 @@ private:
     const Scene* m_scene;
     std::vector<std::uint32_t> m_pixels;
     PhongTerms m_phong;
+    std::shared_ptr<const DipoleCache> m_dipole;
 };
 
 }  // namespace matfit

@@ -35,6 +35,24 @@ inline double refracted_distance(double s_i, double cos_i, double eta) {
     return s_i * c / std::sqrt(1.0 - (1.0 - c * c) / (eta * eta));
 }
 
+// Where the light reaches a scattering point x inside the object: the straight path from x
+// towards light `l` leaves the object at x_i (outward normal n_i); with a locally flat surface
+// Jensen 2001 refracts it there. Used by the reference estimator and the fit's tabulation.
+struct LightEntry {
+    bool found = false;   // false: shadowed at x_i, leaves through a hole, or the light is inside
+    Vec3 normal;          // n_i, outward
+    Vec3 to_light;        // unit, from x_i
+    double cos_i = 0;     // n_i . to_light > 0
+    double straight = 0;  // |x - x_i|, scene units
+    Rgb intensity;        // I_l at x_i
+};
+
+// x = hit.position + s d (s in scene units, d the refracted view ray). Below a few ray epsilons
+// Embree cannot separate x from the surface; there the surface is its tangent plane at x_o and
+// `lit_at_hit` (light l reaches x_o) decides visibility.
+LightEntry light_entry(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& d, double s,
+                       std::size_t l, bool lit_at_hit);
+
 struct SingleScatterOptions {
     int samples = 16;  // stratified distances per channel along the refracted view ray
 };

@@ -1,0 +1,359 @@
+#include "matfit/render/dipole_cache.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "matfit/core/error.h"
+#include "matfit/core/parallel.h"
+#include "matfit/render/bssrdf.h"
+#include "matfit/render/irradiance.h"
+#include "matfit/render/lighting.h"
+#include "matfit/render/single_scatter.h"
+
+namespace matfit {
+namespace {
+
+constexpr int kM = DipoleCache::kFresnelNodes;
+constexpr int kSingleFields = 5;  // s, s + s'_i, phase cosine, cos theta_i, intensity ratio
+
+// Fresnel interpolation cosines c_m = (m / (M - 1))^2: denser towards grazing, where Ft falls
+// steeply (max error of the interpolated c Ft(eta, c) below 0.5% of its maximum for eta in [1, 2]).
+double fresnel_node(int m) {
+    const double t = static_cast<double>(m) / (kM - 1);
+    return t * t;
+}
+
+// Linear interpolation weights of c onto the nodes: adds w hat_m(c) to out[m].
+void add_hats(double c, double w, double* out) {
+    c = std::clamp(c, 0.0, 1.0);
+    const double t = std::sqrt(c) * (kM - 1);  // node index in the squared spacing
+    const int i = std::min(kM - 2, static_cast<int>(t));
+    const double c0 = fresnel_node(i), c1 = fresnel_node(i + 1);
+    const double u = (c - c0) / (c1 - c0);
+    out[i] += w * (1 - u);
+    out[i + 1] += w * u;
+}
+
+// int_0^1 (ga + (gb - ga) t) exp(-sigma (ha + (hb - ha) t)) dt, from ea = exp(-sigma ha) and
+// eb = exp(-sigma hb), kappa = sigma (hb - ha): exact for a linear exponent and factor.
+double linear_exp_integral(double ga, double gb, double ea, double eb, double kappa) {
+    double phi1, phi2;  // int exp(...) and int t exp(...)
+    if (std::abs(kappa) < 1e-2) {
+        phi1 = ea * (1 - kappa / 2 + kappa * kappa / 6 - kappa * kappa * kappa / 24);
+        phi2 = ea * (0.5 - kappa / 3 + kappa * kappa / 8 - kappa * kappa * kappa / 30);
+    } else {
+        phi1 = (ea - eb) / kappa;
+        phi2 = (ea - eb * (1 + kappa)) / (kappa * kappa);
+    }
+    return ga * phi1 + (gb - ga) * phi2;
+}
+
+}  // namespace
+
+struct DipoleCache::PerCandidate {
+    std::array<double, kM> f{};            // Ft(eta, c_m), or 1 for the diffuse entry convention
+    std::vector<float> k;                  // B x 3: min(Rd(r_b), cap)
+    std::vector<float> g;                  // B x M x 3: k * f
+    Rgb rd_total;
+    double exit_scale = 0;
+    double alpha = 1;
+    int j0 = 0;
+    double t = 0;                          // eta = (1 - t) eta_j0 + t eta_j0+1
+    std::vector<double> eta_node;
+};
+
+DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
+                         int samples_per_pixel, const DipoleOptions& options, const DipoleCacheOptions& opt)
+    : m_scene(&scene), m_opt(opt) {
+    MATFIT_CHECK(opt.eta_min >= 1.0 && opt.eta_max >= opt.eta_min);
+    MATFIT_CHECK(opt.radius_bins >= 3 && opt.distance_nodes >= 1 && opt.eta_nodes >= 1);
+    const double mm = scene.unit_mm, mm2 = mm * mm;
+    m_lights = scene.lights.size();
+    m_bins = opt.radius_bins;
+    m_eta_nodes = opt.eta_max > opt.eta_min ? std::max(2, opt.eta_nodes) : 1;
+    m_dist_nodes = opt.distance_nodes + 1;
+    // One point set for every candidate: the spacing cannot follow the material, so it is the
+    // maximum; the near-field cap and the control variate keep opaque media accurate (docs/models.md).
+    m_spacing_mm = options.spacing_mm > 0 ? options.spacing_mm : options.max_spacing_mm;
+    const IrradiancePoints pts = sample_irradiance_points(scene, rays, m_spacing_mm / mm, options.max_points);
+    const IrradianceOctree tree(pts);
+    const double diag_mm = std::max(scene_bounds(scene).diagonal() * mm, 1e-6);
+    m_r0_mm = 0.05 * m_spacing_mm;
+    m_log_step = std::log(std::max(diag_mm * 1.01, 10 * m_r0_mm) / m_r0_mm) / (m_bins - 1);
+
+    // Per point (leaf order) dA I_l c hat_m(c), and prefix sums so that a node's total is a difference.
+    const auto& order = tree.order();
+    const std::size_t np = order.size(), q_len = kM * 3;
+    std::vector<double> prefix((np + 1) * q_len, 0.0);
+    for (std::size_t k = 0; k < np; ++k) {
+        const std::uint32_t i = order[k];
+        double q[kM * 3] = {};
+        for (std::size_t l = 0; l < pts.lights; ++l) {
+            const double c = pts.cos_light[i * pts.lights + l];
+            if (c <= 0) continue;
+            double h[kM] = {};
+            add_hats(c, c * pts.area[i] * mm2, h);
+            const Rgb& inten = pts.incident[i * pts.lights + l];
+            for (int m = 0; m < kM; ++m)
+                for (int ch = 0; ch < 3; ++ch) q[m * 3 + ch] += h[m] * inten[ch];
+        }
+        for (std::size_t j = 0; j < q_len; ++j) prefix[(k + 1) * q_len + j] = prefix[k * q_len + j] + q[j];
+    }
+    std::vector<double> point_area(np);
+    for (std::size_t k = 0; k < np; ++k) point_area[k] = pts.area[order[k]] * mm2;
+
+    // Camera samples that hit the object.
+    const int spp = std::max(1, samples_per_pixel);
+    m_sample_weight = 1.0 / spp;
+    const CameraFrame frame = camera_frame(scene.camera);
+    struct Sample {
+        SurfaceHit hit;
+        Vec3 to_eye;
+    };
+    std::vector<std::optional<Sample>> samples(pixels.size() * spp);
+    parallel_for(pixels.size(), [&](std::size_t p) {
+        const int x = static_cast<int>(pixels[p] % scene.camera.width), y = static_cast<int>(pixels[p] / scene.camera.width);
+        for (int s = 0; s < spp; ++s) {
+            double dx, dy;
+            pixel_sample(s, spp, dx, dy);
+            const Ray ray = camera_ray(scene.camera, frame, x + dx, y + dy);
+            if (const auto hit = rays.intersect(ray)) samples[p * spp + s] = Sample{*hit, -ray.direction};
+        }
+    }, 64);
+    m_pixel_begin.assign(pixels.size() + 1, 0);
+    std::vector<const Sample*> records;
+    for (std::size_t p = 0; p < pixels.size(); ++p) {
+        for (int s = 0; s < spp; ++s)
+            if (samples[p * spp + s]) records.push_back(&*samples[p * spp + s]);
+        m_pixel_begin[p + 1] = static_cast<std::uint32_t>(records.size());
+    }
+
+    const std::size_t nr = records.size(), B = m_bins, L = m_lights;
+    const std::size_t J = m_eta_nodes, K = m_dist_nodes;
+    m_cos_o.assign(nr, 0.f);
+    m_w_area.assign(nr * B, 0.f);
+    m_w_e.assign(nr * B * q_len, 0.f);
+    m_q_here.assign(nr * q_len, 0.f);
+    m_light.assign(nr * L * 5, 0.f);
+    m_single.assign(nr * J * L * K * kSingleFields, 0.f);
+    const auto& nodes = tree.nodes();
+
+    parallel_for(nr, [&](std::size_t r) {
+        const SurfaceHit& hit = records[r]->hit;
+        const Vec3& to_eye = records[r]->to_eye;
+        const double cos_o = dot(hit.normal, to_eye);
+        m_cos_o[r] = static_cast<float>(std::max(0.0, cos_o));
+
+        // Lights at the shading point (highlight, control variate, single-scattering ratios).
+        std::vector<bool> lit(L);
+        std::vector<Rgb> i_here(L);
+        double q_here[kM * 3] = {};
+        for (std::size_t l = 0; l < L; ++l) {
+            const Incidence inc = incidence(scene.lights[l], hit.position);
+            const double n_dot_l = dot(hit.normal, inc.to_light);
+            lit[l] = n_dot_l > 0 && visible(rays, hit, inc);
+            i_here[l] = inc.intensity;
+            float* out = &m_light[(r * L + l) * 5];
+            out[0] = static_cast<float>(inc.intensity.r);
+            out[1] = static_cast<float>(inc.intensity.g);
+            out[2] = static_cast<float>(inc.intensity.b);
+            if (!lit[l]) continue;
+            out[3] = static_cast<float>(n_dot_l);
+            out[4] = static_cast<float>(std::max(0.0, dot(reflect(inc.to_light, hit.normal), to_eye)));
+            double h[kM] = {};
+            add_hats(n_dot_l, n_dot_l, h);
+            for (int m = 0; m < kM; ++m)
+                for (int ch = 0; ch < 3; ++ch) q_here[m * 3 + ch] += h[m] * inc.intensity[ch];
+        }
+        for (std::size_t j = 0; j < q_len; ++j) m_q_here[r * q_len + j] = static_cast<float>(q_here[j]);
+
+        // Multiple scattering: the fixed cut, binned onto the radii.
+        std::vector<double> wa(B, 0.0), we(B * q_len, 0.0);
+        auto add = [&](double r_mm, double area, const double* q) {
+            const double t = std::clamp(std::log(std::max(r_mm, m_r0_mm) / m_r0_mm) / m_log_step, 0.0,
+                                        static_cast<double>(B - 1));
+            const auto i = static_cast<std::size_t>(std::clamp<long>(std::lround(t), 1, static_cast<long>(B) - 2));
+            const double u = t - static_cast<double>(i);
+            const double w[3] = {0.5 * u * (u - 1), 1 - u * u, 0.5 * u * (u + 1)};  // quadratic Lagrange
+            for (int o = 0; o < 3; ++o) {
+                const std::size_t b = i - 1 + o;
+                wa[b] += w[o] * area;
+                for (std::size_t j = 0; j < q_len; ++j) we[b * q_len + j] += w[o] * q[j];
+            }
+        };
+        double diff[kM * 3];
+        tree.visit_cut(
+            hit.position, options.max_solid_angle,
+            [](const IrradianceOctree::Node& n) -> const Vec3& { return n.area_centroid; },
+            [&](std::uint32_t n, double d) {
+                const auto& node = nodes[n];
+                for (std::size_t j = 0; j < q_len; ++j)
+                    diff[j] = prefix[(node.first_point + node.point_count) * q_len + j] - prefix[node.first_point * q_len + j];
+                add(d * mm, node.area * mm2, diff);
+            },
+            [&](std::uint32_t k, double d) {
+                for (std::size_t j = 0; j < q_len; ++j) diff[j] = prefix[(k + 1) * q_len + j] - prefix[k * q_len + j];
+                add(d * mm, point_area[k], diff);
+            });
+        for (std::size_t b = 0; b < B; ++b) m_w_area[r * B + b] = static_cast<float>(wa[b]);
+        for (std::size_t j = 0; j < B * q_len; ++j) m_w_e[r * B * q_len + j] = static_cast<float>(we[j]);
+
+        // Single scattering: the refracted view ray and the light paths, per eta node.
+        if (cos_o <= 0) return;
+        for (std::size_t j = 0; j < J; ++j) {
+            const double eta = J == 1 ? opt.eta_min : opt.eta_min + (opt.eta_max - opt.eta_min) * j / (J - 1);
+            const auto inward = refract(-to_eye, hit.normal, eta);
+            if (!inward) continue;
+            const Vec3 d = *inward;
+            double s_end = 2 * diag_mm;
+            if (const auto back = rays.intersect(Ray{rays.offset_origin(hit, d), d})) s_end = std::min(s_end, back->t * mm);
+            // Nodes: 0, then half evenly in log s from min_distance_mm (the mean free paths of dense
+            // media) and half evenly in s (the geometry along the ray), merged in order.
+            const double s_lo = std::min(opt.min_distance_mm, 0.5 * s_end);
+            std::vector<double> s_nodes{0.0};
+            const std::size_t n_log = (K - 1) / 2, n_lin = K - 1 - n_log;
+            for (std::size_t i = 0; i < n_log; ++i)
+                s_nodes.push_back(n_log == 1 ? s_lo : s_lo * std::pow(s_end / s_lo, double(i) / double(n_log - 1)));
+            for (std::size_t i = 1; i <= n_lin; ++i) s_nodes.push_back(s_end * double(i) / double(n_lin));
+            std::sort(s_nodes.begin(), s_nodes.end());
+            for (std::size_t k = 0; k < K; ++k) {
+                const double s_mm = s_nodes[k];
+                for (std::size_t l = 0; l < L; ++l) {
+                    float* out = &m_single[((((r * J + j) * L + l) * K) + k) * kSingleFields];
+                    out[0] = static_cast<float>(s_mm);
+                    out[1] = static_cast<float>(s_mm);
+                    out[3] = 1.f;
+                    const LightEntry e = light_entry(scene, rays, hit, d, s_mm / mm, l, lit[l]);
+                    const double i_sum = i_here[l].r + i_here[l].g + i_here[l].b;
+                    if (!e.found || i_sum <= 0) continue;
+                    const auto w_i = refract(-e.to_light, e.normal, eta);
+                    if (!w_i) continue;
+                    out[1] = static_cast<float>(s_mm + refracted_distance(e.straight * mm, e.cos_i, eta));
+                    out[2] = static_cast<float>(dot(*w_i, -d));
+                    out[3] = static_cast<float>(e.cos_i);
+                    out[4] = static_cast<float>((e.intensity.r + e.intensity.g + e.intensity.b) / i_sum);
+                }
+            }
+        }
+    }, 16);
+}
+
+std::size_t DipoleCache::bytes() const {
+    return sizeof(float) * (m_cos_o.size() + m_w_area.size() + m_w_e.size() + m_q_here.size() + m_light.size() +
+                            m_single.size()) +
+           sizeof(std::uint32_t) * m_pixel_begin.size();
+}
+
+void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const {
+    const std::size_t B = m_bins, L = m_lights, J = m_eta_nodes, K = m_dist_nodes, q_len = kM * 3;
+    const double cos_o = m_cos_o[r];
+    if (m.multiple) {
+        const float* q = &m_q_here[r * q_len];
+        double e_here[3] = {}, s_area[3] = {}, s_e[3] = {};
+        for (int mi = 0; mi < kM; ++mi)
+            for (int c = 0; c < 3; ++c) e_here[c] += pc.f[mi] * q[mi * 3 + c];
+        const float* wa = &m_w_area[r * B];
+        for (std::size_t b = 0; b < B; ++b)
+            for (int c = 0; c < 3; ++c) s_area[c] += pc.k[b * 3 + c] * wa[b];
+        const float* we = &m_w_e[r * B * q_len];
+        for (std::size_t j = 0; j < B * kM; ++j)
+            for (int c = 0; c < 3; ++c) s_e[c] += pc.g[j * 3 + c] * we[j * 3 + c];
+        const double scale = fresnel_ft(m.eta, cos_o) * pc.exit_scale;
+        for (int c = 0; c < 3; ++c)
+            out[c] += std::max(0.0, e_here[c] * (pc.rd_total[c] - s_area[c]) + s_e[c]) * scale;
+    }
+    if (m.specular) {
+        for (std::size_t l = 0; l < L; ++l) {
+            const float* li = &m_light[(r * L + l) * 5];
+            if (li[3] <= 0 || li[4] <= 0) continue;
+            const double w = fresnel_fr(m.eta, li[3]) * std::pow(static_cast<double>(li[4]), pc.alpha);
+            out += Rgb(li[0], li[1], li[2]) * w;
+        }
+    }
+    if (m.single && cos_o > 0) {
+        Rgb sum;
+        for (int side = 0; side < 2; ++side) {
+            const double wt = side == 0 ? 1 - pc.t : pc.t;
+            if (wt <= 0) continue;
+            const std::size_t j = static_cast<std::size_t>(pc.j0) + side;
+            const double eta = pc.eta_node[j];
+            Rgb lj;
+            for (std::size_t l = 0; l < L; ++l) {
+                const float* nd = &m_single[(((r * J + j) * L + l) * K) * kSingleFields];
+                double gk[64], integral[3] = {};
+                for (std::size_t k = 0; k < K; ++k) {
+                    const float* f = nd + k * kSingleFields;
+                    gk[k] = f[4] > 0 ? henyey_greenstein(f[2], m.g) * fresnel_ft(eta, f[3]) * f[4] : 0.0;
+                }
+                for (int c = 0; c < 3; ++c) {
+                    const double sigma_t = m.sigma_s[c] + m.sigma_a[c];
+                    double ea = std::exp(-sigma_t * nd[1]);
+                    for (std::size_t k = 0; k + 1 < K; ++k) {
+                        const float* a = nd + k * kSingleFields;
+                        const float* b = a + kSingleFields;
+                        const double eb = std::exp(-sigma_t * b[1]);
+                        if (gk[k] != 0 || gk[k + 1] != 0)
+                            integral[c] += (b[0] - a[0]) *
+                                           linear_exp_integral(gk[k], gk[k + 1], ea, eb, sigma_t * (b[1] - a[1]));
+                        ea = eb;
+                    }
+                }
+                const float* li = &m_light[(r * L + l) * 5];
+                for (int c = 0; c < 3; ++c) lj[c] += li[c] * integral[c];
+            }
+            const double ft_o = fresnel_ft(eta, cos_o);
+            for (int c = 0; c < 3; ++c) sum[c] += wt * m.sigma_s[c] * ft_o * lj[c];
+        }
+        out += sum;
+    }
+}
+
+void DipoleCache::shade(const DipoleMaterial& m, std::span<Rgb> out) const {
+    MATFIT_CHECK_EQ(out.size(), pixel_count());
+    MATFIT_CHECK_LE(static_cast<std::size_t>(m_dist_nodes), 64u);
+    if (m.single && (m.eta < m_opt.eta_min - 1e-12 || m.eta > m_opt.eta_max + 1e-12)) {
+        throw InternalError("DipoleCache: eta " + std::to_string(m.eta) + " outside the tabulated range [" +
+                            std::to_string(m_opt.eta_min) + ", " + std::to_string(m_opt.eta_max) + "]");
+    }
+    PerCandidate pc;
+    const std::size_t B = m_bins;
+    DipoleChannel ch[3] = {{m.sigma_s.r, m.sigma_a.r, m.g, m.eta},
+                           {m.sigma_s.g, m.sigma_a.g, m.g, m.eta},
+                           {m.sigma_s.b, m.sigma_a.b, m.g, m.eta}};
+    for (int mi = 0; mi < kM; ++mi) pc.f[mi] = m.diffuse_entry ? 1.0 : fresnel_ft(m.eta, fresnel_node(mi));
+    pc.k.resize(B * 3);
+    pc.g.resize(B * kM * 3);
+    for (int c = 0; c < 3; ++c) {
+        const double cap = near_field_rd_cap(ch[c], m_spacing_mm);
+        pc.rd_total[c] = ch[c].rd_total(m.eta);
+        for (std::size_t b = 0; b < B; ++b)
+            pc.k[b * 3 + c] = static_cast<float>(std::min(ch[c].rd(m_r0_mm * std::exp(m_log_step * b)), cap));
+    }
+    for (std::size_t b = 0; b < B; ++b)
+        for (int mi = 0; mi < kM; ++mi)
+            for (int c = 0; c < 3; ++c) pc.g[(b * kM + mi) * 3 + c] = static_cast<float>(pc.k[b * 3 + c] * pc.f[mi]);
+    pc.exit_scale = (m.diffuse_entry ? 1.0 - diffuse_fresnel_reflectance(m.eta) : 1.0) / kPi;
+    pc.alpha = phong_exponent(m.highlight_angle_deg);
+    for (int j = 0; j < m_eta_nodes; ++j)
+        pc.eta_node.push_back(m_eta_nodes == 1 ? m_opt.eta_min
+                                               : m_opt.eta_min + (m_opt.eta_max - m_opt.eta_min) * j / (m_eta_nodes - 1));
+    if (m_eta_nodes > 1) {
+        const double u = std::clamp((m.eta - m_opt.eta_min) / (m_opt.eta_max - m_opt.eta_min), 0.0, 1.0) * (m_eta_nodes - 1);
+        pc.j0 = std::min(m_eta_nodes - 2, static_cast<int>(u));
+        pc.t = u - pc.j0;
+    }
+    for (std::size_t p = 0; p < pixel_count(); ++p) {
+        Rgb sum;
+        for (std::uint32_t r = m_pixel_begin[p]; r < m_pixel_begin[p + 1]; ++r) {
+            Rgb v;
+            shade_record(r, m, pc, v);
+            sum += v;
+        }
+        out[p] = sum * m_sample_weight;
+    }
+}
+
+}  // namespace matfit

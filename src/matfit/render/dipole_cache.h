@@ -1,0 +1,79 @@
+// The fit's fast path for the translucent model: everything the material does not change is
+// computed once, so that shading a candidate costs a few small dot products per pixel.
+//
+// Multiple scattering. The octree cut of each shading point is fixed (area-weighted centroids,
+// material independent). Its entries are binned by distance onto B radii r_b spaced evenly in
+// log r (quadratic Lagrange weights, so sum_k w_k Rd(r_k) ~ sum_b W_b Rd(r_b) to third order in
+// the bin width), and the eta dependence of the irradiance is made linear by interpolating the
+// Fresnel transmittance on M fixed cosines c_m: Ft(eta, c) ~ sum_m Ft(eta, c_m) hat_m(c). Per
+// candidate, Rd(r_b) and Ft(eta, c_m) are computed once for all pixels; each pixel then needs
+// sum_b sum_m Rd(r_b) Ft(eta, c_m) W_bm (B x M x 3 multiply-adds).
+//
+// Single scattering. The refracted view ray, its exit and the light paths depend on eta only;
+// they are tabulated on J values of eta over the range the fit searches, at K+1 distances along
+// the ray (0, then evenly in log s up to where the ray leaves the object). Per candidate the
+// integral over s is exact for an exponent and a phase-Fresnel factor linear between nodes (exact
+// on a flat slab), and the result is interpolated linearly in eta between the two nearest nodes.
+//
+// Highlight: per light, v I_l, N.L and R.V.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "matfit/render/dipole.h"
+#include "matfit/render/ray_scene.h"
+#include "matfit/scene/scene.h"
+
+namespace matfit {
+
+struct DipoleCacheOptions {
+    double eta_min = 1.0, eta_max = 2.0;  // the range of eta candidates will have
+    int eta_nodes = 6;                    // J (1 when eta_min == eta_max)
+    int distance_nodes = 24;              // K
+    double min_distance_mm = 1e-3;        // first node after 0
+    int radius_bins = 64;                 // B
+};
+
+class DipoleCache {
+public:
+    static constexpr int kFresnelNodes = 8;  // M
+
+    // `pixels`: image indices (centre ray hits the object); samples_per_pixel as in RenderOptions.
+    DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
+                int samples_per_pixel, const DipoleOptions& options, const DipoleCacheOptions& cache_options);
+
+    // Radiance (before exposure) of every pixel, in the order given to the constructor.
+    void shade(const DipoleMaterial& m, std::span<Rgb> out) const;
+
+    std::size_t pixel_count() const { return m_pixel_begin.size() - 1; }
+    std::size_t bytes() const;  // memory held by the tables
+    double spacing_mm() const { return m_spacing_mm; }
+
+private:
+    struct PerCandidate;
+    void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const;
+
+    const Scene* m_scene;
+    DipoleCacheOptions m_opt;
+    double m_spacing_mm = 0;
+    std::size_t m_lights = 0;
+    int m_bins = 0, m_eta_nodes = 1, m_dist_nodes = 0;
+    double m_r0_mm = 0, m_log_step = 0;  // r_b = r0 exp(b log_step)
+
+    // A record is one camera sample that hits the object; pixel p owns records
+    // [m_pixel_begin[p], m_pixel_begin[p + 1]), each of weight 1 / samples_per_pixel.
+    std::vector<std::uint32_t> m_pixel_begin;
+    double m_sample_weight = 1;
+    std::vector<float> m_cos_o;     // per record
+    std::vector<float> m_w_area;    // per record, B: binned dA (mm^2)
+    std::vector<float> m_w_e;       // per record, B x M x 3: binned dA I_l c hat_m(c)
+    std::vector<float> m_q_here;    // per record, M x 3: the shading point's own I_l c hat_m(c)
+    std::vector<float> m_light;     // per record and light: I_l (3), N.L, R.V (0 where unlit)
+    // Single scattering, per record, eta node, light and distance node: s (mm), s + s'_i (mm),
+    // the phase cosine, cos theta_i, and I_l(x_i) / I_l(x_o) (0 where no light arrives).
+    std::vector<float> m_single;
+};
+
+}  // namespace matfit

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "matfit/core/rng.h"
+#include "matfit/render/renderer.h"
+#include "matfit/scene/scene_io.h"
+
+namespace matfit {
+
+// A random material inside the fit's search box, coefficients log-uniform.
+static DipoleMaterial random_material(Rng& rng) {
+    auto log_uniform = [&](double lo, double hi) { return std::exp(rng.uniform(std::log(lo), std::log(hi))); };
+    DipoleMaterial m;
+    m.eta = rng.uniform(1.0, 2.0);
+    m.g = rng.uniform(-0.9, 0.9);
+    for (int c = 0; c < 3; ++c) {
+        m.sigma_s[c] = log_uniform(0.01, 100);
+        m.sigma_a[c] = log_uniform(1e-4, 10);
+    }
+    m.highlight_angle_deg = rng.uniform(0.5, 60);
+    return m;
+}
+
+static double rms_relative(const Image& a, const Image& b, std::span<const std::uint32_t> pixels) {
+    double num = 0, den = 0;
+    for (std::uint32_t p : pixels) {
+        const Rgb x = a.at(p), y = b.at(p);
+        for (int c = 0; c < 3; ++c) {
+            num += (x[c] - y[c]) * (x[c] - y[c]);
+            den += y[c] * y[c];
+        }
+    }
+    return std::sqrt(num / den);
+}
+
+struct CacheCase {
+    const char* name;
+    Scene scene;
+};
+
+static Scene small_bunny() {
+    Scene s = load_scene(std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json");
+    s.camera.width = s.camera.height = 48;
+    return s;
+}
+
+static Scene sphere_scene() {
+    Scene s;
+    s.camera.eye = {0, 0, 80};
+    s.camera.fov_y_deg = 35;
+    s.camera.width = s.camera.height = 40;
+    s.shapes.push_back(Sphere{{0, 0, 0}, 20});
+    s.lights.push_back(PointLight{{60, 40, 60}, Rgb(6000, 5000, 4000)});
+    s.lights.push_back(DirectionalLight{{-1, 0, -0.3}, Rgb(0.2, 0.2, 0.3)});
+    return s;
+}
+
+// The fit's tabulated path against the reference renderer at random materials over the whole search
+// box, each component separately and together, same points (spacing) for both.
+TEST(DipoleCache, MatchesTheReferenceRendererAcrossTheBounds) {
+    // RMS relative error bounds per component (docs/models.md, "Fit path accuracy").
+    const char* names[4] = {"multiple", "single", "specular", "all"};
+    const double tol[4] = {0.01, 0.03, 1e-5, 0.01};
+    for (const auto& [name, scene] : {CacheCase{"sphere", sphere_scene()}, CacheCase{"bunny", small_bunny()}}) {
+        const RayScene rays(scene);
+        const auto pixels = visible_pixels(scene, rays);
+        RenderOptions opt;
+        opt.dipole.spacing_mm = 1.0;
+        opt.dipole.single.samples = 128;
+        const ShadingCache cache(scene, rays, pixels, DipoleMaterial{}, opt);
+        Rng rng(7, 0, 0, 0);
+        double worst[4] = {};
+        for (int trial = 0; trial < 6; ++trial) {
+            DipoleMaterial m = random_material(rng);
+            for (int comp = 0; comp < 4; ++comp) {
+                m.multiple = comp == 0 || comp == 3;
+                m.single = comp == 1 || comp == 3;
+                m.specular = comp == 2 || comp == 3;
+                const double err = rms_relative(cache.image(m), render(scene, rays, m, opt), pixels);
+                worst[comp] = std::max(worst[comp], err);
+                EXPECT_LT(err, tol[comp]) << name << " trial " << trial << " " << names[comp] << ": eta " << m.eta
+                                          << " g " << m.g << " sigma_s " << m.sigma_s.r << "," << m.sigma_s.g << ","
+                                          << m.sigma_s.b << " sigma_a " << m.sigma_a.r << "," << m.sigma_a.g << ","
+                                          << m.sigma_a.b;
+            }
+        }
+        std::printf("%s: worst RMS relative error of the cache: multiple %.4f, single %.4f, specular %.2e, all %.4f\n",
+                    name, worst[0], worst[1], worst[2], worst[3]);
+    }
+}
+
+}  // namespace matfit
