@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <tuple>
 
 #include "commands.h"
 #include "matfit/core/error.h"
@@ -30,6 +31,26 @@ std::string progress_name(int generation) {
     return buf;
 }
 
+// --components "multiple,single" and --entry-transmission, as the material file's fields.
+DipoleMaterial dipole_components(const std::string& list, const std::string& entry) {
+    DipoleMaterial m;
+    if (!list.empty()) {
+        m.multiple = m.single = m.specular = false;
+        std::stringstream ss(list);
+        for (std::string c; std::getline(ss, c, ',');) {
+            if (c == "multiple") m.multiple = true;
+            else if (c == "single") m.single = true;
+            else if (c == "specular") m.specular = true;
+            else throw InputError("--components: unknown component '" + c + "' (expected multiple, single, specular)");
+        }
+        if (!m.multiple && !m.single && !m.specular) throw InputError("--components: expected at least one component");
+    }
+    if (!entry.empty() && entry != "fresnel" && entry != "diffuse")
+        throw InputError("--entry-transmission: '" + entry + "': expected 'fresnel' or 'diffuse'");
+    m.diffuse_entry = entry == "diffuse";
+    return m;
+}
+
 }  // namespace
 
 int run_fit(const FitArgs& args) {
@@ -40,6 +61,12 @@ int run_fit(const FitArgs& args) {
         throw InputError("--init: '" + args.init + "': expected 'paper' or 'random'");
     if (args.spp < 1) throw InputError("--spp: expected at least 1 sample per pixel");
     ParameterSpace space = ParameterSpace::for_model(args.model);
+    if (args.model == "dipole") {
+        space = ParameterSpace::dipole(dipole_components(args.components, args.entry_transmission));
+    } else if (!args.components.empty() || !args.entry_transmission.empty()) {
+        throw InputError(std::string(args.components.empty() ? "--entry-transmission" : "--components") +
+                         ": only the dipole model has components (use --model dipole)");
+    }
     for (const auto& f : args.fixes) space.fix(f);
     if (space.free_indices().empty()) throw InputError("--fix: every parameter is fixed; nothing to fit");
     std::vector<double> truth;
@@ -58,7 +85,13 @@ int run_fit(const FitArgs& args) {
         throw InputError(args.scene + ": the object covers no pixel of the camera" +
                          std::string(mask.empty() ? "" : " inside the mask"));
     const Material model_tag = space.to_material(space.expand(space.free_paper_initial()));
-    const ShadingCache cache(scene, rays, pixels, model_tag, RenderOptions{.samples_per_pixel = args.spp});
+    RenderOptions render_options{.samples_per_pixel = args.spp};
+    apply_dipole_args(args.dipole, render_options);
+    if (space.model() == "dipole") {
+        warn_open_meshes(scene);
+        std::tie(render_options.dipole_cache.eta_min, render_options.dipole_cache.eta_max) = space.range("eta");
+    }
+    const ShadingCache cache(scene, rays, pixels, model_tag, render_options);
     const ImageObjective objective(cache, space, target);
     const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -105,10 +138,13 @@ int run_fit(const FitArgs& args) {
     Json res;
     res["model"] = space.model();
     res["material"] = material_to_json(fitted);
+    res["unused"] = Json::array();
     for (std::size_t i = 0; i < params.size(); ++i) {
         res["parameters"][params[i].name] = best[i];
-        if (space.is_fixed(i)) res["fixed"][params[i].name] = best[i];
+        if (space.is_unused(i)) res["unused"].push_back(params[i].name);
+        else if (space.is_fixed(i)) res["fixed"][params[i].name] = best[i];
     }
+    if (const std::size_t bytes = cache.dipole_bytes()) res["cache_mib"] = static_cast<double>(bytes) / (1 << 20);
     res["final_error"] = result.best_error;
     res["evaluations"] = result.evaluations;
     res["generations"] = result.generations;
@@ -137,6 +173,7 @@ int run_fit(const FitArgs& args) {
     int pct_n = 0;
     if (!truth.empty()) {
         for (std::size_t i = 0; i < params.size(); ++i) {
+            if (space.is_unused(i)) continue;
             res["truth"][params[i].name] = truth[i];
             if (truth[i] != 0) {
                 const double pct = 100.0 * std::abs(best[i] - truth[i]) / std::abs(truth[i]);
@@ -152,11 +189,15 @@ int run_fit(const FitArgs& args) {
     write_text_atomic((out / "result.json").string(), res.dump(2) + "\n");
 
     // Summary table on stdout.
-    std::printf("%-8s %12s", "param", "fit");
+    std::printf("%-9s %12s", "param", "fit");
     if (!truth.empty()) std::printf(" %12s %10s", "truth", "error %");
     std::printf("\n");
     for (std::size_t i = 0; i < params.size(); ++i) {
-        std::printf("%-8s %12.6g", params[i].name.c_str(), best[i]);
+        if (space.is_unused(i)) {
+            std::printf("%-9s %12s\n", params[i].name.c_str(), "unused");
+            continue;
+        }
+        std::printf("%-9s %12.6g", params[i].name.c_str(), best[i]);
         if (!truth.empty()) {
             std::printf(" %12.6g", truth[i]);
             if (space.is_fixed(i)) std::printf(" %10s", "fixed");

@@ -7,13 +7,30 @@
 
 #include "matfit/optim/ga.h"
 
+namespace matfit {
+struct Scene;
+struct RenderOptions;
+}
+
 namespace matfit::app {
+
+// Accuracy settings of the translucent model (Jensen-Buhler hierarchy, single scattering).
+struct DipoleArgs {
+    double max_solid_angle = 0.02;  // steradians
+    double max_spacing_mm = 1.0;
+    int single_samples = 16;        // reference renderer only
+};
+// Checks the values (InputError naming the flag) and copies them into `options`.
+void apply_dipole_args(const DipoleArgs& args, RenderOptions& options);
+// Warns once per open mesh (boundary edges) when the translucent model will render it.
+void warn_open_meshes(const Scene& scene);
 
 struct RenderArgs {
     std::string scene, material, output;
     int spp = 1;
     int png_bits = 8;
     int threads = 0;
+    DipoleArgs dipole;
 };
 int run_render(const RenderArgs& args);
 
@@ -21,6 +38,9 @@ struct FitArgs {
     std::string scene, target, model = "phong", outdir, truth, mask;
     std::string init = "paper";          // paper (Table 2) or random
     std::vector<std::string> fixes;      // NAME=VALUE
+    std::string components;              // dipole: comma-separated subset of multiple,single,specular
+    std::string entry_transmission;      // dipole: fresnel (default) or diffuse
+    DipoleArgs dipole;
     optim::GaOptions ga;
     int spp = 1;
     int threads = 0;

@@ -26,6 +26,14 @@ void add_ga_options(CLI::App* cmd, optim::GaOptions& ga) {
     cmd->add_option("--seed", ga.seed, "random seed")->capture_default_str();
 }
 
+void add_dipole_options(CLI::App* cmd, app::DipoleArgs& d) {
+    cmd->add_option("--max-solid-angle", d.max_solid_angle,
+                    "translucent: use an octree node whole below this solid angle, sr (0 = brute force)")
+        ->capture_default_str();
+    cmd->add_option("--max-spacing", d.max_spacing_mm, "translucent: largest irradiance point spacing, mm")
+        ->capture_default_str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -41,12 +49,19 @@ int main(int argc, char** argv) {
     rc->add_option("--spp", render.spp, "samples per pixel")->capture_default_str()->check(CLI::Range(1, 4096));
     rc->add_option("--png-bits", render.png_bits, "PNG bit depth (8 or 16)")->capture_default_str()->check(CLI::IsMember({8, 16}));
     rc->add_option("--threads", render.threads, "worker threads (0 = all cores)")->capture_default_str();
+    add_dipole_options(rc, render.dipole);
+    rc->add_option("--single-samples", render.dipole.single_samples,
+                   "translucent: distances per channel of the single-scattering estimate")->capture_default_str();
 
     app::FitArgs fit;
     auto* fc = app.add_subcommand("fit", "fit a material to a target image with the paper's genetic algorithm");
     fc->add_option("scene", fit.scene, "scene JSON file")->required();
     fc->add_option("target", fit.target, "target image (.png/.jpg: sRGB LDR; .exr/.pfm/.hdr: linear)")->required();
-    fc->add_option("--model", fit.model, "reflectance model: phong")->capture_default_str();
+    fc->add_option("--model", fit.model, "reflectance model: phong or dipole")->capture_default_str();
+    fc->add_option("--components", fit.components,
+                   "dipole: comma-separated subset of multiple,single,specular (default all three)");
+    fc->add_option("--entry-transmission", fit.entry_transmission, "dipole: fresnel (default) or diffuse");
+    add_dipole_options(fc, fit.dipole);
     fc->add_option("-o,--outdir", fit.outdir, "output folder")->required();
     fc->add_option("--truth", fit.truth, "ground-truth material (reports percent error per parameter)");
     fc->add_option("--mask", fit.mask, "image restricting the objective to its bright pixels");
@@ -61,7 +76,7 @@ int main(int argc, char** argv) {
     app::DemoArgs demo;
     auto* dc = app.add_subcommand("demo", "render the built-in bunny scene with a known material and fit it back");
     dc->add_option("-o,--outdir", demo.outdir, "output folder")->capture_default_str();
-    dc->add_option("--model", demo.model, "phong")->capture_default_str();
+    dc->add_option("--model", demo.model, "phong or dipole")->capture_default_str();
     dc->add_option("--seed", demo.seed, "random seed")->capture_default_str();
     dc->add_option("--threads", demo.threads, "worker threads (0 = all cores)")->capture_default_str();
 

@@ -45,6 +45,24 @@ TEST(GaOperators, MutationStaysWithinRangeAndBounds) {
     }
 }
 
+TEST(GaOperators, LogScaleGenesMutateByAnAbsoluteStep) {
+    BoxBounds b = box(2, -10, 10);
+    b.log_scale = {true, false};
+    double lo = 1e9, hi = -1e9;
+    for (int trial = 0; trial < 2000; ++trial) {
+        std::vector<double> g{0.0, 0.0};  // ln q = 0 (q = 1): a relative step could not move it
+        Rng rng(5, trial);
+        mutate(g, b, 1.0, 0.3, rng);
+        lo = std::min(lo, g[0]);
+        hi = std::max(hi, g[0]);
+        EXPECT_LE(std::abs(g[1]), 0.3 * 0.2 + 1e-12);  // the linear gene keeps the floor rule
+    }
+    EXPECT_GE(lo, -0.3 - 1e-12);
+    EXPECT_LE(hi, 0.3 + 1e-12);
+    EXPECT_LT(lo, -0.29);  // the whole +-range is used
+    EXPECT_GT(hi, 0.29);
+}
+
 TEST(GaOperators, MutationProbabilityZeroChangesNothing) {
     std::vector<double> g{0.5, 0.25};
     Rng rng(1);

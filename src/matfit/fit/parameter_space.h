@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <utility>
 #include <span>
 #include <string>
 #include <vector>
@@ -18,13 +19,19 @@ struct ParameterInfo {
     double lower, upper;   // search bounds, physical units
     double paper_initial;  // the paper's Table 2
     std::string unit;      // for reports
+    bool log = false;      // searched as ln(value): coefficients that span decades
 };
 
 class ParameterSpace {
 public:
     // The Phong model: kd_r, kd_g, kd_b in [0, 1], ks in [0, 1], b_deg in [0.5, 60].
     static ParameterSpace phong();
-    // By model name ("phong"); throws InputError for an unknown one.
+    // The translucent model (paper section 3.1.2): eta [1, 2], g [-0.9, 0.9], sigma_s_{r,g,b}
+    // [0.01, 100] and sigma_a_{r,g,b} [1e-4, 10] per mm (searched in log space), b_deg [0.5, 60].
+    // `components` supplies the components and entry convention of every material it builds;
+    // parameters that none of its components uses are left out of the search (unused()).
+    static ParameterSpace dipole(const DipoleMaterial& components = {});
+    // By model name ("phong", "dipole"); throws InputError for an unknown one.
     static ParameterSpace for_model(const std::string& model);
 
     const std::string& model() const { return m_model; }
@@ -37,14 +44,20 @@ public:
     // Parses "NAME=VALUE" (the --fix flag).
     void fix(const std::string& assignment);
     bool is_fixed(std::size_t i) const { return m_fixed[i].has_value(); }
+    // Not used by the chosen components (held at the paper's initial value, not searched).
+    bool is_unused(std::size_t i) const { return m_unused[i]; }
 
     // The free parameters, in order: what the optimiser searches.
     std::vector<std::size_t> free_indices() const;
+    // The optimiser's box and start, in search coordinates (ln of log-scale parameters).
     optim::BoxBounds free_bounds() const;
     std::vector<double> free_paper_initial() const;
 
-    // Full vector (every parameter) from the free one, with the fixed values filled in.
+    // Full vector (every parameter, physical units) from the free one in search coordinates, with
+    // the fixed values filled in.
     std::vector<double> expand(std::span<const double> free) const;
+    // The range a parameter can take in this fit: its bounds, or [v, v] when fixed.
+    std::pair<double, double> range(const std::string& name) const;
     Material to_material(std::span<const double> full) const;
     std::vector<double> from_material(const Material& m) const;  // full vector
 
@@ -55,6 +68,8 @@ private:
     std::string m_model;
     std::vector<ParameterInfo> m_params;
     std::vector<std::optional<double>> m_fixed;
+    std::vector<bool> m_unused;
+    DipoleMaterial m_components;  // dipole: components and entry convention of built materials
 };
 
 }  // namespace matfit

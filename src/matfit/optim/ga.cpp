@@ -39,7 +39,9 @@ void mutate(std::vector<double>& genes, const BoxBounds& bounds, double probabil
     for (std::size_t j = 0; j < genes.size(); ++j) {
         if (!(rng.uniform() < probability)) continue;
         const double u = rng.uniform(-range, range);
-        const double scale = std::max(std::abs(genes[j]), 0.01 * (bounds.upper[j] - bounds.lower[j]));
+        // A log-scale gene x = ln q: the paper's relative step q (1 + u) becomes x + u, a factor e^u.
+        const double scale =
+            bounds.is_log(j) ? 1.0 : std::max(std::abs(genes[j]), 0.01 * (bounds.upper[j] - bounds.lower[j]));
         genes[j] = std::clamp(genes[j] + u * scale, bounds.lower[j], bounds.upper[j]);
     }
 }

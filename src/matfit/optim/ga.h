@@ -5,7 +5,9 @@
 //  - a descendant is, with probability `crossover`, a one-point crossover of two survivors
 //    (genes [0, k) of one, [k, n) of the other), else a copy of one survivor;
 //  - then each gene mutates with probability `mutation` by a uniform relative change in
-//    +-`mutation_range` of its value, clamped to the bounds;
+//    +-`mutation_range` of its value, clamped to the bounds (a gene that is a logarithm,
+//    BoxBounds::log_scale, moves by an absolute step in +-range: the same relative change of the
+//    quantity it stands for);
 //  - stop after `generations`, at `target_error`, or after `time_limit_s`, whichever is first.
 // Determinism: every random draw comes from a stream keyed by (seed, generation, individual),
 // and a generation's evaluations are independent, so results do not depend on thread count.

@@ -11,6 +11,11 @@ namespace matfit::optim {
 
 struct BoxBounds {
     std::vector<double> lower, upper;
+    // Optional, per gene: true where the gene is the natural logarithm of a positive quantity that
+    // spans decades. Such a gene has no natural zero, so a relative step means nothing for it;
+    // methods that step relative to a gene's value step by an absolute amount there instead.
+    std::vector<bool> log_scale;
+    bool is_log(std::size_t j) const { return j < log_scale.size() && log_scale[j]; }
     std::size_t dimension() const { return lower.size(); }
 };
 

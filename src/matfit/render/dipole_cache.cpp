@@ -17,7 +17,7 @@ namespace matfit {
 namespace {
 
 constexpr int kM = DipoleCache::kFresnelNodes;
-constexpr int kSingleFields = 5;  // s, s + s'_i, phase cosine, cos theta_i, intensity ratio
+constexpr int kSingleFields = 4;  // s, s + s'_i, phase cosine, Ft(eta_j, cos theta_i) I_l(x_i) / I_l(x_o)
 
 // Fresnel interpolation cosines c_m = (m / (M - 1))^2: denser towards grazing, where Ft falls
 // steeply (max error of the interpolated c Ft(eta, c) below 0.5% of its maximum for eta in [1, 2]).
@@ -139,6 +139,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_q_here.assign(nr * q_len, 0.f);
     m_light.assign(nr * L * 5, 0.f);
     m_single.assign(nr * J * L * K * kSingleFields, 0.f);
+    m_single_exit.assign(nr * J, 0.f);
+    m_single_lit.assign(nr * J * L, 0);
     const auto& nodes = tree.nodes();
 
     parallel_for(nr, [&](std::size_t r) {
@@ -208,6 +210,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             const auto inward = refract(-to_eye, hit.normal, eta);
             if (!inward) continue;
             const Vec3 d = *inward;
+            m_single_exit[r * J + j] = static_cast<float>(fresnel_ft(eta, cos_o));
             double s_end = 2 * diag_mm;
             if (const auto back = rays.intersect(Ray{rays.offset_origin(hit, d), d})) s_end = std::min(s_end, back->t * mm);
             // Nodes: 0, then half evenly in log s from min_distance_mm (the mean free paths of dense
@@ -225,7 +228,6 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                     float* out = &m_single[((((r * J + j) * L + l) * K) + k) * kSingleFields];
                     out[0] = static_cast<float>(s_mm);
                     out[1] = static_cast<float>(s_mm);
-                    out[3] = 1.f;
                     const LightEntry e = light_entry(scene, rays, hit, d, s_mm / mm, l, lit[l]);
                     const double i_sum = i_here[l].r + i_here[l].g + i_here[l].b;
                     if (!e.found || i_sum <= 0) continue;
@@ -233,8 +235,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                     if (!w_i) continue;
                     out[1] = static_cast<float>(s_mm + refracted_distance(e.straight * mm, e.cos_i, eta));
                     out[2] = static_cast<float>(dot(*w_i, -d));
-                    out[3] = static_cast<float>(e.cos_i);
-                    out[4] = static_cast<float>((e.intensity.r + e.intensity.g + e.intensity.b) / i_sum);
+                    out[3] = static_cast<float>(fresnel_ft(eta, e.cos_i) * (e.intensity.r + e.intensity.g + e.intensity.b) / i_sum);
+                    if (out[3] > 0) m_single_lit[(r * J + j) * L + l] = 1;
                 }
             }
         }
@@ -243,8 +245,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
 
 std::size_t DipoleCache::bytes() const {
     return sizeof(float) * (m_cos_o.size() + m_w_area.size() + m_w_e.size() + m_q_here.size() + m_light.size() +
-                            m_single.size()) +
-           sizeof(std::uint32_t) * m_pixel_begin.size();
+                            m_single.size() + m_single_exit.size()) +
+           m_single_lit.size() + sizeof(std::uint32_t) * m_pixel_begin.size();
 }
 
 void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const {
@@ -274,40 +276,37 @@ void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const Per
         }
     }
     if (m.single && cos_o > 0) {
-        Rgb sum;
-        for (int side = 0; side < 2; ++side) {
-            const double wt = side == 0 ? 1 - pc.t : pc.t;
-            if (wt <= 0) continue;
-            const std::size_t j = static_cast<std::size_t>(pc.j0) + side;
-            const double eta = pc.eta_node[j];
-            Rgb lj;
-            for (std::size_t l = 0; l < L; ++l) {
-                const float* nd = &m_single[(((r * J + j) * L + l) * K) * kSingleFields];
-                double gk[64], integral[3] = {};
-                for (std::size_t k = 0; k < K; ++k) {
-                    const float* f = nd + k * kSingleFields;
-                    gk[k] = f[4] > 0 ? henyey_greenstein(f[2], m.g) * fresnel_ft(eta, f[3]) * f[4] : 0.0;
-                }
-                for (int c = 0; c < 3; ++c) {
-                    const double sigma_t = m.sigma_s[c] + m.sigma_a[c];
-                    double ea = std::exp(-sigma_t * nd[1]);
-                    for (std::size_t k = 0; k + 1 < K; ++k) {
-                        const float* a = nd + k * kSingleFields;
-                        const float* b = a + kSingleFields;
-                        const double eb = std::exp(-sigma_t * b[1]);
-                        if (gk[k] != 0 || gk[k + 1] != 0)
-                            integral[c] += (b[0] - a[0]) *
-                                           linear_exp_integral(gk[k], gk[k + 1], ea, eb, sigma_t * (b[1] - a[1]));
-                        ea = eb;
-                    }
-                }
-                const float* li = &m_light[(r * L + l) * 5];
-                for (int c = 0; c < 3; ++c) lj[c] += li[c] * integral[c];
+        // The tables of the two eta nodes around eta, interpolated node by node, then integrated.
+        const std::size_t j0 = static_cast<std::size_t>(pc.j0), j1 = J > 1 ? j0 + 1 : j0;
+        const double t = J > 1 ? pc.t : 0.0;
+        const double ft_o = (1 - t) * m_single_exit[r * J + j0] + t * m_single_exit[r * J + j1];
+        for (std::size_t l = 0; l < L; ++l) {
+            if (!m_single_lit[(r * J + j0) * L + l] && !m_single_lit[(r * J + j1) * L + l]) continue;
+            const float* n0 = &m_single[(((r * J + j0) * L + l) * K) * kSingleFields];
+            const float* n1 = &m_single[(((r * J + j1) * L + l) * K) * kSingleFields];
+            double sk[64], hk[64], gk[64];
+            for (std::size_t k = 0; k < K; ++k) {
+                const float* f0 = n0 + k * kSingleFields;
+                const float* f1 = n1 + k * kSingleFields;
+                sk[k] = (1 - t) * f0[0] + t * f1[0];
+                hk[k] = (1 - t) * f0[1] + t * f1[1];
+                const double w = (1 - t) * f0[3] + t * f1[3];
+                gk[k] = w > 0 ? henyey_greenstein((1 - t) * f0[2] + t * f1[2], m.g) * w : 0.0;
             }
-            const double ft_o = fresnel_ft(eta, cos_o);
-            for (int c = 0; c < 3; ++c) sum[c] += wt * m.sigma_s[c] * ft_o * lj[c];
+            const float* li = &m_light[(r * L + l) * 5];
+            for (int c = 0; c < 3; ++c) {
+                const double sigma_t = m.sigma_s[c] + m.sigma_a[c];
+                double integral = 0, ea = std::exp(-sigma_t * hk[0]);
+                for (std::size_t k = 0; k + 1 < K; ++k) {
+                    const double eb = std::exp(-sigma_t * hk[k + 1]);
+                    if (gk[k] != 0 || gk[k + 1] != 0)
+                        integral += (sk[k + 1] - sk[k]) *
+                                    linear_exp_integral(gk[k], gk[k + 1], ea, eb, sigma_t * (hk[k + 1] - hk[k]));
+                    ea = eb;
+                }
+                out[c] += m.sigma_s[c] * ft_o * li[c] * integral;
+            }
         }
-        out += sum;
     }
 }
 

@@ -31,7 +31,7 @@ namespace matfit {
 struct DipoleCacheOptions {
     double eta_min = 1.0, eta_max = 2.0;  // the range of eta candidates will have
     int eta_nodes = 6;                    // J (1 when eta_min == eta_max)
-    int distance_nodes = 24;              // K
+    int distance_nodes = 32;              // K
     double min_distance_mm = 1e-3;        // first node after 0
     int radius_bins = 64;                 // B
 };
@@ -72,8 +72,12 @@ private:
     std::vector<float> m_q_here;    // per record, M x 3: the shading point's own I_l c hat_m(c)
     std::vector<float> m_light;     // per record and light: I_l (3), N.L, R.V (0 where unlit)
     // Single scattering, per record, eta node, light and distance node: s (mm), s + s'_i (mm),
-    // the phase cosine, cos theta_i, and I_l(x_i) / I_l(x_o) (0 where no light arrives).
+    // the phase cosine, and Ft(eta_j, cos theta_i) I_l(x_i) / I_l(x_o) (0 where no light arrives);
+    // per record and eta node Ft(eta_j, cos theta_o); per record, eta node and light whether any
+    // node receives light.
     std::vector<float> m_single;
+    std::vector<float> m_single_exit;
+    std::vector<std::uint8_t> m_single_lit;
 };
 
 }  // namespace matfit
