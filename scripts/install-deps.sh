@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev   # bench/
   libpng-dev         # writing 8- and 16-bit PNG (stb_image_write has no 16-bit output)
+  libnlopt-cxx-dev   # NLopt: BOBYQA and Nelder-Mead local refinement after the GA
 )
 
 missing=()

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -25,48 +26,121 @@ constexpr const char* kSphereScene = R"({
   "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]
 })";
 
-}  // namespace
+// The translucent fallback: a 40 mm sphere lit from the front and from behind.
+constexpr const char* kTranslucentSphereScene = R"({
+  "camera": {"type": "perspective", "eye": [0, 0, 4], "look_at": [0, 0, 0], "up": [0, 1, 0],
+             "fov_y_deg": 35, "width": 128, "height": 128},
+  "lights": [{"type": "point", "position": [3, 3, 4], "intensity": [6, 6, 6]},
+             {"type": "point", "position": [0.5, 1, -3], "intensity": [6, 6, 6]}],
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}],
+  "unit_mm": 20
+})";
 
-int run_demo(const DemoArgs& args) {
-    if (args.model != "phong") throw InputError("--model: '" + args.model + "': the demo supports 'phong'");
-    ThreadLimit limit(args.threads);
-    std::filesystem::create_directories(args.outdir);
-    const std::filesystem::path out(args.outdir);
+// The paper's Table 3 (marble): the truth and its final percent errors after 50 generations.
+struct Table3Row {
+    const char* name;
+    double paper_error;
+};
+constexpr Table3Row kTable3[] = {{"eta", 9.7},        {"g", 0.3},          {"b_deg", 7.6},
+                                 {"sigma_s_r", 5.1},  {"sigma_s_g", 2.9},  {"sigma_s_b", 3.0},
+                                 {"sigma_a_r", 226.2}, {"sigma_a_g", 123.4}, {"sigma_a_b", 2.1}};
 
-    const std::filesystem::path bunny = std::filesystem::path(MATFIT_SCENES_DIR) / "bunny" / "scene.json";
-    std::string scene_path = bunny.string();
-    if (!std::filesystem::exists(bunny)) {
-        scene_path = (out / "sphere_scene.json").string();
-        write_text_atomic(scene_path, kSphereScene);
-        std::fprintf(stderr, "matfit demo: %s not found; using a built-in sphere scene\n", bunny.string().c_str());
-    }
-    const PhongMaterial truth{.kd = {0.7, 0.4, 0.2}, .ks = 0.3, .highlight_angle_deg = 15};
+std::string scene_or_fallback(const std::string& name, const std::string& fallback_json, const std::filesystem::path& out) {
+    const std::filesystem::path p = std::filesystem::path(MATFIT_SCENES_DIR) / "bunny" / name;
+    if (std::filesystem::exists(p)) return p.string();
+    const std::string path = (out / "sphere_scene.json").string();
+    write_text_atomic(path, fallback_json);
+    std::fprintf(stderr, "matfit demo: %s not found; using a built-in sphere scene\n", p.string().c_str());
+    return path;
+}
+
+// Renders the truth to target.exr/.png, then fits it with the paper's GA settings.
+int render_and_fit(const DemoArgs& args, const std::filesystem::path& out, const std::string& scene_path,
+                   const Material& truth, const std::string& model, FitOutcome* outcome) {
     const std::string truth_path = (out / "truth.json").string();
     write_material(truth_path, truth);
-
     const Scene scene = load_scene(scene_path);
     const RayScene rays(scene);
     const std::string target = (out / "target.exr").string();
+    if (model == "dipole") warn_open_meshes(scene);
     const Image target_image = render(scene, rays, truth);
     write_image(target, target_image);
     write_image((out / "target.png").string(), target_image);
-    std::printf("matfit demo: scene %s, truth kd=[0.7, 0.4, 0.2] ks=0.3 b=15 deg, target %s\n", scene_path.c_str(),
-                target.c_str());
-    std::printf("fitting with the paper's GA (40 individuals, 50 generations, probabilities 0.8, Table 2 start)...\n");
-    std::fflush(stdout);
-
     FitArgs fit;
     fit.scene = scene_path;
     fit.target = target;
-    fit.model = "phong";
+    fit.model = model;
     fit.outdir = (out / "fit").string();
     fit.truth = truth_path;
     fit.ga.seed = args.seed;
     fit.threads = args.threads;
     fit.quiet = true;
-    const int rc = run_fit(fit);
+    if (model == "dipole") fit.optimizer = "ga+bobyqa";
+    return run_fit(fit, outcome);
+}
+
+int run_dipole_demo(const DemoArgs& args, const std::filesystem::path& out) {
+    const std::string scene_path = scene_or_fallback("translucent.json", kTranslucentSphereScene, out);
+    DipoleMaterial truth;  // the paper's Table 3 marble
+    truth.eta = 1.5;
+    truth.g = 0.5;
+    truth.sigma_s = {2.19, 2.62, 3.0};
+    truth.sigma_a = {0.0021, 0.0041, 0.0071};
+    truth.highlight_angle_deg = 20;
+    std::printf("matfit demo --model dipole: scene %s, the paper's Table 3 marble (eta 1.5, g 0.5, sigma_s "
+                "[2.19 2.62 3.0], sigma_a [0.0021 0.0041 0.0071] per mm, b 20 deg)\n",
+                scene_path.c_str());
+    std::printf("fitting 9 parameters with the paper's GA (40 individuals, 50 generations, probabilities 0.8, "
+                "Table 2 start), then BOBYQA (NLopt) from its best...\n");
+    std::fflush(stdout);
+    FitOutcome fo;
+    const int rc = render_and_fit(args, out, scene_path, truth, "dipole", &fo);
+    if (rc != 0) return rc;
+    // The paper's Table 3: the best individual's parameters as the generations go by.
+    std::printf("\nTable 3 (this run): the GA's best by generation, its percent error, then after BOBYQA; "
+                "last column: the paper's percent error after its 50 generations\n");
+    std::printf("%-10s %9s %9s", "parameter", "truth", "initial");
+    const int last = static_cast<int>(fo.best.size()) - 1;
+    std::vector<int> gens;
+    for (int g = 10; g <= last; g += 10) gens.push_back(g);
+    if (gens.empty() || gens.back() != last) gens.push_back(last);
+    for (int g : gens) std::printf("   gen %-4d", g);
+    std::printf(" %8s %10s %8s %8s\n", "GA %", "+bobyqa", "final %", "paper %");
+    auto pct = [](double fit, double truth) { return 100.0 * std::abs(fit - truth) / truth; };
+    for (const auto& row : kTable3) {
+        std::size_t i = 0;
+        while (i < fo.names.size() && fo.names[i] != row.name) ++i;
+        if (i == fo.names.size()) continue;
+        std::printf("%-10s %9.4g %9.4g", row.name, fo.truth[i], fo.best[0][i]);
+        for (int g : gens) std::printf(" %10.5g", fo.best[g][i]);
+        std::printf(" %8.1f %10.5g %8.2f %8.1f\n", pct(fo.best[last][i], fo.truth[i]), fo.final[i],
+                    pct(fo.final[i], fo.truth[i]), row.paper_error);
+    }
     std::printf("images: %s (target), %s/best.png (fit), %s/gen_*.png (every 10 generations)\n",
-                (out / "target.png").string().c_str(), fit.outdir.c_str(), fit.outdir.c_str());
+                (out / "target.png").string().c_str(), (out / "fit").string().c_str(), (out / "fit").string().c_str());
+    return 0;
+}
+
+}  // namespace
+
+int run_demo(const DemoArgs& args) {
+    if (args.model != "phong" && args.model != "dipole")
+        throw InputError("--model: '" + args.model + "': expected 'phong' or 'dipole'");
+    ThreadLimit limit(args.threads);
+    std::filesystem::create_directories(args.outdir);
+    const std::filesystem::path out(args.outdir);
+    if (args.model == "dipole") return run_dipole_demo(args, out);
+
+    const std::string scene_path = scene_or_fallback("scene.json", kSphereScene, out);
+    const PhongMaterial truth{.kd = {0.7, 0.4, 0.2}, .ks = 0.3, .highlight_angle_deg = 15};
+    std::printf("matfit demo: scene %s, truth kd=[0.7, 0.4, 0.2] ks=0.3 b=15 deg, target %s\n", scene_path.c_str(),
+                (out / "target.exr").string().c_str());
+    std::printf("fitting with the paper's GA (40 individuals, 50 generations, probabilities 0.8, Table 2 start)...\n");
+    std::fflush(stdout);
+    const int rc = render_and_fit(args, out, scene_path, truth, "phong", nullptr);
+    const std::string fit_dir = (out / "fit").string();
+    std::printf("images: %s (target), %s/best.png (fit), %s/gen_*.png (every 10 generations)\n",
+                (out / "target.png").string().c_str(), fit_dir.c_str(), fit_dir.c_str());
     return rc;
 }
 

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <optional>
 #include <tuple>
 
 #include "commands.h"
@@ -12,6 +13,7 @@
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
 #include "matfit/fit/parameter_space.h"
+#include "matfit/optim/local.h"
 #include "matfit/render/material_io.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
@@ -53,13 +55,28 @@ DipoleMaterial dipole_components(const std::string& list, const std::string& ent
 
 }  // namespace
 
-int run_fit(const FitArgs& args) {
+int run_fit(const FitArgs& args, FitOutcome* outcome) {
     ThreadLimit limit(args.threads);
     // Validate every flag before any work.
     if (const std::string err = args.ga.validate(); !err.empty()) throw InputError("--" + err);
     if (args.init != "paper" && args.init != "random")
         throw InputError("--init: '" + args.init + "': expected 'paper' or 'random'");
     if (args.spp < 1) throw InputError("--spp: expected at least 1 sample per pixel");
+    // --optimizer: an optional GA stage, then an optional NLopt stage.
+    bool use_ga = true;
+    std::optional<optim::LocalMethod> local;
+    {
+        std::string name = args.optimizer;
+        if (name.rfind("ga+", 0) == 0) name = name.substr(3);
+        else if (name == "ga") name.clear();
+        else use_ga = false;
+        if (!name.empty()) {
+            if (name != "bobyqa" && name != "nelder-mead")
+                throw InputError("--optimizer: '" + args.optimizer +
+                                 "': expected ga, bobyqa, nelder-mead, ga+bobyqa or ga+nelder-mead");
+            local = optim::local_method_from_name(name);
+        }
+    }
     ParameterSpace space = ParameterSpace::for_model(args.model);
     if (args.model == "dipole") {
         space = ParameterSpace::dipole(dipole_components(args.components, args.entry_transmission));
@@ -112,7 +129,41 @@ int run_fit(const FitArgs& args) {
         return true;
     };
     const std::vector<double> initial = args.init == "paper" ? space.free_paper_initial() : std::vector<double>{};
-    const optim::GaResult result = run_ga(objective, space.free_bounds(), initial, args.ga, callback);
+    const optim::BoxBounds bounds = space.free_bounds();
+    optim::GaResult result;
+    if (use_ga) {
+        optim::GaOptions ga = args.ga;
+        if (args.max_evaluations > 0) ga.max_evaluations = args.max_evaluations;
+        result = run_ga(objective, bounds, initial, ga, callback);
+    } else {
+        // No GA: the local method starts from the Table 2 point or one uniform draw in the box.
+        result.best = initial;
+        if (result.best.empty()) {
+            Rng rng(args.ga.seed, 0, 0, 0x1417);
+            for (std::size_t j = 0; j < bounds.dimension(); ++j) result.best.push_back(rng.uniform(bounds.lower[j], bounds.upper[j]));
+        }
+        result.stop_reason = "skipped";
+    }
+    std::optional<optim::LocalResult> polish;
+    if (local) {
+        optim::LocalOptions lo;
+        lo.method = *local;
+        const std::size_t used = result.evaluations;
+        lo.max_evaluations = args.max_evaluations > 0 ? (args.max_evaluations > used ? args.max_evaluations - used : 0) : 1000;
+        if (lo.max_evaluations > 0) {
+            polish = refine_local(objective, bounds, result.best, lo);
+            if (!args.quiet)
+                std::fprintf(stderr, "%s: %zu evaluations, error %.6e -> %.6e (%s), %.2fs\n", optim::local_method_name(*local),
+                             polish->evaluations, polish->start_error, polish->best_error, polish->stop_reason.c_str(),
+                             polish->seconds);
+            if (polish->best_error <= result.best_error || !use_ga) {
+                result.best = polish->best;
+                result.best_error = polish->best_error;
+            }
+            result.evaluations += polish->evaluations;
+            result.seconds += polish->seconds;
+        }
+    }
 
     // Outputs.
     const std::vector<double> best = space.expand(result.best);
@@ -120,7 +171,7 @@ int run_fit(const FitArgs& args) {
     const std::filesystem::path out(args.outdir);
     write_material((out / "material.json").string(), fitted);
     write_image((out / "best.png").string(), cache.image(fitted));
-    if (args.progress_every > 0 && result.generations % args.progress_every != 0)
+    if (args.progress_every > 0 && !result.history.empty() && result.generations % args.progress_every != 0)
         write_progress(result.history.back());
 
     std::ostringstream csv;
@@ -158,7 +209,8 @@ int run_fit(const FitArgs& args) {
     if (!args.mask.empty()) res["mask"] = args.mask;
     res["samples_per_pixel"] = args.spp;
     res["threads"] = args.threads > 0 ? args.threads : hardware_threads();
-    res["optimizer"] = {{"method", "ga"},
+    res["optimizer"] = {{"method", args.optimizer},
+                        {"max_evaluations", args.max_evaluations},
                         {"init", args.init},
                         {"population", args.ga.population},
                         {"generations", args.ga.generations},
@@ -169,6 +221,13 @@ int run_fit(const FitArgs& args) {
                         {"target_error", args.ga.target_error},
                         {"time_limit_s", args.ga.time_limit_s},
                         {"seed", args.ga.seed}};
+    if (polish)
+        res["optimizer"]["local"] = {{"method", optim::local_method_name(*local)},
+                                     {"evaluations", polish->evaluations},
+                                     {"start_error", polish->start_error},
+                                     {"final_error", polish->best_error},
+                                     {"stop_reason", polish->stop_reason},
+                                     {"seconds", polish->seconds}};
     double pct_sum = 0;
     int pct_n = 0;
     if (!truth.empty()) {
@@ -187,6 +246,20 @@ int run_fit(const FitArgs& args) {
         if (pct_n) res["mean_percent_error"] = pct_sum / pct_n;
     }
     write_text_atomic((out / "result.json").string(), res.dump(2) + "\n");
+
+    if (outcome) {
+        outcome->names.clear();
+        outcome->searched.clear();
+        for (std::size_t i = 0; i < params.size(); ++i) {
+            outcome->names.push_back(params[i].name);
+            outcome->searched.push_back(!space.is_fixed(i));
+        }
+        outcome->best.clear();
+        for (const auto& g : result.history) outcome->best.push_back(space.expand(g.best));
+        outcome->truth = truth;
+        outcome->final = best;
+        outcome->local_method = polish ? optim::local_method_name(*local) : "";
+    }
 
     // Summary table on stdout.
     std::printf("%-9s %12s", "param", "fit");

@@ -42,14 +42,26 @@ struct FitArgs {
     std::string entry_transmission;      // dipole: fresnel (default) or diffuse
     DipoleArgs dipole;
     optim::GaOptions ga;
+    std::string optimizer = "ga";        // ga, bobyqa, nelder-mead, ga+bobyqa, ga+nelder-mead
+    std::size_t max_evaluations = 0;     // all stages together; 0: the GA's generations, then 1000 local
     int spp = 1;
     int threads = 0;
     int progress_every = 10;             // write gen_NNN.png every this many generations (0 = never)
     bool quiet = false;                  // no per-generation progress on stderr
 };
 
+// What a fit found, for callers that report on it (the demo's Table 3).
+struct FitOutcome {
+    std::vector<std::string> names;                 // every parameter of the model
+    std::vector<bool> searched;                     // false: fixed or unused
+    std::vector<std::vector<double>> best;          // the GA's best after each generation (index = generation)
+    std::vector<double> final;                      // the result (after a local stage, if any)
+    std::string local_method;                       // empty: no local stage ran
+    std::vector<double> truth;                      // with --truth
+};
+
 // Runs the fit, writes OUTDIR, prints the summary table; returns the exit code.
-int run_fit(const FitArgs& args);
+int run_fit(const FitArgs& args, FitOutcome* outcome = nullptr);
 
 struct DemoArgs {
     std::string outdir = "demo-out";

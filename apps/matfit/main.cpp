@@ -71,6 +71,12 @@ int main(int argc, char** argv) {
     fc->add_option("--threads", fit.threads, "worker threads (0 = all cores)")->capture_default_str();
     fc->add_option("--progress-every", fit.progress_every, "write gen_NNN.png every N generations (0 = never)")->capture_default_str();
     fc->add_flag("-q,--quiet", fit.quiet, "no per-generation progress on stderr");
+    fc->add_option("--optimizer", fit.optimizer,
+                   "ga (the paper's), bobyqa or nelder-mead (NLopt, local), ga+bobyqa, ga+nelder-mead (GA, then polish)")
+        ->capture_default_str();
+    fc->add_option("--max-evaluations", fit.max_evaluations,
+                   "objective evaluations for all stages together (0: the GA's generations, then 1000 local)")
+        ->capture_default_str();
     add_ga_options(fc, fit.ga);
 
     app::DemoArgs demo;

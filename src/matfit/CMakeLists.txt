@@ -25,8 +25,9 @@ matfit_module(render
   PRIVATE_DEPS embree)
 
 matfit_module(optim
-  SOURCES optim/ga.cpp
-  DEPS matfit::core)
+  SOURCES optim/ga.cpp optim/local.cpp
+  DEPS matfit::core
+  PRIVATE_DEPS PkgConfig::NLOPT)
 
 matfit_module(fit
   SOURCES fit/objective.cpp fit/parameter_space.cpp

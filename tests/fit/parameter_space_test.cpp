@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "matfit/core/error.h"
 #include "matfit/fit/parameter_space.h"
 #include "test_util.h"
@@ -35,6 +37,61 @@ TEST(ParameterSpace, BadFixesAreInputErrors) {
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("b_deg=90"); }),
               "--fix: b_deg=90: expected a highlight angle in (0, 90) degrees");
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("ks=-1"); }), "--fix: ks=-1: expected a value >= 0");
+}
+
+TEST(ParameterSpace, DipoleHasNineParametersTable2StartAndLogCoefficients) {
+    const ParameterSpace s = ParameterSpace::dipole();
+    ASSERT_EQ(s.size(), 9u);
+    const optim::BoxBounds b = s.free_bounds();
+    ASSERT_EQ(b.dimension(), 9u);
+    // Coefficients are searched as ln(value): the box is [ln lo, ln hi] and the GA sees them as log genes.
+    EXPECT_DOUBLE_EQ(b.lower[2], std::log(0.01));
+    EXPECT_DOUBLE_EQ(b.upper[5], std::log(10.0));
+    EXPECT_TRUE(b.is_log(2) && b.is_log(7) && !b.is_log(0) && !b.is_log(8));
+    // Table 2: eta 1.3, g 0, sigma 1 (ln 1 = 0), b 10 deg; expand returns physical values.
+    const auto init = s.expand(s.free_paper_initial());
+    EXPECT_EQ(init, (std::vector<double>{1.3, 0, 1, 1, 1, 1, 1, 1, 10}));
+    std::vector<double> genes(9, 0.0);
+    genes[5] = std::log(0.0021);
+    genes[0] = 1.5;
+    const auto m = std::get<DipoleMaterial>(s.to_material(s.expand(genes)));
+    EXPECT_NEAR(m.sigma_a.r, 0.0021, 1e-15);
+    EXPECT_EQ(m.eta, 1.5);
+    EXPECT_EQ(s.from_material(m), s.expand(genes));
+}
+
+TEST(ParameterSpace, DipoleComponentsLeaveUnusedParametersOut) {
+    DipoleMaterial only_medium;
+    only_medium.specular = false;
+    const ParameterSpace a = ParameterSpace::dipole(only_medium);
+    EXPECT_TRUE(a.is_unused(8));  // b_deg shapes only the highlight
+    EXPECT_EQ(a.free_indices().size(), 8u);
+    DipoleMaterial only_highlight;
+    only_highlight.multiple = only_highlight.single = false;
+    ParameterSpace h = ParameterSpace::dipole(only_highlight);
+    EXPECT_EQ(h.free_indices(), (std::vector<std::size_t>{0, 8}));  // eta (Fresnel) and b
+    EXPECT_EQ(testing::message_of<InputError>([&] { h.fix("g=0.2"); }),
+              "--fix: g is not used by the chosen components (add 'multiple' or 'single')");
+    // The built material carries the components.
+    const auto m = std::get<DipoleMaterial>(h.to_material(h.expand(std::vector<double>{1.4, 15})));
+    EXPECT_FALSE(m.multiple || m.single);
+    EXPECT_TRUE(m.specular);
+}
+
+TEST(ParameterSpace, DipoleFixesAreCheckedPerParameter) {
+    ParameterSpace s = ParameterSpace::dipole();
+    s.fix("sigma_a=0.01");  // the three channels
+    s.fix("g=0");
+    EXPECT_EQ(s.free_indices(), (std::vector<std::size_t>{0, 2, 3, 4, 8}));
+    EXPECT_EQ(s.range("eta"), std::make_pair(1.0, 2.0));
+    s.fix("eta=1.45");
+    EXPECT_EQ(s.range("eta"), std::make_pair(1.45, 1.45));
+    EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("eta=0.9"); }),
+              "--fix: eta=0.9: expected a relative index of refraction >= 1");
+    EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("g=1"); }), "--fix: g=1: expected a mean cosine in (-1, 1)");
+    EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("sigma_s_r=0"); }),
+              "--fix: sigma_s_r=0: expected a scattering coefficient > 0 (per mm)");
+    EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("sigma_x=1"); }).rfind("--fix: unknown parameter 'sigma_x'", 0), 0u);
 }
 
 }  // namespace matfit

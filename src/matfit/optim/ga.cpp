@@ -135,6 +135,10 @@ GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::
     while (go_on && generation < options.generations) {
         if (options.target_error > 0 && pop.front().error <= options.target_error) { result.stop_reason = "target_error"; break; }
         if (options.time_limit_s > 0 && elapsed() >= options.time_limit_s) { result.stop_reason = "time_limit"; break; }
+        if (options.max_evaluations > 0 && evaluations + replaced > options.max_evaluations) {
+            result.stop_reason = "evaluations";
+            break;
+        }
         ++generation;
         for (std::size_t i = survivors; i < pop_size; ++i) {
             Rng rng(options.seed, static_cast<std::uint64_t>(generation), i);

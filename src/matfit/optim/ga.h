@@ -32,6 +32,7 @@ struct GaOptions {
     double mutation_range = 0.3;  // largest relative change of a mutated gene (paper: +-30%)
     double target_error = 0;      // stop once the best error is <= this; 0 = never
     double time_limit_s = 0;      // stop after this many seconds; 0 = no limit
+    std::size_t max_evaluations = 0;  // stop before a generation that would exceed this; 0 = no limit
     std::uint64_t seed = 1;
 
     // Empty when valid, else "field: value: what is expected".
@@ -51,7 +52,7 @@ struct GaResult {
     double best_error = 0;
     std::size_t evaluations = 0;
     int generations = 0;             // generations completed after the initial one
-    std::string stop_reason;         // "generations", "target_error", "time_limit", "interrupted"
+    std::string stop_reason;         // "generations", "target_error", "time_limit", "evaluations", "interrupted"
     double seconds = 0;
     std::vector<GaGeneration> history;
 };

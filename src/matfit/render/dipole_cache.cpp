@@ -63,6 +63,7 @@ struct DipoleCache::PerCandidate {
     int j0 = 0;
     double t = 0;                          // eta = (1 - t) eta_j0 + t eta_j0+1
     std::vector<double> eta_node;
+    double sigma_t_min = 0;                // smallest extinction over the channels
 };
 
 DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
@@ -284,6 +285,7 @@ void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const Per
             if (!m_single_lit[(r * J + j0) * L + l] && !m_single_lit[(r * J + j1) * L + l]) continue;
             const float* n0 = &m_single[(((r * J + j0) * L + l) * K) * kSingleFields];
             const float* n1 = &m_single[(((r * J + j1) * L + l) * K) * kSingleFields];
+            // Nodes deeper than 30 mean free paths of the clearest channel (exp < 1e-13) add nothing.
             double sk[64], hk[64], gk[64];
             for (std::size_t k = 0; k < K; ++k) {
                 const float* f0 = n0 + k * kSingleFields;
@@ -291,15 +293,18 @@ void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const Per
                 sk[k] = (1 - t) * f0[0] + t * f1[0];
                 hk[k] = (1 - t) * f0[1] + t * f1[1];
                 const double w = (1 - t) * f0[3] + t * f1[3];
-                gk[k] = w > 0 ? henyey_greenstein((1 - t) * f0[2] + t * f1[2], m.g) * w : 0.0;
+                gk[k] = w > 0 && pc.sigma_t_min * hk[k] <= 30
+                            ? henyey_greenstein((1 - t) * f0[2] + t * f1[2], m.g) * w
+                            : 0.0;
             }
             const float* li = &m_light[(r * L + l) * 5];
             for (int c = 0; c < 3; ++c) {
                 const double sigma_t = m.sigma_s[c] + m.sigma_a[c];
-                double integral = 0, ea = std::exp(-sigma_t * hk[0]);
+                auto attenuation = [&](double h) { return sigma_t * h > 30 ? 0.0 : std::exp(-sigma_t * h); };
+                double integral = 0, ea = attenuation(hk[0]);
                 for (std::size_t k = 0; k + 1 < K; ++k) {
-                    const double eb = std::exp(-sigma_t * hk[k + 1]);
-                    if (gk[k] != 0 || gk[k + 1] != 0)
+                    const double eb = attenuation(hk[k + 1]);
+                    if ((gk[k] != 0 || gk[k + 1] != 0) && (ea != 0 || eb != 0))
                         integral += (sk[k + 1] - sk[k]) *
                                     linear_exp_integral(gk[k], gk[k + 1], ea, eb, sigma_t * (hk[k + 1] - hk[k]));
                     ea = eb;
@@ -336,6 +341,7 @@ void DipoleCache::shade(const DipoleMaterial& m, std::span<Rgb> out) const {
             for (int c = 0; c < 3; ++c) pc.g[(b * kM + mi) * 3 + c] = static_cast<float>(pc.k[b * 3 + c] * pc.f[mi]);
     pc.exit_scale = (m.diffuse_entry ? 1.0 - diffuse_fresnel_reflectance(m.eta) : 1.0) / kPi;
     pc.alpha = phong_exponent(m.highlight_angle_deg);
+    pc.sigma_t_min = std::min({m.sigma_s.r + m.sigma_a.r, m.sigma_s.g + m.sigma_a.g, m.sigma_s.b + m.sigma_a.b});
     for (int j = 0; j < m_eta_nodes; ++j)
         pc.eta_node.push_back(m_eta_nodes == 1 ? m_opt.eta_min
                                                : m_opt.eta_min + (m_opt.eta_max - m_opt.eta_min) * j / (m_eta_nodes - 1));
