@@ -1,3 +1,5 @@
-add_executable(phong_benchmark phong_benchmark.cpp)
-target_link_libraries(phong_benchmark PRIVATE matfit::fit benchmark::benchmark matfit_warnings)
-target_compile_definitions(phong_benchmark PRIVATE MATFIT_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+foreach(name phong_benchmark dipole_benchmark)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE matfit::fit benchmark::benchmark matfit_warnings)
+  target_compile_definitions(${name} PRIVATE MATFIT_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+endforeach()

@@ -6,6 +6,7 @@
 #include "matfit/fit/objective.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
+#include "bench_util.h"
 
 #ifndef MATFIT_SCENES_DIR
 #define MATFIT_SCENES_DIR "scenes"
@@ -34,14 +35,8 @@ Fixture& fixture() {
 
 void BM_PhongCandidate_ReferenceRender(benchmark::State& state) {
     Fixture& f = fixture();
-    for (auto _ : state) {
-        const Image img = render(f.scene, f.rays, f.candidate);
-        double sum = 0;
-        for (std::uint32_t p : f.pixels)
-            sum += squared_distance(to_ycbcr(encode_for_comparison(img.at(p), false)),
-                                    to_ycbcr(srgb_encode(f.target.image.at(p))));
-        benchmark::DoNotOptimize(sum);
-    }
+    for (auto _ : state)
+        benchmark::DoNotOptimize(bench::reference_error(f.scene, f.rays, f.candidate, f.target, f.pixels));
     state.counters["pixels"] = static_cast<double>(f.pixels.size());
 }
 

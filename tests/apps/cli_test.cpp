@@ -89,6 +89,22 @@ TEST_F(Cli, RenderThenFitWritesEveryOutput) {
     EXPECT_EQ(r.code, 0) << r.out;
 }
 
+TEST_F(Cli, DipoleSameSeedSameResultWhateverTheThreadCount) {
+    const std::string mat = testing::write_file(dir / "marble.json", R"({"preset": "marble"})");
+    const std::string target = (dir / "t.exr").string();
+    ASSERT_EQ(run("render " + scene + " --material " + mat + " -o " + target).code, 0);
+    std::string materials[2];
+    for (int t = 1; t <= 2; ++t) {
+        const auto out = dir / ("fit" + std::to_string(t));
+        const CliRun r = run("fit " + scene + " " + target + " -o " + out.string() +
+                             " --model dipole --population 8 --generations 3 --optimizer ga+bobyqa --max-evaluations 60 -q --threads " +
+                             std::to_string(t));
+        ASSERT_EQ(r.code, 0) << r.out;
+        materials[t - 1] = read(out / "material.json");
+    }
+    EXPECT_EQ(materials[0], materials[1]);
+}
+
 TEST_F(Cli, SameSeedSameResultWhateverTheThreadCount) {
     const std::string target = (dir / "t.png").string();
     ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
@@ -142,7 +158,40 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{"fit SCENE TARGET -o DIR/out --init clever", "--init: 'clever': expected 'paper' or 'random'"},
         BadRun{"fit SCENE TARGET -o DIR/out --truth DIR/none.json", "none.json: file not found"},
         BadRun{"fit SCENE TARGET -o DIR/out --mask DIR/small.exr", "small.exr: cannot read EXR"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --components multiple,glow",
+               "--components: unknown component 'glow' (expected multiple, single, specular)"},
+        BadRun{"fit SCENE TARGET -o DIR/out --entry-transmission diffuse",
+               "--entry-transmission: only the dipole model has components (use --model dipole)"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --entry-transmission pbrt",
+               "--entry-transmission: 'pbrt': expected 'fresnel' or 'diffuse'"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --fix eta=0.8",
+               "--fix: eta=0.8: expected a relative index of refraction >= 1"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --components multiple --fix b_deg=10",
+               "--fix: b_deg is not used by the chosen components (add 'specular')"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-spacing 0", "--max-spacing: expected a point spacing > 0 (mm)"},
+        BadRun{"fit SCENE TARGET -o DIR/out --optimizer cmaes",
+               "--optimizer: 'cmaes': expected ga, bobyqa, nelder-mead, ga+bobyqa or ga+nelder-mead"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipol", "--model: unknown model 'dipol' (expected 'phong' or 'dipole'); did you mean 'dipole'?"},
         BadRun{"frobnicate", "frobnicate"}));
+
+TEST_F(Cli, DipoleFitReportsUnusedParametersAndTheLocalStage) {
+    const std::string mat = testing::write_file(dir / "marble.json", R"({"preset": "marble", "components": ["multiple", "single"]})");
+    const std::string target = (dir / "t.exr").string();
+    ASSERT_EQ(run("render " + scene + " --material " + mat + " -o " + target).code, 0);
+    const auto out = dir / "out";
+    const CliRun r = run("fit " + scene + " " + target + " -o " + out.string() + " --model dipole --components multiple,single" +
+                         " --population 6 --generations 2 --optimizer ga+nelder-mead --max-evaluations 40 -q --truth " + mat);
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("b_deg           unused"), std::string::npos) << r.out;
+    const Json res = Json::parse(read(out / "result.json"));
+    EXPECT_EQ(res["unused"], Json::array({"b_deg"}));
+    EXPECT_FALSE(res["percent_error"].contains("b_deg"));
+    EXPECT_EQ(res["material"]["components"], Json::array({"multiple", "single"}));
+    EXPECT_EQ(res["optimizer"]["local"]["method"], "nelder-mead");
+    EXPECT_EQ(res["evaluations"].get<int>(), 40);  // the budget covers both stages
+    EXPECT_LE(res["final_error"].get<double>(), res["optimizer"]["local"]["start_error"].get<double>());
+    for (const char* f : {"material.json", "history.csv", "best.png", "gen_000.png"}) EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+}
 
 TEST_F(Cli, TargetOfTheWrongSizeIsRefused) {
     const std::string other = testing::write_file(dir / "other.json", std::string(kScene).replace(
@@ -151,6 +200,23 @@ TEST_F(Cli, TargetOfTheWrongSizeIsRefused) {
     const CliRun r = run("fit " + scene + " " + (dir / "t50.exr").string() + " -o " + (dir / "out").string());
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.out.find("target is 50x40 but the camera is 48x40"), std::string::npos) << r.out;
+}
+
+// The issue's translucent acceptance case, through the demo: the paper's Table 3 marble (eta 1.5,
+// g 0.5, sigma_s [2.19 2.62 3.0], sigma_a [0.0021 0.0041 0.0071], b 20) on the bunny (128x128,
+// scenes/bunny/translucent.json), fitted with the paper's GA then BOBYQA: eta, sigma_s and b within
+// 10%, sigma_a within 20%. docs/models.md gives what the GA alone reaches.
+TEST(CliDemo, DipoleMarbleOnTheBunnyWithinTheIssuesBounds) {
+    const auto dir = testing::temp_dir();
+    const CliRun r = run("demo --model dipole -o " + (dir / "demo").string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("Table 3"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("gen 50"), std::string::npos) << r.out;
+    const Json res = Json::parse(read(dir / "demo" / "fit" / "result.json"));
+    for (const char* p : {"eta", "sigma_s_r", "sigma_s_g", "sigma_s_b", "b_deg"})
+        EXPECT_LT(res["percent_error"][p].get<double>(), 10.0) << p;
+    for (const char* p : {"sigma_a_r", "sigma_a_g", "sigma_a_b"}) EXPECT_LT(res["percent_error"][p].get<double>(), 20.0) << p;
+    EXPECT_LE(res["evaluations"].get<int>(), 2601);  // the GA's 1,601 and at most 1,000 for BOBYQA
 }
 
 TEST(CliDemo, RunsAndPrintsTheTable) {

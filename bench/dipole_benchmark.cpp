@@ -1,0 +1,74 @@
+// Per-candidate cost of the translucent fit on the translucent bunny (128x128, three point
+// lights): the fit's path (DipoleCache + fused Y'CbCr error) against the baseline of rendering
+// each candidate with the reference renderer (Jensen-Buhler octree + single-scattering rays),
+// measured in the same process.
+#include <benchmark/benchmark.h>
+
+#include "matfit/fit/objective.h"
+#include "matfit/render/renderer.h"
+#include "matfit/scene/scene_io.h"
+#include "bench_util.h"
+
+#ifndef MATFIT_SCENES_DIR
+#define MATFIT_SCENES_DIR "scenes"
+#endif
+
+namespace {
+
+using namespace matfit;
+
+DipoleMaterial table3_marble() {
+    DipoleMaterial m;
+    m.eta = 1.5;
+    m.g = 0.5;
+    m.sigma_s = {2.19, 2.62, 3.0};
+    m.sigma_a = {0.0021, 0.0041, 0.0071};
+    m.highlight_angle_deg = 20;
+    return m;
+}
+
+struct Fixture {
+    Scene scene = load_scene(std::string(MATFIT_SCENES_DIR) + "/bunny/translucent.json");
+    RayScene rays{scene};
+    DipoleMaterial truth = table3_marble();
+    DipoleMaterial candidate = DipoleMaterial{};  // Table 2: eta 1.3, g 0, sigma 1, b 10
+    Target target{"bunny.exr", render(scene, rays, truth), false};
+    std::vector<std::uint32_t> pixels = visible_pixels(scene, rays);
+    ShadingCache cache{scene, rays, pixels, truth};
+    ParameterSpace space = ParameterSpace::dipole();
+    ImageObjective objective{cache, space, target};
+};
+
+Fixture& fixture() {
+    static Fixture f;
+    return f;
+}
+
+void BM_DipoleCandidate_ReferenceRender(benchmark::State& state) {
+    Fixture& f = fixture();
+    for (auto _ : state)
+        benchmark::DoNotOptimize(bench::reference_error(f.scene, f.rays, f.candidate, f.target, f.pixels));
+    state.counters["pixels"] = static_cast<double>(f.pixels.size());
+}
+
+void BM_DipoleCandidate_Cached(benchmark::State& state) {
+    Fixture& f = fixture();
+    for (auto _ : state) benchmark::DoNotOptimize(f.objective.error(f.candidate));
+    state.counters["pixels"] = static_cast<double>(f.pixels.size());
+    state.counters["cache_MiB"] = static_cast<double>(f.cache.dipole_bytes()) / (1 << 20);
+}
+
+void BM_DipoleSetup(benchmark::State& state) {
+    Fixture& f = fixture();
+    for (auto _ : state) {
+        ShadingCache cache(f.scene, f.rays, f.pixels, f.truth);
+        benchmark::DoNotOptimize(cache.size());
+    }
+}
+
+}  // namespace
+
+BENCHMARK(BM_DipoleCandidate_ReferenceRender)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DipoleCandidate_Cached)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DipoleSetup)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
