@@ -29,6 +29,7 @@ static DipoleMaterial marble() {
     m.eta = 1.5;
     m.g = 0.5;
     m.specular = false;
+    m.single = false;  // these tests are about the multiple-scattering sum
     return m;
 }
 
@@ -118,6 +119,31 @@ TEST(DipoleHierarchy, ConvergesAsTheSpacingShrinks) {
     const double e_coarse = rms_relative(coarse, fine), e_mid = rms_relative(mid, fine);
     EXPECT_LT(e_mid, e_coarse);
     EXPECT_LT(e_mid, 0.02);
+}
+
+TEST(DipoleHierarchy, TheFitsFixedSpacingHoldsAcrossTheSearchBounds) {
+    // A fit shares one point set (1 mm) among candidates whose 1/sigma'_t runs from 0.01 mm to
+    // 100 mm. Against 0.25 mm points, at the corners of the search box and for marble.
+    const Scene s = lit_sphere(10);
+    const RayScene rays(s);
+    DipoleOptions o;
+    struct Medium { Rgb sigma_s, sigma_a; };
+    for (const Medium& med : {Medium{{100, 50, 20}, {10, 1, 0.1}},          // opaque: 1/sigma'_t 0.01-0.05 mm
+                              Medium{{0.05, 0.02, 0.01}, {1e-4, 1e-3, 1e-2}},  // clear: 1/sigma'_t 20-100 mm
+                              Medium{{2.19, 2.62, 3.0}, {0.0021, 0.0041, 0.0071}}}) {
+        DipoleMaterial m = marble();
+        m.g = 0;
+        m.sigma_s = med.sigma_s;
+        m.sigma_a = med.sigma_a;
+        auto shade_all = [&](double spacing) {
+            DipoleRenderer r(s, rays, spacing, o);
+            r.set_material(m);
+            std::vector<Rgb> out;
+            for (const auto& hit : probes(rays, 10, 80)) out.push_back(r.shade(hit, normalize(s.camera.eye - hit.position)));
+            return out;
+        };
+        EXPECT_LT(rms_relative(shade_all(1.0), shade_all(0.25)), 0.01) << "sigma_s " << med.sigma_s.r << " sigma_a " << med.sigma_a.r;
+    }
 }
 
 TEST(DipoleHierarchy, EveryPointIsInExactlyOneLeafAndAggregatesAddUp) {
