@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "matfit/core/color.h"
 
 namespace matfit {
@@ -24,6 +27,20 @@ TEST(Srgb, ExtendedCurveIsMonotoneAboveOne) {
         EXPECT_GT(e, prev);
         prev = e;
     }
+}
+
+TEST(Srgb, TableVersionStaysWithinItsStatedError) {
+    // Dense sampling, including points between table nodes and the knee at 0.0031308.
+    double worst = 0;
+    for (int i = 0; i <= 2'000'000; ++i) {
+        const double v = i / 2'000'000.0;
+        worst = std::max(worst, std::abs(srgb_encode_fast(v) - srgb_encode(v)));
+    }
+    EXPECT_LT(worst, 2e-5);
+    EXPECT_GT(worst, 0.0);  // it is an approximation
+    EXPECT_EQ(srgb_encode_fast(-0.5), 0.0);
+    EXPECT_EQ(srgb_encode_fast(2.5), srgb_encode(2.5));  // exact above 1
+    EXPECT_NEAR(srgb_encode_fast(1.0), 1.0, 1e-12);
 }
 
 TEST(YCbCr, Bt601Matrix) {

@@ -53,6 +53,14 @@ inline double srgb_decode(double encoded) {
 }
 
 inline EncodedRgb srgb_encode(const Rgb& c) { return {srgb_encode(c.r), srgb_encode(c.g), srgb_encode(c.b)}; }
+
+// The sRGB curve from a table: 4,097 samples on [0, 1], linear interpolation between them; the
+// exact curve above 1. Absolute error below 2e-5 on [0, 1] (tested against srgb_encode; an 8-bit
+// code is 3.9e-3), for the objective's per-pixel encoding, where pow() dominated.
+double srgb_encode_fast(double linear);
+inline EncodedRgb srgb_encode_fast(const Rgb& c) {
+    return {srgb_encode_fast(c.r), srgb_encode_fast(c.g), srgb_encode_fast(c.b)};
+}
 inline Rgb srgb_decode(const EncodedRgb& c) { return {srgb_decode(c.r), srgb_decode(c.g), srgb_decode(c.b)}; }
 
 inline Rgb clamp01(const Rgb& c) {

@@ -43,19 +43,19 @@ ImageObjective::ImageObjective(const ShadingCache& cache, const ParameterSpace& 
     m_target.reserve(cache.size());
     for (std::uint32_t p : cache.pixels()) {
         const Rgb v = target.image.at(p);
-        const EncodedRgb e = target.ldr ? EncodedRgb{v.r, v.g, v.b} : srgb_encode(v);
+        const EncodedRgb e = target.ldr ? EncodedRgb{v.r, v.g, v.b} : encode_for_comparison(v, false);
         m_target.push_back(to_ycbcr(e));
     }
 }
 
 double ImageObjective::error(const Material& m) const {
     if (m_target.empty()) return 0;
-    thread_local std::vector<Rgb> radiance;
-    radiance.resize(m_target.size());
-    m_cache.shade(m, radiance);
+    // Fused: each block of shaded pixels is compared while in cache; no candidate image is kept.
     double sum = 0;
-    for (std::size_t k = 0; k < m_target.size(); ++k)
-        sum += squared_distance(to_ycbcr(encode_for_comparison(radiance[k], m_ldr)), m_target[k]);
+    m_cache.shade_blocks(m, [&](std::size_t begin, std::span<const Rgb> block) {
+        for (std::size_t k = 0; k < block.size(); ++k)
+            sum += squared_distance(to_ycbcr(encode_for_comparison(block[k], m_ldr)), m_target[begin + k]);
+    });
     return sum / static_cast<double>(m_target.size());
 }
 

@@ -29,9 +29,10 @@ Target load_target(const std::string& path, const Camera& camera);
 // The pixels the objective averages over: visible (centre ray hits) and, if a mask is given, inside it.
 std::vector<std::uint32_t> objective_pixels(std::span<const std::uint32_t> visible, std::span<const std::uint8_t> mask);
 
-// Display encoding as the objective applies it to a linear value (after exposure).
+// Display encoding as the objective applies it to a linear value (after exposure): the sRGB curve
+// from its table (srgb_encode_fast, within 2e-5 of the exact curve), clamped first for LDR targets.
 inline EncodedRgb encode_for_comparison(const Rgb& linear, bool ldr) {
-    return srgb_encode(ldr ? clamp01(linear) : linear);
+    return srgb_encode_fast(ldr ? clamp01(linear) : linear);
 }
 
 class ImageObjective final : public optim::Objective {

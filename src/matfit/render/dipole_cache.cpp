@@ -315,14 +315,14 @@ void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const Per
     }
 }
 
-void DipoleCache::shade(const DipoleMaterial& m, std::span<Rgb> out) const {
-    MATFIT_CHECK_EQ(out.size(), pixel_count());
+std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const DipoleMaterial& m) const {
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_dist_nodes), 64u);
     if (m.single && (m.eta < m_opt.eta_min - 1e-12 || m.eta > m_opt.eta_max + 1e-12)) {
         throw InternalError("DipoleCache: eta " + std::to_string(m.eta) + " outside the tabulated range [" +
                             std::to_string(m_opt.eta_min) + ", " + std::to_string(m_opt.eta_max) + "]");
     }
-    PerCandidate pc;
+    auto pc_ptr = std::make_shared<PerCandidate>();
+    PerCandidate& pc = *pc_ptr;
     const std::size_t B = m_bins;
     DipoleChannel ch[3] = {{m.sigma_s.r, m.sigma_a.r, m.g, m.eta},
                            {m.sigma_s.g, m.sigma_a.g, m.g, m.eta},
@@ -350,15 +350,26 @@ void DipoleCache::shade(const DipoleMaterial& m, std::span<Rgb> out) const {
         pc.j0 = std::min(m_eta_nodes - 2, static_cast<int>(u));
         pc.t = u - pc.j0;
     }
-    for (std::size_t p = 0; p < pixel_count(); ++p) {
+    return pc_ptr;
+}
+
+void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const {
+    MATFIT_CHECK_LE(begin + out.size(), pixel_count());
+    for (std::size_t k = 0; k < out.size(); ++k) {
+        const std::size_t p = begin + k;
         Rgb sum;
         for (std::uint32_t r = m_pixel_begin[p]; r < m_pixel_begin[p + 1]; ++r) {
             Rgb v;
             shade_record(r, m, pc, v);
             sum += v;
         }
-        out[p] = sum * m_sample_weight;
+        out[k] = sum * m_sample_weight;
     }
+}
+
+void DipoleCache::shade(const DipoleMaterial& m, std::span<Rgb> out) const {
+    MATFIT_CHECK_EQ(out.size(), pixel_count());
+    shade(m, *prepare(m), 0, out);
 }
 
 }  // namespace matfit

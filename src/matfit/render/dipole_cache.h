@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -44,7 +45,12 @@ public:
     DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
                 int samples_per_pixel, const DipoleOptions& options, const DipoleCacheOptions& cache_options);
 
-    // Radiance (before exposure) of every pixel, in the order given to the constructor.
+    // Per-candidate constants (Rd at the bin radii, Fresnel at the interpolation nodes, ...).
+    struct PerCandidate;
+    std::shared_ptr<const PerCandidate> prepare(const DipoleMaterial& m) const;
+    // Radiance (before exposure) of pixels [begin, begin + out.size()), in the constructor's order.
+    void shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const;
+    // All pixels.
     void shade(const DipoleMaterial& m, std::span<Rgb> out) const;
 
     std::size_t pixel_count() const { return m_pixel_begin.size() - 1; }
@@ -52,7 +58,6 @@ public:
     double spacing_mm() const { return m_spacing_mm; }
 
 private:
-    struct PerCandidate;
     void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const;
 
     const Scene* m_scene;

@@ -74,7 +74,7 @@ PhongTerms precompute_phong_terms(const Scene& scene, const RayScene& rays, std:
         t.coverage[k] = local[k].coverage;
         t.specular_begin[k] = static_cast<std::uint32_t>(t.specular_weight.size());
         t.specular_weight.insert(t.specular_weight.end(), local[k].weight.begin(), local[k].weight.end());
-        t.specular_cosine.insert(t.specular_cosine.end(), local[k].cosine.begin(), local[k].cosine.end());
+        for (double c : local[k].cosine) t.specular_log_cosine.push_back(std::log(c));
     }
     t.specular_begin[n] = static_cast<std::uint32_t>(t.specular_weight.size());
     return t;

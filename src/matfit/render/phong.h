@@ -26,7 +26,7 @@ struct PhongTerms {
     std::vector<double> coverage;             // fraction of the pixel's samples that hit the object
     std::vector<std::uint32_t> specular_begin;  // CSR offsets into the two arrays below, size pixels + 1
     std::vector<Rgb> specular_weight;         // weight * v * I_l
-    std::vector<double> specular_cosine;      // max(0, R.V) > 0
+    std::vector<double> specular_log_cosine;  // ln(R.V), R.V > 0: (R.V)^alpha = exp(alpha ln(R.V)), one exp, no pow
 };
 
 // `visible` lists the image indices to precompute (pixels whose centre ray hits the object).
@@ -38,7 +38,7 @@ inline Rgb phong_radiance(const PhongTerms& t, std::size_t k, const PhongMateria
                           const Rgb& ambient) {
     Rgb spec_rgb;
     for (std::uint32_t j = t.specular_begin[k]; j < t.specular_begin[k + 1]; ++j)
-        spec_rgb += t.specular_weight[j] * std::pow(t.specular_cosine[j], alpha);
+        spec_rgb += t.specular_weight[j] * std::exp(alpha * t.specular_log_cosine[j]);
     return m.ambient_reflectance() * ambient * t.coverage[k] + m.kd * t.diffuse[k] + spec_rgb * m.ks;
 }
 

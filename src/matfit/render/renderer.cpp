@@ -1,5 +1,6 @@
 #include "matfit/render/renderer.h"
 
+#include <algorithm>
 #include <memory>
 
 #include "matfit/core/error.h"
@@ -66,23 +67,40 @@ ShadingCache::ShadingCache(const Scene& scene, const RayScene& rays, std::span<c
     }, model);
 }
 
-void ShadingCache::shade(const Material& material, std::span<Rgb> out) const {
-    MATFIT_CHECK_EQ(out.size(), m_pixels.size());
+void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& consume) const {
+    const std::size_t n = m_pixels.size();
+    const double exposure = m_scene->exposure;
+    Rgb block[kBlock];
     std::visit([&](const auto& m) {
         using T = std::decay_t<decltype(m)>;
         if constexpr (std::is_same_v<T, DipoleMaterial>) {
             if (!m_dipole) throw InternalError("ShadingCache: material model differs from the cached one");
-            m_dipole->shade(m, out);
-            for (Rgb& v : out) v *= m_scene->exposure;
+            const auto pc = m_dipole->prepare(m);
+            for (std::size_t begin = 0; begin < n; begin += kBlock) {
+                const std::size_t len = std::min(kBlock, n - begin);
+                m_dipole->shade(m, *pc, begin, std::span<Rgb>(block, len));
+                for (std::size_t k = 0; k < len; ++k) block[k] *= exposure;
+                consume(begin, std::span<const Rgb>(block, len));
+            }
         } else {
             if (m_dipole) throw InternalError("ShadingCache: material model differs from the cached one");
-            MATFIT_CHECK_EQ(m_phong.pixel.size(), m_pixels.size());
+            MATFIT_CHECK_EQ(m_phong.pixel.size(), n);
             const double alpha = phong_exponent(m.highlight_angle_deg);
-            const double exposure = m_scene->exposure;
-            for (std::size_t k = 0; k < out.size(); ++k)
-                out[k] = phong_radiance(m_phong, k, m, alpha, m_scene->ambient) * exposure;
+            for (std::size_t begin = 0; begin < n; begin += kBlock) {
+                const std::size_t len = std::min(kBlock, n - begin);
+                for (std::size_t k = 0; k < len; ++k)
+                    block[k] = phong_radiance(m_phong, begin + k, m, alpha, m_scene->ambient) * exposure;
+                consume(begin, std::span<const Rgb>(block, len));
+            }
         }
     }, material);
+}
+
+void ShadingCache::shade(const Material& material, std::span<Rgb> out) const {
+    MATFIT_CHECK_EQ(out.size(), m_pixels.size());
+    shade_blocks(material, [&](std::size_t begin, std::span<const Rgb> block) {
+        std::copy(block.begin(), block.end(), out.begin() + static_cast<std::ptrdiff_t>(begin));
+    });
 }
 
 Image ShadingCache::image(const Material& material) const {

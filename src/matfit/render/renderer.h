@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -45,6 +46,12 @@ public:
 
     // Radiance times exposure of every cached pixel, in the order of pixels().
     void shade(const Material& material, std::span<Rgb> out) const;
+    // The same, handed over in consecutive blocks of at most kBlock pixels (the first at index
+    // `begin`), so that a caller can consume each block while it is in cache and never hold a
+    // whole candidate image (the objective's fused shade-and-compare).
+    static constexpr std::size_t kBlock = 256;
+    using BlockConsumer = std::function<void(std::size_t begin, std::span<const Rgb> block)>;
+    void shade_blocks(const Material& material, const BlockConsumer& consume) const;
     // A full image (background 0) of `material` from the cache.
     Image image(const Material& material) const;
 
