@@ -1,3 +1,5 @@
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -51,6 +53,13 @@ DipoleMaterial dipole_components(const std::string& list, const std::string& ent
         throw InputError("--entry-transmission: '" + entry + "': expected 'fresnel' or 'diffuse'");
     m.diffuse_entry = entry == "diffuse";
     return m;
+}
+
+// The process's peak resident set so far (getrusage: kilobytes on Linux).
+double peak_rss_mib() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
 }  // namespace
@@ -196,6 +205,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         else if (space.is_fixed(i)) res["fixed"][params[i].name] = best[i];
     }
     if (const std::size_t bytes = cache.dipole_bytes()) res["cache_mib"] = static_cast<double>(bytes) / (1 << 20);
+    res["peak_rss_mib"] = peak_rss_mib();
     res["final_error"] = result.best_error;
     res["evaluations"] = result.evaluations;
     res["generations"] = result.generations;

@@ -69,3 +69,4 @@ TEST(YCbCr, SquaredDistance) {
 }
 
 }  // namespace matfit
+

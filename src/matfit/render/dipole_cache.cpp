@@ -40,7 +40,7 @@ void add_hats(double c, double w, double* out) {
 // int_0^1 (ga + (gb - ga) t) exp(-sigma (ha + (hb - ha) t)) dt, from ea = exp(-sigma ha) and
 // eb = exp(-sigma hb), kappa = sigma (hb - ha): exact for a linear exponent and factor.
 double linear_exp_integral(double ga, double gb, double ea, double eb, double kappa) {
-    double phi1, phi2;  // int exp(...) and int t exp(...)
+    double phi1, phi2;  // int_0^1 exp(...) dt and int_0^1 t exp(...) dt
     if (std::abs(kappa) < 1e-2) {
         phi1 = ea * (1 - kappa / 2 + kappa * kappa / 6 - kappa * kappa * kappa / 24);
         phi2 = ea * (0.5 - kappa / 3 + kappa * kappa / 8 - kappa * kappa * kappa / 30);
@@ -261,9 +261,13 @@ void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const Per
         const float* wa = &m_w_area[r * B];
         for (std::size_t b = 0; b < B; ++b)
             for (int c = 0; c < 3; ++c) s_area[c] += pc.k[b * 3 + c] * wa[b];
+        // 24 independent float accumulators (8 entries x RGB): vectorisable without reassociation.
         const float* we = &m_w_e[r * B * q_len];
-        for (std::size_t j = 0; j < B * kM; ++j)
-            for (int c = 0; c < 3; ++c) s_e[c] += pc.g[j * 3 + c] * we[j * 3 + c];
+        const float* gv = pc.g.data();
+        float acc[24] = {};
+        for (std::size_t o = 0; o < B * q_len; o += 24)
+            for (int i = 0; i < 24; ++i) acc[i] += gv[o + i] * we[o + i];
+        for (int i = 0; i < 24; ++i) s_e[i % 3] += acc[i];
         const double scale = fresnel_ft(m.eta, cos_o) * pc.exit_scale;
         for (int c = 0; c < 3; ++c)
             out[c] += std::max(0.0, e_here[c] * (pc.rd_total[c] - s_area[c]) + s_e[c]) * scale;
