@@ -24,7 +24,7 @@ demo: build
 
 bench: build
 	$(BUILD)/bench/phong_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-	$(BUILD)/bench/dipole_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+	$(BUILD)/bench/dipole_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 
 clean:
 	rm -rf $(BUILD)

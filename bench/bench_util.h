@@ -9,6 +9,12 @@
 
 namespace matfit::bench {
 
+// The scene with its camera resized (the benchmarks' image sizes).
+inline Scene at_size(Scene s, int size) {
+    s.camera.width = s.camera.height = size;
+    return s;
+}
+
 inline double reference_error(const Scene& scene, const RayScene& rays, const Material& candidate,
                               const Target& target, std::span<const std::uint32_t> pixels) {
     const Image img = render(scene, rays, candidate);

@@ -1,4 +1,4 @@
-// Per-candidate cost of the translucent fit on the translucent bunny (128x128, three point
+// Per-candidate cost of the translucent fit on the translucent bunny at 256x256 (three point
 // lights): the fit's path (DipoleCache + fused Y'CbCr error) against the baseline of rendering
 // each candidate with the reference renderer (Jensen-Buhler octree + single-scattering rays),
 // measured in the same process.
@@ -8,6 +8,7 @@
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
 #include "bench_util.h"
+#include "matfit/optim/ga.h"
 
 #ifndef MATFIT_SCENES_DIR
 #define MATFIT_SCENES_DIR "scenes"
@@ -16,6 +17,7 @@
 namespace {
 
 using namespace matfit;
+using bench::at_size;
 
 DipoleMaterial table3_marble() {
     DipoleMaterial m;
@@ -28,7 +30,7 @@ DipoleMaterial table3_marble() {
 }
 
 struct Fixture {
-    Scene scene = load_scene(std::string(MATFIT_SCENES_DIR) + "/bunny/translucent.json");
+    Scene scene = at_size(load_scene(std::string(MATFIT_SCENES_DIR) + "/bunny/translucent.json"), 256);
     RayScene rays{scene};
     DipoleMaterial truth = table3_marble();
     DipoleMaterial candidate = DipoleMaterial{};  // Table 2: eta 1.3, g 0, sigma 1, b 10
@@ -66,9 +68,22 @@ void BM_DipoleSetup(benchmark::State& state) {
     }
 }
 
+// A whole fit with the paper's settings (40 individuals, 50 generations, probabilities 0.8,
+// Table 2 start), the individuals of a generation in parallel, set-up included.
+void BM_DipoleFit_PaperSettings(benchmark::State& state) {
+    Fixture& f = fixture();
+    for (auto _ : state) {
+        const ShadingCache cache(f.scene, f.rays, f.pixels, f.truth);
+        const ImageObjective objective(cache, f.space, f.target);
+        const optim::GaResult r = optim::run_ga(objective, f.space.free_bounds(), f.space.free_paper_initial(), {});
+        benchmark::DoNotOptimize(r.best_error);
+    }
+}
+
 }  // namespace
 
-BENCHMARK(BM_DipoleCandidate_ReferenceRender)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DipoleCandidate_ReferenceRender)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DipoleCandidate_Cached)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DipoleSetup)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DipoleSetup)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DipoleFit_PaperSettings)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)->Repetitions(1);
 BENCHMARK_MAIN();

@@ -1,4 +1,4 @@
-// Per-candidate cost of the Phong fit on the demo bunny (256x256, two point lights):
+// Per-candidate cost of the Phong fit on the demo bunny at 512x512 (two point lights):
 // the fit's path (ShadingCache + fused Y'CbCr error) against the baseline of rendering every
 // candidate with the reference renderer and then comparing, measured in the same process.
 #include <benchmark/benchmark.h>
@@ -7,6 +7,7 @@
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
 #include "bench_util.h"
+#include "matfit/optim/ga.h"
 
 #ifndef MATFIT_SCENES_DIR
 #define MATFIT_SCENES_DIR "scenes"
@@ -15,9 +16,10 @@
 namespace {
 
 using namespace matfit;
+using bench::at_size;
 
 struct Fixture {
-    Scene scene = load_scene(std::string(MATFIT_SCENES_DIR) + "/bunny/scene.json");
+    Scene scene = at_size(load_scene(std::string(MATFIT_SCENES_DIR) + "/bunny/scene.json"), 512);
     RayScene rays{scene};
     PhongMaterial truth{.kd = {0.7, 0.4, 0.2}, .ks = 0.3, .highlight_angle_deg = 15};
     PhongMaterial candidate{.kd = {0.5, 0.5, 0.5}, .ks = 0.5, .highlight_angle_deg = 10};
@@ -54,9 +56,22 @@ void BM_PhongSetup(benchmark::State& state) {
     }
 }
 
+// A whole fit with the paper's settings (40 individuals, 50 generations, probabilities 0.8,
+// Table 2 start), the individuals of a generation in parallel, set-up included.
+void BM_PhongFit_PaperSettings(benchmark::State& state) {
+    Fixture& f = fixture();
+    for (auto _ : state) {
+        const ShadingCache cache(f.scene, f.rays, f.pixels, f.truth);
+        const ImageObjective objective(cache, f.space, f.target);
+        const optim::GaResult r = optim::run_ga(objective, f.space.free_bounds(), f.space.free_paper_initial(), {});
+        benchmark::DoNotOptimize(r.best_error);
+    }
+}
+
 }  // namespace
 
-BENCHMARK(BM_PhongCandidate_ReferenceRender)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PhongCandidate_ReferenceRender)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PhongCandidate_Cached)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PhongSetup)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PhongSetup)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PhongFit_PaperSettings)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();
