@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -142,6 +143,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_single.assign(nr * J * L * K * kSingleFields, 0.f);
     m_single_exit.assign(nr * J, 0.f);
     m_single_lit.assign(nr * J * L, 0);
+    m_single_keep.assign(nr * L, 0);
     const auto& nodes = tree.nodes();
 
     parallel_for(nr, [&](std::size_t r) {
@@ -241,13 +243,40 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 }
             }
         }
+        // Prune nodes that linear interpolation between their kept neighbours reproduces (for
+        // every eta node): the per-candidate integral is exact for linear data, so on smooth
+        // geometry most of the 33 nodes add nothing but cost.
+        for (std::size_t l = 0; l < L; ++l) {
+            std::uint64_t keep = 1 | (std::uint64_t{1} << (K - 1));
+            std::size_t a = 0;  // last kept node
+            for (std::size_t k = 1; k + 1 < K; ++k) {
+                bool needed = false;
+                for (std::size_t j = 0; j < J && !needed; ++j) {
+                    const float* base = &m_single[(((r * J + j) * L + l) * K) * kSingleFields];
+                    const float *fa = base + a * kSingleFields, *fk = base + k * kSingleFields,
+                                *fb = base + (k + 1) * kSingleFields;
+                    const double span = fb[0] - fa[0];
+                    const double u = span > 0 ? (fk[0] - fa[0]) / span : 0.0;
+                    auto off = [&](int f) { return std::abs(fk[f] - (fa[f] + u * (fb[f] - fa[f]))); };
+                    needed = off(1) > 1e-2 * std::abs(fk[1]) + 1e-6 ||  // s + s'_i, relative
+                             off(2) > 1e-2 ||                           // phase cosine
+                             off(3) > 1e-2 * std::max({fa[3], fk[3], fb[3], 1e-30f});  // Fresnel x fall-off
+                }
+                if (needed) {
+                    keep |= std::uint64_t{1} << k;
+                    a = k;
+                }
+            }
+            m_single_keep[r * L + l] = keep;
+        }
     }, 16);
 }
 
 std::size_t DipoleCache::bytes() const {
     return sizeof(float) * (m_cos_o.size() + m_w_area.size() + m_w_e.size() + m_q_here.size() + m_light.size() +
                             m_single.size() + m_single_exit.size()) +
-           m_single_lit.size() + sizeof(std::uint32_t) * m_pixel_begin.size();
+           m_single_lit.size() + sizeof(std::uint64_t) * m_single_keep.size() +
+           sizeof(std::uint32_t) * m_pixel_begin.size();
 }
 
 void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const {
@@ -291,22 +320,27 @@ void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const Per
             const float* n1 = &m_single[(((r * J + j1) * L + l) * K) * kSingleFields];
             // Nodes deeper than 30 mean free paths of the clearest channel (exp < 1e-13) add nothing.
             double sk[64], hk[64], gk[64];
-            for (std::size_t k = 0; k < K; ++k) {
+            std::size_t n = 0;  // kept nodes, compacted
+            for (std::uint64_t bits = m_single_keep[r * L + l]; bits; bits &= bits - 1, ++n) {
+                const auto k = static_cast<std::size_t>(std::countr_zero(bits));
                 const float* f0 = n0 + k * kSingleFields;
                 const float* f1 = n1 + k * kSingleFields;
-                sk[k] = (1 - t) * f0[0] + t * f1[0];
-                hk[k] = (1 - t) * f0[1] + t * f1[1];
+                sk[n] = (1 - t) * f0[0] + t * f1[0];
+                hk[n] = (1 - t) * f0[1] + t * f1[1];
                 const double w = (1 - t) * f0[3] + t * f1[3];
-                gk[k] = w > 0 && pc.sigma_t_min * hk[k] <= 30
+                gk[n] = w > 0 && pc.sigma_t_min * hk[n] <= 30
                             ? henyey_greenstein((1 - t) * f0[2] + t * f1[2], m.g) * w
                             : 0.0;
             }
             const float* li = &m_light[(r * L + l) * 5];
             for (int c = 0; c < 3; ++c) {
                 const double sigma_t = m.sigma_s[c] + m.sigma_a[c];
-                auto attenuation = [&](double h) { return sigma_t * h > 30 ? 0.0 : std::exp(-sigma_t * h); };
+                // Single precision suffices (the tables are float) and expf is cheaper.
+                auto attenuation = [&](double h) {
+                    return sigma_t * h > 30 ? 0.0 : static_cast<double>(std::exp(static_cast<float>(-sigma_t * h)));
+                };
                 double integral = 0, ea = attenuation(hk[0]);
-                for (std::size_t k = 0; k + 1 < K; ++k) {
+                for (std::size_t k = 0; k + 1 < n; ++k) {
                     const double eb = attenuation(hk[k + 1]);
                     if ((gk[k] != 0 || gk[k + 1] != 0) && (ea != 0 || eb != 0))
                         integral += (sk[k + 1] - sk[k]) *

@@ -83,6 +83,7 @@ private:
     std::vector<float> m_single;
     std::vector<float> m_single_exit;
     std::vector<std::uint8_t> m_single_lit;
+    std::vector<std::uint64_t> m_single_keep;  // per record and light: the nodes linear interpolation needs
 };
 
 }  // namespace matfit
