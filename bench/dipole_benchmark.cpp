@@ -4,11 +4,15 @@
 // measured in the same process.
 #include <benchmark/benchmark.h>
 
+#include <memory>
+
 #include "matfit/fit/objective.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
 #include "bench_util.h"
+#include "matfit/core/parallel.h"
 #include "matfit/optim/ga.h"
+#include "matfit/render/dipole_cache.h"
 
 #ifndef MATFIT_SCENES_DIR
 #define MATFIT_SCENES_DIR "scenes"
@@ -39,6 +43,8 @@ struct Fixture {
     ShadingCache cache{scene, rays, pixels, truth};
     ParameterSpace space = ParameterSpace::dipole();
     ImageObjective objective{cache, space, target};
+    std::unique_ptr<DipoleCache> dipole_cache =
+        std::make_unique<DipoleCache>(scene, rays, pixels, 1, DipoleOptions{}, DipoleCacheOptions{});
 };
 
 Fixture& fixture() {
@@ -68,6 +74,48 @@ void BM_DipoleSetup(benchmark::State& state) {
     }
 }
 
+// One generation's 32 descendants (the paper's 0.8 x 40): the fit evaluates them in parallel, one
+// candidate per worker (IndividualsParallel); the alternative keeps candidates in turn and splits
+// each one's pixels over the workers (PixelsParallel). The same 32 materials for both.
+std::vector<DipoleMaterial> generation_materials() {
+    std::vector<DipoleMaterial> out;
+    for (int i = 0; i < 32; ++i) {
+        DipoleMaterial m = table3_marble();
+        m.eta = 1.2 + 0.01 * i;
+        m.sigma_a = m.sigma_a * (1.0 + 0.05 * i);
+        out.push_back(m);
+    }
+    return out;
+}
+
+void BM_DipoleGeneration_IndividualsParallel(benchmark::State& state) {
+    Fixture& f = fixture();
+    const auto mats = generation_materials();
+    std::vector<double> err(mats.size());
+    for (auto _ : state) {
+        parallel_for(mats.size(), [&](std::size_t i) { err[i] = f.objective.error(mats[i]); });
+        benchmark::DoNotOptimize(err.data());
+    }
+}
+
+void BM_DipoleGeneration_PixelsParallel(benchmark::State& state) {
+    Fixture& f = fixture();
+    const auto mats = generation_materials();
+    const DipoleCache& dc = *f.dipole_cache;
+    const std::size_t n = dc.pixel_count(), blocks = (n + 255) / 256;
+    std::vector<Rgb> rad(n);
+    for (auto _ : state) {
+        for (const auto& m : mats) {
+            const auto pc = dc.prepare(m);
+            parallel_for(blocks, [&](std::size_t b) {
+                const std::size_t begin = b * 256, len = std::min<std::size_t>(256, n - begin);
+                dc.shade(m, *pc, begin, std::span<Rgb>(rad.data() + begin, len));
+            });
+            benchmark::DoNotOptimize(rad.data());
+        }
+    }
+}
+
 // A whole fit with the paper's settings (40 individuals, 50 generations, probabilities 0.8,
 // Table 2 start), the individuals of a generation in parallel, set-up included.
 void BM_DipoleFit_PaperSettings(benchmark::State& state) {
@@ -84,6 +132,8 @@ void BM_DipoleFit_PaperSettings(benchmark::State& state) {
 
 BENCHMARK(BM_DipoleCandidate_ReferenceRender)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DipoleCandidate_Cached)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DipoleGeneration_IndividualsParallel)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DipoleGeneration_PixelsParallel)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DipoleSetup)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DipoleFit_PaperSettings)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)->Repetitions(1);
 BENCHMARK_MAIN();
