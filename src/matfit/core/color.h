@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace matfit {
@@ -57,7 +58,19 @@ inline EncodedRgb srgb_encode(const Rgb& c) { return {srgb_encode(c.r), srgb_enc
 // The sRGB curve from a table: 4,097 samples on [0, 1], linear interpolation between them; the
 // exact curve above 1. Absolute error below 2e-5 on [0, 1] (tested against srgb_encode; an 8-bit
 // code is 3.9e-3), for the objective's per-pixel encoding, where pow() dominated.
-double srgb_encode_fast(double linear);
+namespace detail {
+inline constexpr int kSrgbTableSize = 4096;
+// Filled during static initialisation (color.cpp); nothing may use it before main().
+extern const std::array<double, kSrgbTableSize + 2> kSrgbTable;
+}  // namespace detail
+inline double srgb_encode_fast(double linear) {
+    if (!(linear > 0.0)) return 0.0;
+    if (linear >= 1.0) return srgb_encode(linear);
+    const double x = linear * detail::kSrgbTableSize;
+    const int i = static_cast<int>(x);
+    const double f = x - i;
+    return detail::kSrgbTable[i] + f * (detail::kSrgbTable[i + 1] - detail::kSrgbTable[i]);
+}
 inline EncodedRgb srgb_encode_fast(const Rgb& c) {
     return {srgb_encode_fast(c.r), srgb_encode_fast(c.g), srgb_encode_fast(c.b)};
 }
@@ -71,7 +84,7 @@ inline Rgb clamp01(const Rgb& c) {
 // Y' = 0.299 R' + 0.587 G' + 0.114 B', Cb = (B' - Y') / 1.772, Cr = (R' - Y') / 1.402.
 inline YCbCr to_ycbcr(const EncodedRgb& c) {
     const double y = 0.299 * c.r + 0.587 * c.g + 0.114 * c.b;
-    return {y, (c.b - y) / 1.772, (c.r - y) / 1.402};
+    return {y, (c.b - y) * (1.0 / 1.772), (c.r - y) * (1.0 / 1.402)};  // reciprocals: no division per pixel
 }
 
 inline double squared_distance(const YCbCr& a, const YCbCr& b) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <variant>
 
 #include "matfit/core/error.h"
 #include "matfit/core/parallel.h"
@@ -56,6 +57,7 @@ double linear_exp_integral(double ga, double gb, double ea, double eb, double ka
 
 struct DipoleCache::PerCandidate {
     std::array<double, kM> f{};            // Ft(eta, c_m), or 1 for the diffuse entry convention
+    std::array<float, kM> f32{};
     std::vector<float> k;                  // B x 3: min(Rd(r_b), cap)
     std::vector<float> g;                  // B x M x 3: k * f
     Rgb rd_total;
@@ -71,7 +73,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                          int samples_per_pixel, const DipoleOptions& options, const DipoleCacheOptions& opt)
     : m_scene(&scene), m_opt(opt) {
     MATFIT_CHECK(opt.eta_min >= 1.0 && opt.eta_max >= opt.eta_min);
-    MATFIT_CHECK(opt.radius_bins >= 3 && opt.distance_nodes >= 1 && opt.eta_nodes >= 1);
+    MATFIT_CHECK(opt.radius_bins >= 8 && opt.radius_bins % 8 == 0 && opt.distance_nodes >= 1 && opt.eta_nodes >= 1);
     const double mm = scene.unit_mm, mm2 = mm * mm;
     m_lights = scene.lights.size();
     m_bins = opt.radius_bins;
@@ -88,7 +90,26 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
 
     // Per point (leaf order) dA I_l c hat_m(c), and prefix sums so that a node's total is a difference.
     const auto& order = tree.order();
-    const std::size_t np = order.size(), q_len = kM * 3;
+    // Lights of one chromaticity (the usual case) let the colour factor out of the binned
+    // irradiance: a third of the table to store and to stream per candidate.
+    m_colours = 1;
+    {
+        Rgb first;
+        for (const Light& light : scene.lights) {
+            const Rgb i = std::holds_alternative<PointLight>(light) ? std::get<PointLight>(light).intensity
+                                                                      : std::get<DirectionalLight>(light).irradiance;
+            const double sum = i.r + i.g + i.b;
+            if (sum <= 0) continue;
+            const Rgb chroma = i * (1.0 / sum);
+            if (first.r + first.g + first.b == 0) first = chroma;
+            else if (std::abs(chroma.r - first.r) + std::abs(chroma.g - first.g) + std::abs(chroma.b - first.b) > 1e-12)
+                m_colours = 3;
+        }
+        m_chroma = first.r + first.g + first.b > 0 ? first : Rgb(1.0 / 3, 1.0 / 3, 1.0 / 3);
+    }
+    const std::size_t nc = static_cast<std::size_t>(m_colours);
+    auto colour = [&](const Rgb& i, std::size_t ch) { return nc == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b; };
+    const std::size_t np = order.size(), q_len = kM * nc;
     std::vector<double> prefix((np + 1) * q_len, 0.0);
     for (std::size_t k = 0; k < np; ++k) {
         const std::uint32_t i = order[k];
@@ -100,7 +121,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             add_hats(c, c * pts.area[i] * mm2, h);
             const Rgb& inten = pts.incident[i * pts.lights + l];
             for (int m = 0; m < kM; ++m)
-                for (int ch = 0; ch < 3; ++ch) q[m * 3 + ch] += h[m] * inten[ch];
+                for (std::size_t ch = 0; ch < nc; ++ch) q[m * nc + ch] += h[m] * colour(inten, ch);
         }
         for (std::size_t j = 0; j < q_len; ++j) prefix[(k + 1) * q_len + j] = prefix[k * q_len + j] + q[j];
     }
@@ -171,7 +192,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             double h[kM] = {};
             add_hats(n_dot_l, n_dot_l, h);
             for (int m = 0; m < kM; ++m)
-                for (int ch = 0; ch < 3; ++ch) q_here[m * 3 + ch] += h[m] * inc.intensity[ch];
+                for (std::size_t ch = 0; ch < nc; ++ch) q_here[m * nc + ch] += h[m] * colour(inc.intensity, ch);
         }
         for (std::size_t j = 0; j < q_len; ++j) m_q_here[r * q_len + j] = static_cast<float>(q_here[j]);
 
@@ -280,23 +301,45 @@ std::size_t DipoleCache::bytes() const {
 }
 
 void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const {
-    const std::size_t B = m_bins, L = m_lights, J = m_eta_nodes, K = m_dist_nodes, q_len = kM * 3;
+    const std::size_t B = m_bins, L = m_lights, J = m_eta_nodes, K = m_dist_nodes, q_len = kM * m_colours;
     const double cos_o = m_cos_o[r];
     if (m.multiple) {
-        const float* q = &m_q_here[r * q_len];
         double e_here[3] = {}, s_area[3] = {}, s_e[3] = {};
-        for (int mi = 0; mi < kM; ++mi)
-            for (int c = 0; c < 3; ++c) e_here[c] += pc.f[mi] * q[mi * 3 + c];
         const float* wa = &m_w_area[r * B];
         for (std::size_t b = 0; b < B; ++b)
             for (int c = 0; c < 3; ++c) s_area[c] += pc.k[b * 3 + c] * wa[b];
-        // 24 independent float accumulators (8 entries x RGB): vectorisable without reassociation.
-        const float* we = &m_w_e[r * B * q_len];
-        const float* gv = pc.g.data();
-        float acc[24] = {};
-        for (std::size_t o = 0; o < B * q_len; o += 24)
-            for (int i = 0; i < 24; ++i) acc[i] += gv[o + i] * we[o + i];
-        for (int i = 0; i < 24; ++i) s_e[i % 3] += acc[i];
+        if (m_colours == 3) {
+            const float* q = &m_q_here[r * q_len];
+            for (int mi = 0; mi < kM; ++mi)
+                for (int c = 0; c < 3; ++c) e_here[c] += pc.f[mi] * q[mi * 3 + c];
+            // 24 independent float accumulators (8 entries x RGB): vectorisable without reassociation.
+            const float* we = &m_w_e[r * B * q_len];
+            const float* gv = pc.g.data();
+            float acc[24] = {};
+            for (std::size_t o = 0; o < B * q_len; o += 24)
+                for (int i = 0; i < 24; ++i) acc[i] += gv[o + i] * we[o + i];
+            for (int i = 0; i < 24; ++i) s_e[i % 3] += acc[i];
+        } else {
+            // One chromaticity: E = chroma * (scalar); V_b = sum_m Ft(eta, c_m) W_bm, then per channel
+            // sum_b Rd_c(r_b) V_b.
+            const float* q = &m_q_here[r * q_len];
+            double e = 0;
+            for (int mi = 0; mi < kM; ++mi) e += pc.f[mi] * q[mi];
+            const float* we = &m_w_e[r * B * q_len];
+            float acc[3][8] = {};
+            for (std::size_t b = 0; b < B; b += 8)
+                for (std::size_t i = 0; i < 8; ++i) {
+                    float v = 0;
+                    for (int mi = 0; mi < kM; ++mi) v += pc.f32[mi] * we[(b + i) * kM + mi];
+                    for (int c = 0; c < 3; ++c) acc[c][i] += pc.k[(b + i) * 3 + c] * v;
+                }
+            for (int c = 0; c < 3; ++c) {
+                double sum = 0;
+                for (int i = 0; i < 8; ++i) sum += acc[c][i];
+                s_e[c] = m_chroma[c] * sum;
+                e_here[c] = m_chroma[c] * e;
+            }
+        }
         const double scale = fresnel_ft(m.eta, cos_o) * pc.exit_scale;
         for (int c = 0; c < 3; ++c)
             out[c] += std::max(0.0, e_here[c] * (pc.rd_total[c] - s_area[c]) + s_e[c]) * scale;
@@ -365,7 +408,10 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
     DipoleChannel ch[3] = {{m.sigma_s.r, m.sigma_a.r, m.g, m.eta},
                            {m.sigma_s.g, m.sigma_a.g, m.g, m.eta},
                            {m.sigma_s.b, m.sigma_a.b, m.g, m.eta}};
-    for (int mi = 0; mi < kM; ++mi) pc.f[mi] = m.diffuse_entry ? 1.0 : fresnel_ft(m.eta, fresnel_node(mi));
+    for (int mi = 0; mi < kM; ++mi) {
+        pc.f[mi] = m.diffuse_entry ? 1.0 : fresnel_ft(m.eta, fresnel_node(mi));
+        pc.f32[mi] = static_cast<float>(pc.f[mi]);
+    }
     pc.k.resize(B * 3);
     pc.g.resize(B * kM * 3);
     for (int c = 0; c < 3; ++c) {

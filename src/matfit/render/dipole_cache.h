@@ -34,7 +34,7 @@ struct DipoleCacheOptions {
     int eta_nodes = 6;                    // J (1 when eta_min == eta_max)
     int distance_nodes = 32;              // K
     double min_distance_mm = 1e-3;        // first node after 0
-    int radius_bins = 64;                 // B
+    int radius_bins = 64;                 // B, a multiple of 8
 };
 
 class DipoleCache {
@@ -64,6 +64,8 @@ private:
     DipoleCacheOptions m_opt;
     double m_spacing_mm = 0;
     std::size_t m_lights = 0;
+    int m_colours = 3;  // 1: every light has chromaticity m_chroma, the irradiance tables are scalar
+    Rgb m_chroma;
     int m_bins = 0, m_eta_nodes = 1, m_dist_nodes = 0;
     double m_r0_mm = 0, m_log_step = 0;  // r_b = r0 exp(b log_step)
 
@@ -73,8 +75,8 @@ private:
     double m_sample_weight = 1;
     std::vector<float> m_cos_o;     // per record
     std::vector<float> m_w_area;    // per record, B: binned dA (mm^2)
-    std::vector<float> m_w_e;       // per record, B x M x 3: binned dA I_l c hat_m(c)
-    std::vector<float> m_q_here;    // per record, M x 3: the shading point's own I_l c hat_m(c)
+    std::vector<float> m_w_e;       // per record, B x M x colours: binned dA I_l c hat_m(c)
+    std::vector<float> m_q_here;    // per record, M x colours: the shading point's own I_l c hat_m(c)
     std::vector<float> m_light;     // per record and light: I_l (3), N.L, R.V (0 where unlit)
     // Single scattering, per record, eta node, light and distance node: s (mm), s + s'_i (mm),
     // the phase cosine, and Ft(eta_j, cos theta_i) I_l(x_i) / I_l(x_o) (0 where no light arrives);

@@ -38,7 +38,8 @@ inline Rgb phong_radiance(const PhongTerms& t, std::size_t k, const PhongMateria
                           const Rgb& ambient) {
     Rgb spec_rgb;
     for (std::uint32_t j = t.specular_begin[k]; j < t.specular_begin[k + 1]; ++j)
-        spec_rgb += t.specular_weight[j] * std::exp(alpha * t.specular_log_cosine[j]);
+        if (const double x = alpha * t.specular_log_cosine[j]; x > -60)  // below: under 1e-26, skipped
+            spec_rgb += t.specular_weight[j] * std::exp(x);
     return m.ambient_reflectance() * ambient * t.coverage[k] + m.kd * t.diffuse[k] + spec_rgb * m.ks;
 }
 
