@@ -88,7 +88,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_r0_mm = 0.05 * m_spacing_mm;
     m_log_step = std::log(std::max(diag_mm * 1.01, 10 * m_r0_mm) / m_r0_mm) / (m_bins - 1);
 
-    // Per point (leaf order) dA I_l c hat_m(c), and prefix sums so that a node's total is a difference.
+    // Per point (leaf order) and per node: dA I_l c hat_m(c), one contiguous row each (a cut reads
+    // one row per entry).
     const auto& order = tree.order();
     // Lights of one chromaticity (the usual case) let the colour factor out of the binned
     // irradiance: a third of the table to store and to stream per candidate.
@@ -110,7 +111,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     const std::size_t nc = static_cast<std::size_t>(m_colours);
     auto colour = [&](const Rgb& i, std::size_t ch) { return nc == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b; };
     const std::size_t np = order.size(), q_len = kM * nc;
-    std::vector<double> prefix((np + 1) * q_len, 0.0);
+    std::vector<float> point_q(np * q_len, 0.f);
     for (std::size_t k = 0; k < np; ++k) {
         const std::uint32_t i = order[k];
         double q[kM * 3] = {};
@@ -123,7 +124,21 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             for (int m = 0; m < kM; ++m)
                 for (std::size_t ch = 0; ch < nc; ++ch) q[m * nc + ch] += h[m] * colour(inten, ch);
         }
-        for (std::size_t j = 0; j < q_len; ++j) prefix[(k + 1) * q_len + j] = prefix[k * q_len + j] + q[j];
+        for (std::size_t j = 0; j < q_len; ++j) point_q[k * q_len + j] = static_cast<float>(q[j]);
+    }
+    const auto& tree_nodes = tree.nodes();
+    std::vector<float> node_q(tree_nodes.size() * q_len, 0.f);
+    for (std::size_t n = tree_nodes.size(); n-- > 0;) {  // children come after their parent
+        const auto& node = tree_nodes[n];
+        std::vector<double> sum(q_len, 0.0);
+        if (node.child_count == 0) {
+            for (std::uint32_t k = node.first_point; k < node.first_point + node.point_count; ++k)
+                for (std::size_t j = 0; j < q_len; ++j) sum[j] += point_q[k * q_len + j];
+        } else {
+            for (std::uint32_t c = node.first_child; c < node.first_child + node.child_count; ++c)
+                for (std::size_t j = 0; j < q_len; ++j) sum[j] += node_q[c * q_len + j];
+        }
+        for (std::size_t j = 0; j < q_len; ++j) node_q[n * q_len + j] = static_cast<float>(sum[j]);
     }
     std::vector<double> point_area(np);
     for (std::size_t k = 0; k < np; ++k) point_area[k] = pts.area[order[k]] * mm2;
@@ -198,7 +213,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
 
         // Multiple scattering: the fixed cut, binned onto the radii.
         std::vector<double> wa(B, 0.0), we(B * q_len, 0.0);
-        auto add = [&](double r_mm, double area, const double* q) {
+        auto add = [&](double r_mm, double area, const float* q) {
             const double t = std::clamp(std::log(std::max(r_mm, m_r0_mm) / m_r0_mm) / m_log_step, 0.0,
                                         static_cast<double>(B - 1));
             const auto i = static_cast<std::size_t>(std::clamp<long>(std::lround(t), 1, static_cast<long>(B) - 2));
@@ -210,20 +225,11 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 for (std::size_t j = 0; j < q_len; ++j) we[b * q_len + j] += w[o] * q[j];
             }
         };
-        double diff[kM * 3];
         tree.visit_cut(
             hit.position, options.max_solid_angle,
             [](const IrradianceOctree::Node& n) -> const Vec3& { return n.area_centroid; },
-            [&](std::uint32_t n, double d) {
-                const auto& node = nodes[n];
-                for (std::size_t j = 0; j < q_len; ++j)
-                    diff[j] = prefix[(node.first_point + node.point_count) * q_len + j] - prefix[node.first_point * q_len + j];
-                add(d * mm, node.area * mm2, diff);
-            },
-            [&](std::uint32_t k, double d) {
-                for (std::size_t j = 0; j < q_len; ++j) diff[j] = prefix[(k + 1) * q_len + j] - prefix[k * q_len + j];
-                add(d * mm, point_area[k], diff);
-            });
+            [&](std::uint32_t n, double d) { add(d * mm, nodes[n].area * mm2, &node_q[n * q_len]); },
+            [&](std::uint32_t k, double d) { add(d * mm, point_area[k], &point_q[k * q_len]); });
         for (std::size_t b = 0; b < B; ++b) m_w_area[r * B + b] = static_cast<float>(wa[b]);
         for (std::size_t j = 0; j < B * q_len; ++j) m_w_e[r * B * q_len + j] = static_cast<float>(we[j]);
 
