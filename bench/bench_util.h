@@ -5,6 +5,7 @@
 #include <span>
 
 #include "matfit/fit/objective.h"
+#include "matfit/optim/ga.h"
 #include "matfit/render/renderer.h"
 
 namespace matfit::bench {
@@ -23,6 +24,15 @@ inline double reference_error(const Scene& scene, const RayScene& rays, const Ma
         sum += squared_distance(to_ycbcr(encode_for_comparison(img.at(p), false)),
                                 to_ycbcr(srgb_encode(target.image.at(p))));
     return sum / static_cast<double>(pixels.size());
+}
+
+// A whole fit with the paper's settings (40 individuals, 50 generations, probabilities 0.8,
+// Table 2 start), set-up included; the individuals of a generation run in parallel.
+inline double paper_fit(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
+                        const Material& model, const ParameterSpace& space, const Target& target) {
+    const ShadingCache cache(scene, rays, pixels, model);
+    const ImageObjective objective(cache, space, target);
+    return optim::run_ga(objective, space.free_bounds(), space.free_paper_initial(), {}).best_error;
 }
 
 }  // namespace matfit::bench

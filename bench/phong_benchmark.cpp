@@ -7,7 +7,6 @@
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
 #include "bench_util.h"
-#include "matfit/optim/ga.h"
 
 #ifndef MATFIT_SCENES_DIR
 #define MATFIT_SCENES_DIR "scenes"
@@ -56,16 +55,9 @@ void BM_PhongSetup(benchmark::State& state) {
     }
 }
 
-// A whole fit with the paper's settings (40 individuals, 50 generations, probabilities 0.8,
-// Table 2 start), the individuals of a generation in parallel, set-up included.
 void BM_PhongFit_PaperSettings(benchmark::State& state) {
     Fixture& f = fixture();
-    for (auto _ : state) {
-        const ShadingCache cache(f.scene, f.rays, f.pixels, f.truth);
-        const ImageObjective objective(cache, f.space, f.target);
-        const optim::GaResult r = optim::run_ga(objective, f.space.free_bounds(), f.space.free_paper_initial(), {});
-        benchmark::DoNotOptimize(r.best_error);
-    }
+    for (auto _ : state) benchmark::DoNotOptimize(bench::paper_fit(f.scene, f.rays, f.pixels, f.truth, f.space, f.target));
 }
 
 }  // namespace

@@ -45,6 +45,16 @@ static std::vector<SurfaceHit> probes(const RayScene& rays, double radius, int n
     return out;
 }
 
+// The dipole renderer at `spacing` over probes(rays, radius, n), seen from the camera.
+static std::vector<Rgb> shade_probes(const Scene& s, const RayScene& rays, const DipoleMaterial& m, double spacing,
+                                     const DipoleOptions& o, double radius, int n) {
+    DipoleRenderer r(s, rays, spacing, o);
+    r.set_material(m);
+    std::vector<Rgb> out;
+    for (const auto& hit : probes(rays, radius, n)) out.push_back(r.shade(hit, normalize(s.camera.eye - hit.position)));
+    return out;
+}
+
 static double rms_relative(const std::vector<Rgb>& a, const std::vector<Rgb>& b) {
     double num = 0, den = 0;
     for (std::size_t i = 0; i < a.size(); ++i)
@@ -108,13 +118,7 @@ TEST(DipoleHierarchy, ConvergesAsTheSpacingShrinks) {
     DipoleMaterial m = marble();
     m.sigma_a = Rgb(0.2, 0.3, 0.5);  // diffusion length ~1 mm: the spacing matters
     const double h = 1.6;
-    auto shade_all = [&](double spacing) {
-        DipoleRenderer r(s, rays, spacing, brute);
-        r.set_material(m);
-        std::vector<Rgb> out;
-        for (const auto& hit : probes(rays, 10, 60)) out.push_back(r.shade(hit, normalize(s.camera.eye - hit.position)));
-        return out;
-    };
+    auto shade_all = [&](double spacing) { return shade_probes(s, rays, m, spacing, brute, 10, 60); };
     const auto fine = shade_all(h / 4), mid = shade_all(h / 2), coarse = shade_all(h);
     const double e_coarse = rms_relative(coarse, fine), e_mid = rms_relative(mid, fine);
     EXPECT_LT(e_mid, e_coarse);
@@ -135,13 +139,7 @@ TEST(DipoleHierarchy, TheFitsFixedSpacingHoldsAcrossTheSearchBounds) {
         m.g = 0;
         m.sigma_s = med.sigma_s;
         m.sigma_a = med.sigma_a;
-        auto shade_all = [&](double spacing) {
-            DipoleRenderer r(s, rays, spacing, o);
-            r.set_material(m);
-            std::vector<Rgb> out;
-            for (const auto& hit : probes(rays, 10, 80)) out.push_back(r.shade(hit, normalize(s.camera.eye - hit.position)));
-            return out;
-        };
+        auto shade_all = [&](double spacing) { return shade_probes(s, rays, m, spacing, o, 10, 80); };
         EXPECT_LT(rms_relative(shade_all(1.0), shade_all(0.25)), 0.01) << "sigma_s " << med.sigma_s.r << " sigma_a " << med.sigma_a.r;
     }
 }
