@@ -23,6 +23,7 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
+find_package(Pagmo REQUIRED CONFIG)
 find_package(PNG REQUIRED)
 
 add_library(matfit_warnings INTERFACE)

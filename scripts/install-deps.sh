@@ -16,6 +16,7 @@ packages=(
   libbenchmark-dev   # bench/
   libpng-dev         # writing 8- and 16-bit PNG (stb_image_write has no 16-bit output)
   libnlopt-cxx-dev   # NLopt: BOBYQA and Nelder-Mead local refinement after the GA
+  libpagmo-dev       # pagmo2: CMA-ES (IPOP restarts) and differential evolution
 )
 
 missing=()

@@ -15,6 +15,7 @@
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
 #include "matfit/fit/parameter_space.h"
+#include "matfit/optim/evolution.h"
 #include "matfit/optim/local.h"
 #include "matfit/render/material_io.h"
 #include "matfit/render/renderer.h"
@@ -71,21 +72,26 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     if (args.init != "paper" && args.init != "random")
         throw InputError("--init: '" + args.init + "': expected 'paper' or 'random'");
     if (args.spp < 1) throw InputError("--spp: expected at least 1 sample per pixel");
-    // --optimizer: an optional GA stage, then an optional NLopt stage.
-    bool use_ga = true;
+    // --optimizer: a global stage (the GA, CMA-ES or DE) and/or a local NLopt stage.
+    enum class Global { ga, cmaes, de, none };
+    Global global = Global::ga;
     std::optional<optim::LocalMethod> local;
     {
-        std::string name = args.optimizer;
-        if (name.rfind("ga+", 0) == 0) name = name.substr(3);
-        else if (name == "ga") name.clear();
-        else use_ga = false;
-        if (!name.empty()) {
-            if (name != "bobyqa" && name != "nelder-mead")
-                throw InputError("--optimizer: '" + args.optimizer +
-                                 "': expected ga, bobyqa, nelder-mead, ga+bobyqa or ga+nelder-mead");
-            local = optim::local_method_from_name(name);
-        }
+        const auto plus = args.optimizer.find('+');
+        const std::string first = args.optimizer.substr(0, plus);
+        const std::string second = plus == std::string::npos ? "" : args.optimizer.substr(plus + 1);
+        const bool first_local = first == "bobyqa" || first == "nelder-mead";
+        const bool ok = (first == "ga" || first == "cmaes" || first == "de" || (first_local && plus == std::string::npos)) &&
+                        (plus == std::string::npos || second == "bobyqa" || second == "nelder-mead");
+        if (!ok)
+            throw InputError("--optimizer: '" + args.optimizer +
+                             "': expected ga, cmaes, de, bobyqa, nelder-mead, or ga, cmaes or de followed by +bobyqa or "
+                             "+nelder-mead");
+        global = first == "ga" ? Global::ga : first == "cmaes" ? Global::cmaes : first == "de" ? Global::de : Global::none;
+        if (first_local) local = optim::local_method_from_name(first);
+        else if (!second.empty()) local = optim::local_method_from_name(second);
     }
+    const bool use_ga = global == Global::ga;
     ParameterSpace space = ParameterSpace::for_model(args.model);
     if (args.model == "dipole") {
         space = ParameterSpace::dipole(dipole_components(args.components, args.entry_transmission));
@@ -118,7 +124,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         std::tie(render_options.dipole_cache.eta_min, render_options.dipole_cache.eta_max) = space.range("eta");
     }
     const ShadingCache cache(scene, rays, pixels, model_tag, render_options);
-    const ImageObjective objective(cache, space, target);
+    ImageObjective objective(cache, space, target);
     const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const auto& params = space.parameters();
@@ -140,12 +146,31 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     const std::vector<double> initial = args.init == "paper" ? space.free_paper_initial() : std::vector<double>{};
     const optim::BoxBounds bounds = space.free_bounds();
     optim::GaResult result;
+    int evolution_runs = 0;
     if (use_ga) {
         optim::GaOptions ga = args.ga;
         if (args.max_evaluations > 0) ga.max_evaluations = args.max_evaluations;
         result = run_ga(objective, bounds, initial, ga, callback);
+    } else if (global == Global::cmaes || global == Global::de) {
+        // pagmo evaluates one candidate at a time: each evaluation uses every core instead.
+        objective.set_parallel_pixels(true);
+        optim::EvolutionOptions eo;
+        eo.method = global == Global::cmaes ? optim::EvolutionMethod::cmaes : optim::EvolutionMethod::de;
+        const std::size_t budget = args.max_evaluations > 0 ? args.max_evaluations : 2000;
+        eo.max_evaluations = local ? budget * 2 / 3 : budget;
+        eo.seed = args.ga.seed;
+        const optim::EvolutionResult er = run_evolution(objective, bounds, initial, eo);
+        if (!args.quiet)
+            std::fprintf(stderr, "%s: %zu evaluations in %d run(s), error %.6e, %.2fs\n", optim::evolution_method_name(eo.method),
+                         er.evaluations, er.runs, er.best_error, er.seconds);
+        result.best = er.best;
+        result.best_error = er.best_error;
+        result.evaluations = er.evaluations;
+        result.stop_reason = er.stop_reason;
+        result.seconds = er.seconds;
+        evolution_runs = er.runs;
     } else {
-        // No GA: the local method starts from the Table 2 point or one uniform draw in the box.
+        // No global stage: the local method starts from the Table 2 point or one uniform draw in the box.
         result.best = initial;
         if (result.best.empty()) {
             Rng rng(args.ga.seed, 0, 0, 0x1417);
@@ -160,12 +185,13 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         const std::size_t used = result.evaluations;
         lo.max_evaluations = args.max_evaluations > 0 ? (args.max_evaluations > used ? args.max_evaluations - used : 0) : 1000;
         if (lo.max_evaluations > 0) {
+            objective.set_parallel_pixels(true);  // one candidate at a time: every core on its pixels
             polish = refine_local(objective, bounds, result.best, lo);
             if (!args.quiet)
                 std::fprintf(stderr, "%s: %zu evaluations, error %.6e -> %.6e (%s), %.2fs\n", optim::local_method_name(*local),
                              polish->evaluations, polish->start_error, polish->best_error, polish->stop_reason.c_str(),
                              polish->seconds);
-            if (polish->best_error <= result.best_error || !use_ga) {
+            if (polish->best_error <= result.best_error || global == Global::none) {
                 result.best = polish->best;
                 result.best_error = polish->best_error;
             }
@@ -231,6 +257,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
                         {"target_error", args.ga.target_error},
                         {"time_limit_s", args.ga.time_limit_s},
                         {"seed", args.ga.seed}};
+    if (evolution_runs > 0) res["optimizer"]["runs"] = evolution_runs;
     if (polish)
         res["optimizer"]["local"] = {{"method", optim::local_method_name(*local)},
                                      {"evaluations", polish->evaluations},

@@ -25,9 +25,9 @@ matfit_module(render
   PRIVATE_DEPS embree)
 
 matfit_module(optim
-  SOURCES optim/ga.cpp optim/local.cpp
+  SOURCES optim/evolution.cpp optim/ga.cpp optim/local.cpp
   DEPS matfit::core
-  PRIVATE_DEPS PkgConfig::NLOPT)
+  PRIVATE_DEPS PkgConfig::NLOPT Pagmo::pagmo)
 
 matfit_module(fit
   SOURCES fit/objective.cpp fit/parameter_space.cpp

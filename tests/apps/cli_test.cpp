@@ -105,6 +105,27 @@ TEST_F(Cli, DipoleSameSeedSameResultWhateverTheThreadCount) {
     EXPECT_EQ(materials[0], materials[1]);
 }
 
+TEST_F(Cli, EvolutionStrategiesRunDeterministicallyOnAnyThreadCount) {
+    // CMA-ES and DE evaluate one candidate at a time, each over all workers (pixels in parallel,
+    // summed in block order): the result must not depend on --threads.
+    const std::string target = (dir / "t.exr").string();
+    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
+    for (const char* opt : {"cmaes+bobyqa", "de"}) {
+        std::string materials[2];
+        for (int t = 1; t <= 2; ++t) {
+            const auto out = dir / (std::string(opt) + std::to_string(t));
+            const CliRun r = run("fit " + scene + " " + target + " -o " + out.string() + " --optimizer " + opt +
+                                 " --max-evaluations 150 -q --truth " + truth + " --threads " + std::to_string(t));
+            ASSERT_EQ(r.code, 0) << r.out;
+            materials[t - 1] = read(out / "material.json");
+            const Json res = Json::parse(read(out / "result.json"));
+            EXPECT_LE(res["evaluations"].get<int>(), 150) << opt;
+            EXPECT_GE(res["optimizer"]["runs"].get<int>(), 1) << opt;
+        }
+        EXPECT_EQ(materials[0], materials[1]) << opt;
+    }
+}
+
 TEST_F(Cli, SameSeedSameResultWhateverTheThreadCount) {
     const std::string target = (dir / "t.png").string();
     ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
@@ -169,8 +190,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{"fit SCENE TARGET -o DIR/out --model dipole --components multiple --fix b_deg=10",
                "--fix: b_deg is not used by the chosen components (add 'specular')"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-spacing 0", "--max-spacing: expected a point spacing > 0 (mm)"},
-        BadRun{"fit SCENE TARGET -o DIR/out --optimizer cmaes",
-               "--optimizer: 'cmaes': expected ga, bobyqa, nelder-mead, ga+bobyqa or ga+nelder-mead"},
+        BadRun{"fit SCENE TARGET -o DIR/out --optimizer lbfgs",
+               "--optimizer: 'lbfgs': expected ga, cmaes, de, bobyqa, nelder-mead, or ga, cmaes or de followed by +bobyqa or +nelder-mead"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipol", "--model: unknown model 'dipol' (expected 'phong' or 'dipole'); did you mean 'dipole'?"},
         BadRun{"frobnicate", "frobnicate"}));
 

@@ -51,11 +51,16 @@ ImageObjective::ImageObjective(const ShadingCache& cache, const ParameterSpace& 
 double ImageObjective::error(const Material& m) const {
     if (m_target.empty()) return 0;
     // Fused: each block of shaded pixels is compared while in cache; no candidate image is kept.
-    double sum = 0;
+    // Per-block partial sums, added in block order: the same result serial or parallel.
+    std::vector<double> partial((m_target.size() + ShadingCache::kBlock - 1) / ShadingCache::kBlock, 0.0);
     m_cache.shade_blocks(m, [&](std::size_t begin, std::span<const Rgb> block) {
+        double sum = 0;
         for (std::size_t k = 0; k < block.size(); ++k)
             sum += squared_distance(to_ycbcr(encode_for_comparison(block[k], m_ldr)), m_target[begin + k]);
-    });
+        partial[begin / ShadingCache::kBlock] = sum;
+    }, m_parallel);
+    double sum = 0;
+    for (double p : partial) sum += p;
     return sum / static_cast<double>(m_target.size());
 }
 

@@ -46,12 +46,16 @@ public:
     double error(const Material& m) const;
 
     std::size_t pixel_count() const { return m_target.size(); }
+    // Spread each evaluation's pixels over the workers: for optimisers that evaluate one candidate
+    // at a time. Sums are reduced in block order, so the error does not depend on the thread count.
+    void set_parallel_pixels(bool on) { m_parallel = on; }
 
 private:
     const ShadingCache& m_cache;
     const ParameterSpace& m_space;
     std::vector<YCbCr> m_target;
     bool m_ldr;
+    bool m_parallel = false;
 };
 
 }  // namespace matfit

@@ -67,31 +67,36 @@ ShadingCache::ShadingCache(const Scene& scene, const RayScene& rays, std::span<c
     }, model);
 }
 
-void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& consume) const {
-    const std::size_t n = m_pixels.size();
+void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& consume, bool parallel) const {
+    const std::size_t n = m_pixels.size(), blocks = (n + kBlock - 1) / kBlock;
     const double exposure = m_scene->exposure;
-    Rgb block[kBlock];
+    auto for_blocks = [&](const auto& shade_block) {
+        auto one = [&](std::size_t b) {
+            Rgb block[kBlock];
+            const std::size_t begin = b * kBlock, len = std::min(kBlock, n - begin);
+            shade_block(begin, std::span<Rgb>(block, len));
+            consume(begin, std::span<const Rgb>(block, len));
+        };
+        if (parallel) parallel_for(blocks, one);
+        else for (std::size_t b = 0; b < blocks; ++b) one(b);
+    };
     std::visit([&](const auto& m) {
         using T = std::decay_t<decltype(m)>;
         if constexpr (std::is_same_v<T, DipoleMaterial>) {
             if (!m_dipole) throw InternalError("ShadingCache: material model differs from the cached one");
             const auto pc = m_dipole->prepare(m);
-            for (std::size_t begin = 0; begin < n; begin += kBlock) {
-                const std::size_t len = std::min(kBlock, n - begin);
-                m_dipole->shade(m, *pc, begin, std::span<Rgb>(block, len));
-                for (std::size_t k = 0; k < len; ++k) block[k] *= exposure;
-                consume(begin, std::span<const Rgb>(block, len));
-            }
+            for_blocks([&](std::size_t begin, std::span<Rgb> out) {
+                m_dipole->shade(m, *pc, begin, out);
+                for (Rgb& v : out) v *= exposure;
+            });
         } else {
             if (m_dipole) throw InternalError("ShadingCache: material model differs from the cached one");
             MATFIT_CHECK_EQ(m_phong.pixel.size(), n);
             const double alpha = phong_exponent(m.highlight_angle_deg);
-            for (std::size_t begin = 0; begin < n; begin += kBlock) {
-                const std::size_t len = std::min(kBlock, n - begin);
-                for (std::size_t k = 0; k < len; ++k)
-                    block[k] = phong_radiance(m_phong, begin + k, m, alpha, m_scene->ambient) * exposure;
-                consume(begin, std::span<const Rgb>(block, len));
-            }
+            for_blocks([&](std::size_t begin, std::span<Rgb> out) {
+                for (std::size_t k = 0; k < out.size(); ++k)
+                    out[k] = phong_radiance(m_phong, begin + k, m, alpha, m_scene->ambient) * exposure;
+            });
         }
     }, material);
 }

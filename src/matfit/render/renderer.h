@@ -51,7 +51,9 @@ public:
     // whole candidate image (the objective's fused shade-and-compare).
     static constexpr std::size_t kBlock = 256;
     using BlockConsumer = std::function<void(std::size_t begin, std::span<const Rgb> block)>;
-    void shade_blocks(const Material& material, const BlockConsumer& consume) const;
+    // parallel: blocks are shaded on all workers and `consume` is called concurrently (for
+    // different blocks); the block boundaries are the same either way.
+    void shade_blocks(const Material& material, const BlockConsumer& consume, bool parallel = false) const;
     // A full image (background 0) of `material` from the cache.
     Image image(const Material& material) const;
 
