@@ -295,7 +295,6 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         for (const auto& g : result.history) outcome->best.push_back(space.expand(g.best));
         outcome->truth = truth;
         outcome->final = best;
-        outcome->local_method = polish ? optim::local_method_name(*local) : "";
     }
 
     // Summary table on stdout.

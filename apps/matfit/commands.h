@@ -56,7 +56,6 @@ struct FitOutcome {
     std::vector<bool> searched;                     // false: fixed or unused
     std::vector<std::vector<double>> best;          // the GA's best after each generation (index = generation)
     std::vector<double> final;                      // the result (after a local stage, if any)
-    std::string local_method;                       // empty: no local stage ran
     std::vector<double> truth;                      // with --truth
 };
 

@@ -52,6 +52,7 @@ double ImageObjective::error(const Material& m) const {
     if (m_target.empty()) return 0;
     // Fused: each block of shaded pixels is compared while in cache; no candidate image is kept.
     // Per-block partial sums, added in block order: the same result serial or parallel.
+    // (A local vector: the blocks may run on other threads, which a thread_local would not reach.)
     std::vector<double> partial((m_target.size() + ShadingCache::kBlock - 1) / ShadingCache::kBlock, 0.0);
     m_cache.shade_blocks(m, [&](std::size_t begin, std::span<const Rgb> block) {
         double sum = 0;

@@ -55,7 +55,6 @@ public:
 
     std::size_t pixel_count() const { return m_pixel_begin.size() - 1; }
     std::size_t bytes() const;  // memory held by the tables
-    double spacing_mm() const { return m_spacing_mm; }
 
 private:
     void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const;
