@@ -65,7 +65,6 @@ struct DipoleCache::PerCandidate {
     double alpha = 1;
     int j0 = 0;
     double t = 0;                          // eta = (1 - t) eta_j0 + t eta_j0+1
-    std::vector<double> eta_node;
     double sigma_t_min = 0;                // smallest extinction over the channels
 };
 
@@ -419,22 +418,20 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
         pc.f32[mi] = static_cast<float>(pc.f[mi]);
     }
     pc.k.resize(B * 3);
-    pc.g.resize(B * kM * 3);
+    if (m_colours == 3) pc.g.resize(B * kM * 3);  // only the per-channel tables need it
     for (int c = 0; c < 3; ++c) {
         const double cap = near_field_rd_cap(ch[c], m_spacing_mm);
         pc.rd_total[c] = ch[c].rd_total(m.eta);
         for (std::size_t b = 0; b < B; ++b)
             pc.k[b * 3 + c] = static_cast<float>(std::min(ch[c].rd(m_r0_mm * std::exp(m_log_step * b)), cap));
     }
-    for (std::size_t b = 0; b < B; ++b)
-        for (int mi = 0; mi < kM; ++mi)
-            for (int c = 0; c < 3; ++c) pc.g[(b * kM + mi) * 3 + c] = static_cast<float>(pc.k[b * 3 + c] * pc.f[mi]);
+    if (m_colours == 3)
+        for (std::size_t b = 0; b < B; ++b)
+            for (int mi = 0; mi < kM; ++mi)
+                for (int c = 0; c < 3; ++c) pc.g[(b * kM + mi) * 3 + c] = static_cast<float>(pc.k[b * 3 + c] * pc.f[mi]);
     pc.exit_scale = (m.diffuse_entry ? 1.0 - diffuse_fresnel_reflectance(m.eta) : 1.0) / kPi;
     pc.alpha = phong_exponent(m.highlight_angle_deg);
     pc.sigma_t_min = std::min({m.sigma_s.r + m.sigma_a.r, m.sigma_s.g + m.sigma_a.g, m.sigma_s.b + m.sigma_a.b});
-    for (int j = 0; j < m_eta_nodes; ++j)
-        pc.eta_node.push_back(m_eta_nodes == 1 ? m_opt.eta_min
-                                               : m_opt.eta_min + (m_opt.eta_max - m_opt.eta_min) * j / (m_eta_nodes - 1));
     if (m_eta_nodes > 1) {
         const double u = std::clamp((m.eta - m_opt.eta_min) / (m_opt.eta_max - m_opt.eta_min), 0.0, 1.0) * (m_eta_nodes - 1);
         pc.j0 = std::min(m_eta_nodes - 2, static_cast<int>(u));
@@ -455,11 +452,6 @@ void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::si
         }
         out[k] = sum * m_sample_weight;
     }
-}
-
-void DipoleCache::shade(const DipoleMaterial& m, std::span<Rgb> out) const {
-    MATFIT_CHECK_EQ(out.size(), pixel_count());
-    shade(m, *prepare(m), 0, out);
 }
 
 }  // namespace matfit

@@ -50,8 +50,6 @@ public:
     std::shared_ptr<const PerCandidate> prepare(const DipoleMaterial& m) const;
     // Radiance (before exposure) of pixels [begin, begin + out.size()), in the constructor's order.
     void shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const;
-    // All pixels.
-    void shade(const DipoleMaterial& m, std::span<Rgb> out) const;
 
     std::size_t pixel_count() const { return m_pixel_begin.size() - 1; }
     std::size_t bytes() const;  // memory held by the tables
