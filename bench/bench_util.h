@@ -1,12 +1,20 @@
-// Shared by the benchmarks: the baseline a fit would pay without its cache, rendering the candidate
-// with the reference renderer and then comparing it with the target.
+// Shared by the benchmarks: one fit's fixed inputs (scene, target rendered from a truth, the
+// cache and objective), the naive baseline, and the benchmark bodies both models run.
 #pragma once
 
+#include <benchmark/benchmark.h>
+
 #include <span>
+#include <string>
 
 #include "matfit/fit/objective.h"
 #include "matfit/optim/ga.h"
 #include "matfit/render/renderer.h"
+#include "matfit/scene/scene_io.h"
+
+#ifndef MATFIT_SCENES_DIR
+#define MATFIT_SCENES_DIR "scenes"
+#endif
 
 namespace matfit::bench {
 
@@ -16,23 +24,67 @@ inline Scene at_size(Scene s, int size) {
     return s;
 }
 
-inline double reference_error(const Scene& scene, const RayScene& rays, const Material& candidate,
-                              const Target& target, std::span<const std::uint32_t> pixels) {
-    const Image img = render(scene, rays, candidate);
-    double sum = 0;
-    for (std::uint32_t p : pixels)
-        sum += squared_distance(to_ycbcr(encode_for_comparison(img.at(p), false)),
-                                to_ycbcr(srgb_encode(target.image.at(p))));
-    return sum / static_cast<double>(pixels.size());
+struct FitFixture {
+    FitFixture(const std::string& scene_file, int size, const Material& truth_, const Material& candidate_,
+               ParameterSpace space_)
+        : scene(at_size(load_scene(std::string(MATFIT_SCENES_DIR) + "/" + scene_file), size)),
+          rays(scene),
+          truth(truth_),
+          candidate(candidate_),
+          target{scene_file, render(scene, rays, truth), false},
+          pixels(visible_pixels(scene, rays)),
+          cache(scene, rays, pixels, truth),
+          space(std::move(space_)),
+          objective(cache, space, target) {}
+
+    Scene scene;
+    RayScene rays;
+    Material truth, candidate;
+    Target target;
+    std::vector<std::uint32_t> pixels;
+    ShadingCache cache;
+    ParameterSpace space;
+    ImageObjective objective;
+};
+
+// The baseline a fit would pay without its cache: render the candidate with the reference
+// renderer, then compare it with the target.
+inline void reference_candidate(benchmark::State& state, FitFixture& f) {
+    for (auto _ : state) {
+        const Image img = render(f.scene, f.rays, f.candidate);
+        double sum = 0;
+        for (std::uint32_t p : f.pixels)
+            sum += squared_distance(to_ycbcr(encode_for_comparison(img.at(p), false)),
+                                    to_ycbcr(srgb_encode(f.target.image.at(p))));
+        benchmark::DoNotOptimize(sum);
+    }
+    state.counters["pixels"] = static_cast<double>(f.pixels.size());
+}
+
+// The fit's path: the cache and the fused error, one thread.
+inline void cached_candidate(benchmark::State& state, FitFixture& f) {
+    for (auto _ : state) benchmark::DoNotOptimize(f.objective.error(f.candidate));
+    state.counters["pixels"] = static_cast<double>(f.pixels.size());
+    if (const std::size_t b = f.cache.dipole_bytes()) state.counters["cache_MiB"] = static_cast<double>(b) / (1 << 20);
+}
+
+// The one-time set-up of the cache.
+inline void setup(benchmark::State& state, FitFixture& f) {
+    for (auto _ : state) {
+        const ShadingCache cache(f.scene, f.rays, f.pixels, f.truth);
+        benchmark::DoNotOptimize(cache.size());
+    }
 }
 
 // A whole fit with the paper's settings (40 individuals, 50 generations, probabilities 0.8,
 // Table 2 start), set-up included; the individuals of a generation run in parallel.
-inline double paper_fit(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
-                        const Material& model, const ParameterSpace& space, const Target& target) {
-    const ShadingCache cache(scene, rays, pixels, model);
-    const ImageObjective objective(cache, space, target);
-    return optim::run_ga(objective, space.free_bounds(), space.free_paper_initial(), {}).best_error;
+inline void paper_fit(benchmark::State& state, FitFixture& f) {
+    for (auto _ : state) {
+        const ShadingCache cache(f.scene, f.rays, f.pixels, f.truth);
+        const ImageObjective objective(cache, f.space, f.target);
+        benchmark::DoNotOptimize(
+            optim::run_ga(objective, f.space.free_bounds(), f.space.free_paper_initial(), {}).best_error);
+    }
 }
 
 }  // namespace matfit::bench

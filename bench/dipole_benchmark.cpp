@@ -1,26 +1,15 @@
 // Per-candidate cost of the translucent fit on the translucent bunny at 256x256 (three point
 // lights): the fit's path (DipoleCache + fused Y'CbCr error) against the baseline of rendering
 // each candidate with the reference renderer (Jensen-Buhler octree + single-scattering rays),
-// measured in the same process.
-#include <benchmark/benchmark.h>
+// measured in the same process; one generation two ways, set-up and a whole fit.
+#include <vector>
 
-#include <memory>
-
-#include "matfit/fit/objective.h"
-#include "matfit/render/renderer.h"
-#include "matfit/scene/scene_io.h"
 #include "bench_util.h"
 #include "matfit/core/parallel.h"
-#include "matfit/render/dipole_cache.h"
-
-#ifndef MATFIT_SCENES_DIR
-#define MATFIT_SCENES_DIR "scenes"
-#endif
 
 namespace {
 
 using namespace matfit;
-using bench::at_size;
 
 DipoleMaterial table3_marble() {
     DipoleMaterial m;
@@ -32,52 +21,17 @@ DipoleMaterial table3_marble() {
     return m;
 }
 
-struct Fixture {
-    Scene scene = at_size(load_scene(std::string(MATFIT_SCENES_DIR) + "/bunny/translucent.json"), 256);
-    RayScene rays{scene};
-    DipoleMaterial truth = table3_marble();
-    DipoleMaterial candidate = DipoleMaterial{};  // Table 2: eta 1.3, g 0, sigma 1, b 10
-    Target target{"bunny.exr", render(scene, rays, truth), false};
-    std::vector<std::uint32_t> pixels = visible_pixels(scene, rays);
-    ShadingCache cache{scene, rays, pixels, truth};
-    ParameterSpace space = ParameterSpace::dipole();
-    ImageObjective objective{cache, space, target};
-    std::unique_ptr<DipoleCache> dipole_cache =
-        std::make_unique<DipoleCache>(scene, rays, pixels, 1, DipoleOptions{}, DipoleCacheOptions{});
-};
-
-Fixture& fixture() {
-    static Fixture f;
+bench::FitFixture& fixture() {
+    // The candidate is the paper's Table 2 start: eta 1.3, g 0, sigma 1 per mm, b 10 deg.
+    static bench::FitFixture f("bunny/translucent.json", 256, table3_marble(), DipoleMaterial{}, ParameterSpace::dipole());
     return f;
 }
 
-void BM_DipoleCandidate_ReferenceRender(benchmark::State& state) {
-    Fixture& f = fixture();
-    for (auto _ : state)
-        benchmark::DoNotOptimize(bench::reference_error(f.scene, f.rays, f.candidate, f.target, f.pixels));
-    state.counters["pixels"] = static_cast<double>(f.pixels.size());
-}
-
-void BM_DipoleCandidate_Cached(benchmark::State& state) {
-    Fixture& f = fixture();
-    for (auto _ : state) benchmark::DoNotOptimize(f.objective.error(f.candidate));
-    state.counters["pixels"] = static_cast<double>(f.pixels.size());
-    state.counters["cache_MiB"] = static_cast<double>(f.cache.dipole_bytes()) / (1 << 20);
-}
-
-void BM_DipoleSetup(benchmark::State& state) {
-    Fixture& f = fixture();
-    for (auto _ : state) {
-        ShadingCache cache(f.scene, f.rays, f.pixels, f.truth);
-        benchmark::DoNotOptimize(cache.size());
-    }
-}
-
-// One generation's 32 descendants (the paper's 0.8 x 40): the fit evaluates them in parallel, one
-// candidate per worker (IndividualsParallel); the alternative keeps candidates in turn and splits
-// each one's pixels over the workers (PixelsParallel). The same 32 materials for both.
-std::vector<DipoleMaterial> generation_materials() {
-    std::vector<DipoleMaterial> out;
+// One generation's 32 descendants (the paper's 0.8 x 40), the same 32 materials both ways: the
+// GA evaluates them in parallel, one candidate per worker; the methods that evaluate one candidate
+// at a time (CMA-ES, DE, the local ones) spread each candidate's pixels over the workers.
+std::vector<Material> generation_materials() {
+    std::vector<Material> out;
     for (int i = 0; i < 32; ++i) {
         DipoleMaterial m = table3_marble();
         m.eta = 1.2 + 0.01 * i;
@@ -88,9 +42,10 @@ std::vector<DipoleMaterial> generation_materials() {
 }
 
 void BM_DipoleGeneration_IndividualsParallel(benchmark::State& state) {
-    Fixture& f = fixture();
+    bench::FitFixture& f = fixture();
     const auto mats = generation_materials();
     std::vector<double> err(mats.size());
+    f.objective.set_parallel_pixels(false);
     for (auto _ : state) {
         parallel_for(mats.size(), [&](std::size_t i) { err[i] = f.objective.error(mats[i]); });
         benchmark::DoNotOptimize(err.data());
@@ -98,27 +53,21 @@ void BM_DipoleGeneration_IndividualsParallel(benchmark::State& state) {
 }
 
 void BM_DipoleGeneration_PixelsParallel(benchmark::State& state) {
-    Fixture& f = fixture();
+    bench::FitFixture& f = fixture();
     const auto mats = generation_materials();
-    const DipoleCache& dc = *f.dipole_cache;
-    const std::size_t n = dc.pixel_count(), blocks = (n + 255) / 256;
-    std::vector<Rgb> rad(n);
+    std::vector<double> err(mats.size());
+    f.objective.set_parallel_pixels(true);
     for (auto _ : state) {
-        for (const auto& m : mats) {
-            const auto pc = dc.prepare(m);
-            parallel_for(blocks, [&](std::size_t b) {
-                const std::size_t begin = b * 256, len = std::min<std::size_t>(256, n - begin);
-                dc.shade(m, *pc, begin, std::span<Rgb>(rad.data() + begin, len));
-            });
-            benchmark::DoNotOptimize(rad.data());
-        }
+        for (std::size_t i = 0; i < mats.size(); ++i) err[i] = f.objective.error(mats[i]);
+        benchmark::DoNotOptimize(err.data());
     }
+    f.objective.set_parallel_pixels(false);
 }
 
-void BM_DipoleFit_PaperSettings(benchmark::State& state) {
-    Fixture& f = fixture();
-    for (auto _ : state) benchmark::DoNotOptimize(bench::paper_fit(f.scene, f.rays, f.pixels, f.truth, f.space, f.target));
-}
+void BM_DipoleCandidate_ReferenceRender(benchmark::State& s) { bench::reference_candidate(s, fixture()); }
+void BM_DipoleCandidate_Cached(benchmark::State& s) { bench::cached_candidate(s, fixture()); }
+void BM_DipoleSetup(benchmark::State& s) { bench::setup(s, fixture()); }
+void BM_DipoleFit_PaperSettings(benchmark::State& s) { bench::paper_fit(s, fixture()); }
 
 }  // namespace
 
