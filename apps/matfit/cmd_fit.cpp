@@ -40,15 +40,10 @@ std::string progress_name(int generation) {
 DipoleMaterial dipole_components(const std::string& list, const std::string& entry) {
     DipoleMaterial m;
     if (!list.empty()) {
-        m.multiple = m.single = m.specular = false;
+        std::vector<std::string> names;
         std::stringstream ss(list);
-        for (std::string c; std::getline(ss, c, ',');) {
-            if (c == "multiple") m.multiple = true;
-            else if (c == "single") m.single = true;
-            else if (c == "specular") m.specular = true;
-            else throw InputError("--components: unknown component '" + c + "' (expected multiple, single, specular)");
-        }
-        if (!m.multiple && !m.single && !m.specular) throw InputError("--components: expected at least one component");
+        for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
+        if (const std::string err = set_dipole_components(m, names); !err.empty()) throw InputError("--components: " + err);
     }
     if (!entry.empty() && entry != "fresnel" && entry != "diffuse")
         throw InputError("--entry-transmission: '" + entry + "': expected 'fresnel' or 'diffuse'");

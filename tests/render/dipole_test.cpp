@@ -195,6 +195,10 @@ TEST(DipoleMaterialIo, ErrorsNameTheField) {
               "--material: sigma_s: expected values > 0 (per mm)");
     EXPECT_EQ(testing::message_of<InputError>([] { load_material(R"({"preset": "marble", "sigmaA": [1, 1, 1]})"); }),
               "--material: unknown field 'sigmaA'; did you mean 'sigma_a'?");
+    EXPECT_EQ(testing::message_of<InputError>([] { load_material(R"({"preset": "marble", "components": ["glow"]})"); }),
+              "--material: components: unknown component 'glow' (expected multiple, single, specular)");
+    EXPECT_EQ(testing::message_of<InputError>([] { load_material(R"({"preset": "marble", "components": []})"); }),
+              "--material: components: expected at least one component");
 }
 
 }  // namespace matfit

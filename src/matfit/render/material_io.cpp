@@ -57,16 +57,9 @@ static Material parse_dipole(JsonObject& o, const std::optional<MeasuredMaterial
     if (!p && !o.has("b_deg")) o.fail("b_deg", "missing required field");
     if (!(m.highlight_angle_deg > 0 && m.highlight_angle_deg < 90))
         o.fail("b_deg", "expected the highlight angle in (0, 90) degrees");
-    if (o.has("components")) {
-        m.multiple = m.single = m.specular = false;
-        for (const auto& c : o.string_list("components")) {
-            if (c == "multiple") m.multiple = true;
-            else if (c == "single") m.single = true;
-            else if (c == "specular") m.specular = true;
-            else o.fail("components", "unknown component '" + c + "' (expected 'multiple', 'single', 'specular')");
-        }
-        if (!m.multiple && !m.single && !m.specular) o.fail("components", "expected at least one component");
-    }
+    if (o.has("components"))
+        if (const std::string err = set_dipole_components(m, o.string_list("components")); !err.empty())
+            o.fail("components", err);
     const std::string entry = o.string("entry_transmission", "fresnel");
     if (entry != "fresnel" && entry != "diffuse")
         o.fail("entry_transmission", "expected 'fresnel' or 'diffuse', found '" + entry + "'");
@@ -143,6 +136,18 @@ Json material_to_json(const Material& m) {
 
 void write_material(const std::string& path, const Material& m) {
     write_text_atomic(path, material_to_json(m).dump(2) + "\n");
+}
+
+std::string set_dipole_components(DipoleMaterial& m, const std::vector<std::string>& names) {
+    m.multiple = m.single = m.specular = false;
+    for (const auto& c : names) {
+        if (c == "multiple") m.multiple = true;
+        else if (c == "single") m.single = true;
+        else if (c == "specular") m.specular = true;
+        else return "unknown component '" + c + "' (expected multiple, single, specular)";
+    }
+    if (!m.multiple && !m.single && !m.specular) return "expected at least one component";
+    return "";
 }
 
 }  // namespace matfit
