@@ -11,7 +11,8 @@ function(matfit_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-matfit_test(core_test SOURCES core/color_test.cpp core/image_test.cpp core/json_reader_test.cpp core/rng_test.cpp
+matfit_test(core_test SOURCES core/color_test.cpp core/fast_math_test.cpp core/image_test.cpp core/json_reader_test.cpp
+            core/rng_test.cpp
             DEPS matfit::core)
 matfit_test(scene_test SOURCES scene/camera_test.cpp scene/scene_io_test.cpp scene/mesh_io_test.cpp
             DEPS matfit::scene)

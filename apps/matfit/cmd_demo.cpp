@@ -106,7 +106,7 @@ int run_dipole_demo(const DemoArgs& args, const std::filesystem::path& out) {
     if (gens.empty() || gens.back() != last) gens.push_back(last);
     for (int g : gens) std::printf("   gen %-4d", g);
     std::printf(" %8s %10s %8s %8s\n", "GA %", "+bobyqa", "final %", "paper %");
-    auto pct = [](double fit, double truth) { return 100.0 * std::abs(fit - truth) / truth; };
+    auto pct = [](double fit, double want) { return 100.0 * std::abs(fit - want) / want; };
     for (const auto& row : kTable3) {
         std::size_t i = 0;
         while (i < fo.names.size() && fo.names[i] != row.name) ++i;

@@ -23,6 +23,10 @@ matfit_module(render
           render/ray_scene.cpp render/renderer.cpp render/single_scatter.cpp
   DEPS matfit::scene
   PRIVATE_DEPS embree)
+# The fit path's float kernels (dipole_cache.cpp) vectorise only when sqrt needs no errno branch
+# and selects may be if-converted; matfit neither reads errno nor traps on floating-point
+# exceptions, so these change no result.
+target_compile_options(matfit_render PRIVATE -fno-math-errno -fno-trapping-math)
 
 matfit_module(optim
   SOURCES optim/evolution.cpp optim/ga.cpp optim/local.cpp

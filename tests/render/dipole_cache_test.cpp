@@ -62,7 +62,8 @@ static Scene sphere_scene() {
 TEST(DipoleCache, MatchesTheReferenceRendererAcrossTheBounds) {
     // RMS relative error bounds per component (docs/models.md, "Fit path accuracy").
     const char* names[4] = {"multiple", "single", "specular", "all"};
-    const double tol[4] = {0.01, 0.03, 1e-5, 0.01};
+    // The bound is 0.5% for the model; single scattering alone, a small term, is held to 3%.
+    const double tol[4] = {0.005, 0.03, 1e-5, 0.005};
     for (const auto& [name, scene] : {CacheCase{"sphere", sphere_scene()}, CacheCase{"bunny", small_bunny()}}) {
         const RayScene rays(scene);
         const auto pixels = visible_pixels(scene, rays);

@@ -9,6 +9,7 @@
 #include <variant>
 
 #include "matfit/core/error.h"
+#include "matfit/core/fast_math.h"
 #include "matfit/core/parallel.h"
 #include "matfit/render/bssrdf.h"
 #include "matfit/render/irradiance.h"
@@ -39,18 +40,96 @@ void add_hats(double c, double w, double* out) {
     out[i + 1] += w * u;
 }
 
-// int_0^1 (ga + (gb - ga) t) exp(-sigma (ha + (hb - ha) t)) dt, from ea = exp(-sigma ha) and
-// eb = exp(-sigma hb), kappa = sigma (hb - ha): exact for a linear exponent and factor.
-double linear_exp_integral(double ga, double gb, double ea, double eb, double kappa) {
-    double phi1, phi2;  // int_0^1 exp(...) dt and int_0^1 t exp(...) dt
-    if (std::abs(kappa) < 1e-2) {
-        phi1 = ea * (1 - kappa / 2 + kappa * kappa / 6 - kappa * kappa * kappa / 24);
-        phi2 = ea * (0.5 - kappa / 3 + kappa * kappa / 8 - kappa * kappa * kappa / 30);
-    } else {
-        phi1 = (ea - eb) / kappa;
-        phi2 = (ea - eb * (1 + kappa)) / (kappa * kappa);
+// Single scattering kernels work on nodes padded to a multiple of 8 (the padding repeats the last
+// node, so its intervals have zero length), so that every loop is whole vectors.
+constexpr std::size_t kMaxNodes = 72;  // 64 distance nodes, padded
+
+// The single-scattering tables of two eta nodes interpolated with weights (u, t): per node the
+// distance s, the path length h = s + s'_i and the phase-Fresnel factor (Henyey-Greenstein times
+// Ft I_l(x_i) / I_l(x_o)), n nodes padded to n_pad. Straight-line float arithmetic: vectorised,
+// and compiled for the baseline and for x86-64-v3 (AVX2 + FMA), the loader picking what the CPU
+// runs (GCC target_clones), so the default build runs on any x86-64.
+[[gnu::target_clones("arch=x86-64-v3", "default")]]
+void single_nodes(const float* n0, const float* n1, std::size_t n, std::size_t n_pad, float u, float t, float hg_a,
+                  float hg_b, float hg_norm, float* sk, float* hk, float* gk, float* inv_dh) {
+    for (std::size_t k = 0; k < n; ++k) {
+        const float* f0 = n0 + k * kSingleFields;
+        const float* f1 = n1 + k * kSingleFields;
+        sk[k] = u * f0[0] + t * f1[0];
+        hk[k] = u * f0[1] + t * f1[1];
+        const float d = std::max(hg_a - hg_b * (u * f0[2] + t * f1[2]), 1e-12f);
+        gk[k] = (u * f0[3] + t * f1[3]) * hg_norm / (d * std::sqrt(d));  // HG: (1 - g^2) / (4 pi d^1.5)
     }
-    return ga * phi1 + (gb - ga) * phi2;
+    for (std::size_t k = n; k < n_pad + 1; ++k) {
+        sk[k] = sk[n - 1];
+        hk[k] = hk[n - 1];
+        gk[k] = gk[n - 1];
+    }
+    for (std::size_t k = 0; k < n_pad; ++k) inv_dh[k] = 1.0f / (hk[k + 1] - hk[k]);  // inf where equal: unused
+}
+
+// Per channel c, int g(s) exp(-sigma_t[c] h(s)) ds over the nodes, g and h linear between them:
+// per interval ds int_0^1 (g_a + (g_b - g_a) u) exp(-sigma_t (h_a + (h_b - h_a) u)) du =
+// ds (g_a phi1 + (g_b - g_a) phi2), phi1 = (e_a - e_b) / kappa, phi2 = (e_a - e_b (1 + kappa)) /
+// kappa^2, kappa = sigma_t (h_b - h_a); their Taylor series below |kappa| = 0.1 (truncation below
+// 1e-8). Nodes deeper than 40 mean free paths (exp < 5e-18) add nothing and are zeroed, not left
+// denormal (slow); where only one end of an interval is zeroed the interval holds < 5e-18 anyway.
+[[gnu::target_clones("arch=x86-64-v3", "default")]]
+void single_integrals(const float* sk, const float* hk, const float* gk, const float* inv_dh, std::size_t n_pad,
+                      const float* sigma_t, double* out) {
+    for (int c = 0; c < 3; ++c) {
+        const float st = sigma_t[c], inv_st = 1.0f / st;
+        float ek[kMaxNodes + 1];
+        for (std::size_t k = 0; k < n_pad; k += 8)
+            for (std::size_t i = 0; i < 8; ++i) {
+                const float x = st * hk[k + i];
+                ek[k + i] = x > 40 ? 0.0f : fast_expf(-x);
+            }
+        ek[n_pad] = ek[n_pad - 1];  // node n_pad - 1 is the last node or a copy of it
+        float acc[8] = {};  // independent partial sums: vectorised without reassociating
+        for (std::size_t k = 0; k < n_pad; k += 8)
+            for (std::size_t i = 0; i < 8; ++i) {
+                const std::size_t a = k + i;
+                const float kappa = st * (hk[a + 1] - hk[a]), ea = ek[a], eb = ek[a + 1];
+                const bool small = std::abs(kappa) < 0.1f;
+                const float inv = inv_dh[a] * inv_st;  // 1 / kappa, used where |kappa| >= 0.1
+                const float phi1 = small ? ea * (1 + kappa * (-0.5f + kappa * (1.f / 6 + kappa * (-1.f / 24 + kappa * (1.f / 120)))))
+                                         : (ea - eb) * inv;
+                const float phi2 = small ? ea * (0.5f + kappa * (-1.f / 3 + kappa * (1.f / 8 + kappa * (-1.f / 30 + kappa * (1.f / 144)))))
+                                         : (ea - eb * (1 + kappa)) * inv * inv;
+                acc[i] += (sk[a + 1] - sk[a]) * (gk[a] * phi1 + (gk[a + 1] - gk[a]) * phi2);
+            }
+        double sum = 0;
+        for (float x : acc) sum += x;
+        out[c] = sum;
+    }
+}
+
+// Multiple scattering with one chromaticity: sum_b k_c(r_b) sum_m f_m W_bm and sum_b k_c(r_b) A_b
+// for the three channels over bins [first, B) (first a multiple of 8), W laid out [B / 8][M][8], k as [3][B]; eight independent accumulators
+// per sum (vectorised without reassociating), cloned like the single-scattering kernels.
+[[gnu::target_clones("arch=x86-64-v3", "default")]]
+void multiple_mono(const float* we, const float* wa, const float* f, const float* kc, std::size_t first, std::size_t B,
+                   double* s_e, double* s_area) {
+    float acc[3][8] = {}, acc_area[3][8] = {};
+    we += first * kM;
+    for (std::size_t b = first; b < B; b += 8, we += 8 * kM) {
+        float v[8] = {};
+        for (int mi = 0; mi < kM; ++mi)
+            for (int i = 0; i < 8; ++i) v[i] += f[mi] * we[mi * 8 + i];
+        for (int c = 0; c < 3; ++c)
+            for (int i = 0; i < 8; ++i) {
+                acc[c][i] += kc[c * B + b + i] * v[i];
+                acc_area[c][i] += kc[c * B + b + i] * wa[b + i];
+            }
+    }
+    for (int c = 0; c < 3; ++c) {
+        s_e[c] = s_area[c] = 0;
+        for (int i = 0; i < 8; ++i) {
+            s_e[c] += acc[c][i];
+            s_area[c] += acc_area[c][i];
+        }
+    }
 }
 
 }  // namespace
@@ -58,14 +137,13 @@ double linear_exp_integral(double ga, double gb, double ea, double eb, double ka
 struct DipoleCache::PerCandidate {
     std::array<double, kM> f{};            // Ft(eta, c_m), or 1 for the diffuse entry convention
     std::array<float, kM> f32{};
-    std::vector<float> k;                  // B x 3: min(Rd(r_b), cap)
+    std::vector<float> k;                  // 3 x B: min(Rd_c(r_b), cap)
     std::vector<float> g;                  // B x M x 3: k * f
     Rgb rd_total;
     double exit_scale = 0;
     double alpha = 1;
     int j0 = 0;
     double t = 0;                          // eta = (1 - t) eta_j0 + t eta_j0+1
-    double sigma_t_min = 0;                // smallest extinction over the channels
 };
 
 DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
@@ -172,16 +250,28 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     const std::size_t J = m_eta_nodes, K = m_dist_nodes;
     m_cos_o.assign(nr, 0.f);
     m_w_area.assign(nr * B, 0.f);
+    m_first_bin.assign(nr, 0);
     m_w_e.assign(nr * B * q_len, 0.f);
     m_q_here.assign(nr * q_len, 0.f);
     m_light.assign(nr * L * 5, 0.f);
-    m_single.assign(nr * J * L * K * kSingleFields, 0.f);
     m_single_exit.assign(nr * J, 0.f);
-    m_single_lit.assign(nr * J * L, 0);
-    m_single_keep.assign(nr * L, 0);
+    m_single_begin.assign(nr * L + 1, 0);
+    m_single.assign(J, {});
     const auto& nodes = tree.nodes();
 
-    parallel_for(nr, [&](std::size_t r) {
+    // Records are set up in chunks: the single-scattering tables of a chunk are built at full
+    // size, pruned, then appended compacted, so the full tables never exist all at once.
+    constexpr std::size_t kChunk = 2048;
+    const std::size_t full_len = J * L * K * kSingleFields;
+    std::vector<float> full(std::min(nr, kChunk) * full_len);
+    std::vector<std::uint64_t> chunk_keep(std::min(nr, kChunk) * L);
+    for (std::size_t r0 = 0; r0 < nr; r0 += kChunk) {
+    const std::size_t r1 = std::min(nr, r0 + kChunk);
+    std::fill(full.begin(), full.end(), 0.f);
+    std::fill(chunk_keep.begin(), chunk_keep.end(), 0);
+    parallel_for(r1 - r0, [&](std::size_t rc) {
+        const std::size_t r = r0 + rc;
+        float* tab = &full[rc * full_len];
         const SurfaceHit& hit = records[r]->hit;
         const Vec3& to_eye = records[r]->to_eye;
         const double cos_o = dot(hit.normal, to_eye);
@@ -230,7 +320,18 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             [&](std::uint32_t n, double d) { add(d * mm, nodes[n].area * mm2, &node_q[n * q_len]); },
             [&](std::uint32_t k, double d) { add(d * mm, point_area[k], &point_q[k * q_len]); });
         for (std::size_t b = 0; b < B; ++b) m_w_area[r * B + b] = static_cast<float>(wa[b]);
-        for (std::size_t j = 0; j < B * q_len; ++j) m_w_e[r * B * q_len + j] = static_cast<float>(we[j]);
+        std::size_t first = 0;  // bins below the nearest cut entry are zero: skipped per candidate
+        while (first + 8 < B && std::all_of(&wa[first], &wa[first + 8], [](double w) { return w == 0; }) &&
+               std::all_of(&we[first * q_len], &we[(first + 8) * q_len], [](double w) { return w == 0; }))
+            first += 8;
+        m_first_bin[r] = static_cast<std::uint16_t>(first);
+        float* w_e = &m_w_e[r * B * q_len];
+        if (nc == 3) {
+            for (std::size_t j = 0; j < B * q_len; ++j) w_e[j] = static_cast<float>(we[j]);
+        } else {
+            for (std::size_t b = 0; b < B; ++b)
+                for (int m = 0; m < kM; ++m) w_e[(b / 8) * 8 * kM + m * 8 + b % 8] = static_cast<float>(we[b * kM + m]);
+        }
 
         // Single scattering: the refracted view ray and the light paths, per eta node.
         if (cos_o <= 0) return;
@@ -254,7 +355,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             for (std::size_t k = 0; k < K; ++k) {
                 const double s_mm = s_nodes[k];
                 for (std::size_t l = 0; l < L; ++l) {
-                    float* out = &m_single[((((r * J + j) * L + l) * K) + k) * kSingleFields];
+                    float* out = &tab[(((j * L + l) * K) + k) * kSingleFields];
                     out[0] = static_cast<float>(s_mm);
                     out[1] = static_cast<float>(s_mm);
                     const LightEntry e = light_entry(scene, rays, hit, d, s_mm / mm, l, lit[l]);
@@ -265,20 +366,24 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                     out[1] = static_cast<float>(s_mm + refracted_distance(e.straight * mm, e.cos_i, eta));
                     out[2] = static_cast<float>(dot(*w_i, -d));
                     out[3] = static_cast<float>(fresnel_ft(eta, e.cos_i) * (e.intensity.r + e.intensity.g + e.intensity.b) / i_sum);
-                    if (out[3] > 0) m_single_lit[(r * J + j) * L + l] = 1;
                 }
             }
         }
         // Prune nodes that linear interpolation between their kept neighbours reproduces (for
         // every eta node): the per-candidate integral is exact for linear data, so on smooth
-        // geometry most of the 33 nodes add nothing but cost.
+        // geometry most of the 33 nodes add nothing but cost. A light that reaches no node at any
+        // eta node keeps none.
         for (std::size_t l = 0; l < L; ++l) {
+            bool lit_any = false;
+            for (std::size_t j = 0; j < J && !lit_any; ++j)
+                for (std::size_t k = 0; k < K && !lit_any; ++k) lit_any = tab[((j * L + l) * K + k) * kSingleFields + 3] > 0;
+            if (!lit_any) continue;
             std::uint64_t keep = 1 | (std::uint64_t{1} << (K - 1));
             std::size_t a = 0;  // last kept node
             for (std::size_t k = 1; k + 1 < K; ++k) {
                 bool needed = false;
                 for (std::size_t j = 0; j < J && !needed; ++j) {
-                    const float* base = &m_single[(((r * J + j) * L + l) * K) * kSingleFields];
+                    const float* base = &tab[((j * L + l) * K) * kSingleFields];
                     const float *fa = base + a * kSingleFields, *fk = base + k * kSingleFields,
                                 *fb = base + (k + 1) * kSingleFields;
                     const double span = fb[0] - fa[0];
@@ -293,27 +398,49 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                     a = k;
                 }
             }
-            m_single_keep[r * L + l] = keep;
+            chunk_keep[rc * L + l] = keep;
         }
     }, 16);
+    // Append the chunk's kept nodes, in record order (deterministic whatever the thread count).
+    for (std::size_t r = r0; r < r1; ++r)
+        for (std::size_t l = 0; l < L; ++l) {
+            const std::uint64_t keep = chunk_keep[(r - r0) * L + l];
+            m_single_begin[r * L + l + 1] = m_single_begin[r * L + l] + static_cast<std::uint32_t>(std::popcount(keep));
+            for (std::size_t j = 0; j < J; ++j) {
+                const float* base = &full[(r - r0) * full_len + ((j * L + l) * K) * kSingleFields];
+                for (std::uint64_t bits = keep; bits; bits &= bits - 1) {
+                    const auto k = static_cast<std::size_t>(std::countr_zero(bits));
+                    m_single[j].insert(m_single[j].end(), base + k * kSingleFields, base + (k + 1) * kSingleFields);
+                }
+            }
+        }
+    }
+    MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);
+    for (auto& t : m_single) t.shrink_to_fit();
 }
 
 std::size_t DipoleCache::bytes() const {
+    std::size_t single = 0;
+    for (const auto& t : m_single) single += t.size();
     return sizeof(float) * (m_cos_o.size() + m_w_area.size() + m_w_e.size() + m_q_here.size() + m_light.size() +
-                            m_single.size() + m_single_exit.size()) +
-           m_single_lit.size() + sizeof(std::uint64_t) * m_single_keep.size() +
-           sizeof(std::uint32_t) * m_pixel_begin.size();
+                            single + m_single_exit.size()) +
+           sizeof(std::uint32_t) * (m_single_begin.size() + m_pixel_begin.size()) +
+           sizeof(std::uint16_t) * m_first_bin.size();
 }
 
-void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const {
-    const std::size_t B = m_bins, L = m_lights, J = m_eta_nodes, K = m_dist_nodes, q_len = kM * m_colours;
+// The hot loops below are written as straight-line float arithmetic over short arrays so that
+// they vectorise; shade() is compiled twice (x86-64 baseline and x86-64-v3: AVX2 + FMA) and the
+// loader picks the clone the CPU runs (GCC target_clones), so the default build runs anywhere.
+inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const {
+    const std::size_t B = m_bins, L = m_lights, J = m_eta_nodes, q_len = kM * m_colours;
     const double cos_o = m_cos_o[r];
     if (m.multiple) {
         double e_here[3] = {}, s_area[3] = {}, s_e[3] = {};
         const float* wa = &m_w_area[r * B];
-        for (std::size_t b = 0; b < B; ++b)
-            for (int c = 0; c < 3; ++c) s_area[c] += pc.k[b * 3 + c] * wa[b];
+        const std::size_t first = m_first_bin[r];
         if (m_colours == 3) {
+            for (std::size_t b = first; b < B; ++b)
+                for (int c = 0; c < 3; ++c) s_area[c] += pc.k[c * B + b] * wa[b];
             const float* q = &m_q_here[r * q_len];
             for (int mi = 0; mi < kM; ++mi)
                 for (int c = 0; c < 3; ++c) e_here[c] += pc.f[mi] * q[mi * 3 + c];
@@ -321,27 +448,18 @@ void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const Per
             const float* we = &m_w_e[r * B * q_len];
             const float* gv = pc.g.data();
             float acc[24] = {};
-            for (std::size_t o = 0; o < B * q_len; o += 24)
+            for (std::size_t o = first * q_len; o < B * q_len; o += 24)
                 for (int i = 0; i < 24; ++i) acc[i] += gv[o + i] * we[o + i];
             for (int i = 0; i < 24; ++i) s_e[i % 3] += acc[i];
         } else {
             // One chromaticity: E = chroma * (scalar); V_b = sum_m Ft(eta, c_m) W_bm, then per channel
-            // sum_b Rd_c(r_b) V_b.
+            // sum_b Rd_c(r_b) V_b, eight bins at a time (independent accumulators, no reassociation).
             const float* q = &m_q_here[r * q_len];
             double e = 0;
             for (int mi = 0; mi < kM; ++mi) e += pc.f[mi] * q[mi];
-            const float* we = &m_w_e[r * B * q_len];
-            float acc[3][8] = {};
-            for (std::size_t b = 0; b < B; b += 8)
-                for (std::size_t i = 0; i < 8; ++i) {
-                    float v = 0;
-                    for (int mi = 0; mi < kM; ++mi) v += pc.f32[mi] * we[(b + i) * kM + mi];
-                    for (int c = 0; c < 3; ++c) acc[c][i] += pc.k[(b + i) * 3 + c] * v;
-                }
+            multiple_mono(&m_w_e[r * B * q_len], wa, pc.f32.data(), pc.k.data(), first, B, s_e, s_area);
             for (int c = 0; c < 3; ++c) {
-                double sum = 0;
-                for (int i = 0; i < 8; ++i) sum += acc[c][i];
-                s_e[c] = m_chroma[c] * sum;
+                s_e[c] *= m_chroma[c];
                 e_here[c] = m_chroma[c] * e;
             }
         }
@@ -360,43 +478,26 @@ void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const Per
     if (m.single && cos_o > 0) {
         // The tables of the two eta nodes around eta, interpolated node by node, then integrated.
         const std::size_t j0 = static_cast<std::size_t>(pc.j0), j1 = J > 1 ? j0 + 1 : j0;
-        const double t = J > 1 ? pc.t : 0.0;
-        const double ft_o = (1 - t) * m_single_exit[r * J + j0] + t * m_single_exit[r * J + j1];
+        const float t = J > 1 ? static_cast<float>(pc.t) : 0.f, u = 1 - t;
+        const double ft_o = u * m_single_exit[r * J + j0] + t * m_single_exit[r * J + j1];
+        const float hg_a = static_cast<float>(1 + m.g * m.g), hg_b = static_cast<float>(2 * m.g);
+        const float hg_norm = static_cast<float>((1 - m.g * m.g) / (4 * kPi));
+        const float sigma_t[3] = {static_cast<float>(m.sigma_s.r + m.sigma_a.r), static_cast<float>(m.sigma_s.g + m.sigma_a.g),
+                                  static_cast<float>(m.sigma_s.b + m.sigma_a.b)};
         for (std::size_t l = 0; l < L; ++l) {
-            if (!m_single_lit[(r * J + j0) * L + l] && !m_single_lit[(r * J + j1) * L + l]) continue;
-            const float* n0 = &m_single[(((r * J + j0) * L + l) * K) * kSingleFields];
-            const float* n1 = &m_single[(((r * J + j1) * L + l) * K) * kSingleFields];
-            // Nodes deeper than 30 mean free paths of the clearest channel (exp < 1e-13) add nothing.
-            double sk[64], hk[64], gk[64];
-            std::size_t n = 0;  // kept nodes, compacted
-            for (std::uint64_t bits = m_single_keep[r * L + l]; bits; bits &= bits - 1, ++n) {
-                const auto k = static_cast<std::size_t>(std::countr_zero(bits));
-                const float* f0 = n0 + k * kSingleFields;
-                const float* f1 = n1 + k * kSingleFields;
-                sk[n] = (1 - t) * f0[0] + t * f1[0];
-                hk[n] = (1 - t) * f0[1] + t * f1[1];
-                const double w = (1 - t) * f0[3] + t * f1[3];
-                gk[n] = w > 0 && pc.sigma_t_min * hk[n] <= 30
-                            ? henyey_greenstein((1 - t) * f0[2] + t * f1[2], m.g) * w
-                            : 0.0;
-            }
+            const std::uint32_t first = m_single_begin[r * L + l];
+            const std::size_t n = m_single_begin[r * L + l + 1] - first;
+            if (n < 2) continue;
+            const float* n0 = &m_single[j0][std::size_t{first} * kSingleFields];
+            const float* n1 = &m_single[j1][std::size_t{first} * kSingleFields];
+            const std::size_t n_pad = (n + 7) / 8 * 8;  // intervals 0..n-2 plus zero-length padding
+            float sk[kMaxNodes + 9], hk[kMaxNodes + 9], gk[kMaxNodes + 9], inv_dh[kMaxNodes + 8];
+            single_nodes(n0, n1, n, n_pad + 8, u, t, hg_a, hg_b, hg_norm, sk, hk, gk, inv_dh);
+            double integral[3];
+            single_integrals(sk, hk, gk, inv_dh, n_pad, sigma_t, integral);
             const float* li = &m_light[(r * L + l) * 5];
-            for (int c = 0; c < 3; ++c) {
-                const double sigma_t = m.sigma_s[c] + m.sigma_a[c];
-                // Single precision suffices (the tables are float) and expf is cheaper.
-                auto attenuation = [&](double h) {
-                    return sigma_t * h > 30 ? 0.0 : static_cast<double>(std::exp(static_cast<float>(-sigma_t * h)));
-                };
-                double integral = 0, ea = attenuation(hk[0]);
-                for (std::size_t k = 0; k + 1 < n; ++k) {
-                    const double eb = attenuation(hk[k + 1]);
-                    if ((gk[k] != 0 || gk[k + 1] != 0) && (ea != 0 || eb != 0))
-                        integral += (sk[k + 1] - sk[k]) *
-                                    linear_exp_integral(gk[k], gk[k + 1], ea, eb, sigma_t * (hk[k + 1] - hk[k]));
-                    ea = eb;
-                }
-                out[c] += m.sigma_s[c] * ft_o * li[c] * integral;
-            }
+            for (int c = 0; c < 3; ++c)
+                out[c] += m.sigma_s[c] * ft_o * li[c] * integral[c];
         }
     }
 }
@@ -423,15 +524,14 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
         const double cap = near_field_rd_cap(ch[c], m_spacing_mm);
         pc.rd_total[c] = ch[c].rd_total(m.eta);
         for (std::size_t b = 0; b < B; ++b)
-            pc.k[b * 3 + c] = static_cast<float>(std::min(ch[c].rd(m_r0_mm * std::exp(m_log_step * b)), cap));
+            pc.k[c * B + b] = static_cast<float>(std::min(ch[c].rd(m_r0_mm * std::exp(m_log_step * b)), cap));
     }
     if (m_colours == 3)
         for (std::size_t b = 0; b < B; ++b)
             for (int mi = 0; mi < kM; ++mi)
-                for (int c = 0; c < 3; ++c) pc.g[(b * kM + mi) * 3 + c] = static_cast<float>(pc.k[b * 3 + c] * pc.f[mi]);
+                for (int c = 0; c < 3; ++c) pc.g[(b * kM + mi) * 3 + c] = static_cast<float>(pc.k[c * B + b] * pc.f[mi]);
     pc.exit_scale = (m.diffuse_entry ? 1.0 - diffuse_fresnel_reflectance(m.eta) : 1.0) / kPi;
     pc.alpha = phong_exponent(m.highlight_angle_deg);
-    pc.sigma_t_min = std::min({m.sigma_s.r + m.sigma_a.r, m.sigma_s.g + m.sigma_a.g, m.sigma_s.b + m.sigma_a.b});
     if (m_eta_nodes > 1) {
         const double u = std::clamp((m.eta - m_opt.eta_min) / (m_opt.eta_max - m_opt.eta_min), 0.0, 1.0) * (m_eta_nodes - 1);
         pc.j0 = std::min(m_eta_nodes - 2, static_cast<int>(u));
@@ -440,8 +540,7 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
     return pc_ptr;
 }
 
-void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const {
-    MATFIT_CHECK_LE(begin + out.size(), pixel_count());
+void DipoleCache::shade_range(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const {
     for (std::size_t k = 0; k < out.size(); ++k) {
         const std::size_t p = begin + k;
         Rgb sum;
@@ -452,6 +551,11 @@ void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::si
         }
         out[k] = sum * m_sample_weight;
     }
+}
+
+void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const {
+    MATFIT_CHECK_LE(begin + out.size(), pixel_count());
+    shade_range(m, pc, begin, out);
 }
 
 }  // namespace matfit

@@ -56,6 +56,7 @@ public:
 
 private:
     void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const;
+    void shade_range(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const;
 
     const Scene* m_scene;
     DipoleCacheOptions m_opt;
@@ -72,17 +73,21 @@ private:
     double m_sample_weight = 1;
     std::vector<float> m_cos_o;     // per record
     std::vector<float> m_w_area;    // per record, B: binned dA (mm^2)
-    std::vector<float> m_w_e;       // per record, B x M x colours: binned dA I_l c hat_m(c)
+    std::vector<std::uint16_t> m_first_bin;  // per record: bins below it (a multiple of 8) are zero
+    // Per record, binned dA I_l c hat_m(c): with one chromaticity laid out in blocks of 8 bins,
+    // [B / 8][M][8] (so the Fresnel sum of 8 bins is one vector multiply-add per node), otherwise
+    // [B][M][3].
+    std::vector<float> m_w_e;
     std::vector<float> m_q_here;    // per record, M x colours: the shading point's own I_l c hat_m(c)
     std::vector<float> m_light;     // per record and light: I_l (3), N.L, R.V (0 where unlit)
-    // Single scattering, per record, eta node, light and distance node: s (mm), s + s'_i (mm),
-    // the phase cosine, and Ft(eta_j, cos theta_i) I_l(x_i) / I_l(x_o) (0 where no light arrives);
-    // per record and eta node Ft(eta_j, cos theta_o); per record, eta node and light whether any
-    // node receives light.
-    std::vector<float> m_single;
+    // Single scattering. Per record and light, the distance nodes that linear interpolation needs
+    // (none where no light arrives at any eta node), nodes [m_single_begin[r L + l],
+    // m_single_begin[r L + l + 1]); per eta node one array over all those nodes (a candidate
+    // streams two of them) of s (mm), s + s'_i (mm), the phase cosine, and
+    // Ft(eta_j, cos theta_i) I_l(x_i) / I_l(x_o); per record and eta node Ft(eta_j, cos theta_o).
+    std::vector<std::uint32_t> m_single_begin;
+    std::vector<std::vector<float>> m_single;
     std::vector<float> m_single_exit;
-    std::vector<std::uint8_t> m_single_lit;
-    std::vector<std::uint64_t> m_single_keep;  // per record and light: the nodes linear interpolation needs
 };
 
 }  // namespace matfit

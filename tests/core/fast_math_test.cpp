@@ -1,0 +1,25 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "matfit/core/fast_math.h"
+
+namespace matfit {
+
+// fast_expf against the double-precision std::exp on a dense grid over its whole stated range:
+// the relative error bound in its comment, and exact flushing below the range.
+TEST(FastMath, ExpfStaysWithinItsStatedRelativeError) {
+    double worst = 0;
+    for (int i = 0; i <= 2'000'000; ++i) {
+        const float x = -87.0f + 175.0f * static_cast<float>(i) / 2'000'000.0f;
+        const double want = std::exp(static_cast<double>(x));
+        worst = std::max(worst, std::abs(fast_expf(x) - want) / want);
+    }
+    EXPECT_LT(worst, 3e-7);
+    EXPECT_EQ(fast_expf(0.0f), 1.0f);
+    EXPECT_EQ(fast_expf(-87.5f), 0.0f);
+    EXPECT_EQ(fast_expf(-1e30f), 0.0f);
+    EXPECT_NEAR(fast_expf(1000.0f) / std::exp(88.0), 1.0, 3e-7);
+}
+
+}  // namespace matfit
