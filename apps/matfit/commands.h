@@ -19,6 +19,7 @@ struct DipoleArgs {
     double max_solid_angle = 0.02;  // steradians
     double max_spacing_mm = 1.0;
     int single_samples = 16;        // reference renderer only
+    double max_cache_mib = 8192;    // fit only: limit on the fit path's tables
 };
 // Checks the values (InputError naming the flag) and copies them into `options`.
 void apply_dipole_args(const DipoleArgs& args, RenderOptions& options);

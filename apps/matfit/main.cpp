@@ -62,6 +62,9 @@ int main(int argc, char** argv) {
                    "dipole: comma-separated subset of multiple,single,specular (default all three)");
     fc->add_option("--entry-transmission", fit.entry_transmission, "dipole: fresnel (default) or diffuse");
     add_dipole_options(fc, fit.dipole);
+    fc->add_option("--max-cache-mib", fit.dipole.max_cache_mib,
+                   "translucent: refuse a fit whose precomputed tables could exceed this, MiB")
+        ->capture_default_str();
     fc->add_option("-o,--outdir", fit.outdir, "output folder")->required();
     fc->add_option("--truth", fit.truth, "ground-truth material (reports percent error per parameter)");
     fc->add_option("--mask", fit.mask, "image restricting the objective to its bright pixels");

@@ -14,9 +14,11 @@ void apply_dipole_args(const DipoleArgs& args, RenderOptions& options) {
     if (!(args.max_spacing_mm > 0 && std::isfinite(args.max_spacing_mm)))
         throw InputError("--max-spacing: expected a point spacing > 0 (mm)");
     if (args.single_samples < 1) throw InputError("--single-samples: expected at least 1");
+    if (!(args.max_cache_mib > 0)) throw InputError("--max-cache-mib: expected a size > 0 (MiB)");
     options.dipole.max_solid_angle = args.max_solid_angle;
     options.dipole.max_spacing_mm = args.max_spacing_mm;
     options.dipole.single.samples = args.single_samples;
+    options.dipole_cache.max_mib = args.max_cache_mib;
 }
 
 void warn_open_meshes(const Scene& scene) {

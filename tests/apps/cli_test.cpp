@@ -190,10 +190,23 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{"fit SCENE TARGET -o DIR/out --model dipole --components multiple --fix b_deg=10",
                "--fix: b_deg is not used by the chosen components (add 'specular')"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-spacing 0", "--max-spacing: expected a point spacing > 0 (mm)"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-cache-mib 0", "--max-cache-mib: expected a size > 0 (MiB)"},
         BadRun{"fit SCENE TARGET -o DIR/out --optimizer lbfgs",
                "--optimizer: 'lbfgs': expected ga, cmaes, de, bobyqa, nelder-mead, or ga, cmaes or de followed by +bobyqa or +nelder-mead"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipol", "--model: unknown model 'dipol' (expected 'phong' or 'dipole'); did you mean 'dipole'?"},
         BadRun{"frobnicate", "frobnicate"}));
+
+// The fit path's tables are estimated before they are built and refused with the figure.
+TEST_F(Cli, DipoleFitRefusesTablesBeyondTheMemoryLimit) {
+    const std::string target = (dir / "t.exr").string();
+    ASSERT_EQ(run("render " + scene + " --material '{\"preset\": \"marble\"}' -o " + target).code, 0);
+    const CliRun r = run("fit " + scene + " " + target + " --model dipole -q --max-cache-mib 1 -o " + (dir / "out").string());
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("MiB, more than the limit of 1 MiB; lower the resolution or the samples per pixel, or raise "
+                         "--max-cache-mib"),
+              std::string::npos)
+        << r.out;
+}
 
 TEST_F(Cli, DipoleFitReportsUnusedParametersAndTheLocalStage) {
     const std::string mat = testing::write_file(dir / "marble.json", R"({"preset": "marble", "components": ["multiple", "single"]})");

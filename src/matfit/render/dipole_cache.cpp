@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <variant>
 
 #include "matfit/core/error.h"
@@ -248,6 +249,16 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
 
     const std::size_t nr = records.size(), B = m_bins, L = m_lights;
     const std::size_t J = m_eta_nodes, K = m_dist_nodes;
+    // The tables' size before pruning (an upper bound), refused with the figure before allocating.
+    const std::size_t per_record = sizeof(float) * (1 + B + B * q_len + q_len + 5 * L + J) + sizeof(std::uint16_t) +
+                                   sizeof(std::uint32_t) * L + sizeof(float) * J * L * K * kSingleFields;
+    if (const double mib = static_cast<double>(nr) * per_record / (1 << 20); mib > opt.max_mib) {
+        std::ostringstream os;
+        os << "the translucent fit's tables for " << nr << " object samples would take up to " << std::lround(mib)
+           << " MiB, more than the limit of " << std::lround(opt.max_mib)
+           << " MiB; lower the resolution or the samples per pixel, or raise --max-cache-mib";
+        throw InputError(os.str());
+    }
     m_cos_o.assign(nr, 0.f);
     m_w_area.assign(nr * B, 0.f);
     m_first_bin.assign(nr, 0);

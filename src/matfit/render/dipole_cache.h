@@ -35,6 +35,7 @@ struct DipoleCacheOptions {
     int distance_nodes = 32;              // K
     double min_distance_mm = 1e-3;        // first node after 0
     int radius_bins = 64;                 // B, a multiple of 8
+    double max_mib = 8192;                // refuse (InputError) when the tables could exceed this
 };
 
 class DipoleCache {

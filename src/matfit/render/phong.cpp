@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "matfit/core/fast_math.h"
 #include "matfit/core/parallel.h"
 #include "matfit/render/lighting.h"
 
@@ -78,6 +79,26 @@ PhongTerms precompute_phong_terms(const Scene& scene, const RayScene& rays, std:
     }
     t.specular_begin[n] = static_cast<std::uint32_t>(t.specular_weight.size());
     return t;
+}
+
+[[gnu::target_clones("arch=x86-64-v3", "default")]]
+void phong_shade_block(const PhongTerms& t, std::size_t begin, std::span<Rgb> out, const PhongMaterial& m,
+                       double alpha, const Rgb& ambient) {
+    const std::uint32_t j0 = t.specular_begin[begin], j1 = t.specular_begin[begin + out.size()];
+    thread_local std::vector<float> e;
+    e.resize(j1 - j0);
+    const double* log_cos = t.specular_log_cosine.data() + j0;
+    for (std::size_t j = 0; j < e.size(); ++j) {
+        const float x = static_cast<float>(alpha * log_cos[j]);
+        e[j] = x < -60 ? 0.0f : fast_expf(x);  // (R.V)^alpha; below: under 1e-26, skipped
+    }
+    const Rgb base = m.ambient_reflectance() * ambient;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+        Rgb spec;
+        for (std::uint32_t j = t.specular_begin[begin + k]; j < t.specular_begin[begin + k + 1]; ++j)
+            spec += t.specular_weight[j] * static_cast<double>(e[j - j0]);
+        out[k] = base * t.coverage[begin + k] + m.kd * t.diffuse[begin + k] + spec * m.ks;
+    }
 }
 
 }  // namespace matfit

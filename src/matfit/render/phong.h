@@ -33,14 +33,12 @@ struct PhongTerms {
 PhongTerms precompute_phong_terms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> visible,
                                   int samples_per_pixel);
 
-// Radiance of visible pixel k (before exposure), from the precomputed terms.
-inline Rgb phong_radiance(const PhongTerms& t, std::size_t k, const PhongMaterial& m, double alpha,
-                          const Rgb& ambient) {
-    Rgb spec_rgb;
-    for (std::uint32_t j = t.specular_begin[k]; j < t.specular_begin[k + 1]; ++j)
-        if (const double x = alpha * t.specular_log_cosine[j]; x > -60)  // below: under 1e-26, skipped
-            spec_rgb += t.specular_weight[j] * std::exp(x);
-    return m.ambient_reflectance() * ambient * t.coverage[k] + m.kd * t.diffuse[k] + spec_rgb * m.ks;
-}
+// Radiance (before exposure) of visible pixels [begin, begin + out.size()) from the precomputed
+// terms: the highlights' exps of a block are computed together in single precision (fast_expf,
+// relative error of the block below 4e-6: the exponent alpha ln(R.V) rounded to float, at most 60
+// in magnitude, then the polynomial), terms below exp(-60) skipped; vectorised, with an x86-64-v3
+// clone picked at load time.
+void phong_shade_block(const PhongTerms& t, std::size_t begin, std::span<Rgb> out, const PhongMaterial& m,
+                       double alpha, const Rgb& ambient);
 
 }  // namespace matfit

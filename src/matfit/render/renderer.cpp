@@ -94,8 +94,8 @@ void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& c
             MATFIT_CHECK_EQ(m_phong.pixel.size(), n);
             const double alpha = phong_exponent(m.highlight_angle_deg);
             for_blocks([&](std::size_t begin, std::span<Rgb> out) {
-                for (std::size_t k = 0; k < out.size(); ++k)
-                    out[k] = phong_radiance(m_phong, begin + k, m, alpha, m_scene->ambient) * exposure;
+                phong_shade_block(m_phong, begin, out, m, alpha, m_scene->ambient);
+                for (Rgb& v : out) v *= exposure;
             });
         }
     }, material);
