@@ -22,7 +22,7 @@ matfit_module(render
   SOURCES render/dipole.cpp render/dipole_cache.cpp render/irradiance.cpp render/material_io.cpp render/phong.cpp render/presets.cpp
           render/ray_scene.cpp render/renderer.cpp render/single_scatter.cpp
   DEPS matfit::scene
-  PRIVATE_DEPS embree)
+  PRIVATE_DEPS embree Eigen3::Eigen)
 # The fit path's float kernels (dipole_cache.cpp) vectorise only when sqrt needs no errno branch
 # and selects may be if-converted; matfit neither reads errno nor traps on floating-point
 # exceptions, so these change no result.

@@ -4,10 +4,38 @@
 #include <cstdio>
 
 #include "matfit/core/rng.h"
+#include "matfit/render/bssrdf.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
 
 namespace matfit {
+
+// The low-rank Fresnel basis against the exact transmittance at cosines and eta values off its
+// grids: the bound its comment states over [1, 2], a tighter fit over a narrow range, and the
+// constant of the diffuse-entry convention.
+TEST(FresnelBasis, ReproducesTheTransmittanceOverTheRange) {
+    auto worst = [](const FresnelBasis& basis, double lo, double hi, bool diffuse) {
+        double w = 0;
+        for (int i = 0; i <= 40; ++i) {
+            const double eta = lo + (hi - lo) * (i + 0.37) / 41.0;
+            const auto a = basis.coefficients(eta, diffuse);
+            for (int k = 0; k <= 1000; ++k) {
+                const double c = (k + 0.5) / 1001.0;
+                double v[FresnelBasis::kSize] = {};
+                basis.add(c, 1.0, v);
+                double approx = 0;
+                for (int m = 0; m < FresnelBasis::kSize; ++m) approx += a[m] * v[m];
+                w = std::max(w, c * std::abs(approx - (diffuse ? 1.0 : fresnel_ft(eta, c))));
+            }
+        }
+        return w;
+    };
+    const FresnelBasis wide(1.0, 2.0), narrow(1.4, 1.6);
+    EXPECT_LT(worst(wide, 1.0, 2.0, false), 5e-3);   // the worst just above eta = 1 (Ft's cut-off at grazing)
+    EXPECT_LT(worst(wide, 1.05, 2.0, false), 5e-4);
+    EXPECT_LT(worst(narrow, 1.4, 1.6, false), 1e-5);
+    EXPECT_LT(worst(wide, 1.0, 2.0, true), 5e-3);
+}
 
 // A random material inside the fit's search box, coefficients log-uniform.
 static DipoleMaterial random_material(Rng& rng) {

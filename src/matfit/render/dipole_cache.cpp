@@ -9,6 +9,8 @@
 #include <sstream>
 #include <variant>
 
+#include <Eigen/SVD>
+
 #include "matfit/core/error.h"
 #include "matfit/core/fast_math.h"
 #include "matfit/core/parallel.h"
@@ -20,26 +22,9 @@
 namespace matfit {
 namespace {
 
-constexpr int kM = DipoleCache::kFresnelNodes;
+constexpr int kM = FresnelBasis::kSize;
+constexpr int kCosines = FresnelBasis::kCosines;
 constexpr int kSingleFields = 4;  // s, s + s'_i, phase cosine, Ft(eta_j, cos theta_i) I_l(x_i) / I_l(x_o)
-
-// Fresnel interpolation cosines c_m = (m / (M - 1))^2: denser towards grazing, where Ft falls
-// steeply (max error of the interpolated c Ft(eta, c) below 0.5% of its maximum for eta in [1, 2]).
-double fresnel_node(int m) {
-    const double t = static_cast<double>(m) / (kM - 1);
-    return t * t;
-}
-
-// Linear interpolation weights of c onto the nodes: adds w hat_m(c) to out[m].
-void add_hats(double c, double w, double* out) {
-    c = std::clamp(c, 0.0, 1.0);
-    const double t = std::sqrt(c) * (kM - 1);  // node index in the squared spacing
-    const int i = std::min(kM - 2, static_cast<int>(t));
-    const double c0 = fresnel_node(i), c1 = fresnel_node(i + 1);
-    const double u = (c - c0) / (c1 - c0);
-    out[i] += w * (1 - u);
-    out[i + 1] += w * u;
-}
 
 // Single scattering kernels work on nodes padded to a multiple of 8 (the padding repeats the last
 // node, so its intervals have zero length), so that every loop is whole vectors.
@@ -136,7 +121,7 @@ void multiple_mono(const float* we, const float* wa, const float* f, const float
 }  // namespace
 
 struct DipoleCache::PerCandidate {
-    std::array<double, kM> f{};            // Ft(eta, c_m), or 1 for the diffuse entry convention
+    std::array<double, kM> f{};            // a_m(eta): Ft(eta, c) ~ sum_m a_m V_m(c) (Ft = 1: diffuse entry)
     std::array<float, kM> f32{};
     std::vector<float> k;                  // 3 x B: min(Rd_c(r_b), cap)
     std::vector<float> g;                  // B x M x 3: k * f
@@ -147,9 +132,38 @@ struct DipoleCache::PerCandidate {
     double t = 0;                          // eta = (1 - t) eta_j0 + t eta_j0+1
 };
 
+FresnelBasis::FresnelBasis(double eta_min, double eta_max) : m_v(static_cast<std::size_t>(kCosines) * kSize) {
+    constexpr int kEtas = 33;
+    Eigen::MatrixXd a(kEtas, kCosines);
+    for (int i = 0; i < kEtas; ++i) {
+        const double eta = eta_min + (eta_max - eta_min) * i / (kEtas - 1);
+        for (int j = 0; j < kCosines; ++j) a(i, j) = fresnel_ft(eta, static_cast<double>(j) / (kCosines - 1));
+    }
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinV);
+    for (int j = 0; j < kCosines; ++j)
+        for (int m = 0; m < kSize; ++m) m_v[static_cast<std::size_t>(j) * kSize + m] = svd.matrixV()(j, m);
+}
+
+void FresnelBasis::add(double c, double w, double* out) const {
+    const double x = std::clamp(c, 0.0, 1.0) * (kCosines - 1);
+    const int j = std::min(kCosines - 2, static_cast<int>(x));
+    const double u = x - j;
+    const double* v0 = &m_v[static_cast<std::size_t>(j) * kSize];
+    for (int m = 0; m < kSize; ++m) out[m] += w * ((1 - u) * v0[m] + u * v0[kSize + m]);
+}
+
+std::array<double, FresnelBasis::kSize> FresnelBasis::coefficients(double eta, bool diffuse_entry) const {
+    std::array<double, kSize> a{};
+    for (int j = 0; j < kCosines; ++j) {
+        const double ft = diffuse_entry ? 1.0 : fresnel_ft(eta, static_cast<double>(j) / (kCosines - 1));
+        for (int m = 0; m < kSize; ++m) a[m] += ft * m_v[static_cast<std::size_t>(j) * kSize + m];
+    }
+    return a;
+}
+
 DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
                          int samples_per_pixel, const DipoleOptions& options, const DipoleCacheOptions& opt)
-    : m_scene(&scene), m_opt(opt) {
+    : m_scene(&scene), m_opt(opt), m_fresnel(opt.eta_min, opt.eta_max) {
     MATFIT_CHECK(opt.eta_min >= 1.0 && opt.eta_max >= opt.eta_min);
     MATFIT_CHECK(opt.radius_bins >= 8 && opt.radius_bins % 8 == 0 && opt.distance_nodes >= 1 && opt.eta_nodes >= 1);
     const double mm = scene.unit_mm, mm2 = mm * mm;
@@ -197,7 +211,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             const double c = pts.cos_light[i * pts.lights + l];
             if (c <= 0) continue;
             double h[kM] = {};
-            add_hats(c, c * pts.area[i] * mm2, h);
+            m_fresnel.add(c, c * pts.area[i] * mm2, h);
             const Rgb& inten = pts.incident[i * pts.lights + l];
             for (int m = 0; m < kM; ++m)
                 for (std::size_t ch = 0; ch < nc; ++ch) q[m * nc + ch] += h[m] * colour(inten, ch);
@@ -305,7 +319,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             out[3] = static_cast<float>(n_dot_l);
             out[4] = static_cast<float>(std::max(0.0, dot(reflect(inc.to_light, hit.normal), to_eye)));
             double h[kM] = {};
-            add_hats(n_dot_l, n_dot_l, h);
+            m_fresnel.add(n_dot_l, n_dot_l, h);
             for (int m = 0; m < kM; ++m)
                 for (std::size_t ch = 0; ch < nc; ++ch) q_here[m * nc + ch] += h[m] * colour(inc.intensity, ch);
         }
@@ -525,17 +539,17 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
     DipoleChannel ch[3] = {{m.sigma_s.r, m.sigma_a.r, m.g, m.eta},
                            {m.sigma_s.g, m.sigma_a.g, m.g, m.eta},
                            {m.sigma_s.b, m.sigma_a.b, m.g, m.eta}};
-    for (int mi = 0; mi < kM; ++mi) {
-        pc.f[mi] = m.diffuse_entry ? 1.0 : fresnel_ft(m.eta, fresnel_node(mi));
-        pc.f32[mi] = static_cast<float>(pc.f[mi]);
-    }
+    pc.f = m_fresnel.coefficients(m.eta, m.diffuse_entry);
+    for (int mi = 0; mi < kM; ++mi) pc.f32[mi] = static_cast<float>(pc.f[mi]);
     pc.k.resize(B * 3);
     if (m_colours == 3) pc.g.resize(B * kM * 3);  // only the per-channel tables need it
     for (int c = 0; c < 3; ++c) {
         const double cap = near_field_rd_cap(ch[c], m_spacing_mm);
         pc.rd_total[c] = ch[c].rd_total(m.eta);
-        for (std::size_t b = 0; b < B; ++b)
-            pc.k[c * B + b] = static_cast<float>(std::min(ch[c].rd(m_r0_mm * std::exp(m_log_step * b)), cap));
+        for (std::size_t b = 0; b < B; ++b) {
+            const double rd = std::min(ch[c].rd(m_r0_mm * std::exp(m_log_step * b)), cap);
+            pc.k[c * B + b] = rd < 1e-30 ? 0.f : static_cast<float>(rd);  // no float denormals (slow)
+        }
     }
     if (m_colours == 3)
         for (std::size_t b = 0; b < B; ++b)

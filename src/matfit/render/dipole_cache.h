@@ -4,10 +4,11 @@
 // Multiple scattering. The octree cut of each shading point is fixed (area-weighted centroids,
 // material independent). Its entries are binned by distance onto B radii r_b spaced evenly in
 // log r (quadratic Lagrange weights, so sum_k w_k Rd(r_k) ~ sum_b W_b Rd(r_b) to third order in
-// the bin width), and the eta dependence of the irradiance is made linear by interpolating the
-// Fresnel transmittance on M fixed cosines c_m: Ft(eta, c) ~ sum_m Ft(eta, c_m) hat_m(c). Per
-// candidate, Rd(r_b) and Ft(eta, c_m) are computed once for all pixels; each pixel then needs
-// sum_b sum_m Rd(r_b) Ft(eta, c_m) W_bm (B x M x 3 multiply-adds).
+// the bin width), and the eta dependence of the irradiance is made linear by writing the Fresnel
+// transmittance in a basis of M functions of the cosine, the leading singular vectors of Ft over
+// the fit's eta range: Ft(eta, c) ~ sum_m a_m(eta) V_m(c). Per candidate, Rd(r_b) and a_m(eta)
+// are computed once for all pixels; each pixel then needs sum_b sum_m Rd(r_b) a_m(eta) W_bm
+// (B x M x 3 multiply-adds).
 //
 // Single scattering. The refracted view ray, its exit and the light paths depend on eta only;
 // they are tabulated on J values of eta over the range the fit searches, at K+1 distances along
@@ -18,6 +19,7 @@
 // Highlight: per light, v I_l, N.L and R.V.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -28,6 +30,26 @@
 #include "matfit/scene/scene.h"
 
 namespace matfit {
+
+// The Fresnel transmittance in a low-rank basis over an eta range: Ft(eta, c) ~ sum_m a_m(eta)
+// V_m(c), V_m the leading right singular vectors of the matrix Ft(eta_i, c_j) on 33 values of eta
+// over [eta_min, eta_max] and the cosines c_j = j / 256 (V linear between them), a_m(eta) =
+// sum_j Ft(eta, c_j) V_m(c_j) the projection onto them. Five vectors over eta in [1, 2] reproduce
+// c Ft(eta, c) within 5e-4 for eta >= 1.05 and within 5e-3 just above 1, where Ft cuts off at
+// grazing (FresnelBasis.ReproducesTheTransmittanceOverTheRange); the first scheme, 8 hat
+// functions of the cosine alone, left 5e-3 everywhere and 0.44% RMS in the image (now 0.05%).
+class FresnelBasis {
+public:
+    static constexpr int kSize = 5;       // M
+    static constexpr int kCosines = 257;
+    FresnelBasis(double eta_min, double eta_max);
+    void add(double c, double w, double* out) const;  // out[m] += w V_m(c)
+    // a_m(eta); with diffuse_entry, the coefficients of Ft = 1.
+    std::array<double, kSize> coefficients(double eta, bool diffuse_entry) const;
+
+private:
+    std::vector<double> m_v;  // V_m(c_j), [j][m]
+};
 
 struct DipoleCacheOptions {
     double eta_min = 1.0, eta_max = 2.0;  // the range of eta candidates will have
@@ -40,7 +62,6 @@ struct DipoleCacheOptions {
 
 class DipoleCache {
 public:
-    static constexpr int kFresnelNodes = 8;  // M
 
     // `pixels`: image indices (centre ray hits the object); samples_per_pixel as in RenderOptions.
     DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
@@ -67,6 +88,7 @@ private:
     Rgb m_chroma;
     int m_bins = 0, m_eta_nodes = 1, m_dist_nodes = 0;
     double m_r0_mm = 0, m_log_step = 0;  // r_b = r0 exp(b log_step)
+    FresnelBasis m_fresnel;
 
     // A record is one camera sample that hits the object; pixel p owns records
     // [m_pixel_begin[p], m_pixel_begin[p + 1]), each of weight 1 / samples_per_pixel.
@@ -75,11 +97,11 @@ private:
     std::vector<float> m_cos_o;     // per record
     std::vector<float> m_w_area;    // per record, B: binned dA (mm^2)
     std::vector<std::uint16_t> m_first_bin;  // per record: bins below it (a multiple of 8) are zero
-    // Per record, binned dA I_l c hat_m(c): with one chromaticity laid out in blocks of 8 bins,
+    // Per record, binned dA I_l c V_m(c): with one chromaticity laid out in blocks of 8 bins,
     // [B / 8][M][8] (so the Fresnel sum of 8 bins is one vector multiply-add per node), otherwise
     // [B][M][3].
     std::vector<float> m_w_e;
-    std::vector<float> m_q_here;    // per record, M x colours: the shading point's own I_l c hat_m(c)
+    std::vector<float> m_q_here;    // per record, M x colours: the shading point's own I_l c V_m(c)
     std::vector<float> m_light;     // per record and light: I_l (3), N.L, R.V (0 where unlit)
     // Single scattering. Per record and light, the distance nodes that linear interpolation needs
     // (none where no light arrives at any eta node), nodes [m_single_begin[r L + l],
