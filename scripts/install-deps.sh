@@ -17,6 +17,7 @@ packages=(
   libpng-dev         # writing 8- and 16-bit PNG (stb_image_write has no 16-bit output)
   libnlopt-cxx-dev   # NLopt: BOBYQA and Nelder-Mead local refinement after the GA
   libpagmo-dev       # pagmo2: CMA-ES (IPOP restarts) and differential evolution
+  libeigen3-dev      # Eigen: SVD of the Fresnel table (translucent fit path)
 )
 
 missing=()
