@@ -1,5 +1,7 @@
 #include "matfit/core/parallel.h"
 
+#include <algorithm>
+
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -28,5 +30,10 @@ ThreadLimit::ThreadLimit(int threads) : m_impl(std::make_unique<Impl>()) {
 ThreadLimit::~ThreadLimit() = default;
 
 int hardware_threads() { return tbb::info::default_concurrency(); }
+
+int worker_threads() {
+    return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(hardware_threads()),
+                                                  tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+}
 
 }  // namespace matfit

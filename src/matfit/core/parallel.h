@@ -25,5 +25,7 @@ private:
 };
 
 int hardware_threads();
+// The workers parallel_for may use now: hardware_threads() under the innermost ThreadLimit.
+int worker_threads();
 
 }  // namespace matfit

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "matfit/core/error.h"
+#include "matfit/core/parallel.h"
 
 namespace matfit {
 
@@ -48,7 +49,9 @@ ImageObjective::ImageObjective(const ShadingCache& cache, const ParameterSpace& 
     }
 }
 
-double ImageObjective::error(const Material& m) const {
+double ImageObjective::error(const Material& m) const { return error(m, m_parallel); }
+
+double ImageObjective::error(const Material& m, bool parallel_pixels) const {
     if (m_target.empty()) return 0;
     // Fused: each block of shaded pixels is compared while in cache; no candidate image is kept.
     // Per-block partial sums, added in block order: the same result serial or parallel.
@@ -59,7 +62,7 @@ double ImageObjective::error(const Material& m) const {
         for (std::size_t k = 0; k < block.size(); ++k)
             sum += squared_distance(to_ycbcr(encode_for_comparison(block[k], m_ldr)), m_target[begin + k]);
         partial[begin / ShadingCache::kBlock] = sum;
-    }, m_parallel);
+    }, parallel_pixels);
     double sum = 0;
     for (double p : partial) sum += p;
     return sum / static_cast<double>(m_target.size());
@@ -67,6 +70,18 @@ double ImageObjective::error(const Material& m) const {
 
 double ImageObjective::operator()(std::span<const double> free) const {
     return error(m_space.to_material(m_space.expand(free)));
+}
+
+void ImageObjective::evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const {
+    MATFIT_CHECK_EQ(xs.size(), out.size());
+    auto one = [&](std::size_t i, bool parallel_pixels) {
+        out[i] = error(m_space.to_material(m_space.expand(xs[i])), parallel_pixels);
+    };
+    if (xs.size() >= static_cast<std::size_t>(worker_threads())) {
+        parallel_for(xs.size(), [&](std::size_t i) { one(i, false); });
+    } else {
+        for (std::size_t i = 0; i < xs.size(); ++i) one(i, true);
+    }
 }
 
 }  // namespace matfit

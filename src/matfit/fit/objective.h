@@ -42,6 +42,9 @@ public:
 
     // Error of the free parameter vector (the optimiser's view).
     double operator()(std::span<const double> free) const override;
+    // A batch: one candidate per worker when there are at least as many candidates as workers,
+    // otherwise one after another with each one's pixels spread (the same errors either way).
+    void evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const override;
     // Error of a material.
     double error(const Material& m) const;
 
@@ -51,6 +54,8 @@ public:
     void set_parallel_pixels(bool on) { m_parallel = on; }
 
 private:
+    double error(const Material& m, bool parallel_pixels) const;
+
     const ShadingCache& m_cache;
     const ParameterSpace& m_space;
     std::vector<YCbCr> m_target;

@@ -3,6 +3,8 @@
 #include <pagmo/algorithm.hpp>
 #include <pagmo/algorithms/cmaes.hpp>
 #include <pagmo/algorithms/de.hpp>
+#include <pagmo/batch_evaluators/member_bfe.hpp>
+#include <pagmo/bfe.hpp>
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 
@@ -26,6 +28,19 @@ struct UnitBoxProblem {
             x[j] = bounds->lower[j] + std::clamp(u[j], 0.0, 1.0) * (bounds->upper[j] - bounds->lower[j]);
         const double e = (*objective)(x);
         return {std::isfinite(e) ? e : std::numeric_limits<double>::max()};
+    }
+    // Decision vectors stored one after another: one batch through Objective::evaluate.
+    pagmo::vector_double batch_fitness(const pagmo::vector_double& dvs) const {
+        const std::size_t n = bounds->dimension(), count = dvs.size() / n;
+        std::vector<std::vector<double>> xs(count, std::vector<double>(n));
+        for (std::size_t i = 0; i < count; ++i)
+            for (std::size_t j = 0; j < n; ++j)
+                xs[i][j] = bounds->lower[j] + std::clamp(dvs[i * n + j], 0.0, 1.0) * (bounds->upper[j] - bounds->lower[j]);
+        pagmo::vector_double out(count);
+        objective->evaluate(xs, out);
+        for (double& e : out)
+            if (!std::isfinite(e)) e = std::numeric_limits<double>::max();
+        return out;
     }
     std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
         return {pagmo::vector_double(bounds->dimension(), 0.0), pagmo::vector_double(bounds->dimension(), 1.0)};
@@ -65,7 +80,9 @@ EvolutionResult run_evolution(const Objective& objective, const BoxBounds& bound
         // The population itself is the first generation's worth of evaluations.
         const auto gens = static_cast<unsigned>((options.max_evaluations - used - extra) / lambda - 1);
         const auto seed = static_cast<unsigned>(options.seed * 1000003u + static_cast<unsigned>(run));
-        pagmo::population pop(prob, lambda, seed);
+        // The first generation in one batch (pagmo 2.18's cmaes and de then ask for one candidate
+        // at a time; the objective spreads each one's pixels over the workers instead).
+        pagmo::population pop(prob, pagmo::bfe{pagmo::member_bfe{}}, lambda, seed);
         if (seeded) {
             pagmo::vector_double u(n);
             for (std::size_t j = 0; j < n; ++j)

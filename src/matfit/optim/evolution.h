@@ -1,8 +1,9 @@
 // Evolution strategies from pagmo2 (ESA's parallel global optimisation library, Biscani & Izzo):
 // CMA-ES (Hansen 2006, pagmo's `cmaes`) with IPOP restarts (Auger & Hansen 2005: each restart
 // doubles the population) and differential evolution (Storn & Price 1997, pagmo's `de`,
-// variant rand/1/exp), on the same Objective and BoxBounds as the GA. pagmo 2.18 evaluates one
-// candidate at a time, so callers that want all cores parallelise inside the objective.
+// variant rand/1/exp), on the same Objective and BoxBounds as the GA. Each run's first
+// population is one batch (Objective::evaluate); after that pagmo 2.18 asks for one candidate at a
+// time, so callers that want all cores parallelise inside the objective.
 // Deterministic: the same seed, options and objective give the same result.
 #pragma once
 

@@ -8,7 +8,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "matfit/core/parallel.h"
 
 namespace matfit::optim {
 
@@ -53,11 +52,14 @@ struct Individual {
     double error = std::numeric_limits<double>::infinity();
 };
 
+// One batch per generation through the objective's parallel evaluation path.
 void evaluate(const Objective& f, std::vector<Individual>& pop, std::size_t from) {
-    parallel_for(pop.size() - from, [&](std::size_t i) {
-        const double e = f(pop[from + i].genes);
-        pop[from + i].error = std::isnan(e) ? std::numeric_limits<double>::infinity() : e;
-    });
+    std::vector<std::vector<double>> batch;
+    for (std::size_t i = from; i < pop.size(); ++i) batch.push_back(pop[i].genes);
+    std::vector<double> errors(batch.size());
+    f.evaluate(batch, errors);
+    for (std::size_t i = 0; i < batch.size(); ++i)
+        pop[from + i].error = std::isnan(errors[i]) ? std::numeric_limits<double>::infinity() : errors[i];
 }
 
 // Rank order: error ascending, ties by position (stable), so selection is deterministic.

@@ -24,6 +24,10 @@ public:
     virtual ~Objective() = default;
     // Error to minimise; must be safe to call concurrently from several threads.
     virtual double operator()(std::span<const double> x) const = 0;
+    // Errors of a batch of candidates (a generation): out[i] = (*this)(xs[i]). Every method
+    // evaluates its generations through this; the default runs the candidates concurrently, one
+    // per worker. Results do not depend on the thread count.
+    virtual void evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const;
 };
 
 }  // namespace matfit::optim
