@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 #include <optional>
+#include <sstream>
 #include <tuple>
 
 #include "commands.h"
@@ -15,6 +15,7 @@
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
 #include "matfit/fit/parameter_space.h"
+#include "matfit/fit/uncertainty.h"
 #include "matfit/optim/evolution.h"
 #include "matfit/optim/local.h"
 #include "matfit/render/material_io.h"
@@ -67,6 +68,8 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     if (args.init != "paper" && args.init != "random")
         throw InputError("--init: '" + args.init + "': expected 'paper' or 'random'");
     if (args.spp < 1) throw InputError("--spp: expected at least 1 sample per pixel");
+    if (!(args.pixel_noise < 0 || (args.pixel_noise <= 1 && std::isfinite(args.pixel_noise))))
+        throw InputError("--pixel-noise: expected a standard deviation in [0, 1] (display units)");
     // --optimizer: a global stage (the GA, CMA-ES or DE) and/or a local NLopt stage.
     enum class Global { ga, cmaes, de, none };
     Global global = Global::ga;
@@ -195,6 +198,10 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         }
     }
 
+    // How sure: the linearised covariance at the optimum (fit/uncertainty.h).
+    const UncertaintyReport unc =
+        estimate_uncertainty(objective, space, result.best, args.pixel_noise < 0 ? kEightBitNoise : args.pixel_noise);
+
     // Outputs.
     const std::vector<double> best = space.expand(result.best);
     const Material fitted = space.to_material(best);
@@ -260,6 +267,25 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
                                      {"final_error", polish->best_error},
                                      {"stop_reason", polish->stop_reason},
                                      {"seconds", polish->seconds}};
+    {
+        Json& u = res["uncertainty"];
+        u["noise_model"] = "independent Gaussian noise per display channel (R'G'B'), linearised least squares";
+        u["pixel_sigma"] = unc.pixel_sigma;
+        u["residual_sigma"] = unc.residual_sigma;
+        u["evaluations"] = unc.evaluations;
+        u["unconstrained"] = Json::array();
+        for (const auto& p : unc.parameters) {
+            Json& q = u["parameters"][p.name];
+            q["sigma"] = p.sigma ? Json(*p.sigma) : Json(nullptr);
+            q["relative"] = p.relative ? Json(*p.relative) : Json(nullptr);
+            q["constrained"] = p.constrained;
+            if (!p.correlated_with.empty()) {
+                q["correlated_with"] = p.correlated_with;
+                q["correlation"] = p.correlation;
+            }
+            if (!p.constrained) u["unconstrained"].push_back(p.name);
+        }
+    }
     double pct_sum = 0;
     int pct_n = 0;
     if (!truth.empty()) {
@@ -313,6 +339,11 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     std::printf("image error %.6e after %zu evaluations, %d generations (%s), %.2f s (+%.2f s set-up), %zu pixels\n",
                 result.best_error, result.evaluations, result.generations, result.stop_reason.c_str(), result.seconds,
                 setup_s, pixels.size());
+    std::string loose;
+    for (const auto& p : unc.parameters)
+        if (!p.constrained) loose += (loose.empty() ? "" : ", ") + p.name;
+    if (!loose.empty())
+        std::printf("barely constrained by this image (see uncertainty in result.json): %s\n", loose.c_str());
     std::printf("wrote %s/{material.json,result.json,history.csv,best.png}\n", args.outdir.c_str());
     return 0;
 }

@@ -49,6 +49,7 @@ struct FitArgs {
     int threads = 0;
     int progress_every = 10;             // write gen_NNN.png every this many generations (0 = never)
     bool quiet = false;                  // no per-generation progress on stderr
+    double pixel_noise = -1;             // uncertainty: noise floor per display channel (< 0: 8-bit quantisation)
 };
 
 // What a fit found, for callers that report on it (the demo's Table 3).

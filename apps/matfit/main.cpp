@@ -62,6 +62,9 @@ int main(int argc, char** argv) {
                    "dipole: comma-separated subset of multiple,single,specular (default all three)");
     fc->add_option("--entry-transmission", fit.entry_transmission, "dipole: fresnel (default) or diffuse");
     add_dipole_options(fc, fit.dipole);
+    fc->add_option("--pixel-noise", fit.pixel_noise,
+                   "uncertainty: smallest pixel noise to assume, per display channel in [0, 1] (default: 8-bit "
+                   "quantisation, 1/(255 sqrt 12))");
     fc->add_option("--max-cache-mib", fit.dipole.max_cache_mib,
                    "translucent: refuse a fit whose precomputed tables could exceed this, MiB")
         ->capture_default_str();

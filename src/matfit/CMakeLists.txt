@@ -34,5 +34,6 @@ matfit_module(optim
   PRIVATE_DEPS PkgConfig::NLOPT Pagmo::pagmo)
 
 matfit_module(fit
-  SOURCES fit/objective.cpp fit/parameter_space.cpp
-  DEPS matfit::render matfit::optim)
+  SOURCES fit/objective.cpp fit/parameter_space.cpp fit/uncertainty.cpp
+  DEPS matfit::render matfit::optim
+  PRIVATE_DEPS Eigen3::Eigen)

@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include "matfit/core/parallel.h"
-
 #include "matfit/fit/objective.h"
 #include "matfit/optim/ga.h"
 #include "matfit/render/renderer.h"

@@ -72,6 +72,20 @@ double ImageObjective::operator()(std::span<const double> free) const {
     return error(m_space.to_material(m_space.expand(free)));
 }
 
+std::vector<double> ImageObjective::residuals(std::span<const double> free) const {
+    std::vector<double> out(3 * m_target.size());
+    m_cache.shade_blocks(m_space.to_material(m_space.expand(free)), [&](std::size_t begin, std::span<const Rgb> block) {
+        for (std::size_t k = 0; k < block.size(); ++k) {
+            const YCbCr c = to_ycbcr(encode_for_comparison(block[k], m_ldr)), &t = m_target[begin + k];
+            double* r = &out[3 * (begin + k)];
+            r[0] = c.y - t.y;
+            r[1] = c.cb - t.cb;
+            r[2] = c.cr - t.cr;
+        }
+    }, true);
+    return out;
+}
+
 void ImageObjective::evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const {
     MATFIT_CHECK_EQ(xs.size(), out.size());
     auto one = [&](std::size_t i, bool parallel_pixels) {

@@ -49,6 +49,9 @@ public:
     double error(const Material& m) const;
 
     std::size_t pixel_count() const { return m_target.size(); }
+    // Per pixel the candidate's Y'CbCr minus the target's (3 values a pixel, pixels in order):
+    // error() is their mean squared norm. Pixels run in parallel; the result is deterministic.
+    std::vector<double> residuals(std::span<const double> free) const;
     // Spread each evaluation's pixels over the workers: for optimisers that evaluate one candidate
     // at a time. Sums are reduced in block order, so the error does not depend on the thread count.
     void set_parallel_pixels(bool on) { m_parallel = on; }
