@@ -15,9 +15,11 @@
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
 #include "matfit/fit/parameter_space.h"
+#include "matfit/fit/phong_linear.h"
 #include "matfit/fit/uncertainty.h"
 #include "matfit/optim/evolution.h"
 #include "matfit/optim/local.h"
+#include "matfit/optim/scalar.h"
 #include "matfit/render/material_io.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
@@ -71,7 +73,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     if (!(args.pixel_noise < 0 || (args.pixel_noise <= 1 && std::isfinite(args.pixel_noise))))
         throw InputError("--pixel-noise: expected a standard deviation in [0, 1] (display units)");
     // --optimizer: a global stage (the GA, CMA-ES or DE) and/or a local NLopt stage.
-    enum class Global { ga, cmaes, de, none };
+    enum class Global { ga, cmaes, de, varpro, none };
     Global global = Global::ga;
     std::optional<optim::LocalMethod> local;
     {
@@ -79,13 +81,18 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         const std::string first = args.optimizer.substr(0, plus);
         const std::string second = plus == std::string::npos ? "" : args.optimizer.substr(plus + 1);
         const bool first_local = first == "bobyqa" || first == "nelder-mead";
-        const bool ok = (first == "ga" || first == "cmaes" || first == "de" || (first_local && plus == std::string::npos)) &&
+        const bool ok = (first == "ga" || first == "cmaes" || first == "de" || first == "varpro" ||
+                         (first_local && plus == std::string::npos)) &&
                         (plus == std::string::npos || second == "bobyqa" || second == "nelder-mead");
         if (!ok)
             throw InputError("--optimizer: '" + args.optimizer +
-                             "': expected ga, cmaes, de, bobyqa, nelder-mead, or ga, cmaes or de followed by +bobyqa or "
-                             "+nelder-mead");
-        global = first == "ga" ? Global::ga : first == "cmaes" ? Global::cmaes : first == "de" ? Global::de : Global::none;
+                             "': expected ga, cmaes, de, varpro, bobyqa, nelder-mead, or ga, cmaes, de or varpro followed "
+                             "by +bobyqa or +nelder-mead");
+        global = first == "ga"      ? Global::ga
+                 : first == "cmaes" ? Global::cmaes
+                 : first == "de"    ? Global::de
+                 : first == "varpro" ? Global::varpro
+                                     : Global::none;
         if (first_local) local = optim::local_method_from_name(first);
         else if (!second.empty()) local = optim::local_method_from_name(second);
     }
@@ -99,6 +106,9 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     }
     for (const auto& f : args.fixes) space.fix(f);
     if (space.free_indices().empty()) throw InputError("--fix: every parameter is fixed; nothing to fit");
+    if (global == Global::varpro && (space.model() != "phong" || space.free_indices().size() != 5))
+        throw InputError("--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with "
+                         "kd, ks and b_deg all free");
     std::vector<double> truth;
     if (!args.truth.empty()) truth = space.from_material(load_material(args.truth));
 
@@ -167,6 +177,28 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         result.stop_reason = er.stop_reason;
         result.seconds = er.seconds;
         evolution_runs = er.runs;
+    } else if (global == Global::varpro) {
+        // b alone is searched; kd, ks are solved linearly for each b (fit/phong_linear.h). A b costs
+        // four basis shadings and one objective evaluation: counted as 5 evaluations.
+        const auto t_start = std::chrono::steady_clock::now();
+        objective.set_parallel_pixels(true);
+        const std::size_t budget = args.max_evaluations > 0 ? args.max_evaluations : 2000;
+        const std::size_t b_evals = std::max<std::size_t>(3, std::min<std::size_t>(40, (local ? budget / 4 : budget) / 5));
+        auto at_b = [&](double b) {
+            const PhongLinearSolution lin = solve_phong_linear(cache, target, b);
+            return std::vector<double>{lin.kd.r, lin.kd.g, lin.kd.b, lin.ks, b};
+        };
+        const auto [b_lo, b_hi] = space.range("b_deg");
+        const optim::ScalarResult sr = optim::minimize_scalar([&](double b) { return objective(at_b(b)); }, b_lo, b_hi, true,
+                                                              std::min<std::size_t>(16, b_evals), b_evals);
+        result.best = at_b(sr.x);
+        result.best_error = objective(result.best);
+        result.evaluations = 5 * (sr.evaluations + 1);
+        result.stop_reason = "evaluations";
+        result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        if (!args.quiet)
+            std::fprintf(stderr, "varpro: b = %.6g deg after %zu b values, error %.6e, %.2fs\n", sr.x, sr.evaluations,
+                         result.best_error, result.seconds);
     } else {
         // No global stage: the local method starts from the Table 2 point or one uniform draw in the box.
         result.best = initial;

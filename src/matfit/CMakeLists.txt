@@ -29,11 +29,11 @@ matfit_module(render
 target_compile_options(matfit_render PRIVATE -fno-math-errno -fno-trapping-math)
 
 matfit_module(optim
-  SOURCES optim/evolution.cpp optim/ga.cpp optim/local.cpp optim/objective.cpp
+  SOURCES optim/evolution.cpp optim/ga.cpp optim/local.cpp optim/objective.cpp optim/scalar.cpp
   DEPS matfit::core
   PRIVATE_DEPS PkgConfig::NLOPT Pagmo::pagmo)
 
 matfit_module(fit
-  SOURCES fit/objective.cpp fit/parameter_space.cpp fit/uncertainty.cpp
+  SOURCES fit/objective.cpp fit/parameter_space.cpp fit/phong_linear.cpp fit/uncertainty.cpp
   DEPS matfit::render matfit::optim
   PRIVATE_DEPS Eigen3::Eigen)

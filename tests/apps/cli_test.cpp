@@ -192,7 +192,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-spacing 0", "--max-spacing: expected a point spacing > 0 (mm)"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-cache-mib 0", "--max-cache-mib: expected a size > 0 (MiB)"},
         BadRun{"fit SCENE TARGET -o DIR/out --optimizer lbfgs",
-               "--optimizer: 'lbfgs': expected ga, cmaes, de, bobyqa, nelder-mead, or ga, cmaes or de followed by +bobyqa or +nelder-mead"},
+               "--optimizer: 'lbfgs': expected ga, cmaes, de, varpro, bobyqa, nelder-mead, or ga, cmaes, de or varpro "
+               "followed by +bobyqa or +nelder-mead"},
+        BadRun{"fit SCENE TARGET -o DIR/out --optimizer varpro --fix ks=0.3",
+               "--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with kd, ks and "
+               "b_deg all free"},
+        BadRun{"fit SCENE TARGET -o DIR/out --pixel-noise 2", "--pixel-noise: expected a standard deviation in [0, 1]"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipol", "--model: unknown model 'dipol' (expected 'phong' or 'dipole'); did you mean 'dipole'?"},
         BadRun{"frobnicate", "frobnicate"}));
 

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
+#include "matfit/fit/phong_linear.h"
 #include "matfit/optim/ga.h"
 #include "matfit/render/renderer.h"
 #include "test_util.h"
@@ -59,6 +62,27 @@ TEST(Objective, BatchEvaluationEqualsOneAtATime) {
             for (std::size_t i = 0; i < size; ++i) EXPECT_EQ(out[i], one[i]) << threads << " threads, batch " << size;
         }
     }
+}
+
+// The linear solve recovers kd and ks exactly from a linear render at the true b (an independent
+// check: the truth is known), and from its 8-bit encoding to within the quantisation.
+TEST(PhongLinear, RecoversKdAndKsGivenTheHighlightAngle) {
+    const Scene s = three_light_sphere();
+    const RayScene rays(s);
+    const PhongMaterial truth{.kd = {0.6, 0.3, 0.2}, .ks = 0.4, .highlight_angle_deg = 12};
+    const ShadingCache cache(s, rays, visible_pixels(s, rays), truth);
+    const Target hdr{"t.exr", cache.image(truth), false};
+    const PhongLinearSolution a = solve_phong_linear(cache, hdr, 12);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.kd[c], truth.kd[c], 1e-9);
+    EXPECT_NEAR(a.ks, truth.ks, 1e-9);
+    Image ldr = hdr.image;
+    for (std::uint32_t p : cache.pixels()) {
+        const EncodedRgb e = srgb_encode(clamp01(ldr.at(p)));
+        ldr.set(p, Rgb(std::round(e.r * 255) / 255, std::round(e.g * 255) / 255, std::round(e.b * 255) / 255));
+    }
+    const PhongLinearSolution b = solve_phong_linear(cache, Target{"t.png", ldr, true}, 12);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(b.kd[c], truth.kd[c], 5e-3);
+    EXPECT_NEAR(b.ks, truth.ks, 5e-3);
 }
 
 TEST(Objective, LdrTargetsClampCandidatesLikeACamera) {

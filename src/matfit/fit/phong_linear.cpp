@@ -1,0 +1,41 @@
+#include "matfit/fit/phong_linear.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+
+namespace matfit {
+
+PhongLinearSolution solve_phong_linear(const ShadingCache& cache, const Target& target, double highlight_angle_deg) {
+    // The basis renders through the same cache: kd = e_c (ambient included, ka = kd), then ks = 1.
+    std::vector<Rgb> basis[4];
+    for (int k = 0; k < 4; ++k) {
+        PhongMaterial m;
+        m.kd = Rgb(k == 0, k == 1, k == 2);
+        m.ks = k == 3 ? 1.0 : 0.0;
+        m.highlight_angle_deg = highlight_angle_deg;
+        basis[k].resize(cache.size());
+        cache.shade(m, basis[k]);
+    }
+    Eigen::Matrix4d a = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+    const auto& pixels = cache.pixels();
+    for (std::size_t p = 0; p < pixels.size(); ++p) {
+        const Rgb t = target.image.at(pixels[p]);
+        if (target.ldr && (t.r >= 1 || t.g >= 1 || t.b >= 1)) continue;  // saturated: not linear
+        const Rgb lin = target.ldr ? srgb_decode(EncodedRgb{t.r, t.g, t.b}) : t;
+        for (int c = 0; c < 3; ++c) {
+            Eigen::Vector4d row(basis[0][p][c], basis[1][p][c], basis[2][p][c], basis[3][p][c]);
+            a.noalias() += row * row.transpose();
+            rhs += row * lin[c];
+        }
+    }
+    const Eigen::Vector4d x = a.ldlt().solve(rhs);
+    PhongLinearSolution s;
+    for (int c = 0; c < 3; ++c) s.kd[c] = std::clamp(std::isfinite(x(c)) ? x(c) : 0.0, 0.0, 1.0);
+    s.ks = std::clamp(std::isfinite(x(3)) ? x(3) : 0.0, 0.0, 1.0);
+    return s;
+}
+
+}  // namespace matfit
