@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test demo bench bench-optimizers clean
 
 all: build
 
@@ -25,6 +25,11 @@ demo: build
 bench: build
 	$(BUILD)/bench/phong_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 	$(BUILD)/bench/dipole_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+
+# The optimisers head to head (docs/optimizers.md); the whole matrix takes hours on 2 cores:
+# narrow it with ARGS, e.g. make bench-optimizers ARGS="--seeds 3 --cases marble-bunny".
+bench-optimizers: build
+	python3 tools/bench_optimizers.py $(ARGS)
 
 clean:
 	rm -rf $(BUILD)

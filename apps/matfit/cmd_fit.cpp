@@ -157,7 +157,8 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     int evolution_runs = 0;
     if (use_ga) {
         optim::GaOptions ga = args.ga;
-        if (args.max_evaluations > 0) ga.max_evaluations = args.max_evaluations;
+        // With a budget and a local stage, the GA gets two thirds of it (as CMA-ES and DE do).
+        if (args.max_evaluations > 0) ga.max_evaluations = local ? args.max_evaluations * 2 / 3 : args.max_evaluations;
         result = run_ga(objective, bounds, initial, ga, callback);
     } else if (global == Global::cmaes || global == Global::de) {
         // pagmo evaluates one candidate at a time: each evaluation uses every core instead.
