@@ -75,7 +75,7 @@ int render_and_fit(const DemoArgs& args, const std::filesystem::path& out, const
     fit.ga.seed = args.seed;
     fit.threads = args.threads;
     fit.quiet = true;
-    if (model == "dipole") fit.optimizer = "ga+bobyqa";
+    fit.optimizer = model == "dipole" ? "ga+bobyqa" : "ga";  // the paper's GA (then BOBYQA for Table 3)
     return run_fit(fit, outcome);
 }
 

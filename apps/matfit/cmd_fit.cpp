@@ -72,20 +72,25 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     if (args.spp < 1) throw InputError("--spp: expected at least 1 sample per pixel");
     if (!(args.pixel_noise < 0 || (args.pixel_noise <= 1 && std::isfinite(args.pixel_noise))))
         throw InputError("--pixel-noise: expected a standard deviation in [0, 1] (display units)");
-    // --optimizer: a global stage (the GA, CMA-ES or DE) and/or a local NLopt stage.
+    // --optimizer: a global stage (the GA, CMA-ES, DE or Phong's variable projection) and/or a
+    // local NLopt stage. "auto" (the default) is what docs/optimizers.md found best per model, with
+    // the paper's budget of 2,000 evaluations unless --max-evaluations says otherwise.
+    const bool automatic = args.optimizer == "auto";
+    const std::string optimizer = !automatic ? args.optimizer : args.model == "dipole" ? "cmaes+bobyqa" : "varpro+bobyqa";
+    const std::size_t max_evals = args.max_evaluations > 0 ? args.max_evaluations : automatic ? 2000 : 0;
     enum class Global { ga, cmaes, de, varpro, none };
     Global global = Global::ga;
     std::optional<optim::LocalMethod> local;
     {
-        const auto plus = args.optimizer.find('+');
-        const std::string first = args.optimizer.substr(0, plus);
-        const std::string second = plus == std::string::npos ? "" : args.optimizer.substr(plus + 1);
+        const auto plus = optimizer.find('+');
+        const std::string first = optimizer.substr(0, plus);
+        const std::string second = plus == std::string::npos ? "" : optimizer.substr(plus + 1);
         const bool first_local = first == "bobyqa" || first == "nelder-mead";
         const bool ok = (first == "ga" || first == "cmaes" || first == "de" || first == "varpro" ||
                          (first_local && plus == std::string::npos)) &&
                         (plus == std::string::npos || second == "bobyqa" || second == "nelder-mead");
         if (!ok)
-            throw InputError("--optimizer: '" + args.optimizer +
+            throw InputError("--optimizer: '" + optimizer +
                              "': expected ga, cmaes, de, varpro, bobyqa, nelder-mead, or ga, cmaes, de or varpro followed "
                              "by +bobyqa or +nelder-mead");
         global = first == "ga"      ? Global::ga
@@ -158,14 +163,14 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     if (use_ga) {
         optim::GaOptions ga = args.ga;
         // With a budget and a local stage, the GA gets two thirds of it (as CMA-ES and DE do).
-        if (args.max_evaluations > 0) ga.max_evaluations = local ? args.max_evaluations * 2 / 3 : args.max_evaluations;
+        if (max_evals > 0) ga.max_evaluations = local ? max_evals * 2 / 3 : max_evals;
         result = run_ga(objective, bounds, initial, ga, callback);
     } else if (global == Global::cmaes || global == Global::de) {
         // pagmo evaluates one candidate at a time: each evaluation uses every core instead.
         objective.set_parallel_pixels(true);
         optim::EvolutionOptions eo;
         eo.method = global == Global::cmaes ? optim::EvolutionMethod::cmaes : optim::EvolutionMethod::de;
-        const std::size_t budget = args.max_evaluations > 0 ? args.max_evaluations : 2000;
+        const std::size_t budget = max_evals > 0 ? max_evals : 2000;
         eo.max_evaluations = local ? budget * 2 / 3 : budget;
         eo.seed = args.ga.seed;
         const optim::EvolutionResult er = run_evolution(objective, bounds, initial, eo);
@@ -183,7 +188,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         // four basis shadings and one objective evaluation: counted as 5 evaluations.
         const auto t_start = std::chrono::steady_clock::now();
         objective.set_parallel_pixels(true);
-        const std::size_t budget = args.max_evaluations > 0 ? args.max_evaluations : 2000;
+        const std::size_t budget = max_evals > 0 ? max_evals : 2000;
         const std::size_t b_evals = std::max<std::size_t>(3, std::min<std::size_t>(40, (local ? budget / 4 : budget) / 5));
         auto at_b = [&](double b) {
             const PhongLinearSolution lin = solve_phong_linear(cache, target, b);
@@ -214,7 +219,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         optim::LocalOptions lo;
         lo.method = *local;
         const std::size_t used = result.evaluations;
-        lo.max_evaluations = args.max_evaluations > 0 ? (args.max_evaluations > used ? args.max_evaluations - used : 0) : 1000;
+        lo.max_evaluations = max_evals > 0 ? (max_evals > used ? max_evals - used : 0) : 1000;
         if (lo.max_evaluations > 0) {
             objective.set_parallel_pixels(true);  // one candidate at a time: every core on its pixels
             polish = refine_local(objective, bounds, result.best, lo);
@@ -280,8 +285,9 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     if (!args.mask.empty()) res["mask"] = args.mask;
     res["samples_per_pixel"] = args.spp;
     res["threads"] = args.threads > 0 ? args.threads : hardware_threads();
-    res["optimizer"] = {{"method", args.optimizer},
-                        {"max_evaluations", args.max_evaluations},
+    res["optimizer"] = {{"method", optimizer},
+                        {"requested", args.optimizer},
+                        {"max_evaluations", max_evals},
                         {"init", args.init},
                         {"population", args.ga.population},
                         {"generations", args.ga.generations},

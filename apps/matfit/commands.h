@@ -43,7 +43,7 @@ struct FitArgs {
     std::string entry_transmission;      // dipole: fresnel (default) or diffuse
     DipoleArgs dipole;
     optim::GaOptions ga;
-    std::string optimizer = "ga";        // ga, bobyqa, nelder-mead, ga+bobyqa, ga+nelder-mead
+    std::string optimizer = "auto";      // auto, ga, cmaes, de, varpro, bobyqa, nelder-mead, GLOBAL+LOCAL
     std::size_t max_evaluations = 0;     // all stages together; 0: the GA's generations, then 1000 local
     int spp = 1;
     int threads = 0;

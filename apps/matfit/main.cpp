@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
                    "translucent: distances per channel of the single-scattering estimate")->capture_default_str();
 
     app::FitArgs fit;
-    auto* fc = app.add_subcommand("fit", "fit a material to a target image with the paper's genetic algorithm");
+    auto* fc = app.add_subcommand("fit", "fit a material to a target image (the paper's GA, CMA-ES, DE, local methods)");
     fc->add_option("scene", fit.scene, "scene JSON file")->required();
     fc->add_option("target", fit.target, "target image (.png/.jpg: sRGB LDR; .exr/.pfm/.hdr: linear)")->required();
     fc->add_option("--model", fit.model, "reflectance model: phong or dipole")->capture_default_str();
@@ -78,10 +78,12 @@ int main(int argc, char** argv) {
     fc->add_option("--progress-every", fit.progress_every, "write gen_NNN.png every N generations (0 = never)")->capture_default_str();
     fc->add_flag("-q,--quiet", fit.quiet, "no per-generation progress on stderr");
     fc->add_option("--optimizer", fit.optimizer,
-                   "ga (the paper's), bobyqa or nelder-mead (NLopt, local), ga+bobyqa, ga+nelder-mead (GA, then polish)")
+                   "auto (phong: varpro+bobyqa, dipole: cmaes+bobyqa; docs/optimizers.md), ga (the paper's), cmaes, de "
+                   "(pagmo2), varpro (phong: kd, ks solved linearly, b searched), bobyqa, nelder-mead (NLopt, local), "
+                   "or GLOBAL+LOCAL such as ga+bobyqa")
         ->capture_default_str();
     fc->add_option("--max-evaluations", fit.max_evaluations,
-                   "objective evaluations for all stages together (0: the GA's generations, then 1000 local)")
+                   "objective evaluations for all stages together (0: auto 2000; ga its generations, then 1000 local)")
         ->capture_default_str();
     add_ga_options(fc, fit.ga);
 

@@ -63,7 +63,7 @@ TEST_F(Cli, RenderThenFitWritesEveryOutput) {
     ASSERT_EQ(r.code, 0) << r.out;
     const auto out = dir / "fit";
     r = run("fit " + scene + " " + target + " --model phong -o " + out.string() + " --truth " + truth +
-            " --generations 12 --seed 3");
+            " --optimizer ga --generations 12 --seed 3");
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("generation 12/12"), std::string::npos) << "progress line per generation";
     EXPECT_NE(r.out.find("error %"), std::string::npos) << "summary table";
@@ -132,7 +132,7 @@ TEST_F(Cli, SameSeedSameResultWhateverTheThreadCount) {
     std::string materials[2];
     for (int t = 1; t <= 2; ++t) {
         const auto out = dir / ("fit" + std::to_string(t));
-        const CliRun r = run("fit " + scene + " " + target + " -o " + out.string() + " --generations 8 -q --threads " +
+        const CliRun r = run("fit " + scene + " " + target + " -o " + out.string() + " --optimizer ga --generations 8 -q --threads " +
                           std::to_string(t));
         ASSERT_EQ(r.code, 0) << r.out;
         materials[t - 1] = read(out / "material.json");
@@ -271,6 +271,39 @@ TEST(CliDemo, RunsAndPrintsTheTable) {
 
 namespace matfit {
 
+// Issue 5's acceptance cases for the default optimiser (no --optimizer): on noise-free renders,
+// every Phong parameter within 0.5% and every dipole parameter within 5%, in at most 2,000
+// evaluations.
+TEST(CliDefault, PhongBunnyEveryParameterWithinHalfAPercent) {
+    const auto dir = testing::temp_dir();
+    const std::string scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json";
+    const std::string truth = testing::write_file(dir / "truth.json", R"({"model": "phong", "kd": [0.7, 0.4, 0.2], "ks": 0.3, "b_deg": 15})");
+    const std::string target = (dir / "t.exr").string();
+    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
+    const CliRun r = run("fit " + scene + " " + target + " -o " + (dir / "fit").string() + " --truth " + truth + " -q");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const Json res = Json::parse(read(dir / "fit" / "result.json"));
+    EXPECT_EQ(res["optimizer"]["method"], "varpro+bobyqa");
+    EXPECT_LE(res["evaluations"].get<int>(), 2000);
+    for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"}) EXPECT_LT(res["percent_error"][p].get<double>(), 0.5) << p;
+}
+
+TEST(CliDefault, DipoleMarbleBunnyEveryParameterWithinFivePercent) {
+    const auto dir = testing::temp_dir();
+    const std::string scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/translucent.json";
+    const std::string truth = testing::write_file(
+        dir / "truth.json", R"({"model": "dipole", "eta": 1.5, "g": 0.5, "sigma_s": [2.19, 2.62, 3.0],
+                               "sigma_a": [0.0021, 0.0041, 0.0071], "b_deg": 20})");
+    const std::string target = (dir / "t.exr").string();
+    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
+    const CliRun r =
+        run("fit " + scene + " " + target + " --model dipole -o " + (dir / "fit").string() + " --truth " + truth + " -q");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const Json res = Json::parse(read(dir / "fit" / "result.json"));
+    EXPECT_LE(res["evaluations"].get<int>(), 2000);
+    for (const auto& [name, pct] : res["percent_error"].items()) EXPECT_LT(pct.get<double>(), 5.0) << name;
+}
+
 // The issue's acceptance case: the shipped bunny (256x256, two point lights), truth
 // kd = [0.7, 0.4, 0.2], ks = 0.3, b = 15 deg, every parameter within 5% (with mutation 0.3 and
 // 100 generations; docs/models.md gives what the paper's own defaults reach).
@@ -281,7 +314,7 @@ TEST(CliBunny, EveryPhongParameterWithinFivePercent) {
     const std::string target = (dir / "t.exr").string();
     ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
     const CliRun r = run("fit " + scene + " " + target + " -o " + (dir / "fit").string() + " --truth " + truth +
-                         " --mutation 0.3 --generations 100 --seed 1 -q --progress-every 0");
+                         " --optimizer ga --mutation 0.3 --generations 100 --seed 1 -q --progress-every 0");
     ASSERT_EQ(r.code, 0) << r.out;
     const Json res = Json::parse(read(dir / "fit" / "result.json"));
     for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"}) EXPECT_LT(res["percent_error"][p].get<double>(), 5.0) << p;
