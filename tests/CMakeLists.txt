@@ -19,7 +19,8 @@ matfit_test(scene_test SOURCES scene/camera_test.cpp scene/scene_io_test.cpp sce
 matfit_test(render_test SOURCES render/phong_test.cpp render/material_io_test.cpp render/bssrdf_test.cpp
             render/dipole_test.cpp render/single_scatter_test.cpp render/dipole_cache_test.cpp
             DEPS matfit::render)
-matfit_test(optim_test SOURCES optim/ga_test.cpp optim/local_test.cpp optim/evolution_test.cpp DEPS matfit::optim)
+matfit_test(optim_test SOURCES optim/ga_test.cpp optim/local_test.cpp optim/evolution_test.cpp optim/scalar_test.cpp optim/trace_test.cpp
+            DEPS matfit::optim)
 matfit_test(fit_test SOURCES fit/parameter_space_test.cpp fit/fit_end_to_end_test.cpp fit/uncertainty_test.cpp DEPS matfit::fit)
 matfit_test(cli_test SOURCES apps/cli_test.cpp DEPS matfit::core)
 add_dependencies(cli_test matfit)

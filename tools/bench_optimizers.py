@@ -2,7 +2,9 @@
 """Head-to-head of matfit's optimisers (docs/optimizers.md): every method on four held-fixed cases,
 several seeds, equal evaluation budgets. Each case's target is rendered once by `matfit render`
 (linear EXR, noise-free) from a known material; every fit reports its percent error per
-parameter against it. Prints markdown tables; raw results go to WORK/results.json.
+parameter against it, and its trace.csv when the first mean parameter error <= 1% was reached
+(objective evaluations and seconds of search). Prints markdown tables; raw results go to
+WORK/results.json.
 
     tools/bench_optimizers.py [--seeds N] [--budgets 500,2000,8000] [--cases a,b] [--methods a,b]
                               [--work DIR]
@@ -71,7 +73,8 @@ def main():
                         print(f"{case} {method} {budget} {seed}: exit {p.returncode}: {p.stdout[-300:]}", file=sys.stderr)
                         continue
                     r = json.load(open(os.path.join(out, "result.json")))
-                    rows.append({"case": case, "method": method, "budget": budget, "seed": seed, "wall": wall,
+                    to1 = reach_one_percent(os.path.join(out, "trace.csv"), r["truth"])
+                    rows.append({"to1_evals": to1[0], "to1_seconds": to1[1],"case": case, "method": method, "budget": budget, "seed": seed, "wall": wall,
                                  "evaluations": r["evaluations"], "image_error": r["final_error"],
                                  "percent_error": r["percent_error"], "mean": r["mean_percent_error"]})
                     print(f"{case:13s} {method:14s} {budget:5d} seed {seed:2d}: mean {r['mean_percent_error']:9.3f}% "
@@ -81,13 +84,30 @@ def main():
     report(rows, budgets)
 
 
+def reach_one_percent(trace_path, truth):
+    """(objective evaluations, seconds) at which the best so far first has a mean parameter error
+    <= 1% (trace.csv: every improvement; seconds from the start of the search), or (None, None)."""
+    if not os.path.exists(trace_path):
+        return None, None
+    lines = open(trace_path).read().split("\n")
+    head = lines[0].split(",")
+    for line in lines[1:]:
+        if not line:
+            continue
+        v = dict(zip(head, line.split(",")))
+        errs = [100 * abs(float(v[k]) - t) / abs(t) for k, t in truth.items() if t != 0 and k in v]
+        if errs and sum(errs) / len(errs) <= 1:
+            return int(v["evaluation"]), float(v["seconds"])
+    return None, None
+
+
 def report(rows, budgets):
     med = statistics.median
     for case in dict.fromkeys(r["case"] for r in rows):
         print(f"\n### {case}\n")
         print("| budget | method | median of mean % error | worst % error (any parameter, any seed) | seeds <= 1% mean | "
-              "median image error | median evaluations | median wall s |")
-        print("|---|---|---|---|---|---|---|---|")
+              "median image error | median evaluations | median wall s | median evaluations to 1% | median s to 1% |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
         for budget in budgets:
             for method in dict.fromkeys(r["method"] for r in rows if r["case"] == case):
                 rs = [r for r in rows if r["case"] == case and r["method"] == method and r["budget"] == budget]
@@ -95,9 +115,16 @@ def report(rows, budgets):
                     continue
                 worst = max(max(r["percent_error"].values()) for r in rs)
                 ok = sum(r["mean"] <= 1 for r in rs)
+                reached = [r for r in rs if r.get("to1_evals") is not None]
+                # A median over all seeds: more than half unreached means "not reached".
+                if len(reached) * 2 > len(rs):
+                    e1 = f"{med([r['to1_evals'] for r in reached] + [float('inf')] * (len(rs) - len(reached))):.0f}"
+                    s1 = f"{med([r['to1_seconds'] for r in reached] + [float('inf')] * (len(rs) - len(reached))):.2f}"
+                else:
+                    e1 = s1 = "not reached"
                 print(f"| {budget} | {method} | {med([r['mean'] for r in rs]):.3g} | {worst:.3g} | {ok}/{len(rs)} | "
                       f"{med([r['image_error'] for r in rs]):.3g} | {med([r['evaluations'] for r in rs]):.0f} | "
-                      f"{med([r['wall'] for r in rs]):.2f} |")
+                      f"{med([r['wall'] for r in rs]):.2f} | {e1} | {s1} |")
         rs2 = [r for r in rows if r["case"] == case and r["budget"] == 2000]
         if rs2:
             params = list(rs2[0]["percent_error"])

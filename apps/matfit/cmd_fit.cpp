@@ -20,6 +20,7 @@
 #include "matfit/optim/evolution.h"
 #include "matfit/optim/local.h"
 #include "matfit/optim/scalar.h"
+#include "matfit/optim/trace.h"
 #include "matfit/render/material_io.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
@@ -139,6 +140,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     const ShadingCache cache(scene, rays, pixels, model_tag, render_options);
     ImageObjective objective(cache, space, target);
     const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const optim::TracedObjective traced(objective);  // every optimiser evaluates through it (trace.csv)
 
     const auto& params = space.parameters();
     const int total = args.ga.generations;
@@ -164,7 +166,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         optim::GaOptions ga = args.ga;
         // With a budget and a local stage, the GA gets two thirds of it (as CMA-ES and DE do).
         if (max_evals > 0) ga.max_evaluations = local ? max_evals * 2 / 3 : max_evals;
-        result = run_ga(objective, bounds, initial, ga, callback);
+        result = run_ga(traced, bounds, initial, ga, callback);
     } else if (global == Global::cmaes || global == Global::de) {
         // pagmo evaluates one candidate at a time: each evaluation uses every core instead.
         objective.set_parallel_pixels(true);
@@ -173,7 +175,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         const std::size_t budget = max_evals > 0 ? max_evals : 2000;
         eo.max_evaluations = local ? budget * 2 / 3 : budget;
         eo.seed = args.ga.seed;
-        const optim::EvolutionResult er = run_evolution(objective, bounds, initial, eo);
+        const optim::EvolutionResult er = run_evolution(traced, bounds, initial, eo);
         if (!args.quiet)
             std::fprintf(stderr, "%s: %zu evaluations in %d run(s), error %.6e, %.2fs\n", optim::evolution_method_name(eo.method),
                          er.evaluations, er.runs, er.best_error, er.seconds);
@@ -195,10 +197,10 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
             return std::vector<double>{lin.kd.r, lin.kd.g, lin.kd.b, lin.ks, b};
         };
         const auto [b_lo, b_hi] = space.range("b_deg");
-        const optim::ScalarResult sr = optim::minimize_scalar([&](double b) { return objective(at_b(b)); }, b_lo, b_hi, true,
+        const optim::ScalarResult sr = optim::minimize_scalar([&](double b) { return traced(at_b(b)); }, b_lo, b_hi, true,
                                                               std::min<std::size_t>(16, b_evals), b_evals);
         result.best = at_b(sr.x);
-        result.best_error = objective(result.best);
+        result.best_error = traced(result.best);
         result.evaluations = 5 * (sr.evaluations + 1);
         result.stop_reason = "evaluations";
         result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -222,7 +224,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         lo.max_evaluations = max_evals > 0 ? (max_evals > used ? max_evals - used : 0) : 1000;
         if (lo.max_evaluations > 0) {
             objective.set_parallel_pixels(true);  // one candidate at a time: every core on its pixels
-            polish = refine_local(objective, bounds, result.best, lo);
+            polish = refine_local(traced, bounds, result.best, lo);
             if (!args.quiet)
                 std::fprintf(stderr, "%s: %zu evaluations, error %.6e -> %.6e (%s), %.2fs\n", optim::local_method_name(*local),
                              polish->evaluations, polish->start_error, polish->best_error, polish->stop_reason.c_str(),
@@ -260,6 +262,18 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         csv << "\n";
     }
     write_text_atomic((out / "history.csv").string(), csv.str());
+    {
+        std::ostringstream tr;  // every improvement of the best so far, whatever the method
+        tr << "evaluation,seconds,error";
+        for (const auto& p : params) tr << "," << p.name;
+        tr << "\n";
+        for (const auto& e : traced.improvements()) {
+            tr << e.evaluation << "," << fmt(e.seconds) << "," << fmt(e.error);
+            for (double v : space.expand(e.x)) tr << "," << fmt(v);
+            tr << "\n";
+        }
+        write_text_atomic((out / "trace.csv").string(), tr.str());
+    }
 
     Json res;
     res["model"] = space.model();
@@ -383,7 +397,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         if (!p.constrained) loose += (loose.empty() ? "" : ", ") + p.name;
     if (!loose.empty())
         std::printf("barely constrained by this image (see uncertainty in result.json): %s\n", loose.c_str());
-    std::printf("wrote %s/{material.json,result.json,history.csv,best.png}\n", args.outdir.c_str());
+    std::printf("wrote %s/{material.json,result.json,history.csv,trace.csv,best.png}\n", args.outdir.c_str());
     return 0;
 }
 

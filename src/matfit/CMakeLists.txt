@@ -29,7 +29,7 @@ matfit_module(render
 target_compile_options(matfit_render PRIVATE -fno-math-errno -fno-trapping-math)
 
 matfit_module(optim
-  SOURCES optim/evolution.cpp optim/ga.cpp optim/local.cpp optim/objective.cpp optim/scalar.cpp
+  SOURCES optim/evolution.cpp optim/ga.cpp optim/local.cpp optim/objective.cpp optim/scalar.cpp optim/trace.cpp
   DEPS matfit::core
   PRIVATE_DEPS PkgConfig::NLOPT Pagmo::pagmo)
 
