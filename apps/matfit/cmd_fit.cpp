@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "commands.h"
+#include "search.h"
 #include "matfit/core/error.h"
 #include "matfit/core/file_util.h"
 #include "matfit/core/image.h"
@@ -73,36 +74,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     if (args.spp < 1) throw InputError("--spp: expected at least 1 sample per pixel");
     if (!(args.pixel_noise < 0 || (args.pixel_noise <= 1 && std::isfinite(args.pixel_noise))))
         throw InputError("--pixel-noise: expected a standard deviation in [0, 1] (display units)");
-    // --optimizer: a global stage (the GA, CMA-ES, DE or Phong's variable projection) and/or a
-    // local NLopt stage. "auto" (the default) is what docs/optimizers.md found best per model, with
-    // the paper's budget of 2,000 evaluations unless --max-evaluations says otherwise.
-    const bool automatic = args.optimizer == "auto";
-    const std::string optimizer = !automatic ? args.optimizer : args.model == "dipole" ? "cmaes+bobyqa" : "varpro+bobyqa";
-    const std::size_t max_evals = args.max_evaluations > 0 ? args.max_evaluations : automatic ? 2000 : 0;
-    enum class Global { ga, cmaes, de, varpro, none };
-    Global global = Global::ga;
-    std::optional<optim::LocalMethod> local;
-    {
-        const auto plus = optimizer.find('+');
-        const std::string first = optimizer.substr(0, plus);
-        const std::string second = plus == std::string::npos ? "" : optimizer.substr(plus + 1);
-        const bool first_local = first == "bobyqa" || first == "nelder-mead";
-        const bool ok = (first == "ga" || first == "cmaes" || first == "de" || first == "varpro" ||
-                         (first_local && plus == std::string::npos)) &&
-                        (plus == std::string::npos || second == "bobyqa" || second == "nelder-mead");
-        if (!ok)
-            throw InputError("--optimizer: '" + optimizer +
-                             "': expected ga, cmaes, de, varpro, bobyqa, nelder-mead, or ga, cmaes, de or varpro followed "
-                             "by +bobyqa or +nelder-mead");
-        global = first == "ga"      ? Global::ga
-                 : first == "cmaes" ? Global::cmaes
-                 : first == "de"    ? Global::de
-                 : first == "varpro" ? Global::varpro
-                                     : Global::none;
-        if (first_local) local = optim::local_method_from_name(first);
-        else if (!second.empty()) local = optim::local_method_from_name(second);
-    }
-    const bool use_ga = global == Global::ga;
+    const SearchPlan plan = plan_search(args.optimizer, args.model, args.max_evaluations);
     ParameterSpace space = ParameterSpace::for_model(args.model);
     if (args.model == "dipole") {
         space = ParameterSpace::dipole(dipole_components(args.components, args.entry_transmission));
@@ -112,9 +84,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     }
     for (const auto& f : args.fixes) space.fix(f);
     if (space.free_indices().empty()) throw InputError("--fix: every parameter is fixed; nothing to fit");
-    if (global == Global::varpro && (space.model() != "phong" || space.free_indices().size() != 5))
-        throw InputError("--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with "
-                         "kd, ks and b_deg all free");
+    check_search(plan, space);
     std::vector<double> truth;
     if (!args.truth.empty()) truth = space.from_material(load_material(args.truth));
 
@@ -158,85 +128,13 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         if (args.progress_every > 0 && g.generation % args.progress_every == 0) write_progress(g);
         return true;
     };
-    const std::vector<double> initial = args.init == "paper" ? space.free_paper_initial() : std::vector<double>{};
-    const optim::BoxBounds bounds = space.free_bounds();
-    optim::GaResult result;
-    int evolution_runs = 0;
-    if (use_ga) {
-        optim::GaOptions ga = args.ga;
-        // With a budget and a local stage, the GA gets two thirds of it (as CMA-ES and DE do).
-        if (max_evals > 0) ga.max_evaluations = local ? max_evals * 2 / 3 : max_evals;
-        result = run_ga(traced, bounds, initial, ga, callback);
-    } else if (global == Global::cmaes || global == Global::de) {
-        // pagmo evaluates one candidate at a time: each evaluation uses every core instead.
-        objective.set_parallel_pixels(true);
-        optim::EvolutionOptions eo;
-        eo.method = global == Global::cmaes ? optim::EvolutionMethod::cmaes : optim::EvolutionMethod::de;
-        const std::size_t budget = max_evals > 0 ? max_evals : 2000;
-        eo.max_evaluations = local ? budget * 2 / 3 : budget;
-        eo.seed = args.ga.seed;
-        const optim::EvolutionResult er = run_evolution(traced, bounds, initial, eo);
-        if (!args.quiet)
-            std::fprintf(stderr, "%s: %zu evaluations in %d run(s), error %.6e, %.2fs\n", optim::evolution_method_name(eo.method),
-                         er.evaluations, er.runs, er.best_error, er.seconds);
-        result.best = er.best;
-        result.best_error = er.best_error;
-        result.evaluations = er.evaluations;
-        result.stop_reason = er.stop_reason;
-        result.seconds = er.seconds;
-        evolution_runs = er.runs;
-    } else if (global == Global::varpro) {
-        // b alone is searched; kd, ks are solved linearly for each b (fit/phong_linear.h). A b costs
-        // four basis shadings and one objective evaluation: counted as 5 evaluations.
-        const auto t_start = std::chrono::steady_clock::now();
-        objective.set_parallel_pixels(true);
-        const std::size_t budget = max_evals > 0 ? max_evals : 2000;
-        const std::size_t b_evals = std::max<std::size_t>(3, std::min<std::size_t>(40, (local ? budget / 4 : budget) / 5));
-        auto at_b = [&](double b) {
-            const PhongLinearSolution lin = solve_phong_linear(cache, target, b);
-            return std::vector<double>{lin.kd.r, lin.kd.g, lin.kd.b, lin.ks, b};
-        };
-        const auto [b_lo, b_hi] = space.range("b_deg");
-        const optim::ScalarResult sr = optim::minimize_scalar([&](double b) { return traced(at_b(b)); }, b_lo, b_hi, true,
-                                                              std::min<std::size_t>(16, b_evals), b_evals);
-        result.best = at_b(sr.x);
-        result.best_error = traced(result.best);
-        result.evaluations = 5 * (sr.evaluations + 1);
-        result.stop_reason = "evaluations";
-        result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-        if (!args.quiet)
-            std::fprintf(stderr, "varpro: b = %.6g deg after %zu b values, error %.6e, %.2fs\n", sr.x, sr.evaluations,
-                         result.best_error, result.seconds);
-    } else {
-        // No global stage: the local method starts from the Table 2 point or one uniform draw in the box.
-        result.best = initial;
-        if (result.best.empty()) {
-            Rng rng(args.ga.seed, 0, 0, 0x1417);
-            for (std::size_t j = 0; j < bounds.dimension(); ++j) result.best.push_back(rng.uniform(bounds.lower[j], bounds.upper[j]));
-        }
-        result.stop_reason = "skipped";
-    }
-    std::optional<optim::LocalResult> polish;
-    if (local) {
-        optim::LocalOptions lo;
-        lo.method = *local;
-        const std::size_t used = result.evaluations;
-        lo.max_evaluations = max_evals > 0 ? (max_evals > used ? max_evals - used : 0) : 1000;
-        if (lo.max_evaluations > 0) {
-            objective.set_parallel_pixels(true);  // one candidate at a time: every core on its pixels
-            polish = refine_local(traced, bounds, result.best, lo);
-            if (!args.quiet)
-                std::fprintf(stderr, "%s: %zu evaluations, error %.6e -> %.6e (%s), %.2fs\n", optim::local_method_name(*local),
-                             polish->evaluations, polish->start_error, polish->best_error, polish->stop_reason.c_str(),
-                             polish->seconds);
-            if (polish->best_error <= result.best_error || global == Global::none) {
-                result.best = polish->best;
-                result.best_error = polish->best_error;
-            }
-            result.evaluations += polish->evaluations;
-            result.seconds += polish->seconds;
-        }
-    }
+    SearchOutcome so = run_search(plan, objective, traced, space, cache, target, args.ga, args.init, args.quiet, callback);
+    optim::GaResult& result = so.result;
+    const auto& polish = so.polish;
+    const auto& local = plan.local;
+    const int evolution_runs = so.evolution_runs;
+    const std::size_t max_evals = plan.max_evaluations;
+    const std::string& optimizer = plan.name;
 
     // How sure: the linearised covariance at the optimum (fit/uncertainty.h).
     const UncertaintyReport unc =

@@ -1,0 +1,43 @@
+// The search of a fit, shared by `fit` and `study`: which optimiser (--optimizer) with which
+// budget, then running it on an objective. Only wiring: the methods live in optim/, the
+// objective in fit/.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "matfit/fit/objective.h"
+#include "matfit/optim/ga.h"
+#include "matfit/optim/local.h"
+
+namespace matfit::app {
+
+enum class Global { ga, cmaes, de, varpro, none };
+
+struct SearchPlan {
+    std::string name;                        // what runs ("auto" resolved)
+    Global global = Global::ga;
+    std::optional<optim::LocalMethod> local;
+    std::size_t max_evaluations = 0;         // all stages together; 0: each stage's default
+};
+
+// --optimizer and --max-evaluations for `model`; throws InputError for an unknown method.
+SearchPlan plan_search(const std::string& optimizer, const std::string& model, std::size_t max_evaluations);
+// Throws InputError where the plan cannot search this space (varpro needs kd, ks, b free).
+void check_search(const SearchPlan& plan, const ParameterSpace& space);
+
+struct SearchOutcome {
+    optim::GaResult result;  // best, error, evaluations (all stages), GA history
+    std::optional<optim::LocalResult> polish;
+    int evolution_runs = 0;
+};
+
+// Runs the plan; `traced` wraps `objective` (every stage evaluates through it). `init` is
+// "paper" or "random"; `callback` sees the GA's generations.
+SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, const optim::Objective& traced,
+                         const ParameterSpace& space, const ShadingCache& cache, const Target& target,
+                         const optim::GaOptions& ga_options, const std::string& init, bool quiet,
+                         const std::function<bool(const optim::GaGeneration&)>& callback);
+
+}  // namespace matfit::app
