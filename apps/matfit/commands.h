@@ -64,6 +64,21 @@ struct FitOutcome {
 // Runs the fit, writes OUTDIR, prints the summary table; returns the exit code.
 int run_fit(const FitArgs& args, FitOutcome* outcome = nullptr);
 
+struct StudyArgs {
+    std::string scene, truth, target, model, outdir;
+    std::vector<std::string> sweeps;     // NAME=v1,v2,...
+    int repeats = 3;
+    std::vector<std::string> fixes;
+    DipoleArgs dipole;
+    optim::GaOptions ga;
+    std::string optimizer = "ga";        // a study is of the GA by default
+    std::string init = "paper";
+    std::size_t max_evaluations = 0;
+    int threads = 0;
+};
+// Runs the sweeps, writes OUTDIR/study.csv and summary.csv; returns the exit code.
+int run_study(const StudyArgs& args);
+
 struct DemoArgs {
     std::string outdir = "demo-out";
     std::string model = "phong";

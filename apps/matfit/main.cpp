@@ -87,6 +87,24 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     add_ga_options(fc, fit.ga);
 
+    app::StudyArgs study;
+    auto* sc = app.add_subcommand("study", "the paper's GA study: sweep GA parameters, several fits each (study.csv, summary.csv)");
+    sc->add_option("scene", study.scene, "scene JSON file")->required();
+    sc->add_option("--truth", study.truth, "the material the target is rendered from (and the errors are against)")->required();
+    sc->add_option("--target", study.target, "a target image instead of rendering the truth");
+    sc->add_option("--model", study.model, "phong or dipole (default: the truth's)");
+    sc->add_option("--sweep", study.sweeps,
+                   "NAME=v1,v2,...: replacement, crossover, mutation, mutation-range, population or generations (repeatable)");
+    sc->add_option("--repeats", study.repeats, "fits per value, seeds seed, seed + 1, ...")->capture_default_str();
+    sc->add_option("--fix", study.fixes, "hold a parameter at a value, NAME=VALUE (repeatable)");
+    sc->add_option("--optimizer", study.optimizer, "as for fit (default the paper's GA)")->capture_default_str();
+    sc->add_option("--max-evaluations", study.max_evaluations, "as for fit")->capture_default_str();
+    sc->add_option("--init", study.init, "paper or random")->capture_default_str();
+    sc->add_option("-o,--outdir", study.outdir, "output folder")->required();
+    sc->add_option("--threads", study.threads, "worker threads (0 = all cores)")->capture_default_str();
+    add_dipole_options(sc, study.dipole);
+    add_ga_options(sc, study.ga);
+
     app::DemoArgs demo;
     auto* dc = app.add_subcommand("demo", "render the built-in bunny scene with a known material and fit it back");
     dc->add_option("-o,--outdir", demo.outdir, "output folder")->capture_default_str();
@@ -97,9 +115,9 @@ int main(int argc, char** argv) {
     auto* pc = app.add_subcommand("presets", "list the measured translucent materials (Jensen et al. 2001)");
 
     const std::string first = argc > 1 ? argv[1] : "";
-    if (!first.empty() && first[0] != '-' && first != "render" && first != "fit" && first != "demo" &&
+    if (!first.empty() && first[0] != '-' && first != "render" && first != "fit" && first != "study" && first != "demo" &&
         first != "presets") {
-        std::fprintf(stderr, "matfit: error: unknown command '%s' (expected render, fit, demo or presets; see --help)\n",
+        std::fprintf(stderr, "matfit: error: unknown command '%s' (expected render, fit, study, demo or presets; see --help)\n",
                      argv[1]);
         return 2;
     }
@@ -131,6 +149,7 @@ int main(int argc, char** argv) {
         if (*rc) return app::run_render(render);
         if (*fc) return app::run_fit(fit);
         if (*dc) return app::run_demo(demo);
+        if (*sc) return app::run_study(study);
     } catch (const InputError& e) {
         std::fprintf(stderr, "matfit: error: %s\n", e.what());
         return 2;

@@ -126,6 +126,35 @@ TEST_F(Cli, EvolutionStrategiesRunDeterministicallyOnAnyThreadCount) {
     }
 }
 
+// A study: one row per fit (sweep, value, repeat, seed, percent errors, ...), one summary row per
+// configuration; the same rows, apart from the seconds, at 1 and 2 threads.
+TEST_F(Cli, StudyWritesOneRowPerFitTheSameWhateverTheThreadCount) {
+    std::string rows[2];
+    for (int t = 1; t <= 2; ++t) {
+        const auto out = dir / ("study" + std::to_string(t));
+        const CliRun r = run("study " + scene + " --truth " + truth + " --sweep mutation=0.2,0.8 --sweep population=6 --repeats 2" +
+                             " --generations 3 -o " + out.string() + " --threads " + std::to_string(t));
+        ASSERT_EQ(r.code, 0) << r.out;
+        std::istringstream csv(read(out / "study.csv"));
+        std::string line;
+        std::getline(csv, line);
+        EXPECT_EQ(line.rfind("sweep,value,repeat,seed,kd_r_percent_error,", 0), 0u) << line;
+        int n = 0;
+        while (std::getline(csv, line)) {
+            ++n;
+            rows[t - 1] += line.substr(0, line.rfind(',')) + "\n";  // without the seconds
+        }
+        EXPECT_EQ(n, 6);  // (2 + 1 values) x 2 repeats
+        std::istringstream sum(read(out / "summary.csv"));
+        int m = -1;
+        while (std::getline(sum, line)) ++m;
+        EXPECT_EQ(m, 3);
+        EXPECT_TRUE(std::filesystem::exists(out / "target.exr"));
+    }
+    EXPECT_EQ(rows[0], rows[1]);
+    EXPECT_NE(rows[0].find("mutation,0.2,1,2,"), std::string::npos) << rows[0];  // repeat 1 has seed 2
+}
+
 TEST_F(Cli, SameSeedSameResultWhateverTheThreadCount) {
     const std::string target = (dir / "t.png").string();
     ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
@@ -199,6 +228,13 @@ INSTANTIATE_TEST_SUITE_P(
                "b_deg all free"},
         BadRun{"fit SCENE TARGET -o DIR/out --pixel-noise 2", "--pixel-noise: expected a standard deviation in [0, 1]"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipol", "--model: unknown model 'dipol' (expected 'phong' or 'dipole'); did you mean 'dipole'?"},
+        BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep mutaton=0.1",
+               "--sweep: unknown GA parameter 'mutaton' (expected replacement, crossover, mutation, mutation-range, "
+               "population or generations); did you mean 'mutation'?"},
+        BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep population=10.5", "--sweep: population: 10.5: expected a whole number"},
+        BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep crossover=0.5,x", "--sweep: crossover: 'x' is not a number"},
+        BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep mutation=1.5", "--sweep: mutation: 1.5: expected a probability in [0, 1]"},
+        BadRun{"study SCENE --truth TRUTH -o DIR/st --model dipole", "--model: dipole but the truth"},
         BadRun{"frobnicate", "frobnicate"}));
 
 // The fit path's tables are estimated before they are built and refused with the figure.

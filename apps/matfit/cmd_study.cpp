@@ -1,0 +1,190 @@
+// matfit study: the paper's section 3.3 experiment on any scene. Each value of each swept GA
+// parameter, R fits with seeds seed, seed + 1, ... (the same seeds for every configuration, so
+// configurations are compared on common random numbers); one target, one shading cache for all.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <tuple>
+#include <variant>
+
+#include "commands.h"
+#include "matfit/core/error.h"
+#include "matfit/core/file_util.h"
+#include "matfit/core/image.h"
+#include "matfit/core/json_reader.h"
+#include "matfit/core/parallel.h"
+#include "matfit/fit/objective.h"
+#include "matfit/fit/parameter_space.h"
+#include "matfit/optim/trace.h"
+#include "matfit/render/material_io.h"
+#include "matfit/render/renderer.h"
+#include "matfit/scene/scene_io.h"
+#include "search.h"
+
+namespace matfit::app {
+namespace {
+
+const std::vector<std::string> kSweepable = {"replacement", "crossover", "mutation", "mutation-range", "population",
+                                             "generations"};
+
+struct Sweep {
+    std::string name;
+    std::vector<double> values;
+};
+
+Sweep parse_sweep(const std::string& spec) {
+    const auto eq = spec.find('=');
+    Sweep s;
+    s.name = spec.substr(0, eq);
+    if (std::find(kSweepable.begin(), kSweepable.end(), s.name) == kSweepable.end()) {
+        std::string msg = "--sweep: unknown GA parameter '" + s.name +
+                          "' (expected replacement, crossover, mutation, mutation-range, population or generations)";
+        if (const auto m = closest_match(s.name, kSweepable); !m.empty()) msg += "; did you mean '" + m + "'?";
+        throw InputError(msg);
+    }
+    if (eq == std::string::npos || eq + 1 == spec.size())
+        throw InputError("--sweep: '" + spec + "': expected NAME=v1,v2,...");
+    std::stringstream ss(spec.substr(eq + 1));
+    for (std::string v; std::getline(ss, v, ',');) {
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (v.empty() || *end != '\0' || !std::isfinite(x))
+            throw InputError("--sweep: " + s.name + ": '" + v + "' is not a number");
+        s.values.push_back(x);
+    }
+    return s;
+}
+
+void set_option(optim::GaOptions& ga, const std::string& name, double v) {
+    if (name == "replacement") ga.replacement = v;
+    else if (name == "crossover") ga.crossover = v;
+    else if (name == "mutation") ga.mutation = v;
+    else if (name == "mutation-range") ga.mutation_range = v;
+    else if (name == "population") ga.population = static_cast<int>(std::lround(v));
+    else ga.generations = static_cast<int>(std::lround(v));
+}
+
+std::string fmt(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+}  // namespace
+
+int run_study(const StudyArgs& args) {
+    ThreadLimit limit(args.threads);
+    if (args.repeats < 1) throw InputError("--repeats: expected at least 1");
+    if (args.init != "paper" && args.init != "random")
+        throw InputError("--init: '" + args.init + "': expected 'paper' or 'random'");
+    std::vector<Sweep> sweeps;
+    for (const auto& s : args.sweeps) sweeps.push_back(parse_sweep(s));
+    if (sweeps.empty()) sweeps.push_back({"none", {0}});  // the given options alone
+    for (const auto& s : sweeps)
+        for (double v : s.values) {
+            if (s.name == "none") continue;
+            if ((s.name == "population" || s.name == "generations") && v != std::round(v))
+                throw InputError("--sweep: " + s.name + ": " + fmt(v) + ": expected a whole number");
+            optim::GaOptions ga = args.ga;
+            set_option(ga, s.name, v);
+            if (const std::string err = ga.validate(); !err.empty()) throw InputError("--sweep: " + err);
+        }
+    if (const std::string err = args.ga.validate(); !err.empty()) throw InputError("--" + err);
+
+    const Material truth_m = load_material(args.truth);
+    const std::string model = std::holds_alternative<DipoleMaterial>(truth_m) ? "dipole" : "phong";
+    if (!args.model.empty() && args.model != model)
+        throw InputError("--model: " + args.model + " but the truth (" + args.truth + ") is a " + model + " material");
+    ParameterSpace space = model == "dipole" ? ParameterSpace::dipole(std::get<DipoleMaterial>(truth_m)) : ParameterSpace::phong();
+    for (const auto& f : args.fixes) space.fix(f);
+    if (space.free_indices().empty()) throw InputError("--fix: every parameter is fixed; nothing to fit");
+    const SearchPlan plan = plan_search(args.optimizer, model, args.max_evaluations);
+    check_search(plan, space);
+    const std::vector<double> truth = space.from_material(truth_m);
+
+    const Scene scene = load_scene(args.scene);
+    const RayScene rays(scene);
+    std::filesystem::create_directories(args.outdir);
+    const std::filesystem::path out(args.outdir);
+    RenderOptions render_options;
+    apply_dipole_args(args.dipole, render_options);
+    if (model == "dipole") warn_open_meshes(scene);
+    std::string target_path = args.target;
+    if (target_path.empty()) {
+        target_path = (out / "target.exr").string();
+        write_image(target_path, render(scene, rays, truth_m, render_options));
+    }
+    const Target target = load_target(target_path, scene.camera);
+    const std::vector<std::uint32_t> pixels = visible_pixels(scene, rays);
+    if (pixels.empty()) throw InputError(args.scene + ": the object covers no pixel of the camera");
+    if (model == "dipole")
+        std::tie(render_options.dipole_cache.eta_min, render_options.dipole_cache.eta_max) = space.range("eta");
+    const ShadingCache cache(scene, rays, pixels, space.to_material(space.expand(space.free_paper_initial())), render_options);
+    ImageObjective objective(cache, space, target);
+
+    const auto& params = space.parameters();
+    const auto free = space.free_indices();
+    std::ostringstream csv;
+    csv << "sweep,value,repeat,seed";
+    for (std::size_t i : free) csv << "," << params[i].name << "_percent_error";
+    csv << ",mean_percent_error,final_error,evaluations,seconds\n";
+    std::ostringstream summary;
+    summary << "sweep,value,fits,mean_percent_error,mean_percent_error_sd,final_error_mean,evaluations_mean,seconds_mean,"
+               "seconds_sd\n";
+    std::printf("%-15s %10s %6s %20s %12s\n", "sweep", "value", "fits", "mean % error (sd)", "seconds");
+    for (const auto& s : sweeps) {
+        for (double v : s.values) {
+            optim::GaOptions ga = args.ga;
+            if (s.name != "none") set_option(ga, s.name, v);
+            std::vector<double> means, secs, errs, evals;
+            for (int r = 0; r < args.repeats; ++r) {
+                ga.seed = args.ga.seed + static_cast<std::uint64_t>(r);
+                const optim::TracedObjective traced(objective);
+                const SearchOutcome so = run_search(plan, objective, traced, space, cache, target, ga, args.init, true, {});
+                const std::vector<double> best = space.expand(so.result.best);
+                csv << s.name << "," << fmt(v) << "," << r << "," << ga.seed;
+                double sum = 0;
+                int n = 0;
+                for (std::size_t i : free) {
+                    const double pct = truth[i] != 0 ? 100.0 * std::abs(best[i] - truth[i]) / std::abs(truth[i])
+                                                     : 100.0 * std::abs(best[i]);  // a zero truth: absolute, in %
+                    csv << "," << fmt(pct);
+                    sum += pct;
+                    ++n;
+                }
+                means.push_back(sum / n);
+                secs.push_back(so.result.seconds);
+                errs.push_back(so.result.best_error);
+                evals.push_back(static_cast<double>(so.result.evaluations));
+                csv << "," << fmt(means.back()) << "," << fmt(errs.back()) << "," << so.result.evaluations << ","
+                    << fmt(secs.back()) << "\n";
+                write_text_atomic((out / "study.csv").string(), csv.str());  // after every fit: nothing lost
+            }
+            auto mean = [](const std::vector<double>& x) {
+                double t = 0;
+                for (double e : x) t += e;
+                return t / static_cast<double>(x.size());
+            };
+            auto sd = [&](const std::vector<double>& x) {
+                const double m = mean(x);
+                double t = 0;
+                for (double e : x) t += (e - m) * (e - m);
+                return x.size() > 1 ? std::sqrt(t / static_cast<double>(x.size() - 1)) : 0.0;
+            };
+            summary << s.name << "," << fmt(v) << "," << means.size() << "," << fmt(mean(means)) << "," << fmt(sd(means))
+                    << "," << fmt(mean(errs)) << "," << fmt(mean(evals)) << "," << fmt(mean(secs)) << "," << fmt(sd(secs))
+                    << "\n";
+            std::printf("%-15s %10s %6zu %12.4g (%6.3g) %12.3f\n", s.name.c_str(), fmt(v).c_str(), means.size(), mean(means),
+                        sd(means), mean(secs));
+            std::fflush(stdout);
+        }
+    }
+    write_text_atomic((out / "summary.csv").string(), summary.str());
+    std::printf("wrote %s/{study.csv,summary.csv%s}\n", args.outdir.c_str(), args.target.empty() ? ",target.exr" : "");
+    return 0;
+}
+
+}  // namespace matfit::app
