@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench bench-optimizers clean
+.PHONY: all deps configure build test demo bench bench-optimizers plots clean
 
 all: build
 
@@ -28,6 +28,10 @@ bench: build
 
 # The optimisers head to head (docs/optimizers.md); the whole matrix takes hours on 2 cores:
 # narrow it with ARGS, e.g. make bench-optimizers ARGS="--seeds 3 --cases marble-bunny".
+# Figure 1 of a finished study: make plots STUDY=DIR
+plots:
+	/usr/bin/python3 tools/plot_study.py $(STUDY)
+
 bench-optimizers: build
 	python3 tools/bench_optimizers.py $(ARGS)
 

@@ -18,6 +18,7 @@ packages=(
   libnlopt-cxx-dev   # NLopt: BOBYQA and Nelder-Mead local refinement after the GA
   libpagmo-dev       # pagmo2: CMA-ES (IPOP restarts) and differential evolution
   libeigen3-dev      # Eigen: SVD of the Fresnel table (translucent fit path)
+  python3-matplotlib # tools/plot_study.py: the study's Figure 1 (matfit study --plot)
 )
 
 missing=()

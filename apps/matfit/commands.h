@@ -75,6 +75,7 @@ struct StudyArgs {
     std::string init = "paper";
     std::size_t max_evaluations = 0;
     int threads = 0;
+    bool plot = false;                   // then tools/plot_study.py: figure1.png and .svg
 };
 // Runs the sweeps, writes OUTDIR/study.csv and summary.csv; returns the exit code.
 int run_study(const StudyArgs& args);

@@ -102,6 +102,7 @@ int main(int argc, char** argv) {
     sc->add_option("--init", study.init, "paper or random")->capture_default_str();
     sc->add_option("-o,--outdir", study.outdir, "output folder")->required();
     sc->add_option("--threads", study.threads, "worker threads (0 = all cores)")->capture_default_str();
+    sc->add_flag("--plot", study.plot, "then draw the paper's Figure 1 (figure1.png, .svg; needs python3-matplotlib)");
     add_dipole_options(sc, study.dipole);
     add_ga_options(sc, study.ga);
 

@@ -155,6 +155,18 @@ TEST_F(Cli, StudyWritesOneRowPerFitTheSameWhateverTheThreadCount) {
     EXPECT_NE(rows[0].find("mutation,0.2,1,2,"), std::string::npos) << rows[0];  // repeat 1 has seed 2
 }
 
+// --plot draws Figure 1 through tools/plot_study.py (Debian's matplotlib).
+TEST_F(Cli, StudyPlotsTheFigure) {
+    const auto out = dir / "study";
+    const CliRun r = run("study " + scene + " --truth " + truth + " --sweep crossover=0.4,0.8 --repeats 2 --generations 2" +
+                         " --plot -o " + out.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    for (const char* f : {"figure1.png", "figure1.svg"}) {
+        EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+        EXPECT_GT(std::filesystem::file_size(out / f), 1000u) << f;
+    }
+}
+
 TEST_F(Cli, SameSeedSameResultWhateverTheThreadCount) {
     const std::string target = (dir / "t.png").string();
     ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
