@@ -148,6 +148,14 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     write_image((out / "best.png").string(), cache.image(fitted));
     if (args.progress_every > 0 && !result.history.empty() && result.generations % args.progress_every != 0)
         write_progress(result.history.back());
+    if (args.strip) {
+        // Figure 2: the target as the objective sees it, then tools/strip.py lays out the row.
+        Image shown = target.image;  // linear after exposure, as the renders are; LDR targets decoded
+        if (target.ldr)
+            for (float& v : shown.pixels) v = static_cast<float>(srgb_decode(static_cast<double>(v)));
+        write_image((out / "target.png").string(), shown);
+        run_tool("--strip", "strip.py", args.outdir);
+    }
 
     std::ostringstream csv;
     csv << "generation,evaluations,seconds,best_error,mean_error";
@@ -295,7 +303,8 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         if (!p.constrained) loose += (loose.empty() ? "" : ", ") + p.name;
     if (!loose.empty())
         std::printf("barely constrained by this image (see uncertainty in result.json): %s\n", loose.c_str());
-    std::printf("wrote %s/{material.json,result.json,history.csv,trace.csv,best.png}\n", args.outdir.c_str());
+    std::printf("wrote %s/{material.json,result.json,history.csv,trace.csv,best.png%s}\n", args.outdir.c_str(),
+                args.strip ? ",target.png,strip.png" : "");
     return 0;
 }
 

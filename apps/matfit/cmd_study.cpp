@@ -68,13 +68,6 @@ void set_option(optim::GaOptions& ga, const std::string& name, double v) {
     else ga.generations = static_cast<int>(std::lround(v));
 }
 
-// 'text' for /bin/sh, single quotes escaped.
-std::string shell_quote(const std::string& text) {
-    std::string q = "'";
-    for (char c : text) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
 std::string fmt(double v) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.6g", v);
@@ -193,12 +186,7 @@ int run_study(const StudyArgs& args) {
     write_text_atomic((out / "summary.csv").string(), summary.str());
     std::printf("wrote %s/{study.csv,summary.csv%s}\n", args.outdir.c_str(), args.target.empty() ? ",target.exr" : "");
     if (args.plot) {
-        // Figure 1 by tools/plot_study.py with Debian's python3 (matplotlib from python3-matplotlib).
-        const char* py = std::getenv("MATFIT_PYTHON");
-        const std::string cmd = shell_quote(py && *py ? py : "/usr/bin/python3") + " " +
-                                shell_quote(std::string(MATFIT_TOOLS_DIR) + "/plot_study.py") + " " + shell_quote(args.outdir);
-        if (std::system(cmd.c_str()) != 0)
-            throw InputError("--plot: " + cmd + " failed (it needs python3-matplotlib: scripts/install-deps.sh)");
+        run_tool("--plot", "plot_study.py", args.outdir);  // Figure 1
     }
     return 0;
 }

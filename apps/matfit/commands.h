@@ -35,6 +35,10 @@ struct RenderArgs {
 };
 int run_render(const RenderArgs& args);
 
+// Runs tools/SCRIPT DIR with Debian's /usr/bin/python3 (or $MATFIT_PYTHON); InputError naming
+// `flag` if it fails (the plotting tools need python3-matplotlib).
+void run_tool(const std::string& flag, const std::string& script, const std::string& dir);
+
 struct FitArgs {
     std::string scene, target, model = "phong", outdir, truth, mask;
     std::string init = "paper";          // paper (Table 2) or random
@@ -50,6 +54,7 @@ struct FitArgs {
     int progress_every = 10;             // write gen_NNN.png every this many generations (0 = never)
     bool quiet = false;                  // no per-generation progress on stderr
     double pixel_noise = -1;             // uncertainty: noise floor per display channel (< 0: 8-bit quantisation)
+    bool strip = false;                  // then tools/strip.py: strip.png (the paper's Figure 2)
 };
 
 // What a fit found, for callers that report on it (the demo's Table 3).

@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
     fc->add_option("--threads", fit.threads, "worker threads (0 = all cores)")->capture_default_str();
     fc->add_option("--progress-every", fit.progress_every, "write gen_NNN.png every N generations (0 = never)")->capture_default_str();
     fc->add_flag("-q,--quiet", fit.quiet, "no per-generation progress on stderr");
+    fc->add_flag("--strip", fit.strip,
+                 "then lay out the paper's Figure 2: target, best every --progress-every generations, fit (strip.png)");
     fc->add_option("--optimizer", fit.optimizer,
                    "auto (phong: varpro+bobyqa, dipole: cmaes+bobyqa; docs/optimizers.md), ga (the paper's), cmaes, de "
                    "(pagmo2), varpro (phong: kd, ks solved linearly, b searched), bobyqa, nelder-mead (NLopt, local), "

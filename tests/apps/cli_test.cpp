@@ -155,6 +155,19 @@ TEST_F(Cli, StudyWritesOneRowPerFitTheSameWhateverTheThreadCount) {
     EXPECT_NE(rows[0].find("mutation,0.2,1,2,"), std::string::npos) << rows[0];  // repeat 1 has seed 2
 }
 
+// --strip lays out Figure 2 (target, every --progress-every generations, the fit) in strip.png.
+TEST_F(Cli, FitStripWritesFigureTwo) {
+    const std::string target = (dir / "t.png").string();
+    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
+    const auto out = dir / "fit";
+    const CliRun r = run("fit " + scene + " " + target + " --optimizer ga --generations 4 --progress-every 2 --strip -q -o " +
+                         out.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    for (const char* f : {"target.png", "gen_000.png", "gen_002.png", "gen_004.png", "strip.png"})
+        EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+    EXPECT_GT(std::filesystem::file_size(out / "strip.png"), 1000u);
+}
+
 // --plot draws Figure 1 through tools/plot_study.py (Debian's matplotlib).
 TEST_F(Cli, StudyPlotsTheFigure) {
     const auto out = dir / "study";
