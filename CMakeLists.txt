@@ -26,6 +26,7 @@ pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
 find_package(Pagmo REQUIRED CONFIG)
 find_package(PNG REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(MPI REQUIRED COMPONENTS CXX)
 
 add_library(matfit_warnings INTERFACE)
 target_compile_options(matfit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)

@@ -19,6 +19,7 @@ packages=(
   libpagmo-dev       # pagmo2: CMA-ES (IPOP restarts) and differential evolution
   libeigen3-dev      # Eigen: SVD of the Fresnel table (translucent fit path)
   python3-matplotlib # tools/plot_study.py: the study's Figure 1 (matfit study --plot)
+  libopenmpi-dev openmpi-bin  # OpenMPI: mpirun -np N matfit study spreads the fits over ranks
 )
 
 missing=()

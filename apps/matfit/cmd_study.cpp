@@ -1,6 +1,7 @@
 // matfit study: the paper's section 3.3 experiment on any scene. Each value of each swept GA
 // parameter, R fits with seeds seed, seed + 1, ... (the same seeds for every configuration, so
-// configurations are compared on common random numbers); one target, one shading cache for all.
+// configurations are compared on common random numbers); one target, one shading cache for all
+// (per rank under mpirun, distribute.h).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,6 +24,7 @@
 #include "matfit/render/material_io.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
+#include "distribute.h"
 #include "search.h"
 
 namespace matfit::app {
@@ -77,6 +79,7 @@ std::string fmt(double v) {
 }  // namespace
 
 int run_study(const StudyArgs& args) {
+    const Distribution dist;  // under mpirun: this process's rank
     ThreadLimit limit(args.threads);
     if (args.repeats < 1) throw InputError("--repeats: expected at least 1");
     if (args.init != "paper" && args.init != "random")
@@ -112,13 +115,15 @@ int run_study(const StudyArgs& args) {
     const std::filesystem::path out(args.outdir);
     RenderOptions render_options;
     apply_dipole_args(args.dipole, render_options);
-    if (model == "dipole") warn_open_meshes(scene);
+    if (model == "dipole" && dist.rank() == 0) warn_open_meshes(scene);
     std::string target_path = args.target;
-    if (target_path.empty()) {
-        target_path = (out / "target.exr").string();
-        write_image(target_path, render(scene, rays, truth_m, render_options));
+    Target target;
+    if (target_path.empty()) {  // every rank renders it (deterministic); rank 0 writes it
+        target = Target{(out / "target.exr").string(), render(scene, rays, truth_m, render_options), false};
+        if (dist.rank() == 0) write_image(target.file, target.image);
+    } else {
+        target = load_target(target_path, scene.camera);
     }
-    const Target target = load_target(target_path, scene.camera);
     const std::vector<std::uint32_t> pixels = visible_pixels(scene, rays);
     if (pixels.empty()) throw InputError(args.scene + ": the object covers no pixel of the camera");
     if (model == "dipole")
@@ -135,53 +140,86 @@ int run_study(const StudyArgs& args) {
     std::ostringstream summary;
     summary << "sweep,value,fits,mean_percent_error,mean_percent_error_sd,final_error_mean,evaluations_mean,seconds_mean,"
                "seconds_sd\n";
-    std::printf("%-15s %10s %6s %20s %12s\n", "sweep", "value", "fits", "mean % error (sd)", "seconds");
-    for (const auto& s : sweeps) {
-        for (double v : s.values) {
-            optim::GaOptions ga = args.ga;
-            if (s.name != "none") set_option(ga, s.name, v);
-            std::vector<double> means, secs, errs, evals;
-            for (int r = 0; r < args.repeats; ++r) {
-                ga.seed = args.ga.seed + static_cast<std::uint64_t>(r);
-                const optim::TracedObjective traced(objective);
-                const SearchOutcome so = run_search(plan, objective, traced, space, cache, target, ga, args.init, true, {});
-                const std::vector<double> best = space.expand(so.result.best);
-                csv << s.name << "," << fmt(v) << "," << r << "," << ga.seed;
-                double sum = 0;
-                int n = 0;
-                for (std::size_t i : free) {
-                    const double pct = truth[i] != 0 ? 100.0 * std::abs(best[i] - truth[i]) / std::abs(truth[i])
-                                                     : 100.0 * std::abs(best[i]);  // a zero truth: absolute, in %
-                    csv << "," << fmt(pct);
-                    sum += pct;
-                    ++n;
-                }
-                means.push_back(sum / n);
-                secs.push_back(so.result.seconds);
-                errs.push_back(so.result.best_error);
-                evals.push_back(static_cast<double>(so.result.evaluations));
-                csv << "," << fmt(means.back()) << "," << fmt(errs.back()) << "," << so.result.evaluations << ","
-                    << fmt(secs.back()) << "\n";
-                write_text_atomic((out / "study.csv").string(), csv.str());  // after every fit: nothing lost
-            }
-            auto mean = [](const std::vector<double>& x) {
-                double t = 0;
-                for (double e : x) t += e;
-                return t / static_cast<double>(x.size());
-            };
-            auto sd = [&](const std::vector<double>& x) {
-                const double m = mean(x);
-                double t = 0;
-                for (double e : x) t += (e - m) * (e - m);
-                return x.size() > 1 ? std::sqrt(t / static_cast<double>(x.size() - 1)) : 0.0;
-            };
-            summary << s.name << "," << fmt(v) << "," << means.size() << "," << fmt(mean(means)) << "," << fmt(sd(means))
-                    << "," << fmt(mean(errs)) << "," << fmt(mean(evals)) << "," << fmt(mean(secs)) << "," << fmt(sd(secs))
-                    << "\n";
-            std::printf("%-15s %10s %6zu %12.4g (%6.3g) %12.3f\n", s.name.c_str(), fmt(v).c_str(), means.size(), mean(means),
-                        sd(means), mean(secs));
-            std::fflush(stdout);
+    // Every (configuration, repeat) is a job; a job's record is "mean error evaluations seconds\n"
+    // then its study.csv row. Under mpirun the jobs are spread over the ranks.
+    struct Job {
+        const Sweep* sweep;
+        double value;
+        int repeat;
+    };
+    std::vector<Job> jobs;
+    for (const auto& s : sweeps)
+        for (double v : s.values)
+            for (int r = 0; r < args.repeats; ++r) jobs.push_back({&s, v, r});
+    auto run_job = [&](const Job& job) {
+        optim::GaOptions ga = args.ga;
+        if (job.sweep->name != "none") set_option(ga, job.sweep->name, job.value);
+        ga.seed = args.ga.seed + static_cast<std::uint64_t>(job.repeat);
+        const optim::TracedObjective traced(objective);
+        const SearchOutcome so = run_search(plan, objective, traced, space, cache, target, ga, args.init, true, {});
+        const std::vector<double> best = space.expand(so.result.best);
+        std::ostringstream row;
+        row << job.sweep->name << "," << fmt(job.value) << "," << job.repeat << "," << ga.seed;
+        double sum = 0;
+        for (std::size_t i : free) {
+            const double pct = truth[i] != 0 ? 100.0 * std::abs(best[i] - truth[i]) / std::abs(truth[i])
+                                             : 100.0 * std::abs(best[i]);  // a zero truth: absolute, in %
+            row << "," << fmt(pct);
+            sum += pct;
         }
+        const double mean_pct = sum / static_cast<double>(free.size());
+        row << "," << fmt(mean_pct) << "," << fmt(so.result.best_error) << "," << so.result.evaluations << ","
+            << fmt(so.result.seconds) << "\n";
+        std::ostringstream rec;
+        rec.precision(17);
+        rec << mean_pct << " " << so.result.best_error << " " << so.result.evaluations << " " << so.result.seconds << "\n"
+            << row.str();
+        return rec.str();
+    };
+    std::vector<std::pair<std::size_t, std::string>> mine;
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+        if (!dist.mine(j)) continue;
+        mine.emplace_back(j, run_job(jobs[j]));
+        if (dist.size() == 1) {  // a single process writes study.csv after every fit: nothing lost
+            std::string text = csv.str();
+            for (const auto& [k, rec] : mine) text += rec.substr(rec.find('\n') + 1);
+            write_text_atomic((out / "study.csv").string(), text);
+        }
+    }
+    const std::vector<std::string> records = dist.gather(mine, jobs.size());
+    if (dist.rank() != 0) return 0;
+    for (const auto& rec : records) csv << rec.substr(rec.find('\n') + 1);
+    write_text_atomic((out / "study.csv").string(), csv.str());
+
+    std::printf("%-15s %10s %6s %20s %12s\n", "sweep", "value", "fits", "mean % error (sd)", "seconds");
+    auto mean = [](const std::vector<double>& x) {
+        double t = 0;
+        for (double e : x) t += e;
+        return t / static_cast<double>(x.size());
+    };
+    auto sd = [&](const std::vector<double>& x) {
+        const double m = mean(x);
+        double t = 0;
+        for (double e : x) t += (e - m) * (e - m);
+        return x.size() > 1 ? std::sqrt(t / static_cast<double>(x.size() - 1)) : 0.0;
+    };
+    for (std::size_t j0 = 0; j0 < jobs.size(); j0 += static_cast<std::size_t>(args.repeats)) {
+        std::vector<double> means, errs, evals, secs;
+        for (std::size_t j = j0; j < j0 + static_cast<std::size_t>(args.repeats); ++j) {
+            std::istringstream in(records[j]);
+            double m = 0, e = 0, n = 0, t = 0;
+            in >> m >> e >> n >> t;
+            means.push_back(m);
+            errs.push_back(e);
+            evals.push_back(n);
+            secs.push_back(t);
+        }
+        const Job& job = jobs[j0];
+        summary << job.sweep->name << "," << fmt(job.value) << "," << means.size() << "," << fmt(mean(means)) << ","
+                << fmt(sd(means)) << "," << fmt(mean(errs)) << "," << fmt(mean(evals)) << "," << fmt(mean(secs)) << ","
+                << fmt(sd(secs)) << "\n";
+        std::printf("%-15s %10s %6zu %12.4g (%6.3g) %12.3f\n", job.sweep->name.c_str(), fmt(job.value).c_str(), means.size(),
+                    mean(means), sd(means), mean(secs));
     }
     write_text_atomic((out / "summary.csv").string(), summary.str());
     std::printf("wrote %s/{study.csv,summary.csv%s}\n", args.outdir.c_str(), args.target.empty() ? ",target.exr" : "");

@@ -1,5 +1,6 @@
 // Runs the matfit binary as a user would: exit codes, one-line errors, the files a fit writes.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <sys/wait.h>
 
@@ -19,8 +20,9 @@ struct CliRun {
     std::string out;  // stdout and stderr together
 };
 
-CliRun run(const std::string& args) {
-    const std::string cmd = std::string(MATFIT_BINARY) + " " + args + " 2>&1";
+// `launcher`: a command placed before the binary (mpirun ...).
+CliRun run(const std::string& args, const std::string& launcher = "") {
+    const std::string cmd = launcher + std::string(MATFIT_BINARY) + " " + args + " 2>&1";
     FILE* p = popen(cmd.c_str(), "r");
     std::string out;
     std::array<char, 4096> buf;
@@ -153,6 +155,29 @@ TEST_F(Cli, StudyWritesOneRowPerFitTheSameWhateverTheThreadCount) {
     }
     EXPECT_EQ(rows[0], rows[1]);
     EXPECT_NE(rows[0].find("mutation,0.2,1,2,"), std::string::npos) << rows[0];  // repeat 1 has seed 2
+}
+
+// mpirun -np 2: the fits are spread over two ranks and rank 0 writes the same rows (apart from the
+// seconds) as a single process.
+TEST_F(Cli, StudyUnderMpiWritesTheSameRowsAsOneProcess) {
+    const std::string study = "study " + scene + " --truth " + truth + " --sweep mutation=0.3,0.8 --repeats 3 --generations 3 -o ";
+    const CliRun one = run(study + (dir / "one").string());
+    ASSERT_EQ(one.code, 0) << one.out;
+    const std::string mpirun =
+        std::string("mpirun -np 2 --oversubscribe ") + (geteuid() == 0 ? "--allow-run-as-root " : "");
+    const CliRun two = run(study + (dir / "two").string(), mpirun);
+    ASSERT_EQ(two.code, 0) << two.out;
+    auto rows = [](const std::string& text) {
+        std::istringstream in(text);
+        std::string out, line;
+        while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+        return out;
+    };
+    const std::string a = rows(read(dir / "one" / "study.csv")), b = rows(read(dir / "two" / "study.csv"));
+    EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 7);  // header + 2 values x 3 repeats
+    EXPECT_EQ(a, b);
+    EXPECT_EQ(std::count(two.out.begin(), two.out.end(), '\n'), std::count(one.out.begin(), one.out.end(), '\n'))
+        << "only rank 0 reports:\n" << two.out;
 }
 
 // --strip lays out Figure 2 (target, every --progress-every generations, the fit) in strip.png.
