@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench bench-optimizers plots clean
+.PHONY: all deps configure build test demo bench bench-optimizers plots reproduce clean
 
 all: build
 
@@ -28,6 +28,10 @@ bench: build
 
 # The optimisers head to head (docs/optimizers.md); the whole matrix takes hours on 2 cores:
 # narrow it with ARGS, e.g. make bench-optimizers ARGS="--seeds 3 --cases marble-bunny".
+# The paper's Table 3, Figure 1 and Figure 2 (docs/reproduction.md), into reproduce-out/.
+reproduce: build
+	tools/reproduce.sh
+
 # Figure 1 of a finished study: make plots STUDY=DIR
 plots:
 	/usr/bin/python3 tools/plot_study.py $(STUDY)
