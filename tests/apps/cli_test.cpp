@@ -357,35 +357,34 @@ TEST(CliDemo, RunsAndPrintsTheTable) {
 
 namespace matfit {
 
+// Renders `truth` in a shipped scene (noise-free EXR), fits it back with `flags`, returns result.json.
+static Json fit_shipped(const std::string& scene_file, const std::string& truth_json, const std::string& flags) {
+    const auto dir = testing::temp_dir();
+    const std::string scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/" + scene_file;
+    const std::string truth = testing::write_file(dir / "truth.json", truth_json);
+    const std::string target = (dir / "t.exr").string();
+    EXPECT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
+    const CliRun r = run("fit " + scene + " " + target + " -o " + (dir / "fit").string() + " --truth " + truth + " -q " + flags);
+    EXPECT_EQ(r.code, 0) << r.out;
+    return Json::parse(read(dir / "fit" / "result.json"));
+}
+
+constexpr const char* kBunnyPhong = R"({"model": "phong", "kd": [0.7, 0.4, 0.2], "ks": 0.3, "b_deg": 15})";
+
 // Issue 5's acceptance cases for the default optimiser (no --optimizer): on noise-free renders,
 // every Phong parameter within 0.5% and every dipole parameter within 5%, in at most 2,000
 // evaluations.
 TEST(CliDefault, PhongBunnyEveryParameterWithinHalfAPercent) {
-    const auto dir = testing::temp_dir();
-    const std::string scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json";
-    const std::string truth = testing::write_file(dir / "truth.json", R"({"model": "phong", "kd": [0.7, 0.4, 0.2], "ks": 0.3, "b_deg": 15})");
-    const std::string target = (dir / "t.exr").string();
-    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
-    const CliRun r = run("fit " + scene + " " + target + " -o " + (dir / "fit").string() + " --truth " + truth + " -q");
-    ASSERT_EQ(r.code, 0) << r.out;
-    const Json res = Json::parse(read(dir / "fit" / "result.json"));
+    const Json res = fit_shipped("bunny/scene.json", kBunnyPhong, "");
     EXPECT_EQ(res["optimizer"]["method"], "varpro+bobyqa");
     EXPECT_LE(res["evaluations"].get<int>(), 2000);
     for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"}) EXPECT_LT(res["percent_error"][p].get<double>(), 0.5) << p;
 }
 
 TEST(CliDefault, DipoleMarbleBunnyEveryParameterWithinFivePercent) {
-    const auto dir = testing::temp_dir();
-    const std::string scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/translucent.json";
-    const std::string truth = testing::write_file(
-        dir / "truth.json", R"({"model": "dipole", "eta": 1.5, "g": 0.5, "sigma_s": [2.19, 2.62, 3.0],
-                               "sigma_a": [0.0021, 0.0041, 0.0071], "b_deg": 20})");
-    const std::string target = (dir / "t.exr").string();
-    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
-    const CliRun r =
-        run("fit " + scene + " " + target + " --model dipole -o " + (dir / "fit").string() + " --truth " + truth + " -q");
-    ASSERT_EQ(r.code, 0) << r.out;
-    const Json res = Json::parse(read(dir / "fit" / "result.json"));
+    const Json res = fit_shipped("bunny/translucent.json", R"({"model": "dipole", "eta": 1.5, "g": 0.5, "sigma_s": [2.19, 2.62, 3.0],
+                                                              "sigma_a": [0.0021, 0.0041, 0.0071], "b_deg": 20})",
+                                 "--model dipole");
     EXPECT_LE(res["evaluations"].get<int>(), 2000);
     for (const auto& [name, pct] : res["percent_error"].items()) EXPECT_LT(pct.get<double>(), 5.0) << name;
 }
@@ -394,15 +393,7 @@ TEST(CliDefault, DipoleMarbleBunnyEveryParameterWithinFivePercent) {
 // kd = [0.7, 0.4, 0.2], ks = 0.3, b = 15 deg, every parameter within 5% (with mutation 0.3 and
 // 100 generations; docs/models.md gives what the paper's own defaults reach).
 TEST(CliBunny, EveryPhongParameterWithinFivePercent) {
-    const auto dir = testing::temp_dir();
-    const std::string scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json";
-    const std::string truth = testing::write_file(dir / "truth.json", R"({"model": "phong", "kd": [0.7, 0.4, 0.2], "ks": 0.3, "b_deg": 15})");
-    const std::string target = (dir / "t.exr").string();
-    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
-    const CliRun r = run("fit " + scene + " " + target + " -o " + (dir / "fit").string() + " --truth " + truth +
-                         " --optimizer ga --mutation 0.3 --generations 100 --seed 1 -q --progress-every 0");
-    ASSERT_EQ(r.code, 0) << r.out;
-    const Json res = Json::parse(read(dir / "fit" / "result.json"));
+    const Json res = fit_shipped("bunny/scene.json", kBunnyPhong, "--optimizer ga --mutation 0.3 --generations 100 --seed 1 --progress-every 0");
     for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"}) EXPECT_LT(res["percent_error"][p].get<double>(), 5.0) << p;
 }
 
