@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
     fc->add_flag("--strip", fit.strip,
                  "then lay out the paper's Figure 2: target, best every --progress-every generations, fit (strip.png)");
     fc->add_option("--optimizer", fit.optimizer,
-                   "auto (phong: varpro+bobyqa, dipole: cmaes+bobyqa; docs/optimizers.md), ga (the paper's), cmaes, de "
+                   "auto (phong: varpro+bobyqa, dipole: ga+bobyqa; docs/optimizers.md), ga (the paper's), cmaes, de "
                    "(pagmo2), varpro (phong: kd, ks solved linearly, b searched), bobyqa, nelder-mead (NLopt, local), "
                    "or GLOBAL+LOCAL such as ga+bobyqa")
         ->capture_default_str();

@@ -17,7 +17,7 @@ SearchPlan plan_search(const std::string& requested, const std::string& model, s
     // local NLopt stage. "auto" (the default) is what docs/optimizers.md found best per model, with
     // the paper's budget of 2,000 evaluations unless --max-evaluations says otherwise.
     const bool automatic = requested == "auto";
-    const std::string optimizer = !automatic ? requested : model == "dipole" ? "cmaes+bobyqa" : "varpro+bobyqa";
+    const std::string optimizer = !automatic ? requested : model == "dipole" ? "ga+bobyqa" : "varpro+bobyqa";
     const std::size_t max_evals = max_evaluations > 0 ? max_evaluations : automatic ? 2000 : 0;
     Global global = Global::ga;
     std::optional<optim::LocalMethod> local;

@@ -385,6 +385,7 @@ TEST(CliDefault, DipoleMarbleBunnyEveryParameterWithinFivePercent) {
     const Json res = fit_shipped("bunny/translucent.json", R"({"model": "dipole", "eta": 1.5, "g": 0.5, "sigma_s": [2.19, 2.62, 3.0],
                                                               "sigma_a": [0.0021, 0.0041, 0.0071], "b_deg": 20})",
                                  "--model dipole");
+    EXPECT_EQ(res["optimizer"]["method"], "ga+bobyqa");
     EXPECT_LE(res["evaluations"].get<int>(), 2000);
     for (const auto& [name, pct] : res["percent_error"].items()) EXPECT_LT(pct.get<double>(), 5.0) << name;
 }
