@@ -1,9 +1,11 @@
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <tuple>
@@ -22,6 +24,7 @@
 #include "matfit/optim/local.h"
 #include "matfit/optim/scalar.h"
 #include "matfit/optim/trace.h"
+#include "matfit/render/dipole.h"
 #include "matfit/render/material_io.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
@@ -136,16 +139,61 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     const std::size_t max_evals = plan.max_evaluations;
     const std::string& optimizer = plan.name;
 
+    // One point spacing serves every candidate (--max-spacing, 1 mm): a medium whose diffusion
+    // length is shorter needs finer points (docs/models.md). When the result asks for a spacing
+    // well below the one used, the tables are rebuilt at that spacing and BOBYQA polishes the
+    // result on them with what is left of the budget.
+    std::unique_ptr<ShadingCache> fine_cache;
+    std::unique_ptr<ImageObjective> fine_objective;
+    const ShadingCache* final_cache = &cache;
+    ImageObjective* final_objective = &objective;
+    Json refinement;
+    if (space.model() == "dipole" && render_options.dipole.spacing_mm <= 0) {
+        const auto found = std::get<DipoleMaterial>(space.to_material(space.expand(result.best)));
+        const double want_mm = dipole_spacing(found, 1.0, render_options.dipole);  // unit 1: millimetres
+        const std::size_t n = result.best.size();
+        const std::size_t left = max_evals > 0 ? (max_evals > result.evaluations ? max_evals - result.evaluations : 0) : 1000;
+        if (want_mm < 0.67 * render_options.dipole.max_spacing_mm && left >= 2 * n + 2) {
+            const auto t_fine = std::chrono::steady_clock::now();
+            RenderOptions fine = render_options;
+            fine.dipole.spacing_mm = want_mm;
+            fine_cache = std::make_unique<ShadingCache>(scene, rays, pixels, model_tag, fine);
+            fine_objective = std::make_unique<ImageObjective>(*fine_cache, space, target);
+            fine_objective->set_parallel_pixels(true);
+            const double fine_setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_fine).count();
+            optim::LocalOptions lo;
+            lo.max_evaluations = left;
+            lo.initial_step = 0.01;  // a polish: the result is already close
+            const optim::LocalResult lr = refine_local(*fine_objective, space.free_bounds(), result.best, lo);
+            result.best = lr.best;
+            result.best_error = lr.best_error;
+            result.evaluations += lr.evaluations;
+            result.seconds += lr.seconds;
+            final_cache = fine_cache.get();
+            final_objective = fine_objective.get();
+            refinement = {{"spacing_mm", want_mm}, {"setup_seconds", fine_setup_s}, {"evaluations", lr.evaluations},
+                          {"start_error", lr.start_error}, {"final_error", lr.best_error}, {"stop_reason", lr.stop_reason}};
+            if (!args.quiet)
+                std::fprintf(stderr, "refined: point spacing %.3g mm (%.2fs set-up), bobyqa %zu evaluations, error %.6e -> %.6e\n",
+                             want_mm, fine_setup_s, lr.evaluations, lr.start_error, lr.best_error);
+        } else if (want_mm < 0.67 * render_options.dipole.max_spacing_mm) {
+            std::fprintf(stderr,
+                         "matfit: warning: the fitted medium wants a point spacing of %.3g mm but the fit used %.3g mm and "
+                         "no evaluations are left to refine it (raise --max-evaluations or lower --max-spacing)\n",
+                         want_mm, render_options.dipole.max_spacing_mm);
+        }
+    }
+
     // How sure: the linearised covariance at the optimum (fit/uncertainty.h).
     const UncertaintyReport unc =
-        estimate_uncertainty(objective, space, result.best, args.pixel_noise < 0 ? kEightBitNoise : args.pixel_noise);
+        estimate_uncertainty(*final_objective, space, result.best, args.pixel_noise < 0 ? kEightBitNoise : args.pixel_noise);
 
     // Outputs.
     const std::vector<double> best = space.expand(result.best);
     const Material fitted = space.to_material(best);
     const std::filesystem::path out(args.outdir);
     write_material((out / "material.json").string(), fitted);
-    write_image((out / "best.png").string(), cache.image(fitted));
+    write_image((out / "best.png").string(), final_cache->image(fitted));
     if (args.progress_every > 0 && !result.history.empty() && result.generations % args.progress_every != 0)
         write_progress(result.history.back());
     if (args.strip) {
@@ -190,7 +238,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         if (space.is_unused(i)) res["unused"].push_back(params[i].name);
         else if (space.is_fixed(i)) res["fixed"][params[i].name] = best[i];
     }
-    if (const std::size_t bytes = cache.dipole_bytes()) res["cache_mib"] = static_cast<double>(bytes) / (1 << 20);
+    if (const std::size_t bytes = std::max(cache.dipole_bytes(), final_cache->dipole_bytes())) res["cache_mib"] = static_cast<double>(bytes) / (1 << 20);
     res["peak_rss_mib"] = peak_rss_mib();
     res["final_error"] = result.best_error;
     res["evaluations"] = result.evaluations;
@@ -219,6 +267,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
                         {"time_limit_s", args.ga.time_limit_s},
                         {"seed", args.ga.seed}};
     if (evolution_runs > 0) res["optimizer"]["runs"] = evolution_runs;
+    if (!refinement.is_null()) res["optimizer"]["refinement"] = refinement;
     if (polish)
         res["optimizer"]["local"] = {{"method", optim::local_method_name(*local)},
                                      {"evaluations", polish->evaluations},

@@ -390,6 +390,20 @@ TEST(CliDefault, DipoleMarbleBunnyEveryParameterWithinFivePercent) {
     for (const auto& [name, pct] : res["percent_error"].items()) EXPECT_LT(pct.get<double>(), 5.0) << name;
 }
 
+// skin1's diffusion length (0.68 mm) is below the fit's 1 mm point spacing: the fit rebuilds its
+// tables at half of it and polishes there, which brings every parameter of the Buddha within 3%
+// (7% on the 1 mm tables, docs/optimizers.md).
+TEST(CliDefault, DipoleRefinesThePointSpacingForAShortDiffusionLength) {
+    const Json res = fit_shipped("buddha/translucent.json",
+                                 R"({"model": "dipole", "preset": "skin1", "eta": 1.4, "g": 0.3, "b_deg": 15})", "--model dipole");
+    ASSERT_TRUE(res["optimizer"].contains("refinement")) << res.dump(1);
+    const Json& r = res["optimizer"]["refinement"];
+    EXPECT_NEAR(r["spacing_mm"].get<double>(), 0.35, 0.03);
+    EXPECT_LE(r["final_error"].get<double>(), r["start_error"].get<double>());
+    EXPECT_LE(res["evaluations"].get<int>(), 2000);
+    for (const auto& [name, pct] : res["percent_error"].items()) EXPECT_LT(pct.get<double>(), 3.0) << name;
+}
+
 // The issue's acceptance case: the shipped bunny (256x256, two point lights), truth
 // kd = [0.7, 0.4, 0.2], ks = 0.3, b = 15 deg, every parameter within 5% (with mutation 0.3 and
 // 100 generations; docs/models.md gives what the paper's own defaults reach).
