@@ -15,6 +15,10 @@ log "Table 3, Phong (matfit demo: the paper's GA on the bunny)"
 log "Table 3, marble (matfit demo --model dipole: the paper's GA, then BOBYQA)"
 "$m" demo --model dipole -o "$out/table3-marble" | tee "$out/table3-marble.txt"
 
+log "Table 3 as markdown (the GA's best by generation)"
+python3 "$root/tools/table3.py" "$out/table3-phong/fit" "$out/table3-phong/truth.json" | tee "$out/table3-phong.md"
+python3 "$root/tools/table3.py" "$out/table3-marble/fit" "$out/table3-marble/truth.json" | tee "$out/table3-marble.md"
+
 log "Figure 2 strips"
 "$m" fit "$root/scenes/bunny/scene.json" "$out/table3-phong/target.exr" --optimizer ga --strip -q \
     -o "$out/figure2-phong" > /dev/null

@@ -202,6 +202,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         if (target.ldr)
             for (float& v : shown.pixels) v = static_cast<float>(srgb_decode(static_cast<double>(v)));
         write_image((out / "target.png").string(), shown);
+        std::fflush(stdout);
         run_tool("--strip", "strip.py", args.outdir);
     }
 

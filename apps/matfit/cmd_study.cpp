@@ -224,6 +224,7 @@ int run_study(const StudyArgs& args) {
     write_text_atomic((out / "summary.csv").string(), summary.str());
     std::printf("wrote %s/{study.csv,summary.csv%s}\n", args.outdir.c_str(), args.target.empty() ? ",target.exr" : "");
     if (args.plot) {
+        std::fflush(stdout);
         run_tool("--plot", "plot_study.py", args.outdir);  // Figure 1
     }
     return 0;
