@@ -92,14 +92,19 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     if (!args.truth.empty()) truth = space.from_material(load_material(args.truth));
 
     const Scene scene = load_scene(args.scene);
-    const Target target = load_target(args.target, scene.camera);
+    const Target target = load_target(args.target, scene.camera, args.target_encoding);
     std::vector<std::uint8_t> mask;
     if (!args.mask.empty()) mask = read_mask(args.mask, scene.camera.width, scene.camera.height);
 
     std::filesystem::create_directories(args.outdir);
     const auto t0 = std::chrono::steady_clock::now();
     const RayScene rays(scene);
-    const std::vector<std::uint32_t> pixels = objective_pixels(visible_pixels(scene, rays), mask);
+    const std::vector<std::uint32_t> visible = visible_pixels(scene, rays);
+    // Clipped target pixels (integer images at >= 99% of full scale) say nothing about the
+    // material beyond "bright": left out unless --keep-clipped.
+    const std::vector<std::uint32_t> pixels =
+        objective_pixels(visible, mask, args.keep_clipped ? std::span<const std::uint8_t>{} : target.clipped);
+    const std::size_t clipped = target.clipped.empty() ? 0 : objective_pixels(visible, mask).size() - objective_pixels(visible, mask, target.clipped).size();
     if (pixels.empty())
         throw InputError(args.scene + ": the object covers no pixel of the camera" +
                          std::string(mask.empty() ? "" : " inside the mask"));
@@ -198,9 +203,8 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         write_progress(result.history.back());
     if (args.strip) {
         // Figure 2: the target as the objective sees it, then tools/strip.py lays out the row.
-        Image shown = target.image;  // linear after exposure, as the renders are; LDR targets decoded
-        if (target.ldr)
-            for (float& v : shown.pixels) v = static_cast<float>(srgb_decode(static_cast<double>(v)));
+        Image shown(target.image.width, target.image.height);  // linear after exposure, as the renders are
+        for (std::size_t p = 0; p < shown.size(); ++p) shown.set(p, target.linear(p));
         write_image((out / "target.png").string(), shown);
         std::fflush(stdout);
         run_tool("--strip", "strip.py", args.outdir);
@@ -251,6 +255,9 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     res["scene"] = args.scene;
     res["target"] = args.target;
     res["target_range"] = target.ldr ? "ldr" : "hdr";
+    res["target_encoding"] = target.encoded() ? "srgb" : "linear";
+    res["clipped_pixels"] = clipped;  // object pixels of the target at >= 99% of full scale
+    res["clipped_pixels_used"] = args.keep_clipped;
     if (!args.mask.empty()) res["mask"] = args.mask;
     res["samples_per_pixel"] = args.spp;
     res["threads"] = args.threads > 0 ? args.threads : hardware_threads();

@@ -124,7 +124,7 @@ int run_study(const StudyArgs& args) {
     } else {
         target = load_target(target_path, scene.camera);
     }
-    const std::vector<std::uint32_t> pixels = visible_pixels(scene, rays);
+    const std::vector<std::uint32_t> pixels = objective_pixels(visible_pixels(scene, rays), {}, target.clipped);
     if (pixels.empty()) throw InputError(args.scene + ": the object covers no pixel of the camera");
     if (model == "dipole")
         std::tie(render_options.dipole_cache.eta_min, render_options.dipole_cache.eta_max) = space.range("eta");

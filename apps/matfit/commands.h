@@ -55,6 +55,8 @@ struct FitArgs {
     bool quiet = false;                  // no per-generation progress on stderr
     double pixel_noise = -1;             // uncertainty: noise floor per display channel (< 0: 8-bit quantisation)
     bool strip = false;                  // then tools/strip.py: strip.png (the paper's Figure 2)
+    std::string target_encoding;         // integer targets: srgb (default) or linear
+    bool keep_clipped = false;           // include the target's clipped pixels in the objective
 };
 
 // What a fit found, for callers that report on it (the demo's Table 3).

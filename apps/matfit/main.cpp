@@ -69,6 +69,10 @@ int main(int argc, char** argv) {
                    "translucent: refuse a fit whose precomputed tables could exceed this, MiB")
         ->capture_default_str();
     fc->add_option("-o,--outdir", fit.outdir, "output folder")->required();
+    fc->add_option("--target-encoding", fit.target_encoding,
+                   "PNG/JPEG targets: srgb (default: display-encoded) or linear (raw camera values, e.g. 16-bit DiLiGenT)");
+    fc->add_flag("--keep-clipped", fit.keep_clipped,
+                 "keep target pixels with a channel >= 99% of full scale in the objective (left out by default)");
     fc->add_option("--truth", fit.truth, "ground-truth material (reports percent error per parameter)");
     fc->add_option("--mask", fit.mask, "image restricting the objective to its bright pixels");
     fc->add_option("--init", fit.init, "initial population: paper (Table 2) or random")->capture_default_str();

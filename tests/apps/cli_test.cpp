@@ -76,6 +76,8 @@ TEST_F(Cli, RenderThenFitWritesEveryOutput) {
     EXPECT_EQ(res["evaluations"], 1 + 12 * 32);
     EXPECT_EQ(res["optimizer"]["seed"], 3);
     EXPECT_EQ(res["optimizer"]["population"], 40);
+    EXPECT_EQ(res["target_encoding"], "linear");
+    EXPECT_EQ(res["clipped_pixels"], 0);
     EXPECT_TRUE(res["percent_error"].contains("ks"));
     EXPECT_DOUBLE_EQ(res["truth"]["kd_r"].get<double>(), 0.6);
     // history.csv: header + generations 0..12.
@@ -277,6 +279,9 @@ INSTANTIATE_TEST_SUITE_P(
                "--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with kd, ks and "
                "b_deg all free"},
         BadRun{"fit SCENE TARGET -o DIR/out --pixel-noise 2", "--pixel-noise: expected a standard deviation in [0, 1]"},
+        BadRun{"fit SCENE TARGET -o DIR/out --target-encoding gamma", "--target-encoding: 'gamma': expected 'srgb' or 'linear'"},
+        BadRun{"fit SCENE TARGET -o DIR/out --target-encoding srgb",
+               "t.exr: --target-encoding srgb: EXR, PFM and HDR images hold linear values"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipol", "--model: unknown model 'dipol' (expected 'phong' or 'dipole'); did you mean 'dipole'?"},
         BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep mutaton=0.1",
                "--sweep: unknown GA parameter 'mutaton' (expected replacement, crossover, mutation, mutation-range, "

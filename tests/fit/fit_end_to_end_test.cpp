@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "matfit/core/error.h"
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
 #include "matfit/fit/phong_linear.h"
@@ -83,6 +85,42 @@ TEST(PhongLinear, RecoversKdAndKsGivenTheHighlightAngle) {
     const PhongLinearSolution b = solve_phong_linear(cache, Target{"t.png", ldr, true}, 12);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(b.kd[c], truth.kd[c], 5e-3);
     EXPECT_NEAR(b.ks, truth.ks, 5e-3);
+}
+
+// A 16-bit PNG holding linear values (raw camera data, as DiLiGenT's): read as linear with
+// --target-encoding linear, it matches its render (to 16-bit quantisation); read as sRGB it does
+// not. Pixels at >= 99% of full scale are marked clipped and left out of the objective's pixels.
+TEST(Target, LinearIntegerImagesAndClippedPixels) {
+    Scene s = three_light_sphere();
+    s.exposure = 3;  // so that the highlights clip
+    const RayScene rays(s);
+    const PhongMaterial truth{.kd = {0.6, 0.3, 0.2}, .ks = 0.4, .highlight_angle_deg = 12};
+    const auto px = visible_pixels(s, rays);
+    const ShadingCache cache(s, rays, px, truth);
+    const Image linear = cache.image(truth);
+    // write_image encodes to sRGB: hand it the decoded image so that the file stores the linear values.
+    Image pre(linear.width, linear.height);
+    std::size_t saturated = 0;
+    for (std::size_t p = 0; p < linear.size(); ++p) {
+        const Rgb v = clamp01(linear.at(p));
+        pre.set(p, srgb_decode(EncodedRgb{v.r, v.g, v.b}));
+        saturated += std::max({v.r, v.g, v.b}) >= Target::kClipLevel;
+    }
+    const auto dir = testing::temp_dir();
+    const std::string file = (dir / "raw.png").string();
+    write_image(file, pre, 16);
+    const Target raw = load_target(file, s.camera, "linear");
+    EXPECT_TRUE(raw.ldr);
+    EXPECT_FALSE(raw.encoded());
+    const ParameterSpace space = ParameterSpace::phong();
+    EXPECT_LT(ImageObjective(cache, space, raw).error(truth), 1e-8);
+    EXPECT_GT(ImageObjective(cache, space, load_target(file, s.camera)).error(truth), 1e-3);  // read as sRGB
+    ASSERT_GT(saturated, 0u);
+    std::size_t flagged = 0;
+    for (auto c : raw.clipped) flagged += c;
+    EXPECT_EQ(flagged, saturated);
+    EXPECT_EQ(objective_pixels(px, {}, raw.clipped).size() + saturated, px.size());
+    EXPECT_THROW(load_target(file, s.camera, "gamma"), InputError);
 }
 
 TEST(Objective, LdrTargetsClampCandidatesLikeACamera) {

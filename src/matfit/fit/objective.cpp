@@ -1,5 +1,6 @@
 #include "matfit/fit/objective.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -8,10 +9,20 @@
 
 namespace matfit {
 
-Target load_target(const std::string& path, const Camera& camera) {
+Rgb Target::linear(std::size_t p) const {
+    const Rgb v = image.at(p);
+    return encoded() ? srgb_decode(EncodedRgb{v.r, v.g, v.b}) : v;
+}
+
+Target load_target(const std::string& path, const Camera& camera, const std::string& encoding) {
     Target t;
     t.file = path;
     t.ldr = !is_linear_format(image_format_from_path(path));
+    if (!encoding.empty() && encoding != "srgb" && encoding != "linear")
+        throw InputError("--target-encoding: '" + encoding + "': expected 'srgb' or 'linear'");
+    if (!t.ldr && encoding == "srgb")
+        throw_input_error(path, "", "--target-encoding srgb: EXR, PFM and HDR images hold linear values");
+    t.raw = t.ldr && encoding == "linear";
     t.image = read_image(path);
     if (t.image.width != camera.width || t.image.height != camera.height) {
         std::ostringstream os;
@@ -29,22 +40,32 @@ Target load_target(const std::string& path, const Camera& camera) {
             throw_input_error(path, "", os.str());
         }
     }
+    if (t.ldr) {
+        t.clipped.assign(t.image.size(), 0);
+        for (std::size_t p = 0; p < t.image.size(); ++p) {
+            const Rgb v = t.image.at(p);
+            t.clipped[p] = std::max({v.r, v.g, v.b}) >= Target::kClipLevel;
+        }
+    }
     return t;
 }
 
-std::vector<std::uint32_t> objective_pixels(std::span<const std::uint32_t> visible, std::span<const std::uint8_t> mask) {
+std::vector<std::uint32_t> objective_pixels(std::span<const std::uint32_t> visible, std::span<const std::uint8_t> mask,
+                                            std::span<const std::uint8_t> excluded) {
     std::vector<std::uint32_t> out;
     for (std::uint32_t p : visible)
-        if (mask.empty() || mask[p]) out.push_back(p);
+        if ((mask.empty() || mask[p]) && (excluded.empty() || !excluded[p])) out.push_back(p);
     return out;
 }
 
 ImageObjective::ImageObjective(const ShadingCache& cache, const ParameterSpace& space, const Target& target)
     : m_cache(cache), m_space(space), m_ldr(target.ldr) {
+    // Compared in display space: encoded targets as stored, linear ones through the same encoding
+    // (and, for integer images, the same clamp) as the candidates.
     m_target.reserve(cache.size());
     for (std::uint32_t p : cache.pixels()) {
         const Rgb v = target.image.at(p);
-        const EncodedRgb e = target.ldr ? EncodedRgb{v.r, v.g, v.b} : encode_for_comparison(v, false);
+        const EncodedRgb e = target.encoded() ? EncodedRgb{v.r, v.g, v.b} : encode_for_comparison(v, target.ldr);
         m_target.push_back(to_ycbcr(e));
     }
 }

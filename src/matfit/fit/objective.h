@@ -18,16 +18,28 @@ namespace matfit {
 
 struct Target {
     std::string file;
-    Image image;      // PNG/JPEG: the stored (sRGB-encoded) values in [0, 1]; EXR/PFM/HDR: linear
-    bool ldr = true;  // LDR targets are compared with candidates clamped to [0, 1] after exposure
+    Image image;          // PNG/JPEG: the stored values in [0, 1]; EXR/PFM/HDR: linear radiance
+    bool ldr = true;      // integer images: candidates are clamped to [0, 1] after exposure, as a sensor clips
+    bool raw = false;     // an integer image holding linear values (raw camera data), not sRGB-encoded
+    bool encoded() const { return ldr && !raw; }  // the stored values are display-encoded
+    // Integer images: pixels with a channel at or above kClipLevel of full scale (clipped by the
+    // sensor or the encoding); the objective leaves them out unless asked not to.
+    std::vector<std::uint8_t> clipped;
+    static constexpr double kClipLevel = 0.99;
+
+    // The target's linear value (after exposure) at pixel p.
+    Rgb linear(std::size_t p) const;
 };
 
-// Loads a target photograph or render; its size must equal the camera's.
-// Throws InputError on a size mismatch or on NaN, infinite or negative pixels.
-Target load_target(const std::string& path, const Camera& camera);
+// Loads a target photograph or render; its size must equal the camera's. `encoding`: "srgb" or
+// "linear" for integer images (PNG/JPEG), "" for the default (srgb); EXR/PFM/HDR are always linear.
+// Throws InputError on a size mismatch, NaN, infinite or negative pixels, or a bad encoding.
+Target load_target(const std::string& path, const Camera& camera, const std::string& encoding = "");
 
-// The pixels the objective averages over: visible (centre ray hits) and, if a mask is given, inside it.
-std::vector<std::uint32_t> objective_pixels(std::span<const std::uint32_t> visible, std::span<const std::uint8_t> mask);
+// The pixels the objective averages over: visible (centre ray hits), inside the mask if one is
+// given, and not in `excluded` (the target's clipped pixels) if that is non-empty.
+std::vector<std::uint32_t> objective_pixels(std::span<const std::uint32_t> visible, std::span<const std::uint8_t> mask,
+                                            std::span<const std::uint8_t> excluded = {});
 
 // Display encoding as the objective applies it to a linear value (after exposure): the sRGB curve
 // from its table (srgb_encode_fast, within 2e-5 of the exact curve), clamped first for LDR targets.

@@ -22,9 +22,8 @@ PhongLinearSolution solve_phong_linear(const ShadingCache& cache, const Target& 
     Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
     const auto& pixels = cache.pixels();
     for (std::size_t p = 0; p < pixels.size(); ++p) {
-        const Rgb t = target.image.at(pixels[p]);
-        if (target.ldr && (t.r >= 1 || t.g >= 1 || t.b >= 1)) continue;  // saturated: not linear
-        const Rgb lin = target.ldr ? srgb_decode(EncodedRgb{t.r, t.g, t.b}) : t;
+        if (!target.clipped.empty() && target.clipped[pixels[p]]) continue;  // saturated: not linear
+        const Rgb lin = target.linear(pixels[p]);
         for (int c = 0; c < 3; ++c) {
             Eigen::Vector4d row(basis[0][p][c], basis[1][p][c], basis[2][p][c], basis[3][p][c]);
             a.noalias() += row * row.transpose();

@@ -15,8 +15,8 @@ struct PhongLinearSolution {
     double ks = 0;
 };
 
-// Least squares over the cache's pixels in linear radiance (LDR targets decoded from sRGB; pixels
-// the target saturates, any channel >= 1, are left out), kd and ks clamped to [0, 1].
+// Least squares over the cache's pixels in linear radiance (Target::linear; clipped pixels left
+// out), kd and ks clamped to [0, 1].
 PhongLinearSolution solve_phong_linear(const ShadingCache& cache, const Target& target, double highlight_angle_deg);
 
 }  // namespace matfit
