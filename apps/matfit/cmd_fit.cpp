@@ -85,6 +85,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         throw InputError(std::string(args.components.empty() ? "--entry-transmission" : "--components") +
                          ": only the dipole model has components (use --model dipole)");
     }
+    if (args.fit_exposure) space.add_exposure();
     for (const auto& f : args.fixes) space.fix(f);
     if (space.free_indices().empty()) throw InputError("--fix: every parameter is fixed; nothing to fit");
     check_search(plan, space);
@@ -123,8 +124,10 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     const auto& params = space.parameters();
     const int total = args.ga.generations;
     auto write_progress = [&](const optim::GaGeneration& g) {
-        const Material m = space.to_material(space.expand(g.best));
-        write_image((std::filesystem::path(args.outdir) / progress_name(g.generation)).string(), cache.image(m));
+        const std::vector<double> full = space.expand(g.best);
+        Image img = cache.image(space.to_material(full));
+        for (float& v : img.pixels) v = static_cast<float>(v * space.exposure(full));
+        write_image((std::filesystem::path(args.outdir) / progress_name(g.generation)).string(), img);
     };
     auto callback = [&](const optim::GaGeneration& g) {
         if (!args.quiet) {
@@ -198,7 +201,9 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     const Material fitted = space.to_material(best);
     const std::filesystem::path out(args.outdir);
     write_material((out / "material.json").string(), fitted);
-    write_image((out / "best.png").string(), final_cache->image(fitted));
+    Image best_image = final_cache->image(fitted);
+    for (float& v : best_image.pixels) v = static_cast<float>(v * space.exposure(best));  // --fit-exposure
+    write_image((out / "best.png").string(), best_image);
     if (args.progress_every > 0 && !result.history.empty() && result.generations % args.progress_every != 0)
         write_progress(result.history.back());
     if (args.strip) {

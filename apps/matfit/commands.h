@@ -57,6 +57,7 @@ struct FitArgs {
     bool strip = false;                  // then tools/strip.py: strip.png (the paper's Figure 2)
     std::string target_encoding;         // integer targets: srgb (default) or linear
     bool keep_clipped = false;           // include the target's clipped pixels in the objective
+    bool fit_exposure = false;           // search a global radiance scale too (parameter "exposure")
 };
 
 // What a fit found, for callers that report on it (the demo's Table 3).

@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
     fc->add_option("-o,--outdir", fit.outdir, "output folder")->required();
     fc->add_option("--target-encoding", fit.target_encoding,
                    "PNG/JPEG targets: srgb (default: display-encoded) or linear (raw camera values, e.g. 16-bit DiLiGenT)");
+    fc->add_flag("--fit-exposure", fit.fit_exposure,
+                 "also search a global scale of the render (parameter 'exposure', [0.05, 20]) for photos of unknown exposure");
     fc->add_flag("--keep-clipped", fit.keep_clipped,
                  "keep target pixels with a channel >= 99% of full scale in the objective (left out by default)");
     fc->add_option("--truth", fit.truth, "ground-truth material (reports percent error per parameter)");

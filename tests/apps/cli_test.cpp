@@ -395,6 +395,19 @@ TEST(CliDefault, DipoleMarbleBunnyEveryParameterWithinFivePercent) {
     for (const auto& [name, pct] : res["percent_error"].items()) EXPECT_LT(pct.get<double>(), 5.0) << name;
 }
 
+// --fit-exposure: with Phong, a global scale and kd, ks are one degree of freedom (only their
+// products are seen), which the uncertainty flags; with ks known the exposure is recovered.
+TEST(CliExposure, PhongExposureIsFlaggedUntilKsIsKnown) {
+    const Json loose = fit_shipped("bunny/scene.json", kBunnyPhong, "--fit-exposure --optimizer ga+bobyqa");
+    const Json& u = loose["uncertainty"];
+    EXPECT_FALSE(u["parameters"]["exposure"]["constrained"].get<bool>()) << u.dump(1);
+    EXPECT_NEAR(std::abs(u["parameters"]["exposure"]["correlation"].get<double>()), 1.0, 0.01) << u.dump(1);
+    const Json fixed = fit_shipped("bunny/scene.json", kBunnyPhong, "--fit-exposure --optimizer ga+bobyqa --fix ks=0.3");
+    EXPECT_TRUE(fixed["uncertainty"]["parameters"]["exposure"]["constrained"].get<bool>());
+    EXPECT_LT(fixed["percent_error"]["exposure"].get<double>(), 1.0);
+    EXPECT_LT(fixed["percent_error"]["kd_r"].get<double>(), 1.0);
+}
+
 // skin1's diffusion length (0.68 mm) is below the fit's 1 mm point spacing: the fit rebuilds its
 // tables at half of it and polishes there, which brings every parameter of the Buddha within 3%
 // (7% on the 1 mm tables, docs/optimizers.md).

@@ -72,7 +72,12 @@ ImageObjective::ImageObjective(const ShadingCache& cache, const ParameterSpace& 
 
 double ImageObjective::error(const Material& m) const { return error(m, m_parallel); }
 
-double ImageObjective::error(const Material& m, bool parallel_pixels) const {
+double ImageObjective::error_of(std::span<const double> free, bool parallel_pixels) const {
+    const std::vector<double> full = m_space.expand(free);
+    return error(m_space.to_material(full), parallel_pixels, m_space.exposure(full));
+}
+
+double ImageObjective::error(const Material& m, bool parallel_pixels, double scale) const {
     if (m_target.empty()) return 0;
     // Fused: each block of shaded pixels is compared while in cache; no candidate image is kept.
     // Per-block partial sums, added in block order: the same result serial or parallel.
@@ -81,7 +86,7 @@ double ImageObjective::error(const Material& m, bool parallel_pixels) const {
     m_cache.shade_blocks(m, [&](std::size_t begin, std::span<const Rgb> block) {
         double sum = 0;
         for (std::size_t k = 0; k < block.size(); ++k)
-            sum += squared_distance(to_ycbcr(encode_for_comparison(block[k], m_ldr)), m_target[begin + k]);
+            sum += squared_distance(to_ycbcr(encode_for_comparison(block[k] * scale, m_ldr)), m_target[begin + k]);
         partial[begin / ShadingCache::kBlock] = sum;
     }, parallel_pixels);
     double sum = 0;
@@ -89,15 +94,15 @@ double ImageObjective::error(const Material& m, bool parallel_pixels) const {
     return sum / static_cast<double>(m_target.size());
 }
 
-double ImageObjective::operator()(std::span<const double> free) const {
-    return error(m_space.to_material(m_space.expand(free)));
-}
+double ImageObjective::operator()(std::span<const double> free) const { return error_of(free, m_parallel); }
 
 std::vector<double> ImageObjective::residuals(std::span<const double> free) const {
     std::vector<double> out(3 * m_target.size());
-    m_cache.shade_blocks(m_space.to_material(m_space.expand(free)), [&](std::size_t begin, std::span<const Rgb> block) {
+    const std::vector<double> full = m_space.expand(free);
+    const double scale = m_space.exposure(full);
+    m_cache.shade_blocks(m_space.to_material(full), [&](std::size_t begin, std::span<const Rgb> block) {
         for (std::size_t k = 0; k < block.size(); ++k) {
-            const YCbCr c = to_ycbcr(encode_for_comparison(block[k], m_ldr)), &t = m_target[begin + k];
+            const YCbCr c = to_ycbcr(encode_for_comparison(block[k] * scale, m_ldr)), &t = m_target[begin + k];
             double* r = &out[3 * (begin + k)];
             r[0] = c.y - t.y;
             r[1] = c.cb - t.cb;
@@ -110,7 +115,7 @@ std::vector<double> ImageObjective::residuals(std::span<const double> free) cons
 void ImageObjective::evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const {
     MATFIT_CHECK_EQ(xs.size(), out.size());
     auto one = [&](std::size_t i, bool parallel_pixels) {
-        out[i] = error(m_space.to_material(m_space.expand(xs[i])), parallel_pixels);
+        out[i] = error_of(xs[i], parallel_pixels);
     };
     if (xs.size() >= static_cast<std::size_t>(worker_threads())) {
         parallel_for(xs.size(), [&](std::size_t i) { one(i, false); });

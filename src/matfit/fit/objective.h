@@ -69,7 +69,8 @@ public:
     void set_parallel_pixels(bool on) { m_parallel = on; }
 
 private:
-    double error(const Material& m, bool parallel_pixels) const;
+    double error(const Material& m, bool parallel_pixels, double scale = 1.0) const;
+    double error_of(std::span<const double> free, bool parallel_pixels) const;
 
     const ShadingCache& m_cache;
     const ParameterSpace& m_space;

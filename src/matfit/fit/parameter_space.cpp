@@ -53,6 +53,14 @@ ParameterSpace ParameterSpace::for_model(const std::string& model) {
     throw InputError(msg);
 }
 
+void ParameterSpace::add_exposure() {
+    if (m_exposure) return;
+    m_exposure = m_params.size();
+    m_params.push_back({"exposure", 0.05, 20.0, 1.0, "", true});
+    m_fixed.push_back(std::nullopt);
+    m_unused.push_back(false);
+}
+
 std::pair<double, double> ParameterSpace::range(const std::string& name) const {
     const int i = index_of(name);
     MATFIT_CHECK(i >= 0);
@@ -165,7 +173,7 @@ std::vector<double> ParameterSpace::expand(std::span<const double> free) const {
 }
 
 Material ParameterSpace::to_material(std::span<const double> x) const {
-    MATFIT_CHECK_EQ(x.size(), m_params.size());
+    MATFIT_CHECK_EQ(x.size(), m_params.size());  // (an exposure, if any, comes last and is not the material's)
     if (m_model == "dipole") {
         DipoleMaterial m = m_components;
         m.eta = x[0];
@@ -186,12 +194,16 @@ std::vector<double> ParameterSpace::from_material(const Material& mat) const {
     if (m_model == "dipole") {
         const auto* m = std::get_if<DipoleMaterial>(&mat);
         if (!m) throw InputError(std::string("material is of model '") + model_name(mat) + "', expected 'dipole'");
-        return {m->eta, m->g, m->sigma_s.r, m->sigma_s.g, m->sigma_s.b, m->sigma_a.r, m->sigma_a.g, m->sigma_a.b,
-                m->highlight_angle_deg};
+        std::vector<double> x{m->eta, m->g, m->sigma_s.r, m->sigma_s.g, m->sigma_s.b, m->sigma_a.r, m->sigma_a.g,
+                              m->sigma_a.b, m->highlight_angle_deg};
+        if (m_exposure) x.push_back(1.0);
+        return x;
     }
     const auto* m = std::get_if<PhongMaterial>(&mat);
     if (!m) throw InputError(std::string("material is of model '") + model_name(mat) + "', expected '" + m_model + "'");
-    return {m->kd.r, m->kd.g, m->kd.b, m->ks, m->highlight_angle_deg};
+    std::vector<double> x{m->kd.r, m->kd.g, m->kd.b, m->ks, m->highlight_angle_deg};
+    if (m_exposure) x.push_back(1.0);
+    return x;
 }
 
 }  // namespace matfit

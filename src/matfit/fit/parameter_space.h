@@ -35,6 +35,12 @@ public:
     static ParameterSpace for_model(const std::string& model);
 
     const std::string& model() const { return m_model; }
+    // Adds a global scale of the candidates' radiance, "exposure" in [0.05, 20] (searched as its
+    // logarithm, starting at 1), for photographs of unknown exposure (--fit-exposure). It is not a
+    // material parameter: to_material ignores it, from_material gives 1.
+    void add_exposure();
+    // The candidates' radiance scale of a full vector: its exposure, or 1 without one.
+    double exposure(std::span<const double> full) const { return m_exposure ? full[*m_exposure] : 1.0; }
     const std::vector<ParameterInfo>& parameters() const { return m_params; }
     std::size_t size() const { return m_params.size(); }
 
@@ -70,6 +76,7 @@ private:
     std::vector<std::optional<double>> m_fixed;
     std::vector<bool> m_unused;
     DipoleMaterial m_components;  // dipole: components and entry convention of built materials
+    std::optional<std::size_t> m_exposure;
 };
 
 }  // namespace matfit
