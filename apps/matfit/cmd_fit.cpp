@@ -150,13 +150,14 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     // One point spacing serves every candidate (--max-spacing, 1 mm): a medium whose diffusion
     // length is shorter needs finer points (docs/models.md). When the result asks for a spacing
     // well below the one used, the tables are rebuilt at that spacing and BOBYQA polishes the
-    // result on them with what is left of the budget.
+    // result on them with what is left of the budget (plans with a local stage only: --optimizer ga
+    // stays the paper's GA exactly).
     std::unique_ptr<ShadingCache> fine_cache;
     std::unique_ptr<ImageObjective> fine_objective;
     const ShadingCache* final_cache = &cache;
     ImageObjective* final_objective = &objective;
     Json refinement;
-    if (space.model() == "dipole" && render_options.dipole.spacing_mm <= 0) {
+    if (space.model() == "dipole" && render_options.dipole.spacing_mm <= 0 && plan.local) {  // a plan with a local stage
         const auto found = std::get<DipoleMaterial>(space.to_material(space.expand(result.best)));
         const double want_mm = dipole_spacing(found, 1.0, render_options.dipole);  // unit 1: millimetres
         const std::size_t n = result.best.size();
