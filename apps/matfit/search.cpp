@@ -51,7 +51,7 @@ SearchPlan plan_search(const std::string& requested, const std::string& model, s
 void check_search(const SearchPlan& plan, const ParameterSpace& space) {
     if (plan.global == Global::varpro && (space.model() != "phong" || space.free_indices().size() != 5))
         throw InputError("--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with "
-                         "kd, ks and b_deg all free");
+                         "kd, ks and b_deg all free and nothing else (not with --fit-exposure)");
 }
 
 SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, const optim::Objective& traced,
