@@ -32,12 +32,6 @@
 namespace matfit::app {
 namespace {
 
-std::string fmt(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return buf;
-}
-
 std::string progress_name(int generation) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "gen_%03d.png", generation);
@@ -105,7 +99,8 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     // material beyond "bright": left out unless --keep-clipped.
     const std::vector<std::uint32_t> pixels =
         objective_pixels(visible, mask, args.keep_clipped ? std::span<const std::uint8_t>{} : target.clipped);
-    const std::size_t clipped = target.clipped.empty() ? 0 : objective_pixels(visible, mask).size() - objective_pixels(visible, mask, target.clipped).size();
+    std::size_t clipped = 0;  // object pixels (inside the mask) the target clips
+    for (std::uint32_t p : visible) clipped += !target.clipped.empty() && target.clipped[p] && (mask.empty() || mask[p]);
     if (pixels.empty())
         throw InputError(args.scene + ": the object covers no pixel of the camera" +
                          std::string(mask.empty() ? "" : " inside the mask"));
@@ -123,11 +118,15 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
 
     const auto& params = space.parameters();
     const int total = args.ga.generations;
-    auto write_progress = [&](const optim::GaGeneration& g) {
-        const std::vector<double> full = space.expand(g.best);
-        Image img = cache.image(space.to_material(full));
+    // The render of a full parameter vector as the objective sees it (times --fit-exposure's scale).
+    auto image_of = [&](const ShadingCache& c, const std::vector<double>& full) {
+        Image img = c.image(space.to_material(full));
         for (float& v : img.pixels) v = static_cast<float>(v * space.exposure(full));
-        write_image((std::filesystem::path(args.outdir) / progress_name(g.generation)).string(), img);
+        return img;
+    };
+    auto write_progress = [&](const optim::GaGeneration& g) {
+        write_image((std::filesystem::path(args.outdir) / progress_name(g.generation)).string(),
+                    image_of(cache, space.expand(g.best)));
     };
     auto callback = [&](const optim::GaGeneration& g) {
         if (!args.quiet) {
@@ -202,9 +201,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     const Material fitted = space.to_material(best);
     const std::filesystem::path out(args.outdir);
     write_material((out / "material.json").string(), fitted);
-    Image best_image = final_cache->image(fitted);
-    for (float& v : best_image.pixels) v = static_cast<float>(v * space.exposure(best));  // --fit-exposure
-    write_image((out / "best.png").string(), best_image);
+    write_image((out / "best.png").string(), image_of(*final_cache, best));
     if (args.progress_every > 0 && !result.history.empty() && result.generations % args.progress_every != 0)
         write_progress(result.history.back());
     if (args.strip) {

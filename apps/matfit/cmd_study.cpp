@@ -70,12 +70,6 @@ void set_option(optim::GaOptions& ga, const std::string& name, double v) {
     else ga.generations = static_cast<int>(std::lround(v));
 }
 
-std::string fmt(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return buf;
-}
-
 }  // namespace
 
 int run_study(const StudyArgs& args) {

@@ -2,6 +2,7 @@
 // exception that main() turns into one line and an exit code.
 #pragma once
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,13 @@ struct RenderArgs {
     DipoleArgs dipole;
 };
 int run_render(const RenderArgs& args);
+
+// A number for the CSV outputs (history, trace, study): %.6g.
+inline std::string fmt(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
 
 // Runs tools/SCRIPT DIR with Debian's /usr/bin/python3 (or $MATFIT_PYTHON); InputError naming
 // `flag` if it fails (the plotting tools need python3-matplotlib).
