@@ -453,9 +453,8 @@ std::size_t DipoleCache::bytes() const {
            sizeof(std::uint16_t) * m_first_bin.size();
 }
 
-// The hot loops below are written as straight-line float arithmetic over short arrays so that
-// they vectorise; shade() is compiled twice (x86-64 baseline and x86-64-v3: AVX2 + FMA) and the
-// loader picks the clone the CPU runs (GCC target_clones), so the default build runs anywhere.
+// The vectorised, runtime-dispatched kernels it calls are above (single_nodes, single_integrals,
+// multiple_mono).
 inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const {
     const std::size_t B = m_bins, L = m_lights, J = m_eta_nodes, q_len = kM * m_colours;
     const double cos_o = m_cos_o[r];
@@ -565,7 +564,8 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
     return pc_ptr;
 }
 
-void DipoleCache::shade_range(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const {
+void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const {
+    MATFIT_CHECK_LE(begin + out.size(), pixel_count());
     for (std::size_t k = 0; k < out.size(); ++k) {
         const std::size_t p = begin + k;
         Rgb sum;
@@ -576,11 +576,6 @@ void DipoleCache::shade_range(const DipoleMaterial& m, const PerCandidate& pc, s
         }
         out[k] = sum * m_sample_weight;
     }
-}
-
-void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const {
-    MATFIT_CHECK_LE(begin + out.size(), pixel_count());
-    shade_range(m, pc, begin, out);
 }
 
 }  // namespace matfit

@@ -78,7 +78,6 @@ public:
 
 private:
     void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const;
-    void shade_range(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const;
 
     const Scene* m_scene;
     DipoleCacheOptions m_opt;
