@@ -71,7 +71,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     if (args.spp < 1) throw InputError("--spp: expected at least 1 sample per pixel");
     if (!(args.pixel_noise < 0 || (args.pixel_noise <= 1 && std::isfinite(args.pixel_noise))))
         throw InputError("--pixel-noise: expected a standard deviation in [0, 1] (display units)");
-    const SearchPlan plan = plan_search(args.optimizer, args.model, args.max_evaluations);
+    SearchPlan plan = plan_search(args.optimizer, args.model, args.max_evaluations);
     ParameterSpace space = ParameterSpace::for_model(args.model);
     if (args.model == "dipole") {
         space = ParameterSpace::dipole(dipole_components(args.components, args.entry_transmission));
@@ -87,6 +87,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     if (!args.truth.empty()) truth = space.from_material(load_material(args.truth));
 
     const Scene scene = load_scene(args.scene);
+    warn_normal_maps(scene);
     const Target target = load_target(args.target, scene.camera, args.target_encoding);
     std::vector<std::uint8_t> mask;
     if (!args.mask.empty()) mask = read_mask(args.mask, scene.camera.width, scene.camera.height);

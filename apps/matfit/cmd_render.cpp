@@ -13,6 +13,7 @@ int run_render(const RenderArgs& args) {
     ThreadLimit limit(args.threads);
     image_format_from_path(args.output);  // reject an unwritable extension before any work
     const Scene scene = load_scene(args.scene);
+    warn_normal_maps(scene);
     const Material material = load_material(args.material);
     RenderOptions options{.samples_per_pixel = args.spp};
     apply_dipole_args(args.dipole, options);

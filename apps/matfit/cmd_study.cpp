@@ -99,7 +99,7 @@ int run_study(const StudyArgs& args) {
     ParameterSpace space = model == "dipole" ? ParameterSpace::dipole(std::get<DipoleMaterial>(truth_m)) : ParameterSpace::phong();
     for (const auto& f : args.fixes) space.fix(f);
     if (space.free_indices().empty()) throw InputError("--fix: every parameter is fixed; nothing to fit");
-    const SearchPlan plan = plan_search(args.optimizer, model, args.max_evaluations);
+    SearchPlan plan = plan_search(args.optimizer, model, args.max_evaluations);
     check_search(plan, space);
     const std::vector<double> truth = space.from_material(truth_m);
 

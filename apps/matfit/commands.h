@@ -26,6 +26,8 @@ struct DipoleArgs {
 void apply_dipole_args(const DipoleArgs& args, RenderOptions& options);
 // Warns once per open mesh (boundary edges) when the translucent model will render it.
 void warn_open_meshes(const Scene& scene);
+// Warns once per normal map with masked pixels left out (normals facing away from the camera).
+void warn_normal_maps(const Scene& scene);
 
 struct RenderArgs {
     std::string scene, material, output;
@@ -95,6 +97,22 @@ struct StudyArgs {
 };
 // Runs the sweeps, writes OUTDIR/study.csv and summary.csv; returns the exit code.
 int run_study(const StudyArgs& args);
+
+struct ImportArgs {
+    std::string folder, image, output;
+};
+// Writes a scene for one photograph of a DiLiGenT-style folder; returns the exit code.
+int run_import_diligent(const ImportArgs& args);
+
+struct CompareArgs {
+    std::string scene, target, material, outdir, target_encoding;
+    bool keep_clipped = false;
+    int threads = 0;
+    DipoleArgs dipole;
+};
+// Prints the objective's error of a material against a photograph; with an outdir also the
+// render, the target and their difference.
+int run_compare(const CompareArgs& args);
 
 struct DemoArgs {
     std::string outdir = "demo-out";

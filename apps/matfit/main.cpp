@@ -121,12 +121,31 @@ int main(int argc, char** argv) {
     dc->add_option("--seed", demo.seed, "random seed")->capture_default_str();
     dc->add_option("--threads", demo.threads, "worker threads (0 = all cores)")->capture_default_str();
 
+    app::ImportArgs import;
+    auto* ic = app.add_subcommand("import-diligent", "write a scene for one photograph of a DiLiGenT-style photometric-stereo folder");
+    ic->add_option("folder", import.folder, "folder with filenames.txt, light_directions.txt, light_intensities.txt, Normal_gt.png, mask.png")->required();
+    ic->add_option("--image", import.image, "the photograph, as named in filenames.txt (052 or 052.png)")->required();
+    ic->add_option("-o,--output", import.output, "scene JSON to write")->required();
+
+    app::CompareArgs compare;
+    auto* cc = app.add_subcommand("compare", "the fit's error of a material against a photograph (relighting checks), and difference images");
+    cc->add_option("scene", compare.scene, "scene JSON file")->required();
+    cc->add_option("target", compare.target, "photograph or render to compare with")->required();
+    cc->add_option("--material", compare.material, "material JSON file, or inline JSON")->required();
+    cc->add_option("--target-encoding", compare.target_encoding, "PNG/JPEG targets: srgb (default) or linear");
+    cc->add_flag("--keep-clipped", compare.keep_clipped, "keep the target's clipped pixels in the error");
+    cc->add_option("-o,--outdir", compare.outdir, "also write render.png, target.png, diff.png and compare.json here");
+    cc->add_option("--threads", compare.threads, "worker threads (0 = all cores)")->capture_default_str();
+    add_dipole_options(cc, compare.dipole);
+
     auto* pc = app.add_subcommand("presets", "list the measured translucent materials (Jensen et al. 2001)");
 
     const std::string first = argc > 1 ? argv[1] : "";
     if (!first.empty() && first[0] != '-' && first != "render" && first != "fit" && first != "study" && first != "demo" &&
-        first != "presets") {
-        std::fprintf(stderr, "matfit: error: unknown command '%s' (expected render, fit, study, demo or presets; see --help)\n",
+        first != "presets" && first != "import-diligent" && first != "compare") {
+        std::fprintf(stderr,
+                     "matfit: error: unknown command '%s' (expected render, fit, study, compare, import-diligent, demo or "
+                     "presets; see --help)\n",
                      argv[1]);
         return 2;
     }
@@ -159,6 +178,8 @@ int main(int argc, char** argv) {
         if (*fc) return app::run_fit(fit);
         if (*dc) return app::run_demo(demo);
         if (*sc) return app::run_study(study);
+        if (*ic) return app::run_import_diligent(import);
+        if (*cc) return app::run_compare(compare);
     } catch (const InputError& e) {
         std::fprintf(stderr, "matfit: error: %s\n", e.what());
         return 2;

@@ -45,12 +45,18 @@ SearchPlan plan_search(const std::string& requested, const std::string& model, s
     plan.global = global;
     plan.local = local;
     plan.max_evaluations = max_evals;
+    plan.automatic = automatic;
     return plan;
 }
 
-void check_search(const SearchPlan& plan, const ParameterSpace& space) {
-    if (plan.global == Global::varpro && (space.model() != "phong" || space.free_indices().size() != 5))
-        throw InputError("--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with "
+void check_search(SearchPlan& plan, const ParameterSpace& space) {
+    if (plan.global != Global::varpro || (space.model() == "phong" && space.free_indices().size() == 5)) return;
+    if (plan.automatic) {  // a Phong parameter fixed (a Lambertian fit: ks = 0) or --fit-exposure
+        plan.global = Global::ga;
+        plan.name = "ga+bobyqa";
+        return;
+    }
+    throw InputError("--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with "
                          "kd, ks and b_deg all free and nothing else (not with --fit-exposure)");
 }
 

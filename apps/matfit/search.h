@@ -20,12 +20,14 @@ struct SearchPlan {
     Global global = Global::ga;
     std::optional<optim::LocalMethod> local;
     std::size_t max_evaluations = 0;         // all stages together; 0: each stage's default
+    bool automatic = false;                  // chosen by "auto": may fall back (check_search)
 };
 
 // --optimizer and --max-evaluations for `model`; throws InputError for an unknown method.
 SearchPlan plan_search(const std::string& optimizer, const std::string& model, std::size_t max_evaluations);
-// Throws InputError where the plan cannot search this space (varpro needs kd, ks, b free).
-void check_search(const SearchPlan& plan, const ParameterSpace& space);
+// Where the plan cannot search this space (varpro needs kd, ks, b free and nothing else): an
+// automatic plan falls back to ga+bobyqa, a requested one is refused (InputError).
+void check_search(SearchPlan& plan, const ParameterSpace& space);
 
 struct SearchOutcome {
     optim::GaResult result;  // best, error, evaluations (all stages), GA history

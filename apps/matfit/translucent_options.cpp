@@ -1,4 +1,4 @@
-// What render, fit and demo share for the translucent model: its accuracy flags and the open-mesh warning.
+// What render, fit, compare and demo share: the translucent model's accuracy flags, the warnings about geometry.
 #include <cmath>
 #include <cstdio>
 
@@ -28,6 +28,15 @@ void warn_open_meshes(const Scene& scene) {
                          "matfit: warning: %s is not watertight (%zu boundary edges); the translucent model "
                          "treats it as closed where it can\n",
                          m->file.c_str(), m->boundary_edges);
+}
+
+void warn_normal_maps(const Scene& scene) {
+    for (const auto& shape : scene.shapes)
+        if (const auto* m = std::get_if<NormalMap>(&shape); m && m->facing_away > 0)
+            std::fprintf(stderr,
+                         "matfit: warning: %s: %zu pixels of the mask have normals facing away from the camera (z <= 0); "
+                         "they are left out\n",
+                         m->file.c_str(), m->facing_away);
 }
 
 }  // namespace matfit::app

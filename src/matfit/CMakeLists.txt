@@ -14,7 +14,7 @@ matfit_module(core
   PRIVATE_DEPS TBB::tbb OpenEXR::OpenEXR PkgConfig::STB PNG::PNG)
 
 matfit_module(scene
-  SOURCES scene/camera.cpp scene/mesh_io.cpp scene/scene_io.cpp
+  SOURCES scene/camera.cpp scene/diligent.cpp scene/mesh_io.cpp scene/scene_io.cpp
   DEPS matfit::core
   PRIVATE_DEPS assimp::assimp)
 

@@ -290,6 +290,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep crossover=0.5,x", "--sweep: crossover: 'x' is not a number"},
         BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep mutation=1.5", "--sweep: mutation: 1.5: expected a probability in [0, 1]"},
         BadRun{"study SCENE --truth TRUTH -o DIR/st --model dipole", "--model: dipole but the truth"},
+        BadRun{"import-diligent DIR/nowhere --image 052 -o DIR/s.json", "nowhere: not a folder"},
+        BadRun{"import-diligent " MATFIT_SOURCE_DIR "/scenes/diligent-ball --image 999 -o DIR/s.json",
+               "filenames.txt: no photograph named '999' (it lists 96: 001.png, 002.png, 003.png, ...)"},
+        BadRun{"import-diligent " MATFIT_SOURCE_DIR "/scenes/diligent-ball --image 002 -o DIR/s.json",
+               "diligent-ball/002.png: not found"},
+        BadRun{"import-diligent " MATFIT_SOURCE_DIR "/scenes/diligent-ball --image 052 -o DIR/s.txt", "expected a .json scene file"},
+        BadRun{"compare SCENE TARGET --material '{\"model\": \"phong\", \"kd\": [1, 1, 1], \"ks\": 0, \"b_deg\": 0}'",
+               "--material: b_deg"},
+        BadRun{"fit SCENE TARGET -o DIR/out --fix ks=0 --fix b_deg=5", "--fix: b_deg is not used when ks = 0 (a Lambertian fit)"},
         BadRun{"frobnicate", "frobnicate"}));
 
 // The fit path's tables are estimated before they are built and refused with the figure.
@@ -428,6 +437,67 @@ TEST(CliDefault, DipoleRefinesThePointSpacingForAShortDiffusionLength) {
 TEST(CliBunny, EveryPhongParameterWithinFivePercent) {
     const Json res = fit_shipped("bunny/scene.json", kBunnyPhong, "--optimizer ga --mutation 0.3 --generations 100 --seed 1 --progress-every 0");
     for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"}) EXPECT_LT(res["percent_error"][p].get<double>(), 5.0) << p;
+}
+
+// import-diligent: one directional light from row i of the folder's tables (travelling against
+// the listed direction, which points at the light), the normal map and the mask.
+TEST_F(Cli, ImportDiligentWritesTheRowsLight) {
+    const std::string folder = std::string(MATFIT_SOURCE_DIR) + "/scenes/diligent-ball";
+    const std::string out = (dir / "ball.json").string();
+    const CliRun r = run("import-diligent " + folder + " --image 052.png -o " + out);
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("row 52"), std::string::npos) << r.out;
+    const Json s = parse_json_file(out);
+    // Row 52 of light_directions.txt and light_intensities.txt.
+    const double to_light[3] = {0.0451, -0.0618, 0.9971}, intensity[3] = {0.9085, 1.1260, 1.5798};
+    const double len = std::sqrt(to_light[0] * to_light[0] + to_light[1] * to_light[1] + to_light[2] * to_light[2]);
+    ASSERT_EQ(s["lights"].size(), 1u);
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(s["lights"][0]["direction"][c].get<double>(), -to_light[c] / len, 1e-12) << c;
+        EXPECT_DOUBLE_EQ(s["lights"][0]["irradiance"][c].get<double>(), intensity[c]) << c;
+    }
+    EXPECT_EQ(s["camera"]["type"], "orthographic");
+    EXPECT_EQ(s["camera"]["width"], 160);
+    EXPECT_EQ(s["shapes"][0]["type"], "normal_map");
+    // The written scene renders: the lit ball covers the mask's 15,791 pixels.
+    const CliRun c = run("compare " + out + " " + folder + "/052.png --target-encoding linear --material "
+                         "'{\"model\": \"phong\", \"kd\": [0.15, 0.13, 0.08], \"ks\": 0.2, \"b_deg\": 5}'");
+    ASSERT_EQ(c.code, 0) << c.out;
+    EXPECT_NE(c.out.find("over 15783 object pixels (8 clipped left out)"), std::string::npos) << c.out;
+}
+
+// The validation on real photographs: Phong fitted to one photograph of the DiLiGenT ball
+// predicts the five others (their own lights, never seen by the fit) better than a Lambertian
+// fit (ks = 0) does, photograph by photograph (docs/real-data.md; tools/relight.sh).
+TEST_F(Cli, PhongFittedToOneRealPhotoPredictsTheOthersBetterThanLambertian) {
+    const std::string folder = std::string(MATFIT_SOURCE_DIR) + "/scenes/diligent-ball";
+    auto scene_of = [&](const std::string& name) {
+        const std::string s = (dir / ("scene-" + name + ".json")).string();
+        EXPECT_EQ(run("import-diligent " + folder + " --image " + name + " -o " + s).code, 0);
+        return s;
+    };
+    const std::string train = scene_of("052"), photo = folder + "/052.png";
+    const CliRun p = run("fit " + train + " " + photo + " --target-encoding linear -q -o " + (dir / "phong").string());
+    ASSERT_EQ(p.code, 0) << p.out;
+    const CliRun l = run("fit " + train + " " + photo + " --target-encoding linear -q --fix ks=0 -o " + (dir / "lambertian").string());
+    ASSERT_EQ(l.code, 0) << l.out;
+    const Json phong = parse_json_file((dir / "phong/result.json").string());
+    EXPECT_EQ(phong["clipped_pixels"], 8);  // the highlight's core clips at 65535: left out
+    EXPECT_GT(phong["material"]["ks"].get<double>(), 0.05);
+    const Json lambertian = parse_json_file((dir / "lambertian/result.json").string());
+    EXPECT_EQ(lambertian["unused"][0], "b_deg");
+    auto error_of = [&](const std::string& scn, const std::string& target, const std::string& material) {
+        const CliRun r = run("compare " + scn + " " + target + " --target-encoding linear --material " + material);
+        EXPECT_EQ(r.code, 0) << r.out;
+        return std::stod(r.out.substr(r.out.find("error ") + 6));
+    };
+    for (const char* name : {"001", "019", "037", "073", "091"}) {
+        const std::string s = scene_of(name), target = folder + "/" + name + ".png";
+        const double e_phong = error_of(s, target, (dir / "phong/material.json").string());
+        const double e_lambert = error_of(s, target, (dir / "lambertian/material.json").string());
+        EXPECT_LT(e_phong, e_lambert) << name;
+        EXPECT_LT(e_phong, 5e-4) << name;  // about 2% of the ball's mean display value, RMS
+    }
 }
 
 }  // namespace matfit

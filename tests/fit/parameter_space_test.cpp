@@ -21,11 +21,26 @@ TEST(ParameterSpace, PhongHasThePapersFiveParametersAndTable2Start) {
 
 TEST(ParameterSpace, FixRemovesGenesAndExpandRestoresThem) {
     ParameterSpace s = ParameterSpace::phong();
-    s.fix("ks=0");
+    s.fix("ks=0.3");
     s.fix("kd", 0.25);  // all three channels
     EXPECT_EQ(s.free_indices(), (std::vector<std::size_t>{4}));
     EXPECT_EQ(s.free_bounds().dimension(), 1u);
-    EXPECT_EQ(s.expand(std::vector<double>{12}), (std::vector<double>{0.25, 0.25, 0.25, 0, 12}));
+    EXPECT_EQ(s.expand(std::vector<double>{12}), (std::vector<double>{0.25, 0.25, 0.25, 0.3, 12}));
+}
+
+// ks = 0 is Lambertian: b no longer changes the image, so it is unused (not searched, reported so).
+TEST(ParameterSpace, KsZeroLeavesTheHighlightAngleUnused) {
+    ParameterSpace s = ParameterSpace::phong();
+    s.fix("ks=0");
+    EXPECT_EQ(s.free_indices(), (std::vector<std::size_t>{0, 1, 2}));
+    EXPECT_TRUE(s.is_unused(4));
+    EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("b_deg=5"); }),
+              "--fix: b_deg is not used when ks = 0 (a Lambertian fit)");
+    ParameterSpace t = ParameterSpace::phong();  // b fixed first stays as fixed
+    t.fix("b_deg=5");
+    t.fix("ks=0");
+    EXPECT_FALSE(t.is_unused(4));
+    EXPECT_EQ(t.expand(std::vector<double>{0.1, 0.2, 0.3}), (std::vector<double>{0.1, 0.2, 0.3, 0, 5}));
 }
 
 TEST(ParameterSpace, BadFixesAreInputErrors) {

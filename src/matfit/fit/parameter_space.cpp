@@ -112,10 +112,17 @@ void ParameterSpace::fix(const std::string& name, double value) {
             throw InputError(os.str());
         }
         if (m_unused[i]) {
+            if (m_model == "phong") throw InputError("--fix: b_deg is not used when ks = 0 (a Lambertian fit)");
             throw InputError("--fix: " + p.name + " is not used by the chosen components (" +
                              (p.name == "b_deg" ? std::string("add 'specular'") : std::string("add 'multiple' or 'single'")) + ")");
         }
         m_fixed[i] = value;
+        // Phong with ks = 0 is Lambertian: the highlight angle no longer changes the image.
+        if (m_model == "phong" && p.name == "ks" && value == 0)
+            if (const int b = index_of("b_deg"); b >= 0 && !m_fixed[static_cast<std::size_t>(b)]) {
+                m_unused[static_cast<std::size_t>(b)] = true;
+                m_fixed[static_cast<std::size_t>(b)] = m_params[static_cast<std::size_t>(b)].paper_initial;
+            }
     }
 }
 

@@ -62,6 +62,8 @@ std::size_t estimate_points(const Scene& scene, double spacing) {
     for (const auto& s : scene.shapes) {
         if (const auto* m = std::get_if<TriangleMesh>(&s)) {
             for (std::size_t t = 0; t < m->triangle_count(); ++t) area += triangle_area(*m, t);
+        } else if (const auto* nm = std::get_if<NormalMap>(&s)) {
+            throw InputError(nm->file + ": a normal_map shape has no volume; the translucent model needs meshes or spheres");
         } else {
             const auto& sp = std::get<Sphere>(s);
             area += 4 * kPi * sp.radius * sp.radius;
@@ -86,7 +88,7 @@ IrradiancePoints sample_irradiance_points(const Scene& scene, const RayScene& ra
     pts.spacing = spacing;
     for (const auto& s : scene.shapes) {
         if (const auto* m = std::get_if<TriangleMesh>(&s)) add_mesh_points(*m, spacing, pts);
-        else add_sphere_points(std::get<Sphere>(s), spacing, pts);
+        else if (const auto* sp = std::get_if<Sphere>(&s)) add_sphere_points(*sp, spacing, pts);
     }
     pts.lights = scene.lights.size();
     pts.cos_light.assign(pts.size() * pts.lights, 0.0);

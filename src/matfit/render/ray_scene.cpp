@@ -46,6 +46,10 @@ RayScene::RayScene(const Scene& scene) : m_impl(std::make_unique<Impl>()), m_sce
     m_epsilon = 1e-5 * extent;
 
     for (std::size_t s = 0; s < scene.shapes.size(); ++s) {
+        if (std::holds_alternative<NormalMap>(scene.shapes[s])) {  // a textured plane: intersected here, exactly
+            m_normal_maps.push_back(static_cast<int>(s));
+            continue;
+        }
         RTCGeometry geom = nullptr;
         if (const auto* mesh = std::get_if<TriangleMesh>(&scene.shapes[s])) {
             geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -77,6 +81,29 @@ RayScene::RayScene(const Scene& scene) : m_impl(std::make_unique<Impl>()), m_sce
 
 RayScene::~RayScene() = default;
 
+std::optional<SurfaceHit> RayScene::intersect_normal_map(int shape, const Ray& ray, double tmax) const {
+    const auto& map = std::get<NormalMap>(m_scene->shapes[static_cast<std::size_t>(shape)]);
+    const double denom = dot(ray.direction, map.facing);
+    if (denom == 0) return std::nullopt;
+    const double t = dot(map.corner - ray.origin, map.facing) / denom;
+    if (!(t > 0.1 * m_epsilon && t < tmax)) return std::nullopt;
+    const Vec3 p = ray.origin + t * ray.direction, d = p - map.corner;
+    const double fx = dot(d, map.step_x) / dot(map.step_x, map.step_x);
+    const double fy = dot(d, map.step_y) / dot(map.step_y, map.step_y);
+    if (!(fx >= 0 && fy >= 0 && fx < map.width && fy < map.height)) return std::nullopt;
+    const int x = static_cast<int>(fx), y = static_cast<int>(fy);
+    const Vec3* n = map.normal_at(x, y);
+    if (!n) return std::nullopt;
+    SurfaceHit hit;
+    hit.shape = shape;
+    hit.primitive = y * map.width + x;
+    hit.t = t;
+    hit.position = p;
+    hit.geometric_normal = map.facing;
+    hit.normal = *n;
+    return hit;
+}
+
 std::optional<SurfaceHit> RayScene::intersect(const Ray& ray, double tmax) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -94,6 +121,19 @@ std::optional<SurfaceHit> RayScene::intersect(const Ray& ray, double tmax) const
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(m_impl->scene, &ctx, &rh);
+    if (!m_normal_maps.empty()) {
+        std::optional<SurfaceHit> best;
+        double t_best = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : static_cast<double>(rh.ray.tfar);
+        for (const int s : m_normal_maps)
+            if (auto h = intersect_normal_map(s, ray, t_best)) {
+                t_best = h->t;
+                best = h;
+            }
+        if (best) {
+            if (dot(best->geometric_normal, ray.direction) > 0) best->geometric_normal = -best->geometric_normal;
+            return best;  // the map's normal faces the camera side; seen from behind the plane, the point is unlit
+        }
+    }
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
 
     SurfaceHit hit;
@@ -148,6 +188,8 @@ bool RayScene::occluded(const Vec3& origin, const Vec3& dir, double tmax) const 
     r.mask = 0xffffffffu;
     r.flags = 0;
     if (!(r.tfar > 0)) return false;
+    for (const int s : m_normal_maps)
+        if (intersect_normal_map(s, Ray{origin, dir}, r.tfar)) return true;
     rtcOccluded1(m_impl->scene, &ctx, &r);
     return r.tfar < 0;  // Embree sets tfar = -inf on a hit
 }

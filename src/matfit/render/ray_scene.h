@@ -1,10 +1,12 @@
 // Embree 3 wrapper (RAII, STYLE.md habit 8): every ray query of matfit goes through here.
 // Meshes are Embree triangle geometry; spheres are Embree's exact sphere primitive with the hit
-// refined in double precision. Hits carry a smooth shading normal facing the incoming ray.
+// refined in double precision; normal maps are planes intersected here in double precision (their
+// hits carry the map's normal). Hits carry a smooth shading normal facing the incoming ray.
 #pragma once
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "matfit/scene/camera.h"
 #include "matfit/scene/scene.h"
@@ -37,10 +39,13 @@ public:
     Vec3 offset_origin(const SurfaceHit& hit, const Vec3& dir) const;
 
 private:
+    std::optional<SurfaceHit> intersect_normal_map(int shape, const Ray& ray, double tmax) const;
+
     struct Impl;
     std::unique_ptr<Impl> m_impl;
     const Scene* m_scene;
     double m_epsilon;
+    std::vector<int> m_normal_maps;  // indices of the NormalMap shapes
 };
 
 }  // namespace matfit

@@ -46,7 +46,29 @@ struct Sphere {
     double radius = 1;
 };
 
-using Shape = std::variant<TriangleMesh, Sphere>;
+// Geometry from a normal map, as photometric-stereo data sets give it, seen by an orthographic
+// camera: pixel (x, y) of the map is a surface point on the plane through the camera's look_at
+// facing the camera, at the centre of camera pixel (x, y), with the map's normal there. Map frame:
+// x right, y up, z towards the camera, rows top to bottom. No depth: nothing shadows anything
+// (a shadow ray leaving the plane never meets it again).
+struct NormalMap {
+    std::string file;                  // the normals image, for messages
+    int width = 0, height = 0;         // the camera's
+    std::vector<Vec3> normals;         // per pixel, world space, unit; zero outside the mask
+    Vec3 corner;                       // world position of the top-left corner of pixel (0, 0)
+    Vec3 step_x, step_y;               // world offset of one pixel right and one pixel down
+    Vec3 facing;                       // the plane's unit normal, towards the camera
+    std::size_t pixels = 0;            // pixels with a normal
+    std::size_t facing_away = 0;       // masked pixels left out: their normal has z <= 0
+
+    const Vec3* normal_at(int x, int y) const {
+        if (x < 0 || y < 0 || x >= width || y >= height) return nullptr;
+        const Vec3& n = normals[static_cast<std::size_t>(y) * width + x];
+        return n.x == 0 && n.y == 0 && n.z == 0 ? nullptr : &n;
+    }
+};
+
+using Shape = std::variant<TriangleMesh, Sphere, NormalMap>;
 
 struct Scene {
     std::string file;  // the scene file, for messages

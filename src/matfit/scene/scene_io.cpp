@@ -5,7 +5,9 @@
 #include <sstream>
 
 #include "matfit/core/error.h"
+#include "matfit/core/image.h"
 #include "matfit/core/json_reader.h"
+#include "matfit/scene/camera.h"
 #include "matfit/scene/mesh_io.h"
 
 namespace matfit {
@@ -66,8 +68,66 @@ Light parse_light(JsonObject o) {
     o.fail("type", "unknown light type '" + type + "' (expected 'point' or 'directional')");
 }
 
-Shape parse_shape(JsonObject o, const std::string& base_dir) {
+std::string resolve(const std::string& file, const std::string& base_dir) {
+    return std::filesystem::path(file).is_relative() ? (std::filesystem::path(base_dir) / file).string() : file;
+}
+
+// A normal map seen by the (orthographic) camera: see NormalMap.
+NormalMap parse_normal_map(JsonObject& o, const Camera& cam, const std::string& base_dir) {
+    if (cam.type != Camera::Type::orthographic)
+        o.fail("type", "a normal_map shape needs an orthographic camera (its pixels are the camera's)");
+    const std::string encoding = o.string("encoding", "unit_rgb");
+    if (encoding != "unit_rgb")
+        o.fail("encoding", "unknown encoding '" + encoding + "' (expected 'unit_rgb': n = 2 v - 1 per channel, v in [0, 1])");
+    NormalMap map;
+    map.file = resolve(o.string("normals"), base_dir);
+    const std::string mask_file = o.has("mask") ? resolve(o.string("mask"), base_dir) : std::string();
+    o.finish({"type", "normals", "mask", "encoding"});
+    if (!std::filesystem::exists(map.file)) o.fail("normals", "normal map not found: " + map.file);
+    if (!mask_file.empty() && !std::filesystem::exists(mask_file)) o.fail("mask", "mask not found: " + mask_file);
+    const Image img = read_image(map.file);
+    if (img.width != cam.width || img.height != cam.height) {
+        o.fail("normals", map.file + " is " + std::to_string(img.width) + "x" + std::to_string(img.height) +
+                              " but the camera is " + std::to_string(cam.width) + "x" + std::to_string(cam.height) +
+                              " (one normal per camera pixel)");
+    }
+    const std::vector<std::uint8_t> mask =
+        mask_file.empty() ? std::vector<std::uint8_t>(img.size(), 1) : read_mask(mask_file, cam.width, cam.height);
+    const CameraFrame f = camera_frame(cam);
+    const double pixel = cam.view_height / cam.height;  // square pixels (camera_ray)
+    const double half_w = 0.5 * pixel * cam.width, half_h = 0.5 * cam.view_height;
+    map.width = cam.width;
+    map.height = cam.height;
+    map.facing = -f.forward;
+    map.step_x = pixel * f.right;
+    map.step_y = -pixel * f.up;
+    map.corner = cam.look_at - half_w * f.right + half_h * f.up;
+    map.normals.assign(img.size(), Vec3{});
+    for (std::size_t i = 0; i < img.size(); ++i) {
+        if (!mask[i]) continue;
+        const Rgb v = img.at(i);
+        const Vec3 n{2 * v.r - 1, 2 * v.g - 1, 2 * v.b - 1};  // unit_rgb: v = (n + 1) / 2
+        const double len = length(n);
+        if (!(len > 0.5 && len < 1.5)) {
+            o.fail("normals", map.file + ": pixel (" + std::to_string(i % img.width) + ", " +
+                                  std::to_string(i / img.width) + ") holds no unit normal (length " +
+                                  std::to_string(len) + " after n = 2 v - 1); is it inside the mask?");
+        }
+        if (n.z <= 0) {  // seen edge-on or from behind: not a visible surface point
+            ++map.facing_away;
+            continue;
+        }
+        const Vec3 u = n * (1.0 / len);
+        map.normals[i] = normalize(u.x * f.right + u.y * f.up + u.z * map.facing);
+        ++map.pixels;
+    }
+    if (map.pixels == 0) o.fail(mask_file.empty() ? "normals" : "mask", "the normal map has no pixel inside the mask");
+    return map;
+}
+
+Shape parse_shape(JsonObject o, const Camera& cam, const std::string& base_dir) {
     const std::string type = o.string("type");
+    if (type == "normal_map") return parse_normal_map(o, cam, base_dir);
     if (type == "sphere") {
         Sphere s{to_vec(o.vec3("center")), o.number("radius")};
         if (!(s.radius > 0)) o.fail("radius", "expected a value > 0");
@@ -75,8 +135,7 @@ Shape parse_shape(JsonObject o, const std::string& base_dir) {
         return s;
     }
     if (type == "mesh") {
-        std::string file = o.string("file");
-        if (std::filesystem::path(file).is_relative()) file = (std::filesystem::path(base_dir) / file).string();
+        const std::string file = resolve(o.string("file"), base_dir);
         MeshTransform xf;
         if (o.has("transform")) {
             JsonObject t = o.object("transform");
@@ -90,7 +149,7 @@ Shape parse_shape(JsonObject o, const std::string& base_dir) {
         if (!std::filesystem::exists(file)) o.fail("file", "mesh file not found: " + file);
         return load_mesh(file, xf);
     }
-    o.fail("type", "unknown shape type '" + type + "' (expected 'mesh' or 'sphere')");
+    o.fail("type", "unknown shape type '" + type + "' (expected 'mesh', 'sphere' or 'normal_map')");
 }
 
 }  // namespace
@@ -107,10 +166,13 @@ Bounds3 scene_bounds(const Scene& scene) {
     for (const auto& s : scene.shapes) {
         if (const auto* m = std::get_if<TriangleMesh>(&s)) {
             for (const auto& p : m->positions) b.extend(p);
+        } else if (const auto* sp = std::get_if<Sphere>(&s)) {
+            b.extend(sp->center - Vec3(sp->radius, sp->radius, sp->radius));
+            b.extend(sp->center + Vec3(sp->radius, sp->radius, sp->radius));
         } else {
-            const auto& sp = std::get<Sphere>(s);
-            b.extend(sp.center - Vec3(sp.radius, sp.radius, sp.radius));
-            b.extend(sp.center + Vec3(sp.radius, sp.radius, sp.radius));
+            const auto& nm = std::get<NormalMap>(s);
+            b.extend(nm.corner);
+            b.extend(nm.corner + nm.width * nm.step_x + nm.height * nm.step_y);
         }
     }
     return b;
@@ -123,7 +185,7 @@ Scene parse_scene(const std::string& json_text, const std::string& name, const s
     scene.file = name;
     scene.camera = parse_camera(root.object("camera"));
     for (auto& l : root.object_list("lights")) scene.lights.push_back(parse_light(l));
-    for (auto& s : root.object_list("shapes")) scene.shapes.push_back(parse_shape(s, base_dir));
+    for (auto& s : root.object_list("shapes")) scene.shapes.push_back(parse_shape(s, scene.camera, base_dir));
     if (root.has("ambient")) scene.ambient = non_negative_rgb(root, "ambient");
     scene.unit_mm = root.number("unit_mm", 1.0);
     if (!(scene.unit_mm > 0)) root.fail("unit_mm", "expected a value > 0 (millimetres per scene unit)");

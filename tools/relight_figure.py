@@ -1,0 +1,47 @@
+#!/usr/bin/python3
+"""The relighting figure of docs/real-data.md from a tools/relight.sh folder: per photograph the
+real photograph, the Phong prediction and its difference, the Lambertian prediction and its
+difference (display values x 4; magenta: clipped pixels, left out). Writes OUT/relight.png.
+
+    /usr/bin/python3 tools/relight_figure.py OUT TRAIN
+
+Needs matplotlib (Debian: python3-matplotlib)."""
+import csv, os, sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.image as mpimg
+import matplotlib.pyplot as plt
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit("usage: relight_figure.py OUT TRAIN")
+    out, train = sys.argv[1], sys.argv[2]
+    with open(os.path.join(out, "relight.csv")) as f:
+        rows = list(csv.DictReader(f))
+    cols = [("photograph", "phong-{}/target.png"), ("Phong", "phong-{}/render.png"), ("Phong diff x4", "phong-{}/diff.png"),
+            ("Lambertian", "lambertian-{}/render.png"), ("Lambertian diff x4", "lambertian-{}/diff.png")]
+    fig, axes = plt.subplots(len(rows), len(cols), figsize=(1.9 * len(cols), 2.0 * len(rows)), squeeze=False)
+    for r, row in enumerate(rows):
+        name = row["photograph"]
+        for c, (label, pattern) in enumerate(cols):
+            ax = axes[r][c]
+            ax.imshow(mpimg.imread(os.path.join(out, pattern.format(name))))
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if r == 0:
+                ax.set_title(label, fontsize=9)
+        fitted = " (fitted)" if name == train else ""
+        axes[r][0].set_ylabel(f"{name}{fitted}", fontsize=9)
+        axes[r][2].set_xlabel(f"{float(row['phong_error']):.2e}", fontsize=8)
+        axes[r][4].set_xlabel(f"{float(row['lambertian_error']):.2e}", fontsize=8)
+    fig.tight_layout()
+    path = os.path.join(out, "relight.png")
+    fig.savefig(path, dpi=90)
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
