@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench bench-optimizers plots reproduce clean
+.PHONY: all deps configure build test demo bench bench-optimizers plots reproduce real-data clean
 
 all: build
 
@@ -26,8 +26,6 @@ bench: build
 	$(BUILD)/bench/phong_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 	$(BUILD)/bench/dipole_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 
-# The optimisers head to head (docs/optimizers.md); the whole matrix takes hours on 2 cores:
-# narrow it with ARGS, e.g. make bench-optimizers ARGS="--seeds 3 --cases marble-bunny".
 # The paper's Table 3, Figure 1 and Figure 2 (docs/reproduction.md), into reproduce-out/.
 reproduce: build
 	tools/reproduce.sh
@@ -36,6 +34,12 @@ reproduce: build
 plots:
 	/usr/bin/python3 tools/plot_study.py $(STUDY)
 
+# Relighting validation on the real DiLiGenT photographs (docs/real-data.md), into relight-out/.
+real-data: build
+	MATFIT=$(BUILD)/matfit tools/relight.sh scenes/diligent-ball 052 relight-out
+
+# The optimisers head to head (docs/optimizers.md); the whole matrix takes hours on 2 cores:
+# narrow it with ARGS, e.g. make bench-optimizers ARGS="--seeds 3 --cases marble-bunny".
 bench-optimizers: build
 	python3 tools/bench_optimizers.py $(ARGS)
 

@@ -39,7 +39,7 @@ def main():
         axes[r][4].set_xlabel(f"{float(row['lambertian_error']):.2e}", fontsize=8)
     fig.tight_layout()
     path = os.path.join(out, "relight.png")
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=60)
     print(f"wrote {path}")
 
 
