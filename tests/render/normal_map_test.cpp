@@ -5,6 +5,7 @@
 
 #include "matfit/core/error.h"
 #include "matfit/core/image.h"
+#include "matfit/render/irradiance.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
 #include "test_util.h"
@@ -113,6 +114,15 @@ TEST(NormalMap, PixelsFacingAwayAreLeftOutAndCounted) {
     EXPECT_NEAR(m.corner.x, -1, 1e-12);
     EXPECT_NEAR(m.corner.y, 1, 1e-12);
     EXPECT_NEAR(m.step_y.y, -0.5, 1e-12);
+}
+
+TEST(NormalMap, TheTranslucentModelRefusesIt) {
+    const auto dir = testing::temp_dir();
+    write_sphere_map(dir, 16);
+    const Scene map = parse_scene(scene_text(16, R"({"type": "normal_map", "normals": "normals.exr", "mask": "mask.exr"})"), "map.json", dir.string());
+    const RayScene rays(map);
+    const std::string msg = testing::message_of<InputError>([&] { sample_irradiance_points(map, rays, 0.1, 1000000); });
+    EXPECT_NE(msg.find("normals.exr: a normal_map shape has no volume"), std::string::npos) << msg;
 }
 
 struct BadMap {
