@@ -31,8 +31,9 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 add_library(matfit_warnings INTERFACE)
 target_compile_options(matfit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
 
+# Sanitizer builds (.ci/run, docs/reliability.md): any report fails the test that caused it.
 if(MATFIT_SANITIZE)
-  add_compile_options(-fsanitize=${MATFIT_SANITIZE} -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=${MATFIT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${MATFIT_SANITIZE})
 endif()
 

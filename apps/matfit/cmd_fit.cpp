@@ -10,7 +10,9 @@
 #include <sstream>
 #include <tuple>
 
+#include "checkpoint.h"
 #include "commands.h"
+#include "interrupt.h"
 #include "search.h"
 #include "matfit/core/error.h"
 #include "matfit/core/file_util.h"
@@ -92,7 +94,22 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     std::vector<std::uint8_t> mask;
     if (!args.mask.empty()) mask = read_mask(args.mask, scene.camera.width, scene.camera.height);
 
+    // An OUTDIR that holds a fit is continued (--resume) or overwritten (--force), never silently.
+    const std::filesystem::path out(args.outdir);
+    std::optional<Checkpoint> resumed;
+    if (args.resume) {
+        resumed = read_checkpoint(args.outdir);
+    } else if (!args.force && (std::filesystem::exists(out / "result.json") || std::filesystem::exists(out / kCheckpointFile))) {
+        throw InputError(args.outdir + ": holds a fit already (" +
+                         (std::filesystem::exists(out / "result.json") ? "result.json" : kCheckpointFile) +
+                         "); matfit fit --resume " + args.outdir + " continues it, --force starts over");
+    }
     std::filesystem::create_directories(args.outdir);
+    Checkpoint checkpoint;
+    checkpoint.args = args.argv;
+    checkpoint.cwd = std::filesystem::current_path().string();
+    if (!resumed) write_checkpoint(args.outdir, checkpoint);  // resumable from the start (methods without generations)
+    const InterruptGuard interrupt;
     const auto t0 = std::chrono::steady_clock::now();
     const RayScene rays(scene);
     const std::vector<std::uint32_t> visible = visible_pixels(scene, rays);
@@ -115,7 +132,13 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     const ShadingCache cache(scene, rays, pixels, model_tag, render_options);
     ImageObjective objective(cache, space, target);
     const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const optim::TracedObjective traced(objective);  // every optimiser evaluates through it (trace.csv)
+    optim::TracedObjective traced(objective);  // every optimiser evaluates through it (trace.csv)
+    if (resumed && resumed->ga) {
+        traced.restore(resumed->trace, resumed->trace_evaluations, resumed->trace_seconds);
+        if (!args.quiet)
+            std::fprintf(stderr, "resuming %s at generation %d (%zu evaluations)\n", args.outdir.c_str(),
+                         resumed->ga->generation, resumed->trace_evaluations);
+    }
 
     const auto& params = space.parameters();
     const int total = args.ga.generations;
@@ -139,7 +162,19 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         if (args.progress_every > 0 && g.generation % args.progress_every == 0) write_progress(g);
         return true;
     };
-    SearchOutcome so = run_search(plan, objective, traced, space, cache, target, args.ga, args.init, args.quiet, callback);
+    SearchHooks hooks;
+    hooks.on_generation = callback;
+    hooks.stop = &InterruptGuard::requested();
+    hooks.resume = resumed && resumed->ga ? &*resumed->ga : nullptr;
+    hooks.checkpoint = [&](const optim::GaState& st) {
+        checkpoint.ga = st;
+        checkpoint.trace = traced.improvements();
+        checkpoint.trace_evaluations = traced.evaluations();
+        checkpoint.trace_seconds = traced.seconds();
+        write_checkpoint(args.outdir, checkpoint);
+    };
+    SearchOutcome so = run_search(plan, objective, traced, space, cache, target, args.ga, args.init, args.quiet, hooks);
+    const bool stopped = so.result.stop_reason == "interrupted";
     optim::GaResult& result = so.result;
     const auto& polish = so.polish;
     const auto& local = plan.local;
@@ -157,7 +192,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     const ShadingCache* final_cache = &cache;
     ImageObjective* final_objective = &objective;
     Json refinement;
-    if (space.model() == "dipole" && render_options.dipole.spacing_mm <= 0 && plan.local) {  // a plan with a local stage
+    if (space.model() == "dipole" && render_options.dipole.spacing_mm <= 0 && plan.local && !stopped) {  // a plan with a local stage
         const auto found = std::get<DipoleMaterial>(space.to_material(space.expand(result.best)));
         const double want_mm = dipole_spacing(found, 1.0, render_options.dipole);  // unit 1: millimetres
         const std::size_t n = result.best.size();
@@ -200,7 +235,6 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
     // Outputs.
     const std::vector<double> best = space.expand(result.best);
     const Material fitted = space.to_material(best);
-    const std::filesystem::path out(args.outdir);
     write_material((out / "material.json").string(), fitted);
     write_image((out / "best.png").string(), image_of(*final_cache, best));
     if (args.progress_every > 0 && !result.history.empty() && result.generations % args.progress_every != 0)
@@ -366,6 +400,13 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         std::printf("barely constrained by this image (see uncertainty in result.json): %s\n", loose.c_str());
     std::printf("wrote %s/{material.json,result.json,history.csv,trace.csv,best.png%s}\n", args.outdir.c_str(),
                 args.strip ? ",target.png,strip.png" : "");
+    if (stopped) {
+        std::fprintf(stderr, "matfit: interrupted (signal %d): wrote the best so far; matfit fit --resume %s continues\n",
+                     InterruptGuard::signal_number(), args.outdir.c_str());
+        return kInterruptedExit;
+    }
+    checkpoint.finished = true;
+    write_checkpoint(args.outdir, checkpoint);
     return 0;
 }
 

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <tuple>
 #include <variant>
@@ -25,6 +27,7 @@
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
 #include "distribute.h"
+#include "interrupt.h"
 #include "search.h"
 
 namespace matfit::app {
@@ -103,10 +106,36 @@ int run_study(const StudyArgs& args) {
     check_search(plan, space);
     const std::vector<double> truth = space.from_material(truth_m);
 
+    // OUTDIR/study-checkpoint.json: the settings and every finished fit's record, rewritten after
+    // each fit (single process) so that --resume runs only the fits that are missing.
+    const std::filesystem::path out(args.outdir);
+    const std::string ckpt_file = (out / "study-checkpoint.json").string();
+    std::map<std::size_t, std::string> done;  // job index -> record
+    if (args.resume) {
+        if (!std::filesystem::exists(ckpt_file))
+            throw InputError(ckpt_file + ": not found: nothing to resume (a study writes it after each fit)");
+        const Json c = parse_json_file(ckpt_file);
+        if (!c.is_object() || !c.contains("args") || !c.contains("records") || !c["records"].is_object())
+            throw InputError(ckpt_file + ": not a study checkpoint matfit wrote (start over with --force)");
+        if (c["args"] != Json(args.argv))
+            throw InputError(ckpt_file + ": the study there had other settings (" + c["args"].dump() +
+                             "); resume it with the same ones, or start over with --force");
+        for (const auto& [k, v] : c["records"].items()) done[std::stoul(k)] = v.get<std::string>();
+    } else if (!args.force && (std::filesystem::exists(ckpt_file) || std::filesystem::exists(out / "study.csv"))) {
+        throw InputError(args.outdir + ": holds a study already; add --resume to continue it (same settings) or --force to start over");
+    }
+    auto save_checkpoint = [&] {
+        Json c;
+        c["matfit_study_checkpoint"] = 1;
+        c["args"] = args.argv;
+        c["records"] = Json::object();
+        for (const auto& [k, rec] : done) c["records"][std::to_string(k)] = rec;
+        write_text_atomic(ckpt_file, c.dump(1) + "\n");
+    };
+
     const Scene scene = load_scene(args.scene);
     const RayScene rays(scene);
     std::filesystem::create_directories(args.outdir);
-    const std::filesystem::path out(args.outdir);
     RenderOptions render_options;
     apply_dipole_args(args.dipole, render_options);
     if (model == "dipole" && dist.rank() == 0) warn_open_meshes(scene);
@@ -170,18 +199,37 @@ int run_study(const StudyArgs& args) {
             << row.str();
         return rec.str();
     };
+    // SIGINT/SIGTERM (one process): the current fit ends, what is finished is written, exit 130.
+    std::optional<InterruptGuard> interrupt;
+    if (dist.size() == 1) interrupt.emplace();
     std::vector<std::pair<std::size_t, std::string>> mine;
     for (std::size_t j = 0; j < jobs.size(); ++j) {
         if (!dist.mine(j)) continue;
+        if (const auto it = done.find(j); it != done.end()) {
+            mine.emplace_back(j, it->second);  // finished before: not run again
+            continue;
+        }
+        if (interrupt && InterruptGuard::requested().load()) break;
         mine.emplace_back(j, run_job(jobs[j]));
         if (dist.size() == 1) {  // a single process writes study.csv after every fit: nothing lost
+            done[j] = mine.back().second;
+            save_checkpoint();
             std::string text = csv.str();
-            for (const auto& [k, rec] : mine) text += rec.substr(rec.find('\n') + 1);
+            for (const auto& [k, rec] : done) text += rec.substr(rec.find('\n') + 1);
             write_text_atomic((out / "study.csv").string(), text);
         }
     }
+    if (interrupt && InterruptGuard::requested().load() && done.size() < jobs.size()) {
+        std::fprintf(stderr, "matfit: interrupted (signal %d) after %zu of %zu fits: wrote %s/study.csv; matfit study "
+                     "... --resume continues\n", InterruptGuard::signal_number(), done.size(), jobs.size(), args.outdir.c_str());
+        return kInterruptedExit;
+    }
     const std::vector<std::string> records = dist.gather(mine, jobs.size());
     if (dist.rank() != 0) return 0;
+    if (dist.size() > 1) {
+        for (std::size_t j = 0; j < records.size(); ++j) done[j] = records[j];
+        save_checkpoint();
+    }
     for (const auto& rec : records) csv << rec.substr(rec.find('\n') + 1);
     write_text_atomic((out / "study.csv").string(), csv.str());
 

@@ -68,6 +68,9 @@ struct FitArgs {
     std::string target_encoding;         // integer targets: srgb (default) or linear
     bool keep_clipped = false;           // include the target's clipped pixels in the objective
     bool fit_exposure = false;           // search a global radiance scale too (parameter "exposure")
+    bool force = false;                  // overwrite an OUTDIR that holds a fit
+    bool resume = false;                 // continue the fit OUTDIR's checkpoint.json describes
+    std::vector<std::string> argv;       // the arguments after "fit", kept in the checkpoint
 };
 
 // What a fit found, for callers that report on it (the demo's Table 3).
@@ -94,6 +97,9 @@ struct StudyArgs {
     std::size_t max_evaluations = 0;
     int threads = 0;
     bool plot = false;                   // then tools/plot_study.py: figure1.png and .svg
+    bool resume = false;                 // skip the fits OUTDIR's study-checkpoint.json holds
+    bool force = false;                  // overwrite an OUTDIR that holds a study
+    std::vector<std::string> argv;       // the settings, kept in the checkpoint (resumable_args)
 };
 // Runs the sweeps, writes OUTDIR/study.csv and summary.csv; returns the exit code.
 int run_study(const StudyArgs& args);

@@ -6,6 +6,7 @@
 #include <string>
 #include <exception>
 
+#include "checkpoint.h"
 #include "commands.h"
 #include "matfit/core/error.h"
 #include "matfit/render/presets.h"
@@ -94,6 +95,10 @@ int main(int argc, char** argv) {
                    "objective evaluations for all stages together (0: auto 2000; ga its generations, then 1000 local)")
         ->capture_default_str();
     add_ga_options(fc, fit.ga);
+    fc->add_flag("--force", fit.force, "overwrite an OUTDIR that holds a fit (result.json or checkpoint.json)");
+    fc->add_flag("--resume-internal", fit.resume)->group("");  // set by `fit --resume OUTDIR` (checkpoint.h)
+    std::string resume_dir;  // only for --help: main() turns `fit --resume OUTDIR` into the saved command line
+    fc->add_option("--resume", resume_dir, "continue the interrupted fit in this OUTDIR: matfit fit --resume OUTDIR [-q]");
 
     app::StudyArgs study;
     auto* sc = app.add_subcommand("study", "the paper's GA study: sweep GA parameters, several fits each (study.csv, summary.csv)");
@@ -110,6 +115,8 @@ int main(int argc, char** argv) {
     sc->add_option("--init", study.init, "paper or random")->capture_default_str();
     sc->add_option("-o,--outdir", study.outdir, "output folder")->required();
     sc->add_option("--threads", study.threads, "worker threads (0 = all cores)")->capture_default_str();
+    sc->add_flag("--resume", study.resume, "continue the study in OUTDIR with the same settings: finished fits are not run again");
+    sc->add_flag("--force", study.force, "overwrite an OUTDIR that holds a study");
     sc->add_flag("--plot", study.plot, "then draw the paper's Figure 1 (figure1.png, .svg; needs python3-matplotlib)");
     add_dipole_options(sc, study.dipole);
     add_ga_options(sc, study.ga);
@@ -149,8 +156,24 @@ int main(int argc, char** argv) {
                      argv[1]);
         return 2;
     }
+    // `fit --resume OUTDIR` runs the command line its checkpoint saved.
+    std::vector<std::string> resumed;
+    std::vector<char*> resumed_argv;
+    try {
+        resumed = app::resume_command_line(argc, argv);
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "matfit: error: %s\n", e.what());
+        return 2;
+    }
+    if (!resumed.empty()) {
+        for (auto& a : resumed) resumed_argv.push_back(a.data());
+        argc = static_cast<int>(resumed_argv.size());
+        argv = resumed_argv.data();
+    }
     try {
         app.parse(argc, argv);
+        if (*fc) fit.argv = app::resumable_args(argc, argv);
+        if (*sc) study.argv = app::resumable_args(argc, argv);
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);
     } catch (const CLI::CallForAllHelp& e) {

@@ -10,6 +10,7 @@
 #include "matfit/fit/objective.h"
 #include "matfit/optim/ga.h"
 #include "matfit/optim/local.h"
+#include "matfit/optim/trace.h"
 
 namespace matfit::app {
 
@@ -35,11 +36,21 @@ struct SearchOutcome {
     int evolution_runs = 0;
 };
 
+// What a caller may attach to a search: the GA's per-generation callback and checkpoints, a
+// state to resume the GA from, and a stop flag (set by a signal handler) that ends the search at
+// the next safe point with the best so far (stop_reason "interrupted", later stages skipped).
+struct SearchHooks {
+    std::function<bool(const optim::GaGeneration&)> on_generation;
+    optim::GaCheckpoint checkpoint;
+    const optim::GaState* resume = nullptr;
+    const std::atomic<bool>* stop = nullptr;
+};
+
 // Runs the plan; `traced` wraps `objective` (every stage evaluates through it). `init` is
-// "paper" or "random"; `callback` sees the GA's generations.
-SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, const optim::Objective& traced,
+// "paper" or "random".
+SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, const optim::TracedObjective& traced,
                          const ParameterSpace& space, const ShadingCache& cache, const Target& target,
                          const optim::GaOptions& ga_options, const std::string& init, bool quiet,
-                         const std::function<bool(const optim::GaGeneration&)>& callback);
+                         const SearchHooks& hooks = {});
 
 }  // namespace matfit::app

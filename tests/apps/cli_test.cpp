@@ -4,6 +4,8 @@
 
 #include <sys/wait.h>
 
+#include <csignal>
+
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -498,6 +500,178 @@ TEST_F(Cli, PhongFittedToOneRealPhotoPredictsTheOthersBetterThanLambertian) {
         EXPECT_LT(e_phong, e_lambert) << name;
         EXPECT_LT(e_phong, 5e-4) << name;  // about 2% of the ball's mean display value, RMS
     }
+}
+
+// --- Interruption and resumption (docs/reliability.md) ---
+
+// Starts `matfit ARGS` in the background (output to `log`); returns its pid.
+pid_t spawn(const std::string& args, const std::filesystem::path& log) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const std::string cmd = "exec " + std::string(MATFIT_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+        execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    return pid;
+}
+
+int wait_exit(pid_t pid) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// Waits (up to a minute) until OUTDIR's checkpoint has reached `generation`.
+bool wait_for_generation(const std::filesystem::path& outdir, int generation) {
+    for (int i = 0; i < 6000; ++i) {
+        const std::string text = read(outdir / "checkpoint.json");  // renamed into place: always whole
+        if (!text.empty()) {
+            const Json j = Json::parse(text);
+            if (j.contains("ga") && j["ga"]["generation"].get<int>() >= generation) return true;
+        }
+        usleep(10000);
+    }
+    return false;
+}
+
+// What must match between an interrupted-and-resumed fit and one never stopped: everything but
+// the timings and the memory.
+Json comparable(const std::filesystem::path& outdir) {
+    Json r = Json::parse(read(outdir / "result.json"));
+    for (const char* k : {"seconds", "setup_seconds", "peak_rss_mib"}) r.erase(k);
+    r["optimizer"].erase("local");  // holds seconds; its other fields are checked below
+    return r;
+}
+
+std::string without_column(const std::string& csv, std::size_t column) {
+    std::stringstream in(csv), out;
+    for (std::string line; std::getline(in, line);) {
+        std::stringstream cells(line);
+        std::size_t c = 0;
+        for (std::string cell; std::getline(cells, cell, ','); ++c)
+            if (c != column) out << cell << ',';
+        out << '\n';
+    }
+    return out.str();
+}
+
+class CliResume : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir = testing::temp_dir();
+        scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json";
+        target = (dir / "t.exr").string();
+        ASSERT_EQ(run("render " + scene + " --material '" + kBunnyPhong + "' -o " + target).code, 0);
+        args = scene + " " + target + " --optimizer ga+bobyqa --generations 300 --progress-every 0 -q";
+        const CliRun r = run("fit " + args + " -o " + (dir / "full").string());
+        ASSERT_EQ(r.code, 0) << r.out;
+    }
+    void expect_same_as_full(const std::filesystem::path& outdir) {
+        EXPECT_EQ(comparable(outdir), comparable(dir / "full"));
+        EXPECT_EQ(read(outdir / "material.json"), read(dir / "full" / "material.json"));
+        EXPECT_EQ(without_column(read(outdir / "trace.csv"), 1), without_column(read(dir / "full" / "trace.csv"), 1));
+        EXPECT_EQ(without_column(read(outdir / "history.csv"), 2), without_column(read(dir / "full" / "history.csv"), 2));
+    }
+    std::filesystem::path dir;
+    std::string scene, target, args;
+};
+
+// SIGINT or SIGTERM: the generation ends, every output is written with the best so far, exit
+// 130; `fit --resume` then ends exactly as the fit that was never stopped.
+TEST_F(CliResume, SignalledFitWritesTheBestSoFarAndResumesToTheSameResult) {
+    for (int sig : {SIGINT, SIGTERM}) {
+        const auto out = dir / ("part" + std::to_string(sig));
+        const pid_t pid = spawn("fit " + args + " -o " + out.string(), dir / "part.log");
+        ASSERT_TRUE(wait_for_generation(out, 5));
+        kill(pid, sig);
+        EXPECT_EQ(wait_exit(pid), 130) << read(dir / "part.log");
+        EXPECT_NE(read(dir / "part.log").find("matfit fit --resume"), std::string::npos) << read(dir / "part.log");
+        const Json part = Json::parse(read(out / "result.json"));
+        EXPECT_EQ(part["stop_reason"], "interrupted");
+        EXPECT_LT(part["generations"].get<int>(), 300);
+        for (const char* f : {"material.json", "history.csv", "trace.csv", "best.png"}) EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+        // Not overwritten by accident; continued on request.
+        const CliRun again = run("fit " + args + " -o " + out.string());
+        EXPECT_EQ(again.code, 2);
+        EXPECT_NE(again.out.find("holds a fit already (result.json); matfit fit --resume"), std::string::npos) << again.out;
+        const CliRun resumed = run("fit --resume " + out.string());
+        ASSERT_EQ(resumed.code, 0) << resumed.out;
+        expect_same_as_full(out);
+        const CliRun done = run("fit --resume " + out.string());
+        EXPECT_EQ(done.code, 0);
+        EXPECT_NE(done.out.find("the fit finished"), std::string::npos) << done.out;
+    }
+}
+
+// SIGKILL leaves no chance to write anything: the last generation's checkpoint is what remains,
+// and resuming from it still ends exactly as the uninterrupted fit.
+TEST_F(CliResume, KilledFitResumesFromItsLastCheckpoint) {
+    const auto out = dir / "killed";
+    const pid_t pid = spawn("fit " + args + " -o " + out.string(), dir / "killed.log");
+    ASSERT_TRUE(wait_for_generation(out, 5));
+    kill(pid, SIGKILL);
+    EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
+    EXPECT_FALSE(std::filesystem::exists(out / "result.json"));
+    const CliRun resumed = run("fit --resume " + out.string() + " -q");
+    ASSERT_EQ(resumed.code, 0) << resumed.out;
+    expect_same_as_full(out);
+    // --force starts over: the same result again.
+    const CliRun forced = run("fit " + args + " -o " + out.string() + " --force");
+    ASSERT_EQ(forced.code, 0) << forced.out;
+    expect_same_as_full(out);
+}
+
+TEST_F(Cli, ResumeRefusesWhatItCannotContinue) {
+    const CliRun none = run("fit --resume " + (dir / "nothing").string());
+    EXPECT_EQ(none.code, 2);
+    EXPECT_NE(none.out.find("checkpoint.json: not found: nothing to resume"), std::string::npos) << none.out;
+    std::filesystem::create_directories(dir / "bad");
+    testing::write_file(dir / "bad" / "checkpoint.json", "{\"matfit_checkpoint\": 1, \"args\": [], \"cwd\": \"/\", \"finished\": false}");
+    const CliRun bad = run("fit --resume " + (dir / "bad").string());
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.out.find("missing 'trace'"), std::string::npos) << bad.out;
+    const CliRun extra = run("fit --resume " + (dir / "bad").string() + " --generations 5");
+    EXPECT_EQ(extra.code, 2);
+    EXPECT_NE(extra.out.find("a resumed fit takes its settings from the checkpoint"), std::string::npos) << extra.out;
+}
+
+// A study killed between fits resumes with the fits it finished: they are not run again, and the
+// rows are those of a study never stopped (seconds apart).
+TEST(CliStudyResume, KilledStudyResumesWithoutRerunningFinishedFits) {
+    const auto dir = testing::temp_dir();
+    const std::string scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json";
+    const std::string truth = testing::write_file(dir / "truth.json", kBunnyPhong);
+    const std::string settings = "study " + scene + " --truth " + truth + " --sweep mutation=0.2,0.5 --repeats 2 --generations 60";
+    ASSERT_EQ(run(settings + " -o " + (dir / "full").string()).code, 0);
+    const auto out = dir / "part";
+    const pid_t pid = spawn(settings + " -o " + out.string(), dir / "part.log");
+    bool one_done = false;
+    for (int i = 0; i < 6000 && !one_done; ++i, usleep(10000)) {
+        const std::string text = read(out / "study-checkpoint.json");
+        one_done = !text.empty() && Json::parse(text)["records"].size() >= 1;
+    }
+    ASSERT_TRUE(one_done);
+    kill(pid, SIGKILL);
+    wait_exit(pid);
+    const std::size_t finished = Json::parse(read(out / "study-checkpoint.json"))["records"].size();
+    ASSERT_LT(finished, 4u) << "the study ended before it could be killed";
+    const CliRun refused = run(settings + " -o " + out.string());
+    EXPECT_EQ(refused.code, 2);
+    EXPECT_NE(refused.out.find("holds a study already; add --resume"), std::string::npos) << refused.out;
+    const CliRun other = run(settings + " --seed 9 -o " + out.string() + " --resume");
+    EXPECT_EQ(other.code, 2);
+    EXPECT_NE(other.out.find("the study there had other settings"), std::string::npos) << other.out;
+    const std::string before = read(out / "study.csv");
+    const CliRun resumed = run(settings + " -o " + out.string() + " --resume");
+    ASSERT_EQ(resumed.code, 0) << resumed.out;
+    const std::string full = read(dir / "full" / "study.csv"), part = read(out / "study.csv");
+    const std::size_t seconds = 4 + 5 + 3;  // sweep,value,repeat,seed, 5 percent errors, mean, error, evaluations
+    EXPECT_EQ(without_column(part, seconds), without_column(full, seconds));
+    // The finished fits' rows were kept as they were (their seconds included): not run again.
+    std::stringstream kept(before);
+    std::string line;
+    std::getline(kept, line);  // header
+    for (std::size_t k = 0; k < finished && std::getline(kept, line); ++k) EXPECT_NE(part.find(line), std::string::npos) << line;
 }
 
 }  // namespace matfit

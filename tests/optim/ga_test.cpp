@@ -160,4 +160,50 @@ TEST(GaOptions, ValidateNamesTheFieldAndTheBound) {
     EXPECT_THROW(run_ga(f, box(1, 0, 1), {}, o), std::invalid_argument);
 }
 
+// A run resumed from the state its checkpoint saw after any generation ends exactly as the run
+// that was never stopped: same best, error, evaluations and history (the random streams are
+// keyed by generation, so no generator state is saved).
+TEST(Ga, ResumedFromAnyCheckpointEndsAsTheUninterruptedRun) {
+    const Sphere f({0.3, -0.2, 0.7, 0.1});
+    GaOptions o;
+    o.population = 12;
+    o.generations = 15;
+    o.seed = 5;
+    std::vector<GaState> states;
+    const GaResult full = run_ga(f, box(4, -1, 1), {}, o, {}, [&](const GaState& s) { states.push_back(s); });
+    ASSERT_EQ(states.size(), 16u);  // the initial population and each generation
+    for (int k : {0, 1, 7, 14, 15}) {
+        const GaState& st = states[static_cast<std::size_t>(k)];
+        EXPECT_EQ(st.generation, k);
+        const GaResult r = run_ga(f, box(4, -1, 1), {}, o, {}, {}, &st);
+        EXPECT_EQ(r.best, full.best) << k;
+        EXPECT_EQ(r.best_error, full.best_error) << k;
+        EXPECT_EQ(r.evaluations, full.evaluations) << k;
+        EXPECT_EQ(r.generations, full.generations) << k;
+        ASSERT_EQ(r.history.size(), full.history.size()) << k;
+        for (std::size_t g = 0; g < r.history.size(); ++g) {
+            EXPECT_EQ(r.history[g].best, full.history[g].best) << k << " " << g;
+            EXPECT_EQ(r.history[g].mean_error, full.history[g].mean_error) << k << " " << g;
+        }
+    }
+    // A state from other options is refused, not silently continued.
+    GaOptions other = o;
+    other.population = 10;
+    EXPECT_THROW(run_ga(f, box(4, -1, 1), {}, other, {}, {}, &states[3]), std::invalid_argument);
+}
+
+// The callback's stop still leaves a checkpoint of the generation it ended.
+TEST(Ga, AStoppedRunCheckpointsItsLastGeneration) {
+    const Sphere f({0.3, -0.2});
+    GaOptions o;
+    o.population = 8;
+    o.generations = 20;
+    int last = -1;
+    const GaResult r = run_ga(f, box(2, -1, 1), {}, o, [](const GaGeneration& g) { return g.generation < 4; },
+                              [&](const GaState& s) { last = s.generation; });
+    EXPECT_EQ(r.stop_reason, "interrupted");
+    EXPECT_EQ(r.generations, 4);
+    EXPECT_EQ(last, 4);
+}
+
 }  // namespace matfit::optim

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 
 #include "matfit/optim/local.h"
@@ -61,6 +62,33 @@ TEST(LocalRefine, SameStartSameResult) {
     const LocalResult b = refine_local(Rosenbrock{}, box({-2, -2}, {2, 2}), {0, 0}, o);
     EXPECT_EQ(a.best, b.best);
     EXPECT_EQ(a.evaluations, b.evaluations);
+}
+
+// A stop asked for mid-run reaches the caller as the objective's own exception (NLopt would
+// report a generic failure), so the caller can keep the best point it saw.
+TEST(LocalRefine, AStopPassesThroughAsInterrupted) {
+    const Rosenbrock f;
+    std::atomic<bool> stop{false};
+    struct Counting final : Objective {
+        const Objective& inner;
+        std::atomic<bool>& stop;
+        mutable int calls = 0;
+        Counting(const Objective& i, std::atomic<bool>& s) : inner(i), stop(s) {}
+        double operator()(std::span<const double> x) const override {
+            if (++calls == 25) stop = true;
+            return inner(x);
+        }
+    } counting(f, stop);
+    const StoppableObjective stoppable(counting, stop);
+    for (LocalMethod m : {LocalMethod::bobyqa, LocalMethod::nelder_mead}) {
+        stop = false;
+        counting.calls = 0;
+        LocalOptions o;
+        o.method = m;
+        o.max_evaluations = 1000;
+        EXPECT_THROW(refine_local(stoppable, box({-2, -2}, {2, 2}), {-1.2, 1.0}, o), Interrupted);
+        EXPECT_EQ(counting.calls, 25);
+    }
 }
 
 TEST(LocalRefine, BadInputIsRefused) {

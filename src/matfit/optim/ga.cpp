@@ -83,7 +83,8 @@ GaGeneration summarise(const std::vector<Individual>& pop, int generation, std::
 }  // namespace
 
 GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::vector<double>& initial,
-                const GaOptions& options, const GaCallback& callback) {
+                const GaOptions& options, const GaCallback& callback, const GaCheckpoint& checkpoint,
+                const GaState* resume) {
     if (const std::string err = options.validate(); !err.empty()) throw std::invalid_argument(err);
     const std::size_t n = bounds.dimension();
     if (n == 0 || bounds.upper.size() != n) throw std::invalid_argument("bounds: expected matching, non-empty lower and upper");
@@ -91,49 +92,79 @@ GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::
         if (!(bounds.lower[j] <= bounds.upper[j])) throw std::invalid_argument("bounds: lower > upper for gene " + std::to_string(j));
     if (!initial.empty() && initial.size() != n) throw std::invalid_argument("initial: wrong number of genes");
 
+    const auto pop_size = static_cast<std::size_t>(options.population);
+    if (resume) {
+        bool ok = resume->genes.size() == pop_size && resume->errors.size() == pop_size && resume->generation >= 0 &&
+                  resume->generation <= options.generations &&
+                  resume->history.size() == static_cast<std::size_t>(resume->generation) + 1;
+        for (const auto& g : resume->genes) ok = ok && g.size() == n;
+        if (!ok) throw std::invalid_argument("resume: the state does not belong to a run with these options and bounds");
+    }
     using clock = std::chrono::steady_clock;
     const auto start = clock::now();
-    auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+    const double earlier = resume ? resume->seconds : 0.0;
+    auto elapsed = [&] { return earlier + std::chrono::duration<double>(clock::now() - start).count(); };
 
-    const auto pop_size = static_cast<std::size_t>(options.population);
     std::vector<Individual> pop(pop_size);
-    for (std::size_t i = 0; i < pop_size; ++i) {
-        if (!initial.empty()) {
-            pop[i].genes = initial;
-            for (std::size_t j = 0; j < n; ++j) pop[i].genes[j] = std::clamp(initial[j], bounds.lower[j], bounds.upper[j]);
-        } else {
-            Rng rng(options.seed, 0, i, 0x1417);
-            pop[i].genes.resize(n);
-            for (std::size_t j = 0; j < n; ++j) pop[i].genes[j] = rng.uniform(bounds.lower[j], bounds.upper[j]);
-        }
-    }
-    // A shared initial chromosome is evaluated once: identical individuals have identical errors.
-    std::size_t evaluations = 0;
-    if (!initial.empty()) {
-        const double e = objective(pop[0].genes);
-        for (auto& ind : pop) ind.error = std::isnan(e) ? std::numeric_limits<double>::infinity() : e;
-        evaluations = 1;
-    } else {
-        evaluate(objective, pop, 0);
-        evaluations = pop_size;
-    }
-    rank(pop);
-
     GaResult result;
-    auto record = [&](int generation) {
-        result.history.push_back(summarise(pop, generation, evaluations, elapsed()));
-        return callback ? callback(result.history.back()) : true;
+    std::size_t evaluations = 0;
+    int generation = 0;
+    auto save = [&] {
+        if (!checkpoint) return;
+        GaState st;
+        st.generation = generation;
+        st.evaluations = evaluations;
+        for (const auto& ind : pop) {
+            st.genes.push_back(ind.genes);
+            st.errors.push_back(ind.error);
+        }
+        st.history = result.history;
+        st.seconds = elapsed();
+        checkpoint(st);
+    };
+    auto record = [&](int gen) {
+        result.history.push_back(summarise(pop, gen, evaluations, elapsed()));
+        const bool go = callback ? callback(result.history.back()) : true;
+        save();
+        return go;
     };
     result.stop_reason = "generations";
-    bool go_on = record(0);
-    if (!go_on) result.stop_reason = "interrupted";
+    bool go_on = true;
+    if (resume) {
+        for (std::size_t i = 0; i < pop_size; ++i) pop[i] = {resume->genes[i], resume->errors[i]};
+        evaluations = resume->evaluations;
+        generation = resume->generation;
+        result.history = resume->history;
+    } else {
+        for (std::size_t i = 0; i < pop_size; ++i) {
+            if (!initial.empty()) {
+                pop[i].genes = initial;
+                for (std::size_t j = 0; j < n; ++j) pop[i].genes[j] = std::clamp(initial[j], bounds.lower[j], bounds.upper[j]);
+            } else {
+                Rng rng(options.seed, 0, i, 0x1417);
+                pop[i].genes.resize(n);
+                for (std::size_t j = 0; j < n; ++j) pop[i].genes[j] = rng.uniform(bounds.lower[j], bounds.upper[j]);
+            }
+        }
+        // A shared initial chromosome is evaluated once: identical individuals have identical errors.
+        if (!initial.empty()) {
+            const double e = objective(pop[0].genes);
+            for (auto& ind : pop) ind.error = std::isnan(e) ? std::numeric_limits<double>::infinity() : e;
+            evaluations = 1;
+        } else {
+            evaluate(objective, pop, 0);
+            evaluations = pop_size;
+        }
+        rank(pop);
+        go_on = record(0);
+        if (!go_on) result.stop_reason = "interrupted";
+    }
 
     // Replaced per generation: round(replacement * P), at most P - 1 so the best survives.
     const std::size_t replaced = std::min<std::size_t>(
         pop_size - 1, static_cast<std::size_t>(std::llround(options.replacement * static_cast<double>(pop_size))));
     const std::size_t survivors = pop_size - replaced;
 
-    int generation = 0;
     while (go_on && generation < options.generations) {
         if (options.target_error > 0 && pop.front().error <= options.target_error) { result.stop_reason = "target_error"; break; }
         if (options.time_limit_s > 0 && elapsed() >= options.time_limit_s) { result.stop_reason = "time_limit"; break; }

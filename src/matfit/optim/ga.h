@@ -60,11 +60,26 @@ struct GaResult {
 // Called after each generation (the initial one included); returning false stops the run.
 using GaCallback = std::function<bool(const GaGeneration&)>;
 
+// The whole state of a run after a generation: enough to continue it exactly. No generator state
+// is needed: every draw comes from a stream keyed by (seed, generation, individual).
+struct GaState {
+    int generation = 0;                      // generations completed after the initial one
+    std::size_t evaluations = 0;
+    std::vector<std::vector<double>> genes;  // the population in rank order (best first)
+    std::vector<double> errors;              // theirs (+inf for a failed evaluation)
+    std::vector<GaGeneration> history;
+    double seconds = 0;                      // run time so far (the time limit counts it)
+};
+// Called after each generation's callback with the state to resume from.
+using GaCheckpoint = std::function<void(const GaState&)>;
+
 // `initial`: one chromosome every individual starts from (the paper's Table 2), or empty for a
-// uniform random population within the bounds. Throws std::invalid_argument on invalid options
-// or bounds.
+// uniform random population within the bounds. `resume`: a state a checkpoint of a run with the
+// same objective, bounds and options saw; the run continues from it and ends as the run it came
+// from would have. Throws std::invalid_argument on invalid options, bounds or state.
 GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::vector<double>& initial,
-                const GaOptions& options, const GaCallback& callback = {});
+                const GaOptions& options, const GaCallback& callback = {}, const GaCheckpoint& checkpoint = {},
+                const GaState* resume = nullptr);
 
 // The operators, exposed for tests.
 // Genes [0, cut) from a, [cut, n) from b.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 
@@ -29,6 +30,7 @@ struct Scaled {
     double best = std::numeric_limits<double>::infinity();
     std::vector<double> best_x;
     double first = std::numeric_limits<double>::quiet_NaN();  // NLopt's first call is the start
+    std::exception_ptr error;  // what the objective threw (NLopt reports only "forced stop")
 };
 
 double scaled_objective(unsigned n, const double* u, double* grad, void* data) {
@@ -36,7 +38,13 @@ double scaled_objective(unsigned n, const double* u, double* grad, void* data) {
     auto* s = static_cast<Scaled*>(data);
     for (unsigned j = 0; j < n; ++j)
         s->x[j] = s->bounds->lower[j] + std::clamp(u[j], 0.0, 1.0) * (s->bounds->upper[j] - s->bounds->lower[j]);
-    double e = (*s->objective)(s->x);
+    double e = 0;
+    try {
+        e = (*s->objective)(s->x);
+    } catch (...) {
+        s->error = std::current_exception();
+        throw;  // NLopt's C++ wrapper stops the run (forced stop)
+    }
     if (!std::isfinite(e)) e = std::numeric_limits<double>::max();
     if (s->evaluations++ == 0) s->first = e;
     if (e < s->best) {
@@ -58,7 +66,8 @@ LocalResult refine_local(const Objective& objective, const BoxBounds& bounds, co
         throw std::invalid_argument("refine_local: initial_step must be in (0, 1]");
     const auto t0 = std::chrono::steady_clock::now();
 
-    Scaled s{&objective, &bounds, std::vector<double>(n), 0, std::numeric_limits<double>::infinity(), {}};
+    Scaled s{&objective, &bounds, std::vector<double>(n), 0, std::numeric_limits<double>::infinity(), {},
+             std::numeric_limits<double>::quiet_NaN(), nullptr};
     std::vector<double> u(n), step(n);
     for (std::size_t j = 0; j < n; ++j) {
         const double w = bounds.upper[j] - bounds.lower[j];
@@ -80,11 +89,20 @@ LocalResult refine_local(const Objective& objective, const BoxBounds& bounds, co
     double minf = 0;
     result.stop_reason = "converged";
     try {
-        const nlopt::result r = opt.optimize(u, minf);
+        nlopt::result r{};
+        try {
+            r = opt.optimize(u, minf);
+        } catch (...) {
+            // NLopt turns whatever the objective threw into its own failure: rethrow the original
+            // (Interrupted, an input error) instead.
+            if (s.error) std::rethrow_exception(s.error);
+            throw;
+        }
         if (r == nlopt::MAXEVAL_REACHED) result.stop_reason = "evaluations";
     } catch (const nlopt::roundoff_limited&) {
         result.stop_reason = "roundoff";  // the best point so far stands
     } catch (const std::invalid_argument& e) {
+        if (s.error) throw;
         throw std::invalid_argument(std::string("refine_local: NLopt refused the problem: ") + e.what());
     }
     result.start_error = s.first;

@@ -2,7 +2,9 @@
 // Nothing here knows about images or rendering.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
+#include <exception>
 #include <span>
 #include <string>
 #include <vector>
@@ -28,6 +30,31 @@ public:
     // evaluates its generations through this; the default runs the candidates concurrently, one
     // per worker. Results do not depend on the thread count.
     virtual void evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const;
+};
+
+// Thrown by an evaluation after a stop was asked for (StoppableObjective); the methods let it pass
+// (NLopt's callback included), so the caller can keep the best point seen so far.
+struct Interrupted : std::exception {
+    const char* what() const noexcept override { return "interrupted"; }
+};
+
+// `inner`, refusing to start an evaluation once `stop` is set (Interrupted): for methods that
+// have no gentler way to end early (pagmo's, NLopt's). `stop` may be set from a signal handler.
+class StoppableObjective final : public Objective {
+public:
+    StoppableObjective(const Objective& inner, const std::atomic<bool>& stop) : m_inner(inner), m_stop(stop) {}
+    double operator()(std::span<const double> x) const override {
+        if (m_stop.load()) throw Interrupted();
+        return m_inner(x);
+    }
+    void evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const override {
+        if (m_stop.load()) throw Interrupted();
+        m_inner.evaluate(xs, out);
+    }
+
+private:
+    const Objective& m_inner;
+    const std::atomic<bool>& m_stop;
 };
 
 }  // namespace matfit::optim

@@ -8,10 +8,22 @@ namespace matfit::optim {
 TracedObjective::TracedObjective(const Objective& inner) : m_inner(inner), m_t0(std::chrono::steady_clock::now()) {}
 
 void TracedObjective::record(std::size_t index, double error, std::span<const double> x) const {
-    Entry e{index + 1, std::chrono::duration<double>(std::chrono::steady_clock::now() - m_t0).count(), error,
-            std::vector<double>(x.begin(), x.end())};
     const std::lock_guard lock(m_mutex);
-    m_entries.push_back(std::move(e));
+    m_entries.push_back(Entry{index + 1, std::chrono::duration<double>(std::chrono::steady_clock::now() - m_t0).count(),
+                              error, std::vector<double>(x.begin(), x.end())});
+}
+
+double TracedObjective::seconds() const {
+    const std::lock_guard lock(m_mutex);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - m_t0).count();
+}
+
+void TracedObjective::restore(std::vector<Entry> improvements, std::size_t evaluations, double seconds) {
+    const std::lock_guard lock(m_mutex);
+    m_entries = std::move(improvements);
+    m_next = evaluations;
+    m_t0 = std::chrono::steady_clock::now() -
+           std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
 }
 
 double TracedObjective::operator()(std::span<const double> x) const {
@@ -28,15 +40,14 @@ void TracedObjective::evaluate(std::span<const std::vector<double>> xs, std::spa
 }
 
 std::vector<TracedObjective::Entry> TracedObjective::improvements() const {
-    std::vector<Entry> all;
-    {
-        const std::lock_guard lock(m_mutex);
-        all = m_entries;
-    }
-    std::sort(all.begin(), all.end(), [](const Entry& a, const Entry& b) { return a.evaluation < b.evaluation; });
+    const std::lock_guard lock(m_mutex);
+    std::sort(m_entries.begin(), m_entries.end(), [](const Entry& a, const Entry& b) { return a.evaluation < b.evaluation; });
     std::vector<Entry> out;
-    for (auto& e : all)
+    for (auto& e : m_entries)
         if (!std::isnan(e.error) && (out.empty() || e.error < out.back().error)) out.push_back(std::move(e));
+    // An entry beaten by an earlier one stays beaten whatever arrives later: keep only these, so
+    // that calling this after every generation (checkpoints) costs what is new, not the whole run.
+    m_entries = out;
     return out;
 }
 

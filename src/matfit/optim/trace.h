@@ -29,6 +29,9 @@ public:
     // The evaluations that improved on every earlier one, in evaluation order.
     std::vector<Entry> improvements() const;
     std::size_t evaluations() const { return m_next.load(); }
+    double seconds() const;  // since construction, or since the restored run's start
+    // Continues a trace a checkpoint saved: its improvements, its evaluation count and its time.
+    void restore(std::vector<Entry> improvements, std::size_t evaluations, double seconds);
 
 private:
     void record(std::size_t index, double error, std::span<const double> x) const;
