@@ -7,10 +7,12 @@
 #include <csignal>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
+#include "matfit/core/image.h"
 #include "matfit/core/json_reader.h"
 #include "test_util.h"
 
@@ -672,6 +674,107 @@ TEST(CliStudyResume, KilledStudyResumesWithoutRerunningFinishedFits) {
     std::string line;
     std::getline(kept, line);  // header
     for (std::size_t k = 0; k < finished && std::getline(kept, line); ++k) EXPECT_NE(part.find(line), std::string::npos) << line;
+}
+
+// Every kind of bad input the issue lists: exit 2 and one line naming the file, the field or line,
+// what was found and what was expected (docs/reliability.md lists them).
+TEST(CliBadInput, EveryKindOfBadInputGetsOneLineAndExitTwo) {
+    const auto dir = testing::temp_dir();
+    const std::string ok = kScene;
+    auto scene_file = [&](const std::string& name, const std::string& text) { return testing::write_file(dir / name, text); };
+    auto replaced = [&](std::string text, const std::string& from, const std::string& to) {
+        const auto at = text.find(from);
+        EXPECT_NE(at, std::string::npos) << from;
+        return text.replace(at, from.size(), to);
+    };
+    const std::string scene = scene_file("ok.json", ok);
+    const std::string phong = R"('{"model": "phong", "kd": [0.5, 0.4, 0.3], "ks": 0.3, "b_deg": 10}')";
+    ASSERT_EQ(run("render " + scene + " --material " + phong + " -o " + (dir / "t.exr").string()).code, 0);
+    ASSERT_EQ(run("render " + scene + " --material " + phong + " -o " + (dir / "t.png").string()).code, 0);
+    // Targets with a NaN, an infinite and a negative pixel.
+    for (const auto& [name, v] : {std::pair{"nan.exr", std::nan("")}, {"inf.exr", HUGE_VAL}, {"neg.exr", -0.5}}) {
+        Image img = read_image((dir / "t.exr").string());
+        img.pixels[3 * (20 * 48 + 24) + 1] = static_cast<float>(v);
+        write_image((dir / name).string(), img);
+    }
+    testing::write_file(dir / "garbage.ply", "this is not a mesh\n");
+    testing::write_file(dir / "flat.obj", "v 0 0 0\nv 1 1 1\nv 2 2 2\nf 1 2 3\n");
+    {
+        std::ifstream in(std::string(MATFIT_SOURCE_DIR) + "/scenes/diligent-ball/001.png", std::ios::binary);
+        std::string head(200, '\0');
+        in.read(head.data(), 200);
+        testing::write_file(dir / "cut.png", head);  // a truncated PNG
+    }
+    testing::write_file(dir / "fake.exr", "not an exr");
+    const std::string sphere = R"({"type": "sphere", "center": [0, 0, 0], "radius": 1})";
+    struct Case {
+        std::string args, expected;
+    };
+    const std::string out = " -o " + (dir / "out").string() + " --force -q";
+    const std::string target = " " + (dir / "t.exr").string();
+    const std::vector<Case> cases = {
+        {"render " + scene_file("m.json", "{\"camera\": {\"type\": \"perspective\",\n \"eye\": [0, 0 4]}}") + " --material " + phong +
+             " -o x.png",
+         "m.json: invalid JSON at line 2, column 15"},
+        {"render " + scene_file("u.json", replaced(ok, "\"radius\": 1", "\"radius\": 1, \"raduis\": 2")) + " --material " + phong +
+             " -o x.png",
+         "u.json: shapes[0]: unknown field 'raduis'"},
+        {"render " + scene_file("u2.json", replaced(ok, "\"fov_y_deg\"", "\"fov_deg\"")) + " --material " + phong + " -o x.png",
+         "u2.json: camera.fov_y_deg: missing required field (found 'fov_deg': did you mean 'fov_y_deg'?)"},
+        {"render " + scene_file("w.json", replaced(ok, "\"fov_y_deg\": 35", "\"fov_y_deg\": \"wide\"")) + " --material " + phong +
+             " -o x.png",
+         "w.json: camera.fov_y_deg: expected a number, found string"},
+        {"render " + scene_file("nomesh.json", replaced(ok, sphere, R"({"type": "mesh", "file": "none.ply"})")) + " --material " +
+             phong + " -o x.png",
+         "nomesh.json: shapes[0].file: mesh file not found"},
+        {"render " + scene_file("gm.json", replaced(ok, sphere, R"({"type": "mesh", "file": "garbage.ply"})")) + " --material " +
+             phong + " -o x.png",
+         "garbage.ply: cannot read mesh"},
+        {"render " + scene_file("flat.json", replaced(ok, sphere, R"({"type": "mesh", "file": "flat.obj"})")) + " --material " +
+             phong + " -o x.png",
+         "flat.obj: mesh has no non-degenerate triangles"},
+        {"render " + scene_file("in.json", replaced(ok, "\"position\": [3, 3, 4]", "\"position\": [0.1, 0.2, 0]")) + " --material " +
+             phong + " -o x.png",
+         "in.json: lights[0]: the point light at (0.100000, 0.200000, 0.000000) is inside shapes[0]"},
+        {"render " + scene_file("big.json", replaced(replaced(ok, "\"width\": 48", "\"width\": 16384"), "\"height\": 40", "\"height\": 16384")) +
+             " --material " + phong + " -o x.png",
+         "big.json: camera.width: 16384x16384 = 268435456 pixels, more than the limit of 67,108,864"},
+        {"fit " + scene + " " + (dir / "none.exr").string() + out, "none.exr: file not found"},
+        {"fit " + scene + " " + (dir / "cut.png").string() + out, "cut.png: cannot read image"},
+        {"fit " + scene + " " + (dir / "fake.exr").string() + out, "fake.exr: cannot read EXR"},
+        {"fit " + scene + " " + (dir / "t.txt").string() + out, "unsupported image type '.txt'"},
+        {"fit " + scene + " " + (dir / "nan.exr").string() + out, "nan.exr: pixel (24, 20)"},
+        {"fit " + scene + " " + (dir / "inf.exr").string() + out, "inf.exr: pixel (24, 20)"},
+        {"fit " + scene + " " + (dir / "neg.exr").string() + out, "neg.exr: pixel (24, 20)"},
+        {"fit " + scene_file("small.json", replaced(ok, "\"width\": 48", "\"width\": 40")) + target + out,
+         "t.exr: target is 48x40 but the camera is 40x40"},
+        {"fit " + scene_file("away.json", replaced(ok, "\"look_at\": [0, 0, 0]", "\"look_at\": [0, 0, 8]")) + target + out,
+         "away.json: the object covers no pixel of the camera"},
+        {"render " + scene + " --material '{\"model\": \"dipole\", \"preset\": \"marble\", \"sigma_s\": [0, 1, 1]}' -o x.png",
+         "--material: sigma_s: expected values > 0 (per mm)"},
+        {"render " + scene + " --material '{\"model\": \"dipole\", \"preset\": \"marble\", \"sigma_a\": [1, -1, 1]}' -o x.png",
+         "--material: sigma_a: expected values >= 0 (per mm)"},  // 0: a non-absorbing medium, valid
+        {"render " + scene + " --material '{\"model\": \"dipole\", \"preset\": \"marble\", \"eta\": 0.9}' -o x.png",
+         "--material: eta: expected a relative index of refraction in [1, 3]"},
+        {"render " + scene + " --material '{\"model\": \"dipole\", \"preset\": \"marble\", \"g\": -1}' -o x.png",
+         "--material: g: expected a mean cosine in (-1, 1)"},
+        {"render " + scene + " --material '{\"model\": \"phong\", \"kd\": [0.5, 0.4, 0.3], \"ks\": 0.3, \"b_deg\": 90}' -o x.png",
+         "--material: b_deg: expected the highlight angle in (0, 90) degrees"},
+        {"render " + scene + " --material '{\"model\": \"phong\", \"kd\": [0.5, 0.4, 0.3], \"ks\": 0.3, \"b_deg\": 0}' -o x.png",
+         "--material: b_deg: expected the highlight angle in (0, 90) degrees"},
+        {"fit " + scene + target + out + " --fix g=1 --model dipole", "--fix: g=1: expected a mean cosine in (-1, 1)"},
+        {"fit " + scene + target + out + " --fix sigma_s=0 --model dipole", "--fix: sigma_s_r=0: expected a scattering coefficient > 0"},
+        {"fit " + scene + target + out + " --replacement -0.1", "--replacement: -0.1: expected a probability in [0, 1]"},
+        {"fit " + scene + target + out + " --crossover 1.01", "--crossover: 1.01: expected a probability in [0, 1]"},
+        {"fit " + scene + target + out + " --population 1", "--population: 1: expected at least 2 individuals"},
+    };
+    for (const auto& c : cases) {
+        const CliRun r = run(c.args);
+        EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
+        EXPECT_NE(r.out.find(c.expected), std::string::npos) << c.args << "\n  expected: " << c.expected << "\n  got: " << r.out;
+        EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << c.args << "\n" << r.out;
+        EXPECT_EQ(r.out.rfind("matfit: error: ", 0), 0u) << r.out;
+    }
 }
 
 }  // namespace matfit

@@ -26,7 +26,7 @@ TEST(MaterialIo, ErrorsNameTheField) {
     EXPECT_EQ(msg, "--material: b_deg: expected the highlight angle in (0, 90) degrees");
     msg = testing::message_of<InputError>(
         [] { load_material(R"({"model": "phong", "kD": [0.7, 0.4, 0.2], "ks": 0.3, "b_deg": 5})"); });
-    EXPECT_EQ(msg, "--material: kd: missing required field");
+    EXPECT_EQ(msg, "--material: kd: missing required field (found 'kD': did you mean 'kd'?)");
     msg = testing::message_of<InputError>(
         [] { load_material(R"({"model": "phong", "kd": [0.7, 0.4, 0.2], "kD": 1, "ks": 0.3, "b_deg": 5})"); });
     EXPECT_EQ(msg, "--material: unknown field 'kD'; did you mean 'kd'?");

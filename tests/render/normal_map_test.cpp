@@ -125,6 +125,33 @@ TEST(NormalMap, TheTranslucentModelRefusesIt) {
     EXPECT_NE(msg.find("normals.exr: a normal_map shape has no volume"), std::string::npos) << msg;
 }
 
+// A point light inside a closed shape lights nothing the camera sees: refused, naming the light.
+TEST(LightsOutside, ALightInsideAShapeIsRefused) {
+    const std::string mesh = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/bunny_res2.ply";  // open at its base
+    auto scene_with = [&](const std::string& position, const std::string& shape) {
+        return parse_scene(R"({"camera": {"type": "perspective", "eye": [0, 0.1, 1], "look_at": [0, 0.1, 0], "fov_y_deg": 30, "width": 8, "height": 8},
+            "lights": [{"type": "directional", "direction": [0, 0, -1], "irradiance": [1, 1, 1]},
+                       {"type": "point", "position": )" + position + R"(, "intensity": [1, 1, 1]}],
+            "shapes": [)" + shape + "]}",
+                           "s.json", ".");
+    };
+    const std::string sphere = R"({"type": "sphere", "center": [0, 0.1, 0], "radius": 0.05})";
+    const std::string bunny = R"({"type": "mesh", "file": ")" + mesh + R"("})";
+    for (const auto& [pos, shape] : {std::pair{std::string("[0, 0.12, 0.01]"), sphere}, {std::string("[-0.017, 0.11, 0.0]"), bunny}}) {
+        const Scene s = scene_with(pos, shape);
+        const std::string msg = testing::message_of<InputError>([&] { RayScene r(s); });
+        EXPECT_NE(msg.find("s.json: lights[1]: the point light at"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("is inside shapes[0]"), std::string::npos) << msg;
+    }
+    // Outside: above, beside, and in the bunny's open base's plane below it.
+    for (const char* pos : {"[0, 0.5, 0.3]", "[0.3, 0.1, 0]", "[-0.02, 0.0, 0.0]"}) {
+        const Scene s = scene_with(pos, bunny);
+        EXPECT_NO_THROW(RayScene r(s)) << pos;
+        const Scene t = scene_with(pos, sphere);
+        EXPECT_NO_THROW(RayScene r(t)) << pos;
+    }
+}
+
 struct BadMap {
     std::string camera_type, shape, expected;
 };

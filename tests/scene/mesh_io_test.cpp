@@ -25,6 +25,15 @@ TEST(MeshIo, LoadsObjComputesNormalsAndCountsNoBoundaryOnAClosedMesh) {
         }
 }
 
+TEST(MeshIo, MeshesBeyondTheTriangleLimitAreRefusedWithTheFigure) {
+    const auto dir = testing::temp_dir();
+    const std::string file = testing::write_file(dir / "t.obj", kTetrahedron);
+    EXPECT_NO_THROW(load_mesh(file, {}, 4));
+    const std::string msg = testing::message_of<InputError>([&] { load_mesh(file, {}, 3); });
+    EXPECT_NE(msg.find("t.obj: 4 triangles would need about 0 MiB, more than the limit of 3 triangles; decimate the mesh"),
+              std::string::npos) << msg;
+}
+
 TEST(MeshIo, OpenMeshReportsBoundaryEdges) {
     const auto dir = testing::temp_dir();
     const TriangleMesh m = load_mesh(testing::write_file(dir / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), {});

@@ -82,7 +82,16 @@ void JsonObject::fail(const std::string& key, const std::string& what) const {
 bool JsonObject::has(const std::string& key) const { return m_json->contains(key); }
 
 const Json& JsonObject::raw(const std::string& key) {
-    if (!has(key)) fail(key, "missing required field");
+    if (!has(key)) {
+        // A misspelt field is the usual cause: name it.
+        std::string msg = "missing required field";
+        for (auto it = m_json->begin(); it != m_json->end(); ++it)
+            if (closest_match(it.key(), {key}) == key) {
+                msg += " (found '" + it.key() + "': did you mean '" + key + "'?)";
+                break;
+            }
+        fail(key, msg);
+    }
     m_read.insert(key);
     return (*m_json)[key];
 }

@@ -77,6 +77,43 @@ RayScene::RayScene(const Scene& scene) : m_impl(std::make_unique<Impl>()), m_sce
     }
     rtcCommitScene(m_impl->scene);
     m_impl->check("building the scene");
+    check_lights_outside();
+}
+
+int RayScene::enclosing_shape(const Vec3& p) const {
+    // A point inside a closed surface crosses it an odd number of times along any ray. Three
+    // fixed, skew directions must all say so: a stray parity from a hole in a scanned mesh or a
+    // grazing hit along one of them is not enough to call the point inside.
+    const Vec3 dirs[3] = {normalize(Vec3{0.5773, 0.5774, 0.5775}), normalize(Vec3{-0.7071, 0.1, 0.7}),
+                          normalize(Vec3{0.2, -0.95, -0.24})};
+    std::vector<int> odd(m_scene->shapes.size(), 0);
+    for (const Vec3& d : dirs) {
+        std::vector<int> crossings(m_scene->shapes.size(), 0);
+        Ray ray{p, d};
+        for (int k = 0; k < 10000; ++k) {
+            const auto hit = intersect(ray);
+            if (!hit) break;
+            ++crossings[static_cast<std::size_t>(hit->shape)];
+            ray.origin = offset_origin(*hit, d);
+        }
+        for (std::size_t s = 0; s < odd.size(); ++s) odd[s] += crossings[s] % 2;
+    }
+    for (std::size_t s = 0; s < odd.size(); ++s)
+        if (odd[s] == 3 && !std::holds_alternative<NormalMap>(m_scene->shapes[s])) return static_cast<int>(s);
+    return -1;
+}
+
+void RayScene::check_lights_outside() const {
+    for (std::size_t l = 0; l < m_scene->lights.size(); ++l) {
+        const auto* pl = std::get_if<PointLight>(&m_scene->lights[l]);
+        if (!pl) continue;
+        if (const int s = enclosing_shape(pl->position); s >= 0) {
+            const Vec3& q = pl->position;
+            throw InputError(m_scene->file + ": lights[" + std::to_string(l) + "]: the point light at (" + std::to_string(q.x) +
+                             ", " + std::to_string(q.y) + ", " + std::to_string(q.z) + ") is inside shapes[" +
+                             std::to_string(s) + "]: it would light only the inside; move it out");
+        }
+    }
 }
 
 RayScene::~RayScene() = default;

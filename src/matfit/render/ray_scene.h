@@ -24,6 +24,7 @@ struct SurfaceHit {
 
 class RayScene {
 public:
+    // Throws InputError when a point light is inside a closed shape (enclosing_shape).
     explicit RayScene(const Scene& scene);
     ~RayScene();
     RayScene(const RayScene&) = delete;
@@ -38,7 +39,11 @@ public:
     // Origin for a secondary ray leaving `hit` towards `dir` (pushed off the surface on that side).
     Vec3 offset_origin(const SurfaceHit& hit, const Vec3& dir) const;
 
+    // The shape that encloses `p` (odd crossings along three rays), or -1.
+    int enclosing_shape(const Vec3& p) const;
+
 private:
+    void check_lights_outside() const;
     std::optional<SurfaceHit> intersect_normal_map(int shape, const Ray& ray, double tmax) const;
 
     struct Impl;

@@ -56,7 +56,7 @@ static Vec3 rotate_xyz(const Vec3& p, const Vec3& deg) {
     return q;
 }
 
-TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf) {
+TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::size_t max_triangles) {
     if (!std::filesystem::exists(path)) throw_input_error(path, "", "mesh file not found");
     Assimp::Importer importer;
     // Drop points and lines; keep only triangles.
@@ -66,6 +66,15 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf) {
     if (!ai || (ai->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || ai->mNumMeshes == 0)
         throw_input_error(path, "", std::string("cannot read mesh: ") +
                                         (importer.GetErrorString()[0] ? importer.GetErrorString() : "no meshes in file"));
+
+    // Refused with the figure before the copies, the BVH and the irradiance points are built:
+    // about 150 bytes a triangle in matfit and Embree together.
+    std::size_t faces = 0;
+    for (unsigned m = 0; m < ai->mNumMeshes; ++m) faces += ai->mMeshes[m]->mNumFaces;
+    if (faces > max_triangles)
+        throw_input_error(path, "", std::to_string(faces) + " triangles would need about " + std::to_string(faces * 150 >> 20) +
+                                        " MiB, more than the limit of " + std::to_string(max_triangles) +
+                                        " triangles; decimate the mesh");
 
     TriangleMesh mesh;
     mesh.file = path;

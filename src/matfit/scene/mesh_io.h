@@ -16,7 +16,10 @@ struct MeshTransform {
 // Loads every triangle of the file, applies `xf` (scale, rotate, translate: p' = T R S p),
 // keeps the file's vertex normals or computes area-weighted smooth normals, drops degenerate
 // triangles, and counts boundary edges. Throws InputError naming the file.
-TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf);
+// Meshes of more than `max_triangles` (about 150 bytes each in matfit and Embree) are refused
+// with the figure.
+inline constexpr std::size_t kMaxTriangles = 20'000'000;
+TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::size_t max_triangles = kMaxTriangles);
 
 // Area-weighted vertex normals of an indexed mesh (zero-area triangles contribute nothing).
 std::vector<Vec3> smooth_vertex_normals(const std::vector<Vec3>& positions, const std::vector<std::uint32_t>& indices);

@@ -44,6 +44,13 @@ Camera parse_camera(JsonObject o) {
     constexpr int kMaxSide = 16384;
     if (cam.width < 1 || cam.width > kMaxSide) o.fail("width", "expected an integer in [1, 16384]");
     if (cam.height < 1 || cam.height > kMaxSide) o.fail("height", "expected an integer in [1, 16384]");
+    // The renders and the fit's per-pixel tables grow with the pixel count: refused with the
+    // figure (a float RGB image alone is 12 bytes a pixel) rather than run out of memory.
+    constexpr std::int64_t kMaxPixels = std::int64_t{1} << 26;  // 8192 x 8192
+    if (const std::int64_t n = std::int64_t{cam.width} * cam.height; n > kMaxPixels)
+        o.fail("width", std::to_string(cam.width) + "x" + std::to_string(cam.height) + " = " + std::to_string(n) +
+                            " pixels, more than the limit of 67,108,864 (8192x8192; one float image alone would take " +
+                            std::to_string(n * 12 >> 20) + " MiB)");
     const Vec3 fwd = cam.look_at - cam.eye;
     if (!(length(fwd) > 0)) o.fail("look_at", "must differ from eye");
     if (!(length(cross(normalize(fwd), cam.up)) > 1e-9)) o.fail("up", "must not be parallel to the viewing direction");
