@@ -31,14 +31,28 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 add_library(matfit_warnings INTERFACE)
 target_compile_options(matfit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
 
+option(MATFIT_FUZZ "Build the libFuzzer targets under fuzz/ (clang; adds fuzzer instrumentation, ASan and UBSan)" OFF)
+if(MATFIT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MATFIT_FUZZ needs clang (CC=clang CXX=clang++): libFuzzer is part of clang")
+  endif()
+  set(MATFIT_SANITIZE "address,undefined,fuzzer-no-link")
+endif()
+
 # Sanitizer builds (.ci/run, docs/reliability.md): any report fails the test that caused it.
 if(MATFIT_SANITIZE)
   add_compile_options(-fsanitize=${MATFIT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${MATFIT_SANITIZE})
+  if(MATFIT_SANITIZE MATCHES "thread")
+    add_compile_definitions(MATFIT_STD_THREADS)  # core/parallel.cpp: a backend TSan can see through
+  endif()
 endif()
 
 add_subdirectory(src/matfit)
 add_subdirectory(apps/matfit)
+if(MATFIT_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(MATFIT_BUILD_TESTS)
   enable_testing()

@@ -20,6 +20,7 @@ packages=(
   libeigen3-dev      # Eigen: SVD of the Fresnel table (translucent fit path)
   python3-matplotlib # tools/plot_study.py: the study's Figure 1 (matfit study --plot)
   libopenmpi-dev openmpi-bin  # OpenMPI: mpirun -np N matfit study spreads the fits over ranks
+  clang libclang-rt-14-dev    # libFuzzer targets (scripts/fuzz.sh, .ci/run; docs/reliability.md)
 )
 
 missing=()

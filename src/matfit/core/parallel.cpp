@@ -1,6 +1,11 @@
 #include "matfit/core/parallel.h"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
 
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
@@ -11,6 +16,33 @@ namespace matfit {
 
 void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, std::size_t grain) {
     if (n == 0) return;
+#ifdef MATFIT_STD_THREADS
+    // ThreadSanitizer builds: plain threads, whose creation and joining TSan sees. Debian's oneTBB
+    // is not instrumented, so TSan cannot see the ordering its scheduler provides and would report
+    // races that are not there; this backend keeps what the check is about (the workers' accesses
+    // to shared data) and the same disjoint-output contract.
+    const std::size_t g = grain ? grain : 1, chunks = (n + g - 1) / g;
+    const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(worker_threads()), chunks);
+    std::atomic<std::size_t> next{0};
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    auto work = [&] {
+        for (std::size_t c; (c = next.fetch_add(1)) < chunks;) {
+            try {
+                for (std::size_t i = c * g; i < std::min(n, (c + 1) * g); ++i) body(i);
+            } catch (...) {
+                const std::lock_guard lock(error_mutex);
+                if (!error) error = std::current_exception();
+            }
+        }
+    };
+    std::vector<std::thread> threads;
+    for (std::size_t t = 1; t < workers; ++t) threads.emplace_back(work);
+    work();
+    for (auto& t : threads) t.join();
+    if (error) std::rethrow_exception(error);
+    return;
+#endif
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain ? grain : 1),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang, ASan + UBSan) in build-fuzz/ and runs each for SECONDS
+# (default 60) from the seed corpus in fuzz/corpus/, after replaying every input that once
+# crashed (fuzz/regressions/). Any crash, sanitizer report or leak fails the run; libFuzzer leaves
+# the input in build-fuzz/artifacts/. Usage: scripts/fuzz.sh [SECONDS]   (docs/reliability.md)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+build=${FUZZ_BUILD:-build-fuzz}
+CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMATFIT_FUZZ=ON \
+  -DMATFIT_BUILD_TESTS=OFF -DMATFIT_BUILD_BENCHMARKS=OFF > "$build.configure.log"
+cmake --build "$build" -j"$(nproc)" --target fuzz_scene fuzz_material fuzz_image fuzz_mesh
+mkdir -p "$build/artifacts"
+for target in scene material image mesh; do
+  work="$build/corpus-$target"
+  rm -rf "$work" && mkdir -p "$work"
+  if compgen -G "fuzz/regressions/$target/*" > /dev/null; then
+    echo "fuzz: $target: replaying fuzz/regressions/$target"
+    "$build/fuzz_$target" fuzz/regressions/"$target"/*
+  fi
+  echo "fuzz: $target: ${seconds}s"
+  "$build/fuzz_$target" -max_total_time="$seconds" -rss_limit_mb=4096 -timeout=20 -print_final_stats=1 \
+    -artifact_prefix="$build/artifacts/$target-" "$work" "fuzz/corpus/$target" 2>&1 | tail -n 12
+  test "${PIPESTATUS[0]}" -eq 0
+done
+echo "fuzz: no crash in ${seconds}s per target"
