@@ -43,6 +43,13 @@ endif()
 if(MATFIT_SANITIZE)
   add_compile_options(-fsanitize=${MATFIT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${MATFIT_SANITIZE})
+  if(MATFIT_SANITIZE MATCHES "address")
+    # Under ASan Eigen stops trusting malloc's 16-byte alignment and frees through its own
+    # aligned allocator, while Debian's libpagmo (not instrumented) allocates its Eigen vectors with
+    # plain malloc: pagmo::cmaes's inline destructor would then free them the wrong way. Keep
+    # Eigen's normal (non-ASan) choice so both sides agree; the default build needs nothing.
+    add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
   if(MATFIT_SANITIZE MATCHES "thread")
     add_compile_definitions(MATFIT_STD_THREADS)  # core/parallel.cpp: a backend TSan can see through
   endif()

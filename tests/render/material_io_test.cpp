@@ -15,7 +15,8 @@ TEST(MaterialIo, InlineAndFileRoundTrip) {
     EXPECT_FALSE(p.ka.has_value());
     const auto dir = testing::temp_dir();
     write_material((dir / "m.json").string(), m);
-    const auto& q = std::get<PhongMaterial>(load_material((dir / "m.json").string()));
+    const Material back = load_material((dir / "m.json").string());  // (a reference into the temporary dangled: ASan)
+    const auto& q = std::get<PhongMaterial>(back);
     EXPECT_EQ(q.kd.r, p.kd.r);
     EXPECT_EQ(q.highlight_angle_deg, p.highlight_angle_deg);
 }
