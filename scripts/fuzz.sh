@@ -11,15 +11,16 @@ CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -D
   -DMATFIT_BUILD_TESTS=OFF -DMATFIT_BUILD_BENCHMARKS=OFF > "$build.configure.log"
 cmake --build "$build" -j"$(nproc)" --target fuzz_scene fuzz_material fuzz_image fuzz_mesh
 mkdir -p "$build/artifacts"
+export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0"
 for target in scene material image mesh; do
   work="$build/corpus-$target"
   rm -rf "$work" && mkdir -p "$work"
   if compgen -G "fuzz/regressions/$target/*" > /dev/null; then
     echo "fuzz: $target: replaying fuzz/regressions/$target"
-    "$build/fuzz_$target" fuzz/regressions/"$target"/*
+    "$build/fuzz/fuzz_$target" fuzz/regressions/"$target"/*
   fi
   echo "fuzz: $target: ${seconds}s"
-  "$build/fuzz_$target" -max_total_time="$seconds" -rss_limit_mb=4096 -timeout=20 -print_final_stats=1 \
+  "$build/fuzz/fuzz_$target" -max_total_time="$seconds" -rss_limit_mb=4096 -timeout=20 -print_final_stats=1 \
     -artifact_prefix="$build/artifacts/$target-" "$work" "fuzz/corpus/$target" 2>&1 | tail -n 12
   test "${PIPESTATUS[0]}" -eq 0
 done

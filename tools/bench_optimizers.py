@@ -63,7 +63,7 @@ def main():
             for budget in budgets:
                 for seed in range(1, (1 if local_only else a.seeds) + 1):
                     out = os.path.join(cdir, f"{method}_{budget}_{seed}")
-                    cmd = [exe, "fit", scene, target, "--model", model, "-o", out, "--truth", truth_path, "-q",
+                    cmd = [exe, "fit", scene, target, "--model", model, "-o", out, "--force", "--truth", truth_path, "-q",
                            "--progress-every", "0", "--optimizer", method, "--max-evaluations", str(budget),
                            "--seed", str(seed), "--generations", "100000"]
                     t0 = time.time()

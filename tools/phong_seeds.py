@@ -21,7 +21,7 @@ subprocess.run([exe, "render", scene, "--material", truth, "-o", target], check=
 errs, secs = {}, []
 for s in range(1, seeds + 1):
     out = os.path.join(work, f"seed{s}")
-    subprocess.run([exe, "fit", scene, target, "-o", out, "--truth", truth, "--seed", str(s), "-q",
+    subprocess.run([exe, "fit", scene, target, "-o", out, "--force", "--truth", truth, "--seed", str(s), "-q",
                     "--progress-every", "0"] + args, check=True, capture_output=True)
     r = json.load(open(os.path.join(out, "result.json")))
     secs.append(r["seconds"])

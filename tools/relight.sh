@@ -14,8 +14,8 @@ OUT=${3:-relight-out}
 PY=${MATFIT_PYTHON:-/usr/bin/python3}
 mkdir -p "$OUT"
 "$M" import-diligent "$FOLDER" --image "$TRAIN" -o "$OUT/scene-$TRAIN.json" > /dev/null
-"$M" fit "$OUT/scene-$TRAIN.json" "$FOLDER/$TRAIN.png" --target-encoding linear --quiet -o "$OUT/phong" | tail -n 3
-"$M" fit "$OUT/scene-$TRAIN.json" "$FOLDER/$TRAIN.png" --target-encoding linear --quiet --fix ks=0 -o "$OUT/lambertian" | tail -n 3
+"$M" fit "$OUT/scene-$TRAIN.json" "$FOLDER/$TRAIN.png" --target-encoding linear --quiet --force -o "$OUT/phong" | tail -n 3
+"$M" fit "$OUT/scene-$TRAIN.json" "$FOLDER/$TRAIN.png" --target-encoding linear --quiet --force --fix ks=0 -o "$OUT/lambertian" | tail -n 3
 error() { sed -n 's/^error \([^ ]*\) .*/\1/p'; }
 echo "photograph,phong_error,lambertian_error,clipped_pixels" > "$OUT/relight.csv"
 for photo in "$FOLDER"/*.png; do

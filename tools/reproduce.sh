@@ -20,18 +20,18 @@ python3 "$root/tools/table3.py" "$out/table3-phong/fit" "$out/table3-phong/truth
 python3 "$root/tools/table3.py" "$out/table3-marble/fit" "$out/table3-marble/truth.json" | tee "$out/table3-marble.md"
 
 log "Figure 2 strips"
-"$m" fit "$root/scenes/bunny/scene.json" "$out/table3-phong/target.exr" --optimizer ga --strip -q \
+"$m" fit "$root/scenes/bunny/scene.json" "$out/table3-phong/target.exr" --optimizer ga --strip -q --force \
     -o "$out/figure2-phong" > /dev/null
-"$m" fit "$root/scenes/bunny/translucent.json" "$out/table3-marble/target.exr" --model dipole --optimizer ga --strip -q \
+"$m" fit "$root/scenes/bunny/translucent.json" "$out/table3-marble/target.exr" --model dipole --optimizer ga --strip -q --force \
     -o "$out/figure2-marble" > /dev/null 2>&1
 
 log "Figure 1, Phong: replacement, crossover, mutation, population; 5 fits each, paper settings otherwise"
 "$m" study "$root/scenes/bunny/scene.json" --truth "$out/table3-phong/truth.json" \
     --sweep replacement=0.2,0.4,0.6,0.8,1 --sweep crossover=0.2,0.4,0.6,0.8,1 --sweep mutation=0.2,0.4,0.6,0.8,1 \
-    --sweep population=10,20,40,80 --repeats 5 --plot -o "$out/figure1-phong" | tee "$out/figure1-phong.txt"
+    --sweep population=10,20,40,80 --repeats 5 --plot --force -o "$out/figure1-phong" | tee "$out/figure1-phong.txt"
 
 log "Figure 1, marble: the same parameters, 3 values, 2 fits each"
 "$m" study "$root/scenes/bunny/translucent.json" --truth "$out/table3-marble/truth.json" \
     --sweep replacement=0.4,0.8,1 --sweep crossover=0.4,0.8,1 --sweep mutation=0.4,0.8,1 --sweep population=20,40,80 \
-    --repeats 2 --plot -o "$out/figure1-marble" 2>/dev/null | tee "$out/figure1-marble.txt"
+    --repeats 2 --plot --force -o "$out/figure1-marble" 2>/dev/null | tee "$out/figure1-marble.txt"
 log "done: $out"

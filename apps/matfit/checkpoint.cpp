@@ -48,6 +48,10 @@ struct Reader {
         if (!j.is_object() || !j.contains(key)) fail(std::string("missing '") + key + "'");
         return j.at(key);
     }
+    int integer(const Json& j, const char* what) const {
+        if (!j.is_number_integer()) fail(std::string("'") + what + "' is not an integer");
+        return j.get<int>();
+    }
     std::size_t count(const Json& j) const {
         if (!j.is_number_unsigned()) fail("expected a count, found " + j.dump());
         return j.get<std::size_t>();
@@ -108,18 +112,14 @@ Checkpoint read_checkpoint(const std::string& outdir) {
     if (j.contains("ga")) {
         const Json& s = j["ga"];
         optim::GaState g;
-        const Json& gen = r.at(s, "generation");
-        if (!gen.is_number_integer()) r.fail("'generation' is not an integer");
-        g.generation = gen.get<int>();
+        g.generation = r.integer(r.at(s, "generation"), "generation");
         g.evaluations = r.count(r.at(s, "evaluations"));
         g.seconds = r.number(r.at(s, "seconds"));
         for (const auto& genes : r.at(s, "genes")) g.genes.push_back(r.list(genes));
         g.errors = r.list(r.at(s, "errors"));
         for (const auto& h : r.at(s, "history")) {
             optim::GaGeneration x;
-            const Json& hg = r.at(h, "generation");
-            if (!hg.is_number_integer()) r.fail("a history 'generation' is not an integer");
-            x.generation = hg.get<int>();
+            x.generation = r.integer(r.at(h, "generation"), "generation");
             x.evaluations = r.count(r.at(h, "evaluations"));
             x.best_error = r.number(r.at(h, "best_error"));
             x.mean_error = r.number(r.at(h, "mean_error"));

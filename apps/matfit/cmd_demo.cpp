@@ -75,6 +75,7 @@ int render_and_fit(const DemoArgs& args, const std::filesystem::path& out, const
     fit.ga.seed = args.seed;
     fit.threads = args.threads;
     fit.quiet = true;
+    fit.force = true;  // the demo's own folder: each run replaces the last
     fit.optimizer = model == "dipole" ? "ga+bobyqa" : "ga";  // the paper's GA (then BOBYQA for Table 3)
     return run_fit(fit, outcome);
 }

@@ -173,7 +173,15 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         checkpoint.trace_seconds = traced.seconds();
         write_checkpoint(args.outdir, checkpoint);
     };
-    SearchOutcome so = run_search(plan, objective, traced, space, cache, target, args.ga, args.init, args.quiet, hooks);
+    SearchOutcome so = [&] {
+        try {
+            return run_search(plan, objective, traced, space, cache, target, args.ga, args.init, args.quiet, hooks);
+        } catch (const std::invalid_argument& e) {
+            if (!hooks.resume) throw;
+            throw InputError(args.outdir + "/" + kCheckpointFile + ": does not fit this run (" + e.what() +
+                             "); start over with --force");
+        }
+    }();
     const bool stopped = so.result.stop_reason == "interrupted";
     optim::GaResult& result = so.result;
     const auto& polish = so.polish;

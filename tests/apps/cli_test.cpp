@@ -632,6 +632,17 @@ TEST_F(Cli, ResumeRefusesWhatItCannotContinue) {
     const CliRun bad = run("fit --resume " + (dir / "bad").string());
     EXPECT_EQ(bad.code, 2);
     EXPECT_NE(bad.out.find("missing 'trace'"), std::string::npos) << bad.out;
+    // A checkpoint edited by hand (one individual fewer than the population) is refused too.
+    const std::string target = (dir / "t.exr").string();
+    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
+    ASSERT_EQ(run("fit " + scene + " " + target + " --optimizer ga --generations 5 -q -o " + (dir / "edited").string()).code, 0);
+    Json c = Json::parse(read(dir / "edited" / "checkpoint.json"));
+    c["finished"] = false;
+    c["ga"]["genes"].erase(c["ga"]["genes"].size() - 1);
+    testing::write_file(dir / "edited" / "checkpoint.json", c.dump());
+    const CliRun edited = run("fit --resume " + (dir / "edited").string());
+    EXPECT_EQ(edited.code, 2);
+    EXPECT_NE(edited.out.find("checkpoint.json: does not fit this run"), std::string::npos) << edited.out;
     const CliRun extra = run("fit --resume " + (dir / "bad").string() + " --generations 5");
     EXPECT_EQ(extra.code, 2);
     EXPECT_NE(extra.out.find("a resumed fit takes its settings from the checkpoint"), std::string::npos) << extra.out;

@@ -23,7 +23,6 @@ namespace matfit {
 namespace {
 
 constexpr int kM = FresnelBasis::kSize;
-constexpr int kCosines = FresnelBasis::kCosines;
 constexpr int kSingleFields = 4;  // s, s + s'_i, phase cosine, Ft(eta_j, cos theta_i) I_l(x_i) / I_l(x_o)
 
 // Single scattering kernels work on nodes padded to a multiple of 8 (the padding repeats the last
@@ -163,7 +162,7 @@ std::array<double, FresnelBasis::kSize> FresnelBasis::coefficients(double eta, b
 
 DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
                          int samples_per_pixel, const DipoleOptions& options, const DipoleCacheOptions& opt)
-    : m_scene(&scene), m_opt(opt), m_fresnel(opt.eta_min, opt.eta_max) {
+    : m_opt(opt), m_fresnel(opt.eta_min, opt.eta_max) {
     MATFIT_CHECK(opt.eta_min >= 1.0 && opt.eta_max >= opt.eta_min);
     MATFIT_CHECK(opt.radius_bins >= 8 && opt.radius_bins % 8 == 0 && opt.distance_nodes >= 1 && opt.eta_nodes >= 1);
     const double mm = scene.unit_mm, mm2 = mm * mm;

@@ -79,7 +79,6 @@ public:
 private:
     void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const;
 
-    const Scene* m_scene;
     DipoleCacheOptions m_opt;
     double m_spacing_mm = 0;
     std::size_t m_lights = 0;
