@@ -11,6 +11,13 @@ TEST(JsonReader, SyntaxErrorsGiveLineAndColumn) {
     EXPECT_NE(msg.find("s.json: invalid JSON at line 3, column 8"), std::string::npos) << msg;
 }
 
+// Found by fuzz_scene (fuzz/regressions/scene/number-overflow): nlohmann reports a number too large
+// for a double as out_of_range, not as a parse error; it escaped as an internal error.
+TEST(JsonReader, ANumberTooLargeIsAnInputError) {
+    const std::string msg = testing::message_of<InputError>([] { parse_json_text("{\"a\": 1e400}", "n.json"); });
+    EXPECT_NE(msg.find("n.json: invalid JSON: number overflow parsing '1e400'"), std::string::npos) << msg;
+}
+
 TEST(JsonReader, UnknownFieldsAreRejectedWithASuggestion) {
     const Json j = Json::parse(R"({"sigmaA": 1, "eta": 1.3})");
     JsonObject o(j, "m.json", "");

@@ -25,6 +25,12 @@ Json parse_json_text(const std::string& text, const std::string& file) {
         if (pos != std::string::npos) what = what.substr(pos);
         throw_input_error(file, "", "invalid JSON at line " + std::to_string(line) + ", column " + std::to_string(col) +
                                         ": " + what);
+    } catch (const Json::exception& e) {
+        // Not a syntax error but still the file's fault: a number too large for a double (found by
+        // fuzz_scene, fuzz/regressions/scene/number-overflow), invalid UTF-8 and the like.
+        std::string what = e.what();
+        if (const auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
+        throw_input_error(file, "", "invalid JSON: " + what);
     }
 }
 
