@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 #include <exception>
+#include <filesystem>
 
 #include "checkpoint.h"
 #include "commands.h"
@@ -204,6 +205,10 @@ int main(int argc, char** argv) {
         if (*ic) return app::run_import_diligent(import);
         if (*cc) return app::run_compare(compare);
     } catch (const InputError& e) {
+        std::fprintf(stderr, "matfit: error: %s\n", e.what());
+        return 2;
+    } catch (const std::filesystem::filesystem_error& e) {
+        // A path the user gave that cannot be used (no permission, a name too long, a full disk).
         std::fprintf(stderr, "matfit: error: %s\n", e.what());
         return 2;
     } catch (const InternalError& e) {

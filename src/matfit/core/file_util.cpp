@@ -35,4 +35,14 @@ void write_text_atomic(const std::string& path, const std::string& text) {
     commit_temp_file(tmp, path);
 }
 
+bool file_exists(const std::string& path) {
+    std::error_code ec;
+    return std::filesystem::exists(path, ec) && !ec;
+}
+
+bool is_folder(const std::string& path) {
+    std::error_code ec;
+    return std::filesystem::is_directory(path, ec) && !ec;
+}
+
 }  // namespace matfit

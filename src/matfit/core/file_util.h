@@ -12,4 +12,9 @@ std::string temp_path_for(const std::string& path);
 void commit_temp_file(const std::string& tmp, const std::string& path);
 void write_text_atomic(const std::string& path, const std::string& text);
 
+// Whether `path` names something that exists; never throws (a name too long or unreadable counts
+// as missing: std::filesystem::exists would throw, found by fuzz_material).
+bool file_exists(const std::string& path);
+bool is_folder(const std::string& path);
+
 }  // namespace matfit

@@ -227,7 +227,7 @@ bool is_linear_format(ImageFormat f) { return f == ImageFormat::exr || f == Imag
 
 Image read_image(const std::string& path) {
     const ImageFormat f = image_format_from_path(path);
-    if (!std::filesystem::exists(path)) throw_input_error(path, "", "file not found");
+    if (!file_exists(path)) throw_input_error(path, "", "file not found");
     switch (f) {
         case ImageFormat::exr: return read_exr(path);
         case ImageFormat::pfm: return read_pfm(path);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "matfit/core/error.h"
+#include "matfit/core/file_util.h"
 
 namespace matfit {
 
@@ -35,8 +36,8 @@ Json parse_json_text(const std::string& text, const std::string& file) {
 }
 
 Json parse_json_file(const std::string& path) {
-    if (!std::filesystem::exists(path)) throw_input_error(path, "", "file not found");
-    if (std::filesystem::is_directory(path)) throw_input_error(path, "", "is a directory, expected a JSON file");
+    if (!file_exists(path)) throw_input_error(path, "", "file not found");
+    if (is_folder(path)) throw_input_error(path, "", "is a directory, expected a JSON file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw_input_error(path, "", "cannot open file");
     std::stringstream ss;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "matfit/core/error.h"
+#include "matfit/core/file_util.h"
 #include "matfit/core/image.h"
 
 namespace matfit {
@@ -15,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::vector<std::string> read_lines(const fs::path& file) {
-    if (!fs::exists(file)) throw_input_error(file.string(), "", "not found (a DiLiGenT-style folder holds it)");
+    if (!file_exists(file)) throw_input_error(file.string(), "", "not found (a DiLiGenT-style folder holds it)");
     std::ifstream in(file);
     if (!in) throw_input_error(file.string(), "", "cannot open the file");
     std::vector<std::string> lines;
@@ -52,7 +53,7 @@ std::string relative_to(const fs::path& file, const std::string& dir) {
 
 DiligentImport import_diligent(const std::string& folder, const std::string& image, const std::string& scene_dir) {
     const fs::path dir(folder);
-    if (!fs::is_directory(dir)) throw InputError(folder + ": not a folder (expected a DiLiGenT-style folder)");
+    if (!is_folder(dir)) throw InputError(folder + ": not a folder (expected a DiLiGenT-style folder)");
     const auto names = read_lines(dir / "filenames.txt");
     const auto directions = read_lines(dir / "light_directions.txt");
     const auto intensities = read_lines(dir / "light_intensities.txt");
@@ -80,7 +81,7 @@ DiligentImport import_diligent(const std::string& folder, const std::string& ima
 
     const fs::path normals = dir / "Normal_gt.png", mask = dir / "mask.png", photo = dir / names[row];
     for (const fs::path& f : {normals, mask, photo})
-        if (!fs::exists(f)) throw InputError(f.string() + ": not found (a DiLiGenT-style folder holds it)");
+        if (!file_exists(f)) throw InputError(f.string() + ": not found (a DiLiGenT-style folder holds it)");
     const Image n = read_image(normals.string());
 
     DiligentImport out;

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "matfit/core/error.h"
+#include "matfit/core/file_util.h"
 
 namespace matfit {
 
@@ -57,7 +58,7 @@ static Vec3 rotate_xyz(const Vec3& p, const Vec3& deg) {
 }
 
 TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::size_t max_triangles) {
-    if (!std::filesystem::exists(path)) throw_input_error(path, "", "mesh file not found");
+    if (!file_exists(path)) throw_input_error(path, "", "mesh file not found");
     Assimp::Importer importer;
     // Drop points and lines; keep only triangles.
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "matfit/core/error.h"
+#include "matfit/core/file_util.h"
 #include "matfit/core/image.h"
 #include "matfit/core/json_reader.h"
 #include "matfit/scene/camera.h"
@@ -90,8 +91,8 @@ NormalMap parse_normal_map(JsonObject& o, const Camera& cam, const std::string& 
     map.file = resolve(o.string("normals"), base_dir);
     const std::string mask_file = o.has("mask") ? resolve(o.string("mask"), base_dir) : std::string();
     o.finish({"type", "normals", "mask", "encoding"});
-    if (!std::filesystem::exists(map.file)) o.fail("normals", "normal map not found: " + map.file);
-    if (!mask_file.empty() && !std::filesystem::exists(mask_file)) o.fail("mask", "mask not found: " + mask_file);
+    if (!file_exists(map.file)) o.fail("normals", "normal map not found: " + map.file);
+    if (!mask_file.empty() && !file_exists(mask_file)) o.fail("mask", "mask not found: " + mask_file);
     const Image img = read_image(map.file);
     if (img.width != cam.width || img.height != cam.height) {
         o.fail("normals", map.file + " is " + std::to_string(img.width) + "x" + std::to_string(img.height) +
@@ -153,7 +154,7 @@ Shape parse_shape(JsonObject o, const Camera& cam, const std::string& base_dir) 
             t.finish({"scale", "rotate_deg", "translate"});
         }
         o.finish({"type", "file", "transform"});
-        if (!std::filesystem::exists(file)) o.fail("file", "mesh file not found: " + file);
+        if (!file_exists(file)) o.fail("file", "mesh file not found: " + file);
         return load_mesh(file, xf);
     }
     o.fail("type", "unknown shape type '" + type + "' (expected 'mesh', 'sphere' or 'normal_map')");
@@ -206,7 +207,7 @@ Scene parse_scene(const std::string& json_text, const std::string& name, const s
 }
 
 Scene load_scene(const std::string& path) {
-    if (!std::filesystem::exists(path)) throw_input_error(path, "", "scene file not found");
+    if (!file_exists(path)) throw_input_error(path, "", "scene file not found");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw_input_error(path, "", "cannot open scene file");
     std::stringstream ss;
