@@ -52,6 +52,7 @@ if(MATFIT_SANITIZE)
   endif()
   if(MATFIT_SANITIZE MATCHES "thread")
     add_compile_definitions(MATFIT_STD_THREADS)  # core/parallel.cpp: a backend TSan can see through
+    add_compile_definitions(MATFIT_NO_TARGET_CLONES)  # core/fast_math.h: TSan and ifunc resolvers clash
   endif()
 endif()
 

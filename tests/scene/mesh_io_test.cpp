@@ -34,6 +34,20 @@ TEST(MeshIo, MeshesBeyondTheTriangleLimitAreRefusedWithTheFigure) {
               std::string::npos) << msg;
 }
 
+// Polygons become triangle fans (matfit's own: Assimp's triangulation aborts on some malformed
+// files, fuzz/regressions/mesh/assimp-triangulate-abort).
+TEST(MeshIo, PolygonsBecomeTriangleFans) {
+    const auto dir = testing::temp_dir();
+    const TriangleMesh m = load_mesh(testing::write_file(dir / "q.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0.5 1.5 0\nv 0 1 0\nf 1 2 3 4 5\n"), {});
+    ASSERT_EQ(m.triangle_count(), 3u);
+    double area = 0;
+    for (std::size_t t = 0; t < 3; ++t) {
+        const Vec3 &a = m.positions[m.indices[3 * t]], &b = m.positions[m.indices[3 * t + 1]], &c = m.positions[m.indices[3 * t + 2]];
+        area += 0.5 * length(cross(b - a, c - a));
+    }
+    EXPECT_NEAR(area, 1.25, 1e-12);  // the unit square and the triangle on top
+}
+
 TEST(MeshIo, OpenMeshReportsBoundaryEdges) {
     const auto dir = testing::temp_dir();
     const TriangleMesh m = load_mesh(testing::write_file(dir / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), {});

@@ -5,6 +5,15 @@
 #include <bit>
 #include <cstdint>
 
+// Compile a hot kernel for the baseline and for x86-64-v3 (AVX2 + FMA), the loader picking what
+// the CPU runs (GCC target_clones, through an ifunc resolver). ThreadSanitizer builds go without:
+// the instrumented resolver runs during relocation, before TSan's runtime, and crashes.
+#ifdef MATFIT_NO_TARGET_CLONES
+#define MATFIT_TARGET_CLONES
+#else
+#define MATFIT_TARGET_CLONES [[gnu::target_clones("arch=x86-64-v3", "default")]]
+#endif
+
 namespace matfit {
 
 // exp(x) for x in [-87, 88], relative error below 3e-7 (tested against std::exp); 0 below -87

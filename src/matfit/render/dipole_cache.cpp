@@ -34,7 +34,7 @@ constexpr std::size_t kMaxNodes = 72;  // 64 distance nodes, padded
 // Ft I_l(x_i) / I_l(x_o)), n nodes padded to n_pad. Straight-line float arithmetic: vectorised,
 // and compiled for the baseline and for x86-64-v3 (AVX2 + FMA), the loader picking what the CPU
 // runs (GCC target_clones), so the default build runs on any x86-64.
-[[gnu::target_clones("arch=x86-64-v3", "default")]]
+MATFIT_TARGET_CLONES
 void single_nodes(const float* n0, const float* n1, std::size_t n, std::size_t n_pad, float u, float t, float hg_a,
                   float hg_b, float hg_norm, float* sk, float* hk, float* gk, float* inv_dh) {
     for (std::size_t k = 0; k < n; ++k) {
@@ -59,7 +59,7 @@ void single_nodes(const float* n0, const float* n1, std::size_t n, std::size_t n
 // kappa^2, kappa = sigma_t (h_b - h_a); their Taylor series below |kappa| = 0.1 (truncation below
 // 1e-8). Nodes deeper than 40 mean free paths (exp < 5e-18) add nothing and are zeroed, not left
 // denormal (slow); where only one end of an interval is zeroed the interval holds < 5e-18 anyway.
-[[gnu::target_clones("arch=x86-64-v3", "default")]]
+MATFIT_TARGET_CLONES
 void single_integrals(const float* sk, const float* hk, const float* gk, const float* inv_dh, std::size_t n_pad,
                       const float* sigma_t, double* out) {
     for (int c = 0; c < 3; ++c) {
@@ -93,7 +93,7 @@ void single_integrals(const float* sk, const float* hk, const float* gk, const f
 // Multiple scattering with one chromaticity: sum_b k_c(r_b) sum_m f_m W_bm and sum_b k_c(r_b) A_b
 // for the three channels over bins [first, B) (first a multiple of 8), W laid out [B / 8][M][8], k as [3][B]; eight independent accumulators
 // per sum (vectorised without reassociating), cloned like the single-scattering kernels.
-[[gnu::target_clones("arch=x86-64-v3", "default")]]
+MATFIT_TARGET_CLONES
 void multiple_mono(const float* we, const float* wa, const float* f, const float* kc, std::size_t first, std::size_t B,
                    double* s_e, double* s_area) {
     float acc[3][8] = {}, acc_area[3][8] = {};

@@ -81,7 +81,7 @@ PhongTerms precompute_phong_terms(const Scene& scene, const RayScene& rays, std:
     return t;
 }
 
-[[gnu::target_clones("arch=x86-64-v3", "default")]]
+MATFIT_TARGET_CLONES
 void phong_shade_block(const PhongTerms& t, std::size_t begin, std::span<Rgb> out, const PhongMaterial& m,
                        double alpha, const Rgb& ambient) {
     const std::uint32_t j0 = t.specular_begin[begin], j1 = t.specular_begin[begin + out.size()];

@@ -60,18 +60,22 @@ static Vec3 rotate_xyz(const Vec3& p, const Vec3& deg) {
 TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::size_t max_triangles) {
     if (!file_exists(path)) throw_input_error(path, "", "mesh file not found");
     Assimp::Importer importer;
-    // Drop points and lines; keep only triangles.
-    importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-    const aiScene* ai = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                                    aiProcess_PreTransformVertices | aiProcess_SortByPType);
+    // Polygons are split into triangle fans below, not by aiProcess_Triangulate: Assimp 5.2.4's
+    // triangulation aborts the process (an ai_assert) on some malformed files (found by fuzz_mesh,
+    // fuzz/regressions/mesh/assimp-triangulate-abort). ValidateDataStructure turns broken imports
+    // into errors before the other steps see them.
+    const aiScene* ai = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_JoinIdenticalVertices |
+                                                    aiProcess_PreTransformVertices);
     if (!ai || (ai->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || ai->mNumMeshes == 0)
         throw_input_error(path, "", std::string("cannot read mesh: ") +
                                         (importer.GetErrorString()[0] ? importer.GetErrorString() : "no meshes in file"));
 
     // Refused with the figure before the copies, the BVH and the irradiance points are built:
     // about 150 bytes a triangle in matfit and Embree together.
-    std::size_t faces = 0;
-    for (unsigned m = 0; m < ai->mNumMeshes; ++m) faces += ai->mMeshes[m]->mNumFaces;
+    std::size_t faces = 0;  // triangles, once polygons are fans
+    for (unsigned m = 0; m < ai->mNumMeshes; ++m)
+        for (unsigned f = 0; f < ai->mMeshes[m]->mNumFaces; ++f)
+            faces += std::max(2u, ai->mMeshes[m]->mFaces[f].mNumIndices) - 2;
     if (faces > max_triangles)
         throw_input_error(path, "", std::to_string(faces) + " triangles would need about " + std::to_string(faces * 150 >> 20) +
                                         " MiB, more than the limit of " + std::to_string(max_triangles) +
@@ -83,7 +87,7 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::si
     std::vector<Vec3> file_normals;
     for (unsigned m = 0; m < ai->mNumMeshes; ++m) {
         const aiMesh* am = ai->mMeshes[m];
-        if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+        if (!(am->mPrimitiveTypes & (aiPrimitiveType_TRIANGLE | aiPrimitiveType_POLYGON))) continue;  // points, lines
         const auto base = static_cast<std::uint32_t>(mesh.positions.size());
         all_have_normals = all_have_normals && am->HasNormals();
         for (unsigned v = 0; v < am->mNumVertices; ++v) {
@@ -94,8 +98,14 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::si
         }
         for (unsigned f = 0; f < am->mNumFaces; ++f) {
             const aiFace& face = am->mFaces[f];
-            if (face.mNumIndices != 3) continue;
-            for (int k = 0; k < 3; ++k) mesh.indices.push_back(base + face.mIndices[k]);
+            for (unsigned k = 0; k < face.mNumIndices; ++k)
+                if (face.mIndices[k] >= am->mNumVertices)
+                    throw_input_error(path, "", "face " + std::to_string(f) + " refers to vertex " +
+                                                    std::to_string(face.mIndices[k]) + " of " + std::to_string(am->mNumVertices));
+            // A triangle, or a polygon as a fan from its first vertex (exact for convex polygons,
+            // the faces scanned meshes have); points and lines are dropped.
+            for (unsigned k = 1; k + 1 < face.mNumIndices; ++k)
+                for (unsigned idx : {face.mIndices[0], face.mIndices[k], face.mIndices[k + 1]}) mesh.indices.push_back(base + idx);
         }
     }
 
