@@ -11,7 +11,7 @@ CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -D
   -DMATFIT_BUILD_TESTS=OFF -DMATFIT_BUILD_BENCHMARKS=OFF > "$build.configure.log"
 cmake --build "$build" -j"$(nproc)" --target fuzz_scene fuzz_material fuzz_image fuzz_mesh
 mkdir -p "$build/artifacts"
-export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0"
+export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 for target in scene material image mesh; do
   work="$build/corpus-$target"
   rm -rf "$work" && mkdir -p "$work"
