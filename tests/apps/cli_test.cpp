@@ -750,6 +750,9 @@ TEST(CliBadInput, EveryKindOfBadInputGetsOneLineAndExitTwo) {
         {"render " + scene_file("big.json", replaced(replaced(ok, "\"width\": 48", "\"width\": 16384"), "\"height\": 40", "\"height\": 16384")) +
              " --material " + phong + " -o x.png",
          "big.json: camera.width: 16384x16384 = 268435456 pixels, more than the limit of 67,108,864"},
+        {"render " + scene_file("huge.json", replaced(ok, "\"shapes\"", "\"unit_mm\": 1e6, \"shapes\"")) +
+             " --material '{\"preset\": \"marble\"}' -o x.png",
+         "MiB), more than the limit of"},  // a sphere of 1 km radius at 1 mm spacing: the irradiance points
         {"fit " + scene + " " + (dir / "none.exr").string() + out, "none.exr: file not found"},
         {"fit " + scene + " " + (dir / "cut.png").string() + out, "cut.png: cannot read image"},
         {"fit " + scene + " " + (dir / "fake.exr").string() + out, "fake.exr: cannot read EXR"},
