@@ -267,7 +267,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                                    sizeof(std::uint32_t) * L + sizeof(float) * J * L * K * kSingleFields;
     if (const double mib = static_cast<double>(nr) * per_record / (1 << 20); mib > opt.max_mib) {
         std::ostringstream os;
-        os << "the translucent fit's tables for " << nr << " object samples would take up to " << std::lround(mib)
+        os << scene.file << ": the translucent fit's tables for " << nr << " object samples would take up to " << std::lround(mib)
            << " MiB, more than the limit of " << std::lround(opt.max_mib)
            << " MiB; lower the resolution or the samples per pixel, or raise --max-cache-mib";
         throw InputError(os.str());

@@ -79,7 +79,7 @@ IrradiancePoints sample_irradiance_points(const Scene& scene, const RayScene& ra
     MATFIT_CHECK(spacing > 0);
     if (const std::size_t n = estimate_points(scene, spacing); n > max_points) {
         std::ostringstream os;
-        os << "the irradiance point spacing " << spacing * scene.unit_mm << " mm needs " << n
+        os << scene.file << ": the irradiance point spacing " << spacing * scene.unit_mm << " mm needs " << n
            << " points (about " << n * 200 / (1 << 20) << " MiB), more than the limit of " << max_points
            << "; raise --max-spacing or check unit_mm";
         throw InputError(os.str());
