@@ -47,8 +47,8 @@ int run_compare(const CompareArgs& args) {
     // The render (the reference renderer), the target as linear radiance, and their difference in
     // display values times 4 (clipped pixels left out of the error in magenta).
     const Image img = render(scene, rays, material, options);
-    Image tgt(img.width, img.height), diff(img.width, img.height);
-    for (std::size_t p = 0; p < tgt.size(); ++p) tgt.set(p, target.linear(p));
+    const Image tgt = target.linear_image();
+    Image diff(img.width, img.height);
     std::vector<std::uint8_t> used(img.size(), 0);
     for (std::uint32_t p : pixels) used[p] = 1;
     for (std::uint32_t p : visible) {

@@ -249,9 +249,7 @@ int run_fit(const FitArgs& args, FitOutcome* outcome) {
         write_progress(result.history.back());
     if (args.strip) {
         // Figure 2: the target as the objective sees it, then tools/strip.py lays out the row.
-        Image shown(target.image.width, target.image.height);  // linear after exposure, as the renders are
-        for (std::size_t p = 0; p < shown.size(); ++p) shown.set(p, target.linear(p));
-        write_image((out / "target.png").string(), shown);
+        write_image((out / "target.png").string(), target.linear_image());
         std::fflush(stdout);
         run_tool("--strip", "strip.py", args.outdir);
     }

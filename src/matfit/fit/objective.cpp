@@ -14,6 +14,12 @@ Rgb Target::linear(std::size_t p) const {
     return encoded() ? srgb_decode(EncodedRgb{v.r, v.g, v.b}) : v;
 }
 
+Image Target::linear_image() const {
+    Image out(image.width, image.height);
+    for (std::size_t p = 0; p < out.size(); ++p) out.set(p, linear(p));
+    return out;
+}
+
 Target load_target(const std::string& path, const Camera& camera, const std::string& encoding) {
     Target t;
     t.file = path;

@@ -27,8 +27,9 @@ struct Target {
     std::vector<std::uint8_t> clipped;
     static constexpr double kClipLevel = 0.99;
 
-    // The target's linear value (after exposure) at pixel p.
+    // The target's linear value (after exposure) at pixel p, and the whole image so (as renders are).
     Rgb linear(std::size_t p) const;
+    Image linear_image() const;
 };
 
 // Loads a target photograph or render; its size must equal the camera's. `encoding`: "srgb" or
