@@ -22,4 +22,21 @@ TEST(FastMath, ExpfStaysWithinItsStatedRelativeError) {
     EXPECT_NEAR(fast_expf(1000.0f) / std::exp(88.0), 1.0, 3e-7);
 }
 
+// fast_logf against the double-precision std::log: over every binade of the normal floats (a
+// dense grid in each) the absolute error stays below its stated 1e-7 max(1, |ln x|), including
+// around x = 1 where ln x -> 0 and the split at sqrt(2).
+TEST(FastMath, LogfStaysWithinItsStatedError) {
+    double worst = 0;
+    for (int e = -126; e <= 127; ++e)
+        for (int i = 0; i < 20'000; ++i) {
+            const float x = std::ldexp(1.0f + static_cast<float>(i) / 20'000.0f, e);
+            const double want = std::log(static_cast<double>(x));
+            worst = std::max(worst, std::abs(fast_logf(x) - want) / std::max(1.0, std::abs(want)));
+        }
+    for (float x : {1.0f, std::nextafter(1.0f, 2.0f), std::nextafter(1.0f, 0.0f), 1.41421356f, 1.41421365f, 0.70710677f})
+        worst = std::max(worst, std::abs(fast_logf(x) - std::log(static_cast<double>(x))));
+    EXPECT_LT(worst, 1e-7);
+    EXPECT_EQ(fast_logf(1.0f), 0.0f);
+}
+
 }  // namespace matfit

@@ -40,4 +40,30 @@ inline float fast_expf(float x) {
     return underflow ? 0.0f : e;
 }
 
+// ln(x) for positive, normal, finite x, absolute error below 1e-7 max(1, |ln x|) (tested against
+// std::log). x = 2^e m with m in [sqrt(1/2), sqrt(2)), then ln m = f - f^2 / 2 + f^3 P(f), f = m - 1,
+// with the degree-8 polynomial of Cephes' logf (S. Moshier, Cephes Math Library, logf.c), and e ln2
+// added in two parts.
+inline float fast_logf(float x) {
+    const std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
+    int e = static_cast<int>(bits >> 23) - 127;
+    float m = std::bit_cast<float>((bits & 0x007fffffu) | 0x3f800000u);  // [1, 2)
+    const bool high = m > 1.41421356f;
+    m = high ? 0.5f * m : m;
+    e += high ? 1 : 0;
+    const float f = m - 1.0f, z = f * f;
+    float p = 7.0376836292e-2f;
+    p = p * f - 1.1514610310e-1f;
+    p = p * f + 1.1676998740e-1f;
+    p = p * f - 1.2420140846e-1f;
+    p = p * f + 1.4249322787e-1f;
+    p = p * f - 1.6668057665e-1f;
+    p = p * f + 2.0000714765e-1f;
+    p = p * f - 2.4999993993e-1f;
+    p = p * f + 3.3333331174e-1f;
+    const float fe = static_cast<float>(e);
+    float y = p * f * z - 2.12194440e-4f * fe - 0.5f * z;
+    return f + y + 0.693359375f * fe;
+}
+
 }  // namespace matfit

@@ -117,6 +117,79 @@ void multiple_mono(const float* we, const float* wa, const float* f, const float
     }
 }
 
+// Where a cut entry at squared distance d^2 (scene units^2) falls among the radius bins:
+// t = ln(r / r0) / log_step = ln(d^2) / (2 log_step) + offset, r clamped below at r0.
+struct CutBinning {
+    float d2_min = 0;         // (r0 / unit_mm)^2
+    float half_inv_step = 0;  // 1 / (2 log_step)
+    float offset = 0;         // (ln unit_mm - ln r0) / log_step
+    std::size_t bins = 0;     // B
+};
+
+// t for n squared distances, in place: branch-free (fast_logf: t off by < 1e-5 bins), so
+// vectorised and cloned like the other kernels.
+MATFIT_TARGET_CLONES
+void cut_bin_positions(float* d2, std::size_t n, const CutBinning& bin) {
+    const float t_max = static_cast<float>(bin.bins - 1);
+    for (std::size_t k = 0; k < n; ++k) {
+        const float x = std::min(std::max(d2[k], bin.d2_min), 1e38f);
+        d2[k] = std::min(std::max(bin.half_inv_step * fast_logf(x) + bin.offset, 0.0f), t_max);
+    }
+}
+
+// acc[i - 1 .. i + 1] += w(u) row for each entry (t, row), i the nearest bin kept inside [1, B - 2],
+// u = t - i, w the quadratic Lagrange weights; in double.
+template <std::size_t S>
+inline void add_cut_rows(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+    const int i_max = static_cast<int>(bins) - 2;
+    for (std::size_t e = 0; e < n; ++e) {
+        const int i = std::clamp(static_cast<int>(t[e] + 0.5f), 1, i_max);
+        const double u = static_cast<double>(t[e]) - i;
+        const double w[3] = {0.5 * u * (u - 1), 1 - u * u, 0.5 * u * (u + 1)};
+        const float* __restrict row = rows[e];
+        double* __restrict a = acc + static_cast<std::size_t>(i - 1) * S;
+        for (int o = 0; o < 3; ++o)
+            for (std::size_t j = 0; j < S; ++j) a[o * S + j] += w[o] * row[j];
+    }
+}
+MATFIT_TARGET_CLONES
+void add_cut_rows_8(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+    add_cut_rows<8>(t, rows, n, bins, acc);
+}
+MATFIT_TARGET_CLONES
+void add_cut_rows_16(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+    add_cut_rows<16>(t, rows, n, bins, acc);
+}
+
+// One shading point's fixed cut binned onto the radii: each entry's row (S floats: dA I_l c V_m(c),
+// then dA, then zeros) is added to bins i - 1, i, i + 1 (i the nearest bin, kept inside [1, B - 2])
+// with quadratic Lagrange weights in t, so sum_k w_k f(r_k) ~ sum_b W_b f(r_b) to third order in the
+// bin width. acc: B x S, zeroed by the caller. In three passes: the descent collects the entries,
+// then their bin positions are computed together, then added (the descent's branches would
+// otherwise stall on each logarithm).
+template <std::size_t S>
+void bin_cut(const IrradianceOctree& tree, const Vec3& x, double max_solid_angle, const float* point_rows,
+             const float* node_rows, const CutBinning& bin, std::vector<float>& t, std::vector<const float*>& rows,
+             double* acc) {
+    t.clear();
+    rows.clear();
+    tree.visit_cut(
+        x, max_solid_angle, [](const IrradianceOctree::Node& n) -> const Vec3& { return n.area_centroid; },
+        [&](std::uint32_t n, double d2) {
+            t.push_back(static_cast<float>(d2));
+            rows.push_back(node_rows + n * S);
+            __builtin_prefetch(rows.back());  // read in the last pass
+        },
+        [&](std::uint32_t k, double d2) {
+            t.push_back(static_cast<float>(d2));
+            rows.push_back(point_rows + k * S);
+            __builtin_prefetch(rows.back());
+        });
+    cut_bin_positions(t.data(), t.size(), bin);
+    if constexpr (S == 8) add_cut_rows_8(t.data(), rows.data(), t.size(), bin.bins, acc);
+    else add_cut_rows_16(t.data(), rows.data(), t.size(), bin.bins, acc);
+}
+
 }  // namespace
 
 struct DipoleCache::PerCandidate {
@@ -179,8 +252,6 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_r0_mm = 0.05 * m_spacing_mm;
     m_log_step = std::log(std::max(diag_mm * 1.01, 10 * m_r0_mm) / m_r0_mm) / (m_bins - 1);
 
-    // Per point (leaf order) and per node: dA I_l c hat_m(c), one contiguous row each (a cut reads
-    // one row per entry).
     const auto& order = tree.order();
     // Lights of one chromaticity (the usual case) let the colour factor out of the binned
     // irradiance: a third of the table to store and to stream per candidate.
@@ -202,7 +273,10 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     const std::size_t nc = static_cast<std::size_t>(m_colours);
     auto colour = [&](const Rgb& i, std::size_t ch) { return nc == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b; };
     const std::size_t np = order.size(), q_len = kM * nc;
-    std::vector<float> point_q(np * q_len, 0.f);
+    // Per point (leaf order) and per node one row of S floats: dA I_l c V_m(c) (q_len values), dA
+    // (mm^2), zeros (a cut reads one row per entry; whole vectors).
+    const std::size_t S = q_len + 1 <= 8 ? 8 : 16;
+    std::vector<float> point_q(np * S, 0.f);
     for (std::size_t k = 0; k < np; ++k) {
         const std::uint32_t i = order[k];
         double q[kM * 3] = {};
@@ -215,24 +289,29 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             for (int m = 0; m < kM; ++m)
                 for (std::size_t ch = 0; ch < nc; ++ch) q[m * nc + ch] += h[m] * colour(inten, ch);
         }
-        for (std::size_t j = 0; j < q_len; ++j) point_q[k * q_len + j] = static_cast<float>(q[j]);
+        for (std::size_t j = 0; j < q_len; ++j) point_q[k * S + j] = static_cast<float>(q[j]);
+        point_q[k * S + q_len] = static_cast<float>(pts.area[i] * mm2);
     }
     const auto& tree_nodes = tree.nodes();
-    std::vector<float> node_q(tree_nodes.size() * q_len, 0.f);
+    std::vector<float> node_q(tree_nodes.size() * S, 0.f);
     for (std::size_t n = tree_nodes.size(); n-- > 0;) {  // children come after their parent
         const auto& node = tree_nodes[n];
         std::vector<double> sum(q_len, 0.0);
         if (node.child_count == 0) {
             for (std::uint32_t k = node.first_point; k < node.first_point + node.point_count; ++k)
-                for (std::size_t j = 0; j < q_len; ++j) sum[j] += point_q[k * q_len + j];
+                for (std::size_t j = 0; j < q_len; ++j) sum[j] += point_q[k * S + j];
         } else {
             for (std::uint32_t c = node.first_child; c < node.first_child + node.child_count; ++c)
-                for (std::size_t j = 0; j < q_len; ++j) sum[j] += node_q[c * q_len + j];
+                for (std::size_t j = 0; j < q_len; ++j) sum[j] += node_q[c * S + j];
         }
-        for (std::size_t j = 0; j < q_len; ++j) node_q[n * q_len + j] = static_cast<float>(sum[j]);
+        for (std::size_t j = 0; j < q_len; ++j) node_q[n * S + j] = static_cast<float>(sum[j]);
+        node_q[n * S + q_len] = static_cast<float>(node.area * mm2);
     }
-    std::vector<double> point_area(np);
-    for (std::size_t k = 0; k < np; ++k) point_area[k] = pts.area[order[k]] * mm2;
+    CutBinning binning;
+    binning.d2_min = static_cast<float>((m_r0_mm / mm) * (m_r0_mm / mm));
+    binning.half_inv_step = static_cast<float>(0.5 / m_log_step);
+    binning.offset = static_cast<float>((std::log(mm) - std::log(m_r0_mm)) / m_log_step);
+    binning.bins = static_cast<std::size_t>(m_bins);
 
     // Camera samples that hit the object.
     const int spp = std::max(1, samples_per_pixel);
@@ -281,7 +360,6 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_single_exit.assign(nr * J, 0.f);
     m_single_begin.assign(nr * L + 1, 0);
     m_single.assign(J, {});
-    const auto& nodes = tree.nodes();
 
     // Records are set up in chunks: the single-scattering tables of a chunk are built at full
     // size, pruned, then appended compacted, so the full tables never exist all at once.
@@ -325,36 +403,23 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
         for (std::size_t j = 0; j < q_len; ++j) m_q_here[r * q_len + j] = static_cast<float>(q_here[j]);
 
         // Multiple scattering: the fixed cut, binned onto the radii.
-        std::vector<double> wa(B, 0.0), we(B * q_len, 0.0);
-        auto add = [&](double r_mm, double area, const float* q) {
-            const double t = std::clamp(std::log(std::max(r_mm, m_r0_mm) / m_r0_mm) / m_log_step, 0.0,
-                                        static_cast<double>(B - 1));
-            const auto i = static_cast<std::size_t>(std::clamp<long>(std::lround(t), 1, static_cast<long>(B) - 2));
-            const double u = t - static_cast<double>(i);
-            const double w[3] = {0.5 * u * (u - 1), 1 - u * u, 0.5 * u * (u + 1)};  // quadratic Lagrange
-            for (int o = 0; o < 3; ++o) {
-                const std::size_t b = i - 1 + o;
-                wa[b] += w[o] * area;
-                for (std::size_t j = 0; j < q_len; ++j) we[b * q_len + j] += w[o] * q[j];
-            }
-        };
-        tree.visit_cut(
-            hit.position, options.max_solid_angle,
-            [](const IrradianceOctree::Node& n) -> const Vec3& { return n.area_centroid; },
-            [&](std::uint32_t n, double d) { add(d * mm, nodes[n].area * mm2, &node_q[n * q_len]); },
-            [&](std::uint32_t k, double d) { add(d * mm, point_area[k], &point_q[k * q_len]); });
-        for (std::size_t b = 0; b < B; ++b) m_w_area[r * B + b] = static_cast<float>(wa[b]);
+        std::vector<double> acc(B * S, 0.0);  // per bin: W_bm (q_len values), then the binned dA
+        std::vector<float> cut_t;
+        std::vector<const float*> cut_rows;
+        (S == 8 ? bin_cut<8> : bin_cut<16>)(tree, hit.position, options.max_solid_angle, point_q.data(), node_q.data(),
+                                           binning, cut_t, cut_rows, acc.data());
+        for (std::size_t b = 0; b < B; ++b) m_w_area[r * B + b] = static_cast<float>(acc[b * S + q_len]);
         std::size_t first = 0;  // bins below the nearest cut entry are zero: skipped per candidate
-        while (first + 8 < B && std::all_of(&wa[first], &wa[first + 8], [](double w) { return w == 0; }) &&
-               std::all_of(&we[first * q_len], &we[(first + 8) * q_len], [](double w) { return w == 0; }))
+        while (first + 8 < B && std::all_of(&acc[first * S], &acc[(first + 8) * S], [](double w) { return w == 0; }))
             first += 8;
         m_first_bin[r] = static_cast<std::uint16_t>(first);
         float* w_e = &m_w_e[r * B * q_len];
         if (nc == 3) {
-            for (std::size_t j = 0; j < B * q_len; ++j) w_e[j] = static_cast<float>(we[j]);
+            for (std::size_t b = 0; b < B; ++b)
+                for (std::size_t j = 0; j < q_len; ++j) w_e[b * q_len + j] = static_cast<float>(acc[b * S + j]);
         } else {
             for (std::size_t b = 0; b < B; ++b)
-                for (int m = 0; m < kM; ++m) w_e[(b / 8) * 8 * kM + m * 8 + b % 8] = static_cast<float>(we[b * kM + m]);
+                for (int m = 0; m < kM; ++m) w_e[(b / 8) * 8 * kM + m * 8 + b % 8] = static_cast<float>(acc[b * S + m]);
         }
 
         // Single scattering: the refracted view ray and the light paths, per eta node.

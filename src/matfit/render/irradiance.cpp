@@ -233,8 +233,8 @@ IrradianceOctree::Sums IrradianceOctree::sum(const Vec3& x, const DipoleChannel 
     };
     visit_cut(
         x, max_solid_angle, [](const Node& n) -> const Vec3& { return n.centroid; },
-        [&](std::uint32_t n, double d) { add(d, m_nodes[n].irradiance_area, m_nodes[n].area); },
-        [&](std::uint32_t k, double d) { add(d, m_e_area[k], m_area[k]); });
+        [&](std::uint32_t n, double d2) { add(std::sqrt(d2), m_nodes[n].irradiance_area, m_nodes[n].area); },
+        [&](std::uint32_t k, double d2) { add(std::sqrt(d2), m_e_area[k], m_area[k]); });
     return total;
 }
 

@@ -68,8 +68,9 @@ public:
     const std::vector<std::uint32_t>& order() const { return m_order; }
 
     // The Jensen-Buhler descent from x: a node whose box does not contain x and that subtends less
-    // than max_solid_angle (area / |x - centroid(node)|^2) is used whole, on_node(node, distance);
-    // leaves are opened, on_point(leaf-order index k, distance). Distances in scene units.
+    // than max_solid_angle (area / |x - centroid(node)|^2) is used whole, on_node(node, d^2);
+    // leaves are opened, on_point(leaf-order index k, d^2). Squared distances, in scene units^2
+    // (the cache bins them by log r = log(d^2) / 2 without a square root).
     // max_solid_angle <= 0 opens every node (brute force).
     template <class Centroid, class OnNode, class OnPoint>
     void visit_cut(const Vec3& x, double max_solid_angle, Centroid&& centroid, OnNode&& on_node,
@@ -99,13 +100,13 @@ void IrradianceOctree::visit_cut(const Vec3& x, double max_solid_angle, Centroid
         if (node.point_count == 0) continue;
         if (node.child_count == 0) {
             for (std::uint32_t k = node.first_point; k < node.first_point + node.point_count; ++k)
-                on_point(k, length(x - m_pos[k]));
+                on_point(k, length_squared(x - m_pos[k]));
             continue;
         }
         if (max_solid_angle > 0 && !box_contains(node, x)) {
-            const double d = length(x - centroid(node));
-            if (node.area < max_solid_angle * d * d) {  // the node subtends little: use it whole
-                on_node(id, d);
+            const double d2 = length_squared(x - centroid(node));
+            if (node.area < max_solid_angle * d2) {  // the node subtends little: use it whole
+                on_node(id, d2);
                 continue;
             }
         }
