@@ -16,13 +16,19 @@
 
 namespace matfit {
 
+// c ? 0 : v as a bit mask: GCC 12 leaves the float select `c ? 0.0f : v` as a branch in AVX2
+// code, which stops the vectoriser (the loop stays scalar); an integer select it vectorises.
+inline float zero_if(bool c, float v) {
+    return std::bit_cast<float>(std::bit_cast<std::uint32_t>(v) & (c ? 0u : 0xffffffffu));
+}
+
 // exp(x) for x in [-87, 88], relative error below 3e-7 (tested against std::exp); 0 below -87
 // (rather than a denormal: denormal arithmetic is slow) and exp(88) above 88. Cody-Waite reduction x = n ln2 + r with |r| <= ln2 / 2, then the degree-6 minimax
 // polynomial of Cephes' expf (S. Moshier, Cephes Math Library, expf.c), and 2^n through the
 // exponent bits.
 inline float fast_expf(float x) {
     const bool underflow = x < -87.0f;
-    x = underflow ? -87.0f : (x > 88.0f ? 88.0f : x);
+    x = x < -87.0f ? -87.0f : (x > 88.0f ? 88.0f : x);
     const float t = x * 1.44269504088896341f + 0.5f;
     int n = static_cast<int>(t);  // floor(t) without a libm call: truncate, then fix negatives
     n -= static_cast<float>(n) > t ? 1 : 0;
@@ -37,7 +43,7 @@ inline float fast_expf(float x) {
     p = p * r + 5.0000001201e-1f;
     p = p * r * r + r + 1.0f;
     const float e = p * std::bit_cast<float>(static_cast<std::uint32_t>(n + 127) << 23);
-    return underflow ? 0.0f : e;
+    return zero_if(underflow, e);
 }
 
 // ln(x) for positive, normal, finite x, absolute error below 1e-7 max(1, |ln x|) (tested against

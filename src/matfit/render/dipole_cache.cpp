@@ -23,44 +23,50 @@ namespace matfit {
 namespace {
 
 constexpr int kM = FresnelBasis::kSize;
-constexpr int kSingleFields = 4;  // s, s + s'_i, phase cosine, Ft(eta_j, cos theta_i) I_l(x_i) / I_l(x_o)
+// Per node: ds, the distance to the light's next node (0 at its last: the interval to the next
+// light's first node adds nothing), h = s + s'_i, the phase cosine, and Ft(eta_j, cos theta_i)
+// I_l(x_i) / I_l(x_o), times |I_l(x_o)| (the sum of its channels) when the lights share one
+// chromaticity (then the lights of a record are integrated together).
+constexpr int kSingleFields = 4;
 
 // Single scattering kernels work on nodes padded to a multiple of 8 (the padding repeats the last
-// node, so its intervals have zero length), so that every loop is whole vectors.
-constexpr std::size_t kMaxNodes = 72;  // 64 distance nodes, padded
+// node with ds = 0), so that every loop is whole vectors; the nodes of several lights are
+// integrated in one call, at most kMaxNodes.
+constexpr std::size_t kMaxNodes = 128;
 
-// The single-scattering tables of two eta nodes interpolated with weights (u, t): per node the
-// distance s, the path length h = s + s'_i and the phase-Fresnel factor (Henyey-Greenstein times
-// Ft I_l(x_i) / I_l(x_o)), n nodes padded to n_pad. Straight-line float arithmetic: vectorised,
-// and compiled for the baseline and for x86-64-v3 (AVX2 + FMA), the loader picking what the CPU
-// runs (GCC target_clones), so the default build runs on any x86-64.
+// The single-scattering tables of two eta nodes interpolated with weights (u, t): per node ds, the
+// path length h and the phase-Fresnel factor (Henyey-Greenstein times the stored factor), n nodes
+// padded to n_pad. Straight-line float arithmetic: vectorised, and compiled for the baseline and
+// for x86-64-v3 (AVX2 + FMA), the loader picking what the CPU runs (GCC target_clones), so the
+// default build runs on any x86-64.
 MATFIT_TARGET_CLONES
 void single_nodes(const float* n0, const float* n1, std::size_t n, std::size_t n_pad, float u, float t, float hg_a,
-                  float hg_b, float hg_norm, float* sk, float* hk, float* gk, float* inv_dh) {
+                  float hg_b, float hg_norm, float* dk, float* hk, float* gk, float* inv_dh) {
     for (std::size_t k = 0; k < n; ++k) {
         const float* f0 = n0 + k * kSingleFields;
         const float* f1 = n1 + k * kSingleFields;
-        sk[k] = u * f0[0] + t * f1[0];
+        dk[k] = u * f0[0] + t * f1[0];
         hk[k] = u * f0[1] + t * f1[1];
         const float d = std::max(hg_a - hg_b * (u * f0[2] + t * f1[2]), 1e-12f);
         gk[k] = (u * f0[3] + t * f1[3]) * hg_norm / (d * std::sqrt(d));  // HG: (1 - g^2) / (4 pi d^1.5)
     }
     for (std::size_t k = n; k < n_pad + 1; ++k) {
-        sk[k] = sk[n - 1];
+        dk[k] = 0;
         hk[k] = hk[n - 1];
         gk[k] = gk[n - 1];
     }
     for (std::size_t k = 0; k < n_pad; ++k) inv_dh[k] = 1.0f / (hk[k + 1] - hk[k]);  // inf where equal: unused
 }
 
-// Per channel c, int g(s) exp(-sigma_t[c] h(s)) ds over the nodes, g and h linear between them:
+// Per channel c, int g(s) exp(-sigma_t[c] h(s)) ds over the nodes, g and h linear between them
+// (interval a from node a to a + 1, of length dk[a]):
 // per interval ds int_0^1 (g_a + (g_b - g_a) u) exp(-sigma_t (h_a + (h_b - h_a) u)) du =
 // ds (g_a phi1 + (g_b - g_a) phi2), phi1 = (e_a - e_b) / kappa, phi2 = (e_a - e_b (1 + kappa)) /
 // kappa^2, kappa = sigma_t (h_b - h_a); their Taylor series below |kappa| = 0.1 (truncation below
 // 1e-8). Nodes deeper than 40 mean free paths (exp < 5e-18) add nothing and are zeroed, not left
 // denormal (slow); where only one end of an interval is zeroed the interval holds < 5e-18 anyway.
 MATFIT_TARGET_CLONES
-void single_integrals(const float* sk, const float* hk, const float* gk, const float* inv_dh, std::size_t n_pad,
+void single_integrals(const float* dk, const float* hk, const float* gk, const float* inv_dh, std::size_t n_pad,
                       const float* sigma_t, double* out) {
     for (int c = 0; c < 3; ++c) {
         const float st = sigma_t[c], inv_st = 1.0f / st;
@@ -68,7 +74,7 @@ void single_integrals(const float* sk, const float* hk, const float* gk, const f
         for (std::size_t k = 0; k < n_pad; k += 8)
             for (std::size_t i = 0; i < 8; ++i) {
                 const float x = st * hk[k + i];
-                ek[k + i] = x > 40 ? 0.0f : fast_expf(-x);
+                ek[k + i] = zero_if(x > 40, fast_expf(-x));
             }
         ek[n_pad] = ek[n_pad - 1];  // node n_pad - 1 is the last node or a copy of it
         float acc[8] = {};  // independent partial sums: vectorised without reassociating
@@ -82,7 +88,7 @@ void single_integrals(const float* sk, const float* hk, const float* gk, const f
                                          : (ea - eb) * inv;
                 const float phi2 = small ? ea * (0.5f + kappa * (-1.f / 3 + kappa * (1.f / 8 + kappa * (-1.f / 30 + kappa * (1.f / 144)))))
                                          : (ea - eb * (1 + kappa)) * inv * inv;
-                acc[i] += (sk[a + 1] - sk[a]) * (gk[a] * phi1 + (gk[a + 1] - gk[a]) * phi2);
+                acc[i] += dk[a] * (gk[a] * phi1 + (gk[a + 1] - gk[a]) * phi2);
             }
         double sum = 0;
         for (float x : acc) sum += x;
@@ -367,6 +373,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     const std::size_t full_len = J * L * K * kSingleFields;
     std::vector<float> full(std::min(nr, kChunk) * full_len);
     std::vector<std::uint64_t> chunk_keep(std::min(nr, kChunk) * L);
+    std::vector<float> chunk_scale(std::min(nr, kChunk) * L);  // the factor of field 3 (|I_l(x_o)| or 1)
     for (std::size_t r0 = 0; r0 < nr; r0 += kChunk) {
     const std::size_t r1 = std::min(nr, r0 + kChunk);
     std::fill(full.begin(), full.end(), 0.f);
@@ -388,6 +395,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             const double n_dot_l = dot(hit.normal, inc.to_light);
             lit[l] = n_dot_l > 0 && visible(rays, hit, inc);
             i_here[l] = inc.intensity;
+            chunk_scale[rc * L + l] = nc == 1 ? static_cast<float>(inc.intensity.r + inc.intensity.g + inc.intensity.b) : 1.0f;
             float* out = &m_light[(r * L + l) * 5];
             out[0] = static_cast<float>(inc.intensity.r);
             out[1] = static_cast<float>(inc.intensity.g);
@@ -494,12 +502,16 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     for (std::size_t r = r0; r < r1; ++r)
         for (std::size_t l = 0; l < L; ++l) {
             const std::uint64_t keep = chunk_keep[(r - r0) * L + l];
+            const float scale = chunk_scale[(r - r0) * L + l];
             m_single_begin[r * L + l + 1] = m_single_begin[r * L + l] + static_cast<std::uint32_t>(std::popcount(keep));
             for (std::size_t j = 0; j < J; ++j) {
                 const float* base = &full[(r - r0) * full_len + ((j * L + l) * K) * kSingleFields];
                 for (std::uint64_t bits = keep; bits; bits &= bits - 1) {
                     const auto k = static_cast<std::size_t>(std::countr_zero(bits));
-                    m_single[j].insert(m_single[j].end(), base + k * kSingleFields, base + (k + 1) * kSingleFields);
+                    const std::uint64_t rest = bits & (bits - 1);
+                    const float* f = base + k * kSingleFields;
+                    const float ds = rest ? base[static_cast<std::size_t>(std::countr_zero(rest)) * kSingleFields] - f[0] : 0.0f;
+                    m_single[j].insert(m_single[j].end(), {ds, f[1], f[2], f[3] * scale});
                 }
             }
         }
@@ -572,20 +584,40 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
         const float hg_norm = static_cast<float>((1 - m.g * m.g) / (4 * kPi));
         const float sigma_t[3] = {static_cast<float>(m.sigma_s.r + m.sigma_a.r), static_cast<float>(m.sigma_s.g + m.sigma_a.g),
                                   static_cast<float>(m.sigma_s.b + m.sigma_a.b)};
-        for (std::size_t l = 0; l < L; ++l) {
-            const std::uint32_t first = m_single_begin[r * L + l];
-            const std::size_t n = m_single_begin[r * L + l + 1] - first;
-            if (n < 2) continue;
-            const float* n0 = &m_single[j0][std::size_t{first} * kSingleFields];
-            const float* n1 = &m_single[j1][std::size_t{first} * kSingleFields];
+        // Nodes [first, first + n) of the record (one light's, or several lights' in turn).
+        auto integrate = [&](std::size_t first, std::size_t n, double* integral) {
+            const float* n0 = &m_single[j0][first * kSingleFields];
+            const float* n1 = &m_single[j1][first * kSingleFields];
             const std::size_t n_pad = (n + 7) / 8 * 8;  // intervals 0..n-2 plus zero-length padding
-            float sk[kMaxNodes + 9], hk[kMaxNodes + 9], gk[kMaxNodes + 9], inv_dh[kMaxNodes + 8];
-            single_nodes(n0, n1, n, n_pad + 8, u, t, hg_a, hg_b, hg_norm, sk, hk, gk, inv_dh);
-            double integral[3];
-            single_integrals(sk, hk, gk, inv_dh, n_pad, sigma_t, integral);
-            const float* li = &m_light[(r * L + l) * 5];
-            for (int c = 0; c < 3; ++c)
-                out[c] += m.sigma_s[c] * ft_o * li[c] * integral[c];
+            float dk[kMaxNodes + 9], hk[kMaxNodes + 9], gk[kMaxNodes + 9], inv_dh[kMaxNodes + 8];
+            single_nodes(n0, n1, n, n_pad + 8, u, t, hg_a, hg_b, hg_norm, dk, hk, gk, inv_dh);
+            single_integrals(dk, hk, gk, inv_dh, n_pad, sigma_t, integral);
+        };
+        const std::uint32_t* begin = &m_single_begin[r * L];
+        if (m_colours == 1) {
+            // One chromaticity: |I_l(x_o)| is in the tables, so whole lights are integrated together,
+            // as many as fit in kMaxNodes (one light has at most 64 nodes).
+            double sum[3] = {};
+            for (std::size_t l = 0; l < L;) {
+                std::size_t l1 = l + 1;
+                while (l1 < L && begin[l1 + 1] - begin[l] <= kMaxNodes) ++l1;
+                if (const std::size_t n = begin[l1] - begin[l]; n >= 2) {
+                    double integral[3];
+                    integrate(begin[l], n, integral);
+                    for (int c = 0; c < 3; ++c) sum[c] += integral[c];
+                }
+                l = l1;
+            }
+            for (int c = 0; c < 3; ++c) out[c] += m.sigma_s[c] * ft_o * m_chroma[c] * sum[c];
+        } else {
+            for (std::size_t l = 0; l < L; ++l) {
+                const std::size_t n = begin[l + 1] - begin[l];
+                if (n < 2) continue;
+                double integral[3];
+                integrate(begin[l], n, integral);
+                const float* li = &m_light[(r * L + l) * 5];
+                for (int c = 0; c < 3; ++c) out[c] += m.sigma_s[c] * ft_o * li[c] * integral[c];
+            }
         }
     }
 }
