@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "matfit/core/parallel.h"
 #include "matfit/core/rng.h"
 #include "matfit/render/bssrdf.h"
 #include "matfit/render/renderer.h"
@@ -117,6 +118,35 @@ TEST(DipoleCache, MatchesTheReferenceRendererAcrossTheBounds) {
         }
         std::printf("%s: worst RMS relative error of the cache: multiple %.4f, single %.4f, specular %.2e, all %.4f\n",
                     name, worst[0], worst[1], worst[2], worst[3]);
+    }
+}
+
+// Determinism: the set-up's parallel parts (cut binning, single-scattering tables, their
+// compaction) give bit for bit the same tables at 1 and 2 threads, so the same images; on the
+// sphere (lights of two colours: per-light tables) and the bunny (one chromaticity: lights together).
+TEST(DipoleCache, SetUpIsTheSameWhateverTheThreadCount) {
+    for (const auto& [name, scene] : {CacheCase{"sphere", sphere_scene()}, CacheCase{"bunny", small_bunny()}}) {
+        const RayScene rays(scene);
+        const auto pixels = visible_pixels(scene, rays);
+        RenderOptions opt;
+        opt.dipole.spacing_mm = 1.0;
+        Rng rng(11, 0, 0, 0);
+        const DipoleMaterial m = random_material(rng);
+        Image one, two;
+        {
+            const ThreadLimit limit(1);
+            one = ShadingCache(scene, rays, pixels, DipoleMaterial{}, opt).image(m);
+        }
+        {
+            const ThreadLimit limit(2);
+            two = ShadingCache(scene, rays, pixels, DipoleMaterial{}, opt).image(m);
+        }
+        double sum = 0;
+        for (std::uint32_t p : pixels) {
+            for (int c = 0; c < 3; ++c) EXPECT_EQ(one.at(p)[c], two.at(p)[c]) << name << " pixel " << p;
+            sum += one.at(p).r + one.at(p).g + one.at(p).b;
+        }
+        EXPECT_GT(sum, 0) << name;
     }
 }
 

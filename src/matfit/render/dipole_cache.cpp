@@ -40,15 +40,16 @@ constexpr std::size_t kMaxNodes = 128;
 // for x86-64-v3 (AVX2 + FMA), the loader picking what the CPU runs (GCC target_clones), so the
 // default build runs on any x86-64.
 MATFIT_TARGET_CLONES
-void single_nodes(const float* n0, const float* n1, std::size_t n, std::size_t n_pad, float u, float t, float hg_a,
-                  float hg_b, float hg_norm, float* dk, float* hk, float* gk, float* inv_dh) {
+void single_nodes(const float* const* n0, const float* const* n1, std::size_t n, std::size_t n_pad, float u, float t,
+                  float hg_a, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk, float* __restrict gk,
+                  float* __restrict inv_dh) {
+    const float *__restrict d0 = n0[0], *__restrict d1 = n1[0], *__restrict h0 = n0[1], *__restrict h1 = n1[1];
+    const float *__restrict c0 = n0[2], *__restrict c1 = n1[2], *__restrict g0 = n0[3], *__restrict g1 = n1[3];
     for (std::size_t k = 0; k < n; ++k) {
-        const float* f0 = n0 + k * kSingleFields;
-        const float* f1 = n1 + k * kSingleFields;
-        dk[k] = u * f0[0] + t * f1[0];
-        hk[k] = u * f0[1] + t * f1[1];
-        const float d = std::max(hg_a - hg_b * (u * f0[2] + t * f1[2]), 1e-12f);
-        gk[k] = (u * f0[3] + t * f1[3]) * hg_norm / (d * std::sqrt(d));  // HG: (1 - g^2) / (4 pi d^1.5)
+        dk[k] = u * d0[k] + t * d1[k];
+        hk[k] = u * h0[k] + t * h1[k];
+        const float d = std::max(hg_a - hg_b * (u * c0[k] + t * c1[k]), 1e-12f);
+        gk[k] = (u * g0[k] + t * g1[k]) * hg_norm / (d * std::sqrt(d));  // HG: (1 - g^2) / (4 pi d^1.5)
     }
     for (std::size_t k = n; k < n_pad + 1; ++k) {
         dk[k] = 0;
@@ -365,7 +366,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_light.assign(nr * L * 5, 0.f);
     m_single_exit.assign(nr * J, 0.f);
     m_single_begin.assign(nr * L + 1, 0);
-    m_single.assign(J, {});
+    m_single.assign(J * kSingleFields, {});
 
     // Records are set up in chunks: the single-scattering tables of a chunk are built at full
     // size, pruned, then appended compacted, so the full tables never exist all at once.
@@ -498,23 +499,32 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             chunk_keep[rc * L + l] = keep;
         }
     }, 16);
-    // Append the chunk's kept nodes, in record order (deterministic whatever the thread count).
+    // Append the chunk's kept nodes in record order: their positions first, then filled in
+    // parallel (the same tables whatever the thread count).
     for (std::size_t r = r0; r < r1; ++r)
+        for (std::size_t l = 0; l < L; ++l)
+            m_single_begin[r * L + l + 1] =
+                m_single_begin[r * L + l] + static_cast<std::uint32_t>(std::popcount(chunk_keep[(r - r0) * L + l]));
+    for (auto& t : m_single) t.resize(m_single_begin[r1 * L]);
+    parallel_for(r1 - r0, [&](std::size_t rc) {
+        const std::size_t r = r0 + rc;
         for (std::size_t l = 0; l < L; ++l) {
-            const std::uint64_t keep = chunk_keep[(r - r0) * L + l];
-            const float scale = chunk_scale[(r - r0) * L + l];
-            m_single_begin[r * L + l + 1] = m_single_begin[r * L + l] + static_cast<std::uint32_t>(std::popcount(keep));
+            const std::uint64_t keep = chunk_keep[rc * L + l];
+            const float scale = chunk_scale[rc * L + l];
             for (std::size_t j = 0; j < J; ++j) {
-                const float* base = &full[(r - r0) * full_len + ((j * L + l) * K) * kSingleFields];
-                for (std::uint64_t bits = keep; bits; bits &= bits - 1) {
+                const float* base = &full[rc * full_len + ((j * L + l) * K) * kSingleFields];
+                std::size_t out = m_single_begin[r * L + l];
+                for (std::uint64_t bits = keep; bits; bits &= bits - 1, ++out) {
                     const auto k = static_cast<std::size_t>(std::countr_zero(bits));
                     const std::uint64_t rest = bits & (bits - 1);
                     const float* f = base + k * kSingleFields;
                     const float ds = rest ? base[static_cast<std::size_t>(std::countr_zero(rest)) * kSingleFields] - f[0] : 0.0f;
-                    m_single[j].insert(m_single[j].end(), {ds, f[1], f[2], f[3] * scale});
+                    const float fields[kSingleFields] = {ds, f[1], f[2], f[3] * scale};
+                    for (int i = 0; i < kSingleFields; ++i) m_single[j * kSingleFields + i][out] = fields[i];
                 }
             }
         }
+    }, 64);
     }
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);
     for (auto& t : m_single) t.shrink_to_fit();
@@ -586,8 +596,12 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
                                   static_cast<float>(m.sigma_s.b + m.sigma_a.b)};
         // Nodes [first, first + n) of the record (one light's, or several lights' in turn).
         auto integrate = [&](std::size_t first, std::size_t n, double* integral) {
-            const float* n0 = &m_single[j0][first * kSingleFields];
-            const float* n1 = &m_single[j1][first * kSingleFields];
+            const float* n0[kSingleFields];
+            const float* n1[kSingleFields];
+            for (int i = 0; i < kSingleFields; ++i) {
+                n0[i] = &m_single[j0 * kSingleFields + i][first];
+                n1[i] = &m_single[j1 * kSingleFields + i][first];
+            }
             const std::size_t n_pad = (n + 7) / 8 * 8;  // intervals 0..n-2 plus zero-length padding
             float dk[kMaxNodes + 9], hk[kMaxNodes + 9], gk[kMaxNodes + 9], inv_dh[kMaxNodes + 8];
             single_nodes(n0, n1, n, n_pad + 8, u, t, hg_a, hg_b, hg_norm, dk, hk, gk, inv_dh);
