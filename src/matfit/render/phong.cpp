@@ -90,7 +90,7 @@ void phong_shade_block(const PhongTerms& t, std::size_t begin, std::span<Rgb> ou
     const double* log_cos = t.specular_log_cosine.data() + j0;
     for (std::size_t j = 0; j < e.size(); ++j) {
         const float x = static_cast<float>(alpha * log_cos[j]);
-        e[j] = x < -60 ? 0.0f : fast_expf(x);  // (R.V)^alpha; below: under 1e-26, skipped
+        e[j] = zero_if(x < -60, fast_expf(x));  // (R.V)^alpha; below: under 1e-26, skipped
     }
     const Rgb base = m.ambient_reflectance() * ambient;
     for (std::size_t k = 0; k < out.size(); ++k) {
