@@ -52,6 +52,20 @@ void BM_DipoleGeneration_IndividualsParallel(benchmark::State& state) {
     }
 }
 
+// What the GA does: ImageObjective::evaluate on the generation, the pixel blocks in parallel and
+// each block shaded for all 32 candidates while its tables are in cache.
+void BM_DipoleGeneration_Batched(benchmark::State& state) {
+    bench::FitFixture& f = fixture();
+    std::vector<std::vector<double>> xs;
+    for (const auto& m : generation_materials()) xs.push_back(f.space.from_material(m));
+    MATFIT_CHECK_EQ(xs.front().size(), f.space.free_indices().size());  // nothing fixed: full = free
+    std::vector<double> err(xs.size());
+    for (auto _ : state) {
+        f.objective.evaluate(xs, err);
+        benchmark::DoNotOptimize(err.data());
+    }
+}
+
 void BM_DipoleGeneration_PixelsParallel(benchmark::State& state) {
     bench::FitFixture& f = fixture();
     const auto mats = generation_materials();
@@ -75,6 +89,7 @@ BENCHMARK(BM_DipoleCandidate_ReferenceRender)->Unit(benchmark::kMillisecond)->Us
 BENCHMARK(BM_DipoleCandidate_Cached)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DipoleGeneration_IndividualsParallel)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DipoleGeneration_PixelsParallel)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DipoleGeneration_Batched)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DipoleSetup)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DipoleFit_PaperSettings)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)->Repetitions(1);
 BENCHMARK_MAIN();

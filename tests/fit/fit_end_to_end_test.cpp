@@ -66,6 +66,49 @@ TEST(Objective, BatchEvaluationEqualsOneAtATime) {
     }
 }
 
+// The same for the translucent model, whose batches shade each block for all candidates at once
+// (ShadingCache::shade_blocks_many): bit for bit the errors of one-at-a-time evaluation, at 1 and
+// 2 threads, with every component on and a target of another material.
+TEST(Objective, TranslucentBatchEvaluationEqualsOneAtATime) {
+    Scene s;
+    s.camera.eye = {0, 0, 80};
+    s.camera.fov_y_deg = 35;
+    s.camera.width = s.camera.height = 32;
+    s.shapes.push_back(Sphere{{0, 0, 0}, 20});
+    s.lights.push_back(PointLight{{60, 40, 60}, Rgb(6000, 6000, 6000)});
+    s.lights.push_back(PointLight{{-50, 10, 40}, Rgb(2000, 2000, 2000)});
+    const RayScene rays(s);
+    RenderOptions opt;
+    opt.dipole.spacing_mm = 2.0;
+    const ShadingCache cache(s, rays, visible_pixels(s, rays), DipoleMaterial{}, opt);
+    DipoleMaterial truth;
+    truth.eta = 1.4;
+    truth.sigma_s = Rgb(2, 1.5, 1);
+    truth.sigma_a = Rgb(0.01, 0.02, 0.05);
+    const Target t{"t.exr", cache.image(truth), false};
+    const ParameterSpace space = ParameterSpace::dipole();
+    const ImageObjective f(cache, space, t);
+    std::vector<std::vector<double>> xs;
+    for (int i = 0; i < 5; ++i) {
+        DipoleMaterial m = truth;
+        m.eta = 1.1 + 0.15 * i;
+        m.g = -0.3 + 0.2 * i;
+        m.sigma_a = truth.sigma_a * (1.0 + 0.5 * i);
+        xs.push_back(space.from_material(m));
+    }
+    std::vector<double> one;
+    for (const auto& x : xs) one.push_back(f(x));
+    EXPECT_GT(*std::max_element(one.begin(), one.end()), 1e-6);
+    for (int threads : {1, 2}) {
+        const ThreadLimit limit(threads);
+        for (std::size_t size : {std::size_t{1}, std::size_t{2}, xs.size()}) {
+            std::vector<double> out(size);
+            f.evaluate(std::span(xs).first(size), out);
+            for (std::size_t i = 0; i < size; ++i) EXPECT_EQ(out[i], one[i]) << threads << " threads, batch " << size;
+        }
+    }
+}
+
 // The linear solve recovers kd and ks exactly from a linear render at the true b (an independent
 // check: the truth is known), and from its 8-bit encoding to within the quantisation.
 TEST(PhongLinear, RecoversKdAndKsGivenTheHighlightAngle) {

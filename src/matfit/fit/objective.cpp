@@ -83,6 +83,13 @@ double ImageObjective::error_of(std::span<const double> free, bool parallel_pixe
     return error(m_space.to_material(full), parallel_pixels, m_space.exposure(full));
 }
 
+double ImageObjective::block_error(std::size_t begin, std::span<const Rgb> block, double scale) const {
+    double sum = 0;
+    for (std::size_t k = 0; k < block.size(); ++k)
+        sum += squared_distance(to_ycbcr(encode_for_comparison(block[k] * scale, m_ldr)), m_target[begin + k]);
+    return sum;
+}
+
 double ImageObjective::error(const Material& m, bool parallel_pixels, double scale) const {
     if (m_target.empty()) return 0;
     // Fused: each block of shaded pixels is compared while in cache; no candidate image is kept.
@@ -90,10 +97,7 @@ double ImageObjective::error(const Material& m, bool parallel_pixels, double sca
     // (A local vector: the blocks may run on other threads, which a thread_local would not reach.)
     std::vector<double> partial((m_target.size() + ShadingCache::kBlock - 1) / ShadingCache::kBlock, 0.0);
     m_cache.shade_blocks(m, [&](std::size_t begin, std::span<const Rgb> block) {
-        double sum = 0;
-        for (std::size_t k = 0; k < block.size(); ++k)
-            sum += squared_distance(to_ycbcr(encode_for_comparison(block[k] * scale, m_ldr)), m_target[begin + k]);
-        partial[begin / ShadingCache::kBlock] = sum;
+        partial[begin / ShadingCache::kBlock] = block_error(begin, block, scale);
     }, parallel_pixels);
     double sum = 0;
     for (double p : partial) sum += p;
@@ -120,13 +124,31 @@ std::vector<double> ImageObjective::residuals(std::span<const double> free) cons
 
 void ImageObjective::evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const {
     MATFIT_CHECK_EQ(xs.size(), out.size());
-    auto one = [&](std::size_t i, bool parallel_pixels) {
-        out[i] = error_of(xs[i], parallel_pixels);
-    };
-    if (xs.size() >= static_cast<std::size_t>(worker_threads())) {
-        parallel_for(xs.size(), [&](std::size_t i) { one(i, false); });
+    if (m_target.empty()) {
+        std::fill(out.begin(), out.end(), 0.0);
+    } else if (xs.size() >= static_cast<std::size_t>(worker_threads())) {
+        // A generation: the blocks in parallel, each shaded for every candidate while its terms
+        // are in cache; per candidate the same block sums in the same order as error(), so the
+        // same errors bit for bit.
+        std::vector<Material> ms;
+        std::vector<double> scales;
+        for (const auto& x : xs) {
+            const std::vector<double> full = m_space.expand(x);
+            ms.push_back(m_space.to_material(full));
+            scales.push_back(m_space.exposure(full));
+        }
+        const std::size_t blocks = (m_target.size() + ShadingCache::kBlock - 1) / ShadingCache::kBlock;
+        std::vector<double> partial(xs.size() * blocks, 0.0);
+        m_cache.shade_blocks_many(ms, [&](std::size_t i, std::size_t begin, std::span<const Rgb> block) {
+            partial[i * blocks + begin / ShadingCache::kBlock] = block_error(begin, block, scales[i]);
+        }, true);
+        for (std::size_t i = 0; i < xs.size(); ++i) {
+            double sum = 0;
+            for (std::size_t b = 0; b < blocks; ++b) sum += partial[i * blocks + b];
+            out[i] = sum / static_cast<double>(m_target.size());
+        }
     } else {
-        for (std::size_t i = 0; i < xs.size(); ++i) one(i, true);
+        for (std::size_t i = 0; i < xs.size(); ++i) out[i] = error_of(xs[i], true);
     }
 }
 

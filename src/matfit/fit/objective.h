@@ -55,8 +55,10 @@ public:
 
     // Error of the free parameter vector (the optimiser's view).
     double operator()(std::span<const double> free) const override;
-    // A batch: one candidate per worker when there are at least as many candidates as workers,
-    // otherwise one after another with each one's pixels spread (the same errors either way).
+    // A batch: with at least as many candidates as workers, the pixel blocks spread over the
+    // workers, each block shaded for every candidate while its terms are in cache (the tables are
+    // read once, not once per candidate); otherwise one after another with each one's pixels
+    // spread. The same errors bit for bit either way.
     void evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const override;
     // Error of a material.
     double error(const Material& m) const;
@@ -71,6 +73,7 @@ public:
 
 private:
     double error(const Material& m, bool parallel_pixels, double scale = 1.0) const;
+    double block_error(std::size_t begin, std::span<const Rgb> block, double scale) const;  // sum over the block
     double error_of(std::span<const double> free, bool parallel_pixels) const;
 
     const ShadingCache& m_cache;

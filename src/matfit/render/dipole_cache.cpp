@@ -688,4 +688,23 @@ void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::si
     }
 }
 
+void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
+                             std::size_t begin, std::size_t count, std::span<Rgb> out) const {
+    MATFIT_CHECK_EQ(ms.size(), pcs.size());
+    MATFIT_CHECK_EQ(out.size(), ms.size() * count);
+    MATFIT_CHECK_LE(begin + count, pixel_count());
+    for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t p = begin + k;
+        for (std::size_t c = 0; c < ms.size(); ++c) {  // the same sums as shade(), candidate by candidate
+            Rgb sum;
+            for (std::uint32_t r = m_pixel_begin[p]; r < m_pixel_begin[p + 1]; ++r) {
+                Rgb v;
+                shade_record(r, *ms[c], *pcs[c], v);
+                sum += v;
+            }
+            out[c * count + k] = sum * m_sample_weight;
+        }
+    }
+}
+
 }  // namespace matfit

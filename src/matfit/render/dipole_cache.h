@@ -72,6 +72,11 @@ public:
     std::shared_ptr<const PerCandidate> prepare(const DipoleMaterial& m) const;
     // Radiance (before exposure) of pixels [begin, begin + out.size()), in the constructor's order.
     void shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const;
+    // The same for several candidates at once, out[c * count + k] for candidate c and pixel
+    // begin + k (values bit for bit those of shade()): each record's tables are read once for all
+    // of them, which is what bounds a generation's evaluation (memory traffic).
+    void shade_many(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
+                    std::size_t begin, std::size_t count, std::span<Rgb> out) const;
 
     std::size_t pixel_count() const { return m_pixel_begin.size() - 1; }
     std::size_t bytes() const;  // memory held by the tables

@@ -101,6 +101,41 @@ void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& c
     }, material);
 }
 
+void ShadingCache::shade_blocks_many(std::span<const Material> materials, const ManyBlockConsumer& consume,
+                                     bool parallel) const {
+    const std::size_t n = m_pixels.size(), blocks = (n + kBlock - 1) / kBlock, count = materials.size();
+    const double exposure = m_scene->exposure;
+    for (const Material& m : materials)
+        if (std::holds_alternative<DipoleMaterial>(m) != (m_dipole != nullptr))
+            throw InternalError("ShadingCache: material model differs from the cached one");
+    std::vector<std::shared_ptr<const DipoleCache::PerCandidate>> prepared;
+    std::vector<const DipoleMaterial*> dipoles;
+    std::vector<const DipoleCache::PerCandidate*> pcs;
+    if (m_dipole)
+        for (const Material& m : materials) {
+            dipoles.push_back(&std::get<DipoleMaterial>(m));
+            prepared.push_back(m_dipole->prepare(*dipoles.back()));
+            pcs.push_back(prepared.back().get());
+        }
+    auto one = [&](std::size_t b) {
+        const std::size_t begin = b * kBlock, len = std::min(kBlock, n - begin);
+        std::vector<Rgb> out(count * len);
+        if (m_dipole) {
+            m_dipole->shade_many(dipoles, pcs, begin, len, out);
+        } else {
+            for (std::size_t i = 0; i < count; ++i) {
+                const auto& m = std::get<PhongMaterial>(materials[i]);
+                phong_shade_block(m_phong, begin, std::span<Rgb>(out).subspan(i * len, len), m,
+                                  phong_exponent(m.highlight_angle_deg), m_scene->ambient);
+            }
+        }
+        for (Rgb& v : out) v *= exposure;
+        for (std::size_t i = 0; i < count; ++i) consume(i, begin, std::span<const Rgb>(out).subspan(i * len, len));
+    };
+    if (parallel) parallel_for(blocks, one);
+    else for (std::size_t b = 0; b < blocks; ++b) one(b);
+}
+
 void ShadingCache::shade(const Material& material, std::span<Rgb> out) const {
     MATFIT_CHECK_EQ(out.size(), m_pixels.size());
     shade_blocks(material, [&](std::size_t begin, std::span<const Rgb> block) {

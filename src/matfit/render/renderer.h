@@ -54,6 +54,12 @@ public:
     // parallel: blocks are shaded on all workers and `consume` is called concurrently (for
     // different blocks); the block boundaries are the same either way.
     void shade_blocks(const Material& material, const BlockConsumer& consume, bool parallel = false) const;
+    // The same blocks for several materials of the cached model at once: consume(i, begin, block)
+    // for material i, with the values shade_blocks() gives it. Each block's precomputed terms are
+    // read once for all of them (a generation's evaluation; translucent tables are large).
+    using ManyBlockConsumer = std::function<void(std::size_t material, std::size_t begin, std::span<const Rgb> block)>;
+    void shade_blocks_many(std::span<const Material> materials, const ManyBlockConsumer& consume,
+                           bool parallel = false) const;
     // A full image (background 0) of `material` from the cache.
     Image image(const Material& material) const;
 
