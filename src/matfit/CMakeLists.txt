@@ -37,3 +37,7 @@ matfit_module(fit
   SOURCES fit/objective.cpp fit/parameter_space.cpp fit/phong_linear.cpp fit/uncertainty.cpp
   DEPS matfit::render matfit::optim
   PRIVATE_DEPS Eigen3::Eigen)
+# The same for the objective's per-block comparison (objective.cpp, block_distances), and no FMA
+# contraction in its AVX2 clone, so that it gives bit for bit the scalar comparison's errors (the
+# rest of the module is compiled for the baseline, which has no FMA to contract to).
+target_compile_options(matfit_fit PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)

@@ -183,6 +183,39 @@ TEST(Objective, LdrTargetsClampCandidatesLikeACamera) {
     EXPECT_GT(ImageObjective(cache, space, Target{"t.exr", img, false}).error(truth), 1e-4);
 }
 
+// The error's vectorised block comparison against the per-pixel formula (the residuals: sRGB
+// through srgb_encode_fast, Y'CbCr, squared norm, one pixel at a time), on an LDR target (values
+// clamped) and an HDR one whose highlights exceed 1 (the exact curve above 1), each at a material
+// other than the target's. Only the order of the additions differs.
+TEST(Objective, BlockComparisonMatchesThePerPixelFormula) {
+    Scene s = three_light_sphere();
+    s.exposure = 3;  // highlights above 1
+    const RayScene rays(s);
+    const PhongMaterial truth{.kd = {0.6, 0.3, 0.2}, .ks = 0.4, .highlight_angle_deg = 12};
+    const auto px = visible_pixels(s, rays);
+    const ShadingCache cache(s, rays, px, truth);
+    const ParameterSpace space = ParameterSpace::phong();
+    const PhongMaterial other{.kd = {0.3, 0.5, 0.4}, .ks = 0.7, .highlight_angle_deg = 20};
+    const std::vector<double> x = space.from_material(other);
+    Image hdr = render(s, rays, truth), ldr = hdr;
+    double max_value = 0;
+    for (std::size_t i = 0; i < hdr.size(); ++i) {
+        const EncodedRgb e = encode_for_comparison(hdr.at(i), true);
+        ldr.set(i, Rgb(e.r, e.g, e.b));
+        max_value = std::max({max_value, hdr.at(i).r, hdr.at(i).g, hdr.at(i).b});
+    }
+    ASSERT_GT(max_value, 1.5);
+    for (const Target& t : {Target{"t.png", ldr, true}, Target{"t.exr", hdr, false}}) {
+        const ImageObjective f(cache, space, t);
+        const std::vector<double> r = f.residuals(x);
+        double sum = 0;
+        for (double v : r) sum += v * v;
+        const double want = sum / static_cast<double>(px.size());
+        EXPECT_GT(want, 1e-4) << t.file;
+        EXPECT_NEAR(f(x), want, 1e-12 * want) << t.file;
+    }
+}
+
 TEST(FitEndToEnd, PhongSphereEveryParameterWithinFivePercent) {
     const Scene s = three_light_sphere();
     const RayScene rays(s);

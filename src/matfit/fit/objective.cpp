@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "matfit/core/error.h"
+#include "matfit/core/fast_math.h"
 #include "matfit/core/parallel.h"
 
 namespace matfit {
@@ -83,8 +84,46 @@ double ImageObjective::error_of(std::span<const double> free, bool parallel_pixe
     return error(m_space.to_material(full), parallel_pixels, m_space.exposure(full));
 }
 
+namespace {
+
+// Per pixel |Y'CbCr(sRGB(scale c_k)) - t_k|^2 into d[k], for values in [0, 1] (clamped first for
+// LDR targets) exactly as srgb_encode_fast and to_ycbcr compute them, but branch-free, so that the
+// loop vectorises (gathers in the AVX2 clone). Returns false when a value lies above 1 (an HDR
+// target's highlight), which the caller then encodes with the exact curve; an LDR target's values
+// are clamped to 1, whose table entry is the exact curve's. The table comes in as a pointer: GCC
+// 12 does not vectorise lookups into the global array itself.
+MATFIT_TARGET_CLONES
+bool block_distances(const double* __restrict table, const Rgb* __restrict c, const YCbCr* __restrict t, std::size_t n,
+                     double scale, bool ldr, double* __restrict d) {
+    const int hdr = ldr ? 0 : 1;
+    int high = 0;
+    auto encode = [&](double x) {  // srgb_encode_fast on [0, 1]; NaN and negatives: 0
+        high |= hdr & static_cast<int>(x > 1.0);
+        const double xs = std::min(std::max(0.0, x), 1.0) * 4096.0;
+        const int i = static_cast<int>(xs);
+        const double f = xs - i;
+        return table[i] + f * (table[i + 1] - table[i]);
+    };
+    for (std::size_t k = 0; k < n; ++k) {
+        const double r = encode(c[k].r * scale), g = encode(c[k].g * scale), b = encode(c[k].b * scale);
+        const double y = 0.299 * r + 0.587 * g + 0.114 * b;
+        const double dy = y - t[k].y, db = (b - y) * (1.0 / 1.772) - t[k].cb, dr = (r - y) * (1.0 / 1.402) - t[k].cr;
+        d[k] = dy * dy + db * db + dr * dr;
+    }
+    return high == 0;
+}
+static_assert(detail::kSrgbTableSize == 4096);
+
+}  // namespace
+
 double ImageObjective::block_error(std::size_t begin, std::span<const Rgb> block, double scale) const {
+    double d[ShadingCache::kBlock];
     double sum = 0;
+    if (block.size() <= ShadingCache::kBlock &&
+        block_distances(detail::kSrgbTable.data(), block.data(), &m_target[begin], block.size(), scale, m_ldr, d)) {
+        for (std::size_t k = 0; k < block.size(); ++k) sum += d[k];
+        return sum;
+    }
     for (std::size_t k = 0; k < block.size(); ++k)
         sum += squared_distance(to_ycbcr(encode_for_comparison(block[k] * scale, m_ldr)), m_target[begin + k]);
     return sum;
