@@ -88,7 +88,7 @@ namespace {
 
 // Per pixel |Y'CbCr(sRGB(scale c_k)) - t_k|^2 into d[k], for values in [0, 1] (clamped first for
 // LDR targets) exactly as srgb_encode_fast and to_ycbcr compute them, but branch-free, so that the
-// loop vectorises (gathers in the AVX2 clone). Returns false when a value lies above 1 (an HDR
+// loop vectorises (4-wide in the AVX2 clone). Returns false when a value lies above 1 (an HDR
 // target's highlight), which the caller then encodes with the exact curve; an LDR target's values
 // are clamped to 1, whose table entry is the exact curve's. The table comes in as a pointer: GCC
 // 12 does not vectorise lookups into the global array itself.
