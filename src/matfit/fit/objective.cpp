@@ -99,7 +99,7 @@ bool block_distances(const double* __restrict table, const Rgb* __restrict c, co
     int high = 0;
     auto encode = [&](double x) {  // srgb_encode_fast on [0, 1]; NaN and negatives: 0
         high |= hdr & static_cast<int>(x > 1.0);
-        const double xs = std::min(std::max(0.0, x), 1.0) * 4096.0;
+        const double xs = std::min(std::max(0.0, x), 1.0) * detail::kSrgbTableSize;
         const int i = static_cast<int>(xs);
         const double f = xs - i;
         return table[i] + f * (table[i + 1] - table[i]);
@@ -112,7 +112,6 @@ bool block_distances(const double* __restrict table, const Rgb* __restrict c, co
     }
     return high == 0;
 }
-static_assert(detail::kSrgbTableSize == 4096);
 
 }  // namespace
 
