@@ -676,17 +676,9 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
 }
 
 void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const {
-    MATFIT_CHECK_LE(begin + out.size(), pixel_count());
-    for (std::size_t k = 0; k < out.size(); ++k) {
-        const std::size_t p = begin + k;
-        Rgb sum;
-        for (std::uint32_t r = m_pixel_begin[p]; r < m_pixel_begin[p + 1]; ++r) {
-            Rgb v;
-            shade_record(r, m, pc, v);
-            sum += v;
-        }
-        out[k] = sum * m_sample_weight;
-    }
+    const DipoleMaterial* ms[1] = {&m};
+    const PerCandidate* pcs[1] = {&pc};
+    shade_many(ms, pcs, begin, out.size(), out);
 }
 
 void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,

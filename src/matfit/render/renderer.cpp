@@ -68,37 +68,8 @@ ShadingCache::ShadingCache(const Scene& scene, const RayScene& rays, std::span<c
 }
 
 void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& consume, bool parallel) const {
-    const std::size_t n = m_pixels.size(), blocks = (n + kBlock - 1) / kBlock;
-    const double exposure = m_scene->exposure;
-    auto for_blocks = [&](const auto& shade_block) {
-        auto one = [&](std::size_t b) {
-            Rgb block[kBlock];
-            const std::size_t begin = b * kBlock, len = std::min(kBlock, n - begin);
-            shade_block(begin, std::span<Rgb>(block, len));
-            consume(begin, std::span<const Rgb>(block, len));
-        };
-        if (parallel) parallel_for(blocks, one);
-        else for (std::size_t b = 0; b < blocks; ++b) one(b);
-    };
-    std::visit([&](const auto& m) {
-        using T = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<T, DipoleMaterial>) {
-            if (!m_dipole) throw InternalError("ShadingCache: material model differs from the cached one");
-            const auto pc = m_dipole->prepare(m);
-            for_blocks([&](std::size_t begin, std::span<Rgb> out) {
-                m_dipole->shade(m, *pc, begin, out);
-                for (Rgb& v : out) v *= exposure;
-            });
-        } else {
-            if (m_dipole) throw InternalError("ShadingCache: material model differs from the cached one");
-            MATFIT_CHECK_EQ(m_phong.pixel.size(), n);
-            const double alpha = phong_exponent(m.highlight_angle_deg);
-            for_blocks([&](std::size_t begin, std::span<Rgb> out) {
-                phong_shade_block(m_phong, begin, out, m, alpha, m_scene->ambient);
-                for (Rgb& v : out) v *= exposure;
-            });
-        }
-    }, material);
+    shade_blocks_many(std::span<const Material>(&material, 1),
+                      [&](std::size_t, std::size_t begin, std::span<const Rgb> block) { consume(begin, block); }, parallel);
 }
 
 void ShadingCache::shade_blocks_many(std::span<const Material> materials, const ManyBlockConsumer& consume,
@@ -108,26 +79,32 @@ void ShadingCache::shade_blocks_many(std::span<const Material> materials, const 
     for (const Material& m : materials)
         if (std::holds_alternative<DipoleMaterial>(m) != (m_dipole != nullptr))
             throw InternalError("ShadingCache: material model differs from the cached one");
+    // Per material, once: the dipole's per-candidate constants, or Phong's exponent.
     std::vector<std::shared_ptr<const DipoleCache::PerCandidate>> prepared;
     std::vector<const DipoleMaterial*> dipoles;
     std::vector<const DipoleCache::PerCandidate*> pcs;
-    if (m_dipole)
-        for (const Material& m : materials) {
+    std::vector<double> alphas;
+    for (const Material& m : materials) {
+        if (m_dipole) {
             dipoles.push_back(&std::get<DipoleMaterial>(m));
             prepared.push_back(m_dipole->prepare(*dipoles.back()));
             pcs.push_back(prepared.back().get());
+        } else {
+            alphas.push_back(phong_exponent(std::get<PhongMaterial>(m).highlight_angle_deg));
         }
+    }
+    if (!m_dipole) MATFIT_CHECK_EQ(m_phong.pixel.size(), n);
     auto one = [&](std::size_t b) {
         const std::size_t begin = b * kBlock, len = std::min(kBlock, n - begin);
-        std::vector<Rgb> out(count * len);
+        Rgb single[kBlock];  // one material (the one-at-a-time path): no allocation per block
+        std::vector<Rgb> many(count > 1 ? count * len : 0);
+        const std::span<Rgb> out = count > 1 ? std::span<Rgb>(many) : std::span<Rgb>(single, count * len);
         if (m_dipole) {
             m_dipole->shade_many(dipoles, pcs, begin, len, out);
         } else {
-            for (std::size_t i = 0; i < count; ++i) {
-                const auto& m = std::get<PhongMaterial>(materials[i]);
-                phong_shade_block(m_phong, begin, std::span<Rgb>(out).subspan(i * len, len), m,
-                                  phong_exponent(m.highlight_angle_deg), m_scene->ambient);
-            }
+            for (std::size_t i = 0; i < count; ++i)
+                phong_shade_block(m_phong, begin, out.subspan(i * len, len), std::get<PhongMaterial>(materials[i]), alphas[i],
+                                  m_scene->ambient);
         }
         for (Rgb& v : out) v *= exposure;
         for (std::size_t i = 0; i < count; ++i) consume(i, begin, std::span<const Rgb>(out).subspan(i * len, len));
