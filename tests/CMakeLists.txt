@@ -25,3 +25,9 @@ matfit_test(optim_test SOURCES optim/ga_test.cpp optim/local_test.cpp optim/evol
 matfit_test(fit_test SOURCES fit/parameter_space_test.cpp fit/fit_end_to_end_test.cpp fit/uncertainty_test.cpp DEPS matfit::fit)
 matfit_test(cli_test SOURCES apps/cli_test.cpp DEPS matfit::core)
 add_dependencies(cli_test matfit)
+
+# Every fit's outputs, byte for byte, against the files recorded before the fit moved out of the
+# CLI (tools/golden_fits.py; issue 15's "must not change").
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME GoldenFits.EveryFitWritesWhatItWroteBeforeTheRefactor
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/golden_fits.py $<TARGET_FILE:matfit>)
