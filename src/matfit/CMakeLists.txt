@@ -19,7 +19,8 @@ matfit_module(scene
   PRIVATE_DEPS assimp::assimp)
 
 matfit_module(render
-  SOURCES render/dipole.cpp render/dipole_cache.cpp render/irradiance.cpp render/material_io.cpp render/phong.cpp render/presets.cpp
+  SOURCES render/dipole.cpp render/dipole_cache.cpp render/dipole_model.cpp render/irradiance.cpp render/material_io.cpp
+          render/parameters.cpp render/phong.cpp render/phong_model.cpp render/presets.cpp
           render/ray_scene.cpp render/renderer.cpp render/single_scatter.cpp
   DEPS matfit::scene
   PRIVATE_DEPS embree Eigen3::Eigen)

@@ -51,7 +51,7 @@ TEST(ParameterSpace, BadFixesAreInputErrors) {
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("ks=abc"); }), "--fix: 'ks=abc': 'abc' is not a number");
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("b_deg=90"); }),
               "--fix: b_deg=90: expected a highlight angle in (0, 90) degrees");
-    EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("ks=-1"); }), "--fix: ks=-1: expected a value >= 0");
+    EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("ks=-1"); }), "--fix: ks=-1: expected a specular weight >= 0");
 }
 
 TEST(ParameterSpace, DipoleHasNineParametersTable2StartAndLogCoefficients) {
@@ -102,7 +102,7 @@ TEST(ParameterSpace, DipoleFixesAreCheckedPerParameter) {
     s.fix("eta=1.45");
     EXPECT_EQ(s.range("eta"), std::make_pair(1.45, 1.45));
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("eta=0.9"); }),
-              "--fix: eta=0.9: expected a relative index of refraction >= 1");
+              "--fix: eta=0.9: expected a relative index of refraction in [1, 3]");
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("g=1"); }), "--fix: g=1: expected a mean cosine in (-1, 1)");
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("sigma_s_r=0"); }),
               "--fix: sigma_s_r=0: expected a scattering coefficient > 0 (per mm)");

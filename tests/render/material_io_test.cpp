@@ -24,7 +24,7 @@ TEST(MaterialIo, InlineAndFileRoundTrip) {
 TEST(MaterialIo, ErrorsNameTheField) {
     auto msg = testing::message_of<InputError>(
         [] { load_material(R"({"model": "phong", "kd": [0.7, 0.4, 0.2], "ks": 0.3, "b_deg": 95})"); });
-    EXPECT_EQ(msg, "--material: b_deg: expected the highlight angle in (0, 90) degrees");
+    EXPECT_EQ(msg, "--material: b_deg: expected a highlight angle in (0, 90) degrees");
     msg = testing::message_of<InputError>(
         [] { load_material(R"({"model": "phong", "kD": [0.7, 0.4, 0.2], "ks": 0.3, "b_deg": 5})"); });
     EXPECT_EQ(msg, "--material: kd: missing required field (found 'kD': did you mean 'kd'?)");

@@ -6,57 +6,64 @@
 
 #include "matfit/core/error.h"
 #include "matfit/core/json_reader.h"
+#include "matfit/render/material_io.h"
 
 namespace matfit {
 
-ParameterSpace ParameterSpace::phong() {
+ParameterSpace ParameterSpace::for_material(const Material& prototype) {
     ParameterSpace s;
-    s.m_model = "phong";
-    // b's lower bound 0.5 deg gives alpha ~ 1.8e4 (a near-mirror highlight); 60 deg gives alpha = 1.
-    s.m_params = {{"kd_r", 0.0, 1.0, 0.5, ""}, {"kd_g", 0.0, 1.0, 0.5, ""}, {"kd_b", 0.0, 1.0, 0.5, ""},
-                  {"ks", 0.0, 1.0, 0.5, ""},   {"b_deg", 0.5, 60.0, 10.0, "deg"}};
+    s.m_prototype = prototype;
+    std::visit([&](const auto& m) {
+        using Traits = ModelTraits<std::decay_t<decltype(m)>>;
+        s.m_model = Traits::name;
+        s.m_params = Traits::parameters();
+    }, prototype);
+    s.m_material_size = s.m_params.size();
     s.m_fixed.assign(s.m_params.size(), std::nullopt);
     s.m_unused.assign(s.m_params.size(), false);
-    return s;
-}
-
-ParameterSpace ParameterSpace::dipole(const DipoleMaterial& components) {
-    ParameterSpace s;
-    s.m_model = "dipole";
-    s.m_components = components;
-    // Table 2 starts: eta 1.3, g 0, sigma 1 per mm, b 10 deg. The coefficient boxes cover the
-    // measured media of Jensen et al. 2001 (sigma_s' 0.07-21 per mm, sigma_a 0.0002-2.3 per mm).
-    s.m_params = {{"eta", 1.0, 2.0, 1.3, ""},
-                  {"g", -0.9, 0.9, 0.0, ""},
-                  {"sigma_s_r", 0.01, 100.0, 1.0, "1/mm", true},
-                  {"sigma_s_g", 0.01, 100.0, 1.0, "1/mm", true},
-                  {"sigma_s_b", 0.01, 100.0, 1.0, "1/mm", true},
-                  {"sigma_a_r", 1e-4, 10.0, 1.0, "1/mm", true},
-                  {"sigma_a_g", 1e-4, 10.0, 1.0, "1/mm", true},
-                  {"sigma_a_b", 1e-4, 10.0, 1.0, "1/mm", true},
-                  {"b_deg", 0.5, 60.0, 10.0, "deg"}};
-    s.m_fixed.assign(s.m_params.size(), std::nullopt);
-    s.m_unused.assign(s.m_params.size(), false);
-    const bool medium = components.multiple || components.single;
-    for (std::size_t i = 1; i < 8; ++i) s.m_unused[i] = !medium;  // g and the coefficients
-    s.m_unused[8] = !components.specular;                          // b only shapes the highlight
-    for (std::size_t i = 0; i < s.m_params.size(); ++i)
-        if (s.m_unused[i]) s.m_fixed[i] = s.m_params[i].paper_initial;
+    s.update_unused();
     return s;
 }
 
 ParameterSpace ParameterSpace::for_model(const std::string& model) {
-    if (model == "phong") return phong();
-    if (model == "dipole") return dipole();
-    std::string msg = "--model: unknown model '" + model + "' (expected 'phong' or 'dipole')";
-    if (const auto s = closest_match(model, {"phong", "dipole"}); !s.empty()) msg += "; did you mean '" + s + "'?";
-    throw InputError(msg);
+    const std::optional<Material> m = default_material(model);
+    if (!m) throw InputError("--model: " + unknown_model_message(model));
+    return for_material(*m);
+}
+
+// Parameters the prototype's settings and the values fixed so far make irrelevant are held at
+// their paper value; a parameter that becomes relevant again is free again.
+void ParameterSpace::update_unused() {
+    std::vector<std::optional<double>> by_user(m_material_size);
+    for (std::size_t i = 0; i < m_material_size; ++i)
+        if (!m_unused[i]) by_user[i] = m_fixed[i];
+    const std::vector<bool> unused = std::visit([&](const auto& m) {
+        return ModelTraits<std::decay_t<decltype(m)>>::unused(m, by_user);
+    }, m_prototype);
+    MATFIT_CHECK_EQ(unused.size(), m_material_size);
+    for (std::size_t i = 0; i < m_material_size; ++i) {
+        if (unused[i] && !m_unused[i]) m_fixed[i] = m_params[i].paper_initial;
+        if (!unused[i] && m_unused[i]) m_fixed[i].reset();
+        m_unused[i] = unused[i];
+    }
+}
+
+void ParameterSpace::configure(RenderOptions& options) const {
+    std::visit([&](const auto& m) {
+        ModelTraits<std::decay_t<decltype(m)>>::fit_cache_options(options, [&](const std::string& n) { return range(n); });
+    }, m_prototype);
+}
+
+void ParameterSpace::fix_all(const Material& m) {
+    const std::vector<double> x = from_material(m);
+    for (std::size_t i = 0; i < m_material_size; ++i)
+        if (!m_unused[i]) m_fixed[i] = x[i];
 }
 
 void ParameterSpace::add_exposure() {
     if (m_exposure) return;
     m_exposure = m_params.size();
-    m_params.push_back({"exposure", 0.05, 20.0, 1.0, "", true});
+    m_params.push_back({"exposure", 0.05, 20.0, 1.0, "", true, ValueRange{0, kInfinity, true, true, "an exposure"}});
     m_fixed.push_back(std::nullopt);
     m_unused.push_back(false);
 }
@@ -92,37 +99,19 @@ void ParameterSpace::fix(const std::string& name, double value) {
     for (int i : targets) {
         const auto& p = m_params[i];
         // Fixed values may lie outside the search box (e.g. ks = 0 is at its edge), but must be valid.
-        const char* expected = nullptr;
-        if (p.name == "b_deg") {
-            if (!(value > 0 && value < 90)) expected = "a highlight angle in (0, 90) degrees";
-        } else if (p.name == "eta") {
-            if (!(value >= 1)) expected = "a relative index of refraction >= 1";
-        } else if (p.name == "g") {
-            if (!(value > -1 && value < 1)) expected = "a mean cosine in (-1, 1)";
-        } else if (p.name.rfind("sigma_s", 0) == 0) {
-            if (!(value > 0)) expected = "a scattering coefficient > 0 (per mm)";
-        } else if (p.name.rfind("sigma_a", 0) == 0) {
-            if (!(value > 0)) expected = "an absorption coefficient > 0 (per mm)";
-        } else if (!(value >= 0)) {
-            expected = "a value >= 0";
-        }
-        if (expected || !std::isfinite(value)) {
+        if (!p.valid.contains(value)) {
             std::ostringstream os;
-            os << "--fix: " << p.name << "=" << value << ": expected " << (expected ? expected : "a finite value");
+            os << "--fix: " << p.name << "=" << value << ": expected " << p.valid.describe();
             throw InputError(os.str());
         }
         if (m_unused[i]) {
-            if (m_model == "phong") throw InputError("--fix: b_deg is not used when ks = 0 (a Lambertian fit)");
-            throw InputError("--fix: " + p.name + " is not used by the chosen components (" +
-                             (p.name == "b_deg" ? std::string("add 'specular'") : std::string("add 'multiple' or 'single'")) + ")");
+            const std::string why = std::visit([&](const auto& m) {
+                return ModelTraits<std::decay_t<decltype(m)>>::unused_reason(m, p.name);
+            }, m_prototype);
+            throw InputError("--fix: " + why);
         }
         m_fixed[i] = value;
-        // Phong with ks = 0 is Lambertian: the highlight angle no longer changes the image.
-        if (m_model == "phong" && p.name == "ks" && value == 0)
-            if (const int b = index_of("b_deg"); b >= 0 && !m_fixed[static_cast<std::size_t>(b)]) {
-                m_unused[static_cast<std::size_t>(b)] = true;
-                m_fixed[static_cast<std::size_t>(b)] = m_params[static_cast<std::size_t>(b)].paper_initial;
-            }
+        update_unused();
     }
 }
 
@@ -181,34 +170,15 @@ std::vector<double> ParameterSpace::expand(std::span<const double> free) const {
 
 Material ParameterSpace::to_material(std::span<const double> x) const {
     MATFIT_CHECK_EQ(x.size(), m_params.size());  // (an exposure, if any, comes last and is not the material's)
-    if (m_model == "dipole") {
-        DipoleMaterial m = m_components;
-        m.eta = x[0];
-        m.g = x[1];
-        m.sigma_s = {x[2], x[3], x[4]};
-        m.sigma_a = {x[5], x[6], x[7]};
-        m.highlight_angle_deg = x[8];
-        return m;
-    }
-    PhongMaterial m;
-    m.kd = {x[0], x[1], x[2]};
-    m.ks = x[3];
-    m.highlight_angle_deg = x[4];
-    return m;
+    return std::visit([&](const auto& proto) -> Material {
+        return ModelTraits<std::decay_t<decltype(proto)>>::from_vector(proto, x.first(m_material_size));
+    }, m_prototype);
 }
 
 std::vector<double> ParameterSpace::from_material(const Material& mat) const {
-    if (m_model == "dipole") {
-        const auto* m = std::get_if<DipoleMaterial>(&mat);
-        if (!m) throw InputError(std::string("material is of model '") + model_name(mat) + "', expected 'dipole'");
-        std::vector<double> x{m->eta, m->g, m->sigma_s.r, m->sigma_s.g, m->sigma_s.b, m->sigma_a.r, m->sigma_a.g,
-                              m->sigma_a.b, m->highlight_angle_deg};
-        if (m_exposure) x.push_back(1.0);
-        return x;
-    }
-    const auto* m = std::get_if<PhongMaterial>(&mat);
-    if (!m) throw InputError(std::string("material is of model '") + model_name(mat) + "', expected '" + m_model + "'");
-    std::vector<double> x{m->kd.r, m->kd.g, m->kd.b, m->ks, m->highlight_angle_deg};
+    if (mat.index() != m_prototype.index())
+        throw InputError(std::string("material is of model '") + model_name(mat) + "', expected '" + m_model + "'");
+    std::vector<double> x = std::visit([](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::to_vector(m); }, mat);
     if (m_exposure) x.push_back(1.0);
     return x;
 }

@@ -1,6 +1,6 @@
 // The bridge between a model's material and the optimiser's bounded vector: parameter names,
-// bounds, the paper's initial values (Table 2), and `--fix NAME=VALUE`.
-// Each parameter is published once here with its name (cf. Mitsuba's traverse()).
+// bounds, the paper's initial values (Table 2), and `--fix NAME=VALUE`. Each model publishes its
+// parameters once (ModelTraits<M>::parameters, render/model.h); this class is the same for all.
 #pragma once
 
 #include <optional>
@@ -11,30 +11,29 @@
 
 #include "matfit/optim/objective.h"
 #include "matfit/render/material.h"
+#include "matfit/render/parameters.h"
 
 namespace matfit {
 
-struct ParameterInfo {
-    std::string name;      // as in material files and --fix: kd_r, ks, b_deg, ...
-    double lower, upper;   // search bounds, physical units
-    double paper_initial;  // the paper's Table 2
-    std::string unit;      // for reports
-    bool log = false;      // searched as ln(value): coefficients that span decades
-};
+struct RenderOptions;
 
 class ParameterSpace {
 public:
-    // The Phong model: kd_r, kd_g, kd_b in [0, 1], ks in [0, 1], b_deg in [0.5, 60].
-    static ParameterSpace phong();
-    // The translucent model (paper section 3.1.2): eta [1, 2], g [-0.9, 0.9], sigma_s_{r,g,b}
-    // [0.01, 100] and sigma_a_{r,g,b} [1e-4, 10] per mm (searched in log space), b_deg [0.5, 60].
-    // `components` supplies the components and entry convention of every material it builds;
-    // parameters that none of its components uses are left out of the search (unused()).
-    static ParameterSpace dipole(const DipoleMaterial& components = {});
-    // By model name ("phong", "dipole"); throws InputError for an unknown one.
+    // The space of `prototype`'s model. The prototype supplies what is not a parameter (the
+    // dipole's components and entry convention) to every material the space builds; parameters
+    // that it makes irrelevant are left out of the search (is_unused()).
+    static ParameterSpace for_material(const Material& prototype);
+    // By model name ("phong", "dipole"), default settings; throws InputError for an unknown one.
     static ParameterSpace for_model(const std::string& model);
+    // Shorthands: the Phong model (kd_r, kd_g, kd_b, ks in [0, 1], b_deg in [0.5, 60]) and the
+    // translucent one (eta [1, 2], g [-0.9, 0.9], sigma_s_{r,g,b} [0.01, 100] and sigma_a_{r,g,b}
+    // [1e-4, 10] per mm searched in log space, b_deg [0.5, 60]).
+    static ParameterSpace phong() { return for_material(PhongMaterial{}); }
+    static ParameterSpace dipole(const DipoleMaterial& components = {}) { return for_material(components); }
 
     const std::string& model() const { return m_model; }
+    // A material of the model with the space's settings (its parameters at their defaults).
+    const Material& prototype() const { return m_prototype; }
     // Adds a global scale of the candidates' radiance, "exposure" in [0.05, 20] (searched as its
     // logarithm, starting at 1), for photographs of unknown exposure (--fit-exposure). It is not a
     // material parameter: to_material ignores it, from_material gives 1.
@@ -69,13 +68,20 @@ public:
 
     // Index by name, or -1.
     int index_of(const std::string& name) const;
+    // Holds every parameter at `m`'s values (the space of one known material: compare).
+    void fix_all(const Material& m);
+    // The render options a fit over this space needs (the translucent tables' eta range).
+    void configure(RenderOptions& options) const;
 
 private:
+    void update_unused();
+
     std::string m_model;
+    Material m_prototype;
     std::vector<ParameterInfo> m_params;
     std::vector<std::optional<double>> m_fixed;
     std::vector<bool> m_unused;
-    DipoleMaterial m_components;  // dipole: components and entry convention of built materials
+    std::size_t m_material_size = 0;        // the model's parameters, before any exposure
     std::optional<std::size_t> m_exposure;
 };
 

@@ -200,7 +200,7 @@ void bin_cut(const IrradianceOctree& tree, const Vec3& x, double max_solid_angle
 
 }  // namespace
 
-struct DipoleCache::PerCandidate {
+struct DipoleCandidate {
     std::array<double, kM> f{};            // a_m(eta): Ft(eta, c) ~ sum_m a_m V_m(c) (Ft = 1: diffuse entry)
     std::array<float, kM> f32{};
     std::vector<float> k;                  // 3 x B: min(Rd_c(r_b), cap)

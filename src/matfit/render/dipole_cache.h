@@ -51,6 +51,8 @@ private:
     std::vector<double> m_v;  // V_m(c_j), [j][m]
 };
 
+struct DipoleCandidate;  // per-candidate constants (dipole_cache.cpp)
+
 struct DipoleCacheOptions {
     double eta_min = 1.0, eta_max = 2.0;  // the range of eta candidates will have
     int eta_nodes = 6;                    // J (1 when eta_min == eta_max)
@@ -68,7 +70,7 @@ public:
                 int samples_per_pixel, const DipoleOptions& options, const DipoleCacheOptions& cache_options);
 
     // Per-candidate constants (Rd at the bin radii, Fresnel at the interpolation nodes, ...).
-    struct PerCandidate;
+    using PerCandidate = DipoleCandidate;
     std::shared_ptr<const PerCandidate> prepare(const DipoleMaterial& m) const;
     // Radiance (before exposure) of pixels [begin, begin + out.size()), in the constructor's order.
     void shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const;

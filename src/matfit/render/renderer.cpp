@@ -6,6 +6,7 @@
 #include "matfit/core/error.h"
 #include "matfit/core/parallel.h"
 #include "matfit/render/lighting.h"
+#include "matfit/render/material_io.h"
 
 namespace matfit {
 
@@ -28,12 +29,8 @@ Image render(const Scene& scene, const RayScene& rays, const Material& material,
     const CameraFrame frame = camera_frame(cam);
     const int spp = std::max(1, options.samples_per_pixel);
     Image img(cam.width, cam.height);
-    std::unique_ptr<DipoleRenderer> dipole;
-    if (const auto* d = std::get_if<DipoleMaterial>(&material)) {
-        dipole = std::make_unique<DipoleRenderer>(scene, rays, dipole_spacing(*d, scene.unit_mm, options.dipole),
-                                                  options.dipole);
-        dipole->set_material(*d);
-    }
+    const std::unique_ptr<const ReferenceShader> shader = std::visit(
+        [&](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::reference(scene, rays, m, options); }, material);
     parallel_for(static_cast<std::size_t>(cam.height), [&](std::size_t y) {
         for (int x = 0; x < cam.width; ++x) {
             Rgb sum;
@@ -43,10 +40,7 @@ Image render(const Scene& scene, const RayScene& rays, const Material& material,
                 const Ray ray = camera_ray(cam, frame, x + dx, y + dy);
                 const auto hit = rays.intersect(ray);
                 if (!hit) continue;
-                if (const auto* p = std::get_if<PhongMaterial>(&material))
-                    sum += shade_phong(scene, rays, *hit, -ray.direction, *p);
-                else
-                    sum += dipole->shade(*hit, -ray.direction);
+                sum += shader->shade(*hit, -ray.direction);
             }
             img.set(x, static_cast<int>(y), sum * (scene.exposure / spp));
         }
@@ -58,13 +52,31 @@ ShadingCache::ShadingCache(const Scene& scene, const RayScene& rays, std::span<c
                            const Material& model, const RenderOptions& options)
     : m_scene(&scene), m_pixels(pixels.begin(), pixels.end()) {
     std::visit([&](const auto& m) {
-        using T = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<T, PhongMaterial>)
-            m_phong = precompute_phong_terms(scene, rays, m_pixels, options.samples_per_pixel);
-        else
-            m_dipole = std::make_shared<const DipoleCache>(scene, rays, m_pixels, options.samples_per_pixel,
-                                                           options.dipole, options.dipole_cache);
+        using M = std::decay_t<decltype(m)>;
+        m_cache = ModelTraits<M>::build_cache(scene, rays, m_pixels, options);
     }, model);
+}
+
+const char* ShadingCache::model() const {
+    return std::visit([](const auto& c) {
+        using Cache = std::remove_const_t<typename std::decay_t<decltype(c)>::element_type>;
+        const char* name = nullptr;
+        for_each_model([&]<class M>(std::type_identity<M>) {
+            if (std::is_same_v<typename ModelTraits<M>::Cache, Cache>) name = ModelTraits<M>::name;
+        });
+        return name;
+    }, m_cache);
+}
+
+std::size_t ShadingCache::bytes() const {
+    return std::visit([](const auto& c) {
+        using Cache = std::remove_const_t<typename std::decay_t<decltype(c)>::element_type>;
+        std::size_t bytes = 0;
+        for_each_model([&]<class M>(std::type_identity<M>) {
+            if constexpr (std::is_same_v<typename ModelTraits<M>::Cache, Cache>) bytes = ModelTraits<M>::cache_bytes(*c);
+        });
+        return bytes;
+    }, m_cache);
 }
 
 void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& consume, bool parallel) const {
@@ -74,45 +86,41 @@ void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& c
 
 void ShadingCache::shade_blocks_many(std::span<const Material> materials, const ManyBlockConsumer& consume,
                                      bool parallel) const {
+    if (materials.empty()) return;
+    for (const Material& m : materials)
+        if (m.index() != m_cache.index())
+            throw InternalError(std::string("ShadingCache: a ") + model_name(m) + " material, but the cache holds " + model() +
+                                " terms");
+    std::visit([&](const auto& first) { shade_model_blocks<std::decay_t<decltype(first)>>(materials, consume, parallel); },
+               materials.front());
+}
+
+template <class M>
+void ShadingCache::shade_model_blocks(std::span<const Material> materials, const ManyBlockConsumer& consume,
+                                      bool parallel) const {
+    using Traits = ModelTraits<M>;
+    const auto& cache = *std::get<std::shared_ptr<const typename Traits::Cache>>(m_cache);
     const std::size_t n = m_pixels.size(), blocks = (n + kBlock - 1) / kBlock, count = materials.size();
     const double exposure = m_scene->exposure;
-    for (const Material& m : materials)
-        if (std::holds_alternative<DipoleMaterial>(m) != (m_dipole != nullptr))
-            throw InternalError("ShadingCache: material model differs from the cached one");
-    // Per material, once: the dipole's per-candidate constants, or Phong's exponent.
-    std::vector<std::shared_ptr<const DipoleCache::PerCandidate>> prepared;
-    std::vector<const DipoleMaterial*> dipoles;
-    std::vector<const DipoleCache::PerCandidate*> pcs;
-    std::vector<double> alphas;
+    // Per material, once: its per-candidate constants.
+    std::vector<const M*> ms;
+    std::vector<typename Traits::Prepared> prepared;
     for (const Material& m : materials) {
-        if (m_dipole) {
-            dipoles.push_back(&std::get<DipoleMaterial>(m));
-            prepared.push_back(m_dipole->prepare(*dipoles.back()));
-            pcs.push_back(prepared.back().get());
-        } else {
-            alphas.push_back(phong_exponent(std::get<PhongMaterial>(m).highlight_angle_deg));
-        }
+        ms.push_back(&std::get<M>(m));
+        prepared.push_back(Traits::prepare(cache, *ms.back()));
     }
-    if (!m_dipole) MATFIT_CHECK_EQ(m_phong.pixel.size(), n);
     auto one = [&](std::size_t b) {
         const std::size_t begin = b * kBlock, len = std::min(kBlock, n - begin);
         Rgb single[kBlock];  // one material (the one-at-a-time path): no allocation per block
         std::vector<Rgb> many(count > 1 ? count * len : 0);
         const std::span<Rgb> out = count > 1 ? std::span<Rgb>(many) : std::span<Rgb>(single, count * len);
-        if (m_dipole) {
-            m_dipole->shade_many(dipoles, pcs, begin, len, out);
-        } else {
-            for (std::size_t i = 0; i < count; ++i)
-                phong_shade_block(m_phong, begin, out.subspan(i * len, len), std::get<PhongMaterial>(materials[i]), alphas[i],
-                                  m_scene->ambient);
-        }
+        Traits::shade_block(cache, *m_scene, ms, prepared, begin, len, out);
         for (Rgb& v : out) v *= exposure;
         for (std::size_t i = 0; i < count; ++i) consume(i, begin, std::span<const Rgb>(out).subspan(i * len, len));
     };
     if (parallel) parallel_for(blocks, one);
     else for (std::size_t b = 0; b < blocks; ++b) one(b);
 }
-
 void ShadingCache::shade(const Material& material, std::span<Rgb> out) const {
     MATFIT_CHECK_EQ(out.size(), m_pixels.size());
     shade_blocks(material, [&](std::size_t begin, std::span<const Rgb> block) {

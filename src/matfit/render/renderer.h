@@ -40,8 +40,8 @@ public:
                  const Material& model, const RenderOptions& options = {});
 
     std::size_t size() const { return m_pixels.size(); }
-    // Memory held by the precomputed terms (translucent; 0 for Phong, whose terms are small).
-    std::size_t dipole_bytes() const { return m_dipole ? m_dipole->bytes() : 0; }
+    // Memory held by the precomputed terms (reported where large: the translucent tables; 0 for Phong).
+    std::size_t bytes() const;
     std::span<const std::uint32_t> pixels() const { return m_pixels; }
 
     // Radiance times exposure of every cached pixel, in the order of pixels().
@@ -63,11 +63,24 @@ public:
     // A full image (background 0) of `material` from the cache.
     Image image(const Material& material) const;
 
+    // The model whose terms are cached.
+    const char* model() const;
+
 private:
+    // Per model of the list, its precomputed terms (ModelTraits<M>::Cache); the alternative is the
+    // cached model's.
+    template <class V>
+    struct CacheOf;
+    template <class... M>
+    struct CacheOf<std::variant<M...>> {
+        using type = std::variant<std::shared_ptr<const typename ModelTraits<M>::Cache>...>;
+    };
+    template <class M>
+    void shade_model_blocks(std::span<const Material> materials, const ManyBlockConsumer& consume, bool parallel) const;
+
     const Scene* m_scene;
     std::vector<std::uint32_t> m_pixels;
-    PhongTerms m_phong;
-    std::shared_ptr<const DipoleCache> m_dipole;
+    typename CacheOf<Material>::type m_cache;
 };
 
 }  // namespace matfit
