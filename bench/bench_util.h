@@ -65,7 +65,7 @@ inline void reference_candidate(benchmark::State& state, FitFixture& f) {
 inline void cached_candidate(benchmark::State& state, FitFixture& f) {
     for (auto _ : state) benchmark::DoNotOptimize(f.objective.error(f.candidate));
     state.counters["pixels"] = static_cast<double>(f.pixels.size());
-    if (const std::size_t b = f.cache.dipole_bytes()) state.counters["cache_MiB"] = static_cast<double>(b) / (1 << 20);
+    if (const std::size_t b = f.cache.bytes()) state.counters["cache_MiB"] = static_cast<double>(b) / (1 << 20);
 }
 
 // The one-time set-up of the cache.

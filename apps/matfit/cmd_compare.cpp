@@ -16,25 +16,23 @@ namespace matfit::app {
 
 int run_compare(const CompareArgs& args) {
     ThreadLimit limit(args.threads);
+    check_render_options(args.options);
     const Scene scene = load_scene(args.scene);
     warn_normal_maps(scene);
     const Material material = load_material(args.material);
     const Target target = load_target(args.target, scene.camera, args.target_encoding);
-    const bool dipole = std::holds_alternative<DipoleMaterial>(material);
-    RenderOptions options;
-    apply_dipole_args(args.dipole, options);
-    if (dipole) {
-        warn_open_meshes(scene);
-        const double eta = std::get<DipoleMaterial>(material).eta;
-        options.dipole_cache.eta_min = options.dipole_cache.eta_max = eta;
-    }
+    std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, material);
+    // The space of this one material: every parameter fixed at its value (the cache needs no range).
+    ParameterSpace space = ParameterSpace::for_material(material);
+    space.fix_all(material);
+    RenderOptions options = args.options;
+    space.configure(options);
     const RayScene rays(scene);
     const std::vector<std::uint32_t> visible = visible_pixels(scene, rays);
     const std::vector<std::uint32_t> pixels =
         objective_pixels(visible, {}, args.keep_clipped ? std::span<const std::uint8_t>{} : target.clipped);
     if (pixels.empty()) throw InputError(args.scene + ": the object covers no pixel of the camera (outside clipped pixels)");
     const std::size_t clipped = visible.size() - pixels.size();
-    const ParameterSpace space = dipole ? ParameterSpace::dipole(std::get<DipoleMaterial>(material)) : ParameterSpace::phong();
     const ShadingCache cache(scene, rays, pixels, material, options);
     const ImageObjective objective(cache, space, target);
     const double error = objective.error(material);

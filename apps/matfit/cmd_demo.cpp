@@ -6,6 +6,8 @@
 #include "matfit/core/error.h"
 #include "matfit/core/file_util.h"
 #include "matfit/core/parallel.h"
+#include "matfit/fit/objective.h"
+#include "matfit/fitting/fit.h"
 #include "matfit/render/material_io.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
@@ -54,30 +56,32 @@ std::string scene_or_fallback(const std::string& name, const std::string& fallba
     return path;
 }
 
-// Renders the truth to target.exr/.png, then fits it with the paper's GA settings.
-int render_and_fit(const DemoArgs& args, const std::filesystem::path& out, const std::string& scene_path,
-                   const Material& truth, const std::string& model, FitOutcome* outcome) {
-    const std::string truth_path = (out / "truth.json").string();
-    write_material(truth_path, truth);
+// Renders the truth to target.exr/.png, then fits it back with the library (the paper's GA
+// settings) into OUT/fit, and prints the fit's table.
+fitting::FitSummary render_and_fit(const DemoArgs& args, const std::filesystem::path& out, const std::string& scene_path,
+                                   const Material& truth) {
+    write_material((out / "truth.json").string(), truth);
     const Scene scene = load_scene(scene_path);
     const RayScene rays(scene);
-    const std::string target = (out / "target.exr").string();
-    if (model == "dipole") warn_open_meshes(scene);
+    std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, truth);
     const Image target_image = render(scene, rays, truth);
-    write_image(target, target_image);
+    const std::string target_path = (out / "target.exr").string();
+    write_image(target_path, target_image);
     write_image((out / "target.png").string(), target_image);
-    FitArgs fit;
-    fit.scene = scene_path;
-    fit.target = target;
-    fit.model = model;
-    fit.outdir = (out / "fit").string();
-    fit.truth = truth_path;
-    fit.ga.seed = args.seed;
-    fit.threads = args.threads;
-    fit.quiet = true;
-    fit.force = true;  // the demo's own folder: each run replaces the last
-    fit.optimizer = model == "dipole" ? "ga+bobyqa" : "ga";  // the paper's GA (then BOBYQA for Table 3)
-    return run_fit(fit, outcome);
+    const Target target = load_target(target_path, scene.camera);
+    fitting::FitOptions options;
+    options.model = truth;  // the model, and the truth's settings (the dipole's components)
+    options.ga.seed = args.seed;
+    options.threads = args.threads;
+    options.output_dir = (out / "fit").string();
+    options.overwrite = true;  // the demo's own folder: each run replaces the last
+    // The paper's GA (then BOBYQA for the translucent Table 3).
+    options.optimizer = std::holds_alternative<DipoleMaterial>(truth) ? "ga+bobyqa" : "ga";
+    const fitting::FitSummary summary =
+        fitting::fit({.scene = scene, .target = target, .scene_file = scene_path, .truth = truth}, options);
+    std::printf("%s", summary.brief_report().c_str());
+    std::printf("wrote %s/{material.json,result.json,history.csv,trace.csv,best.png}\n", options.output_dir.c_str());
+    return summary;
 }
 
 int run_dipole_demo(const DemoArgs& args, const std::filesystem::path& out) {
@@ -94,28 +98,27 @@ int run_dipole_demo(const DemoArgs& args, const std::filesystem::path& out) {
     std::printf("fitting 9 parameters with the paper's GA (40 individuals, 50 generations, probabilities 0.8, "
                 "Table 2 start), then BOBYQA (NLopt) from its best...\n");
     std::fflush(stdout);
-    FitOutcome fo;
-    const int rc = render_and_fit(args, out, scene_path, truth, "dipole", &fo);
-    if (rc != 0) return rc;
+    const fitting::FitSummary fo = render_and_fit(args, out, scene_path, truth);
     // The paper's Table 3: the best individual's parameters as the generations go by.
     std::printf("\nTable 3 (this run): the GA's best by generation, its percent error, then after BOBYQA; "
                 "last column: the paper's percent error after its 50 generations\n");
     std::printf("%-10s %9s %9s", "parameter", "truth", "initial");
-    const int last = static_cast<int>(fo.best.size()) - 1;
+    const int last = static_cast<int>(fo.history.size()) - 1;
     std::vector<int> gens;
     for (int g = 10; g <= last; g += 10) gens.push_back(g);
     if (gens.empty() || gens.back() != last) gens.push_back(last);
     for (int g : gens) std::printf("   gen %-4d", g);
     std::printf(" %8s %10s %8s %8s\n", "GA %", "+bobyqa", "final %", "paper %");
-    auto pct = [](double fit, double want) { return 100.0 * std::abs(fit - want) / want; };
+    auto pct = [](double fit, double want) { return fitting::percent_error(fit, want).value_or(NAN); };
+    auto best_at = [&](int g) { return fo.space.expand(fo.history[static_cast<std::size_t>(g)].best); };
     for (const auto& row : kTable3) {
-        std::size_t i = 0;
-        while (i < fo.names.size() && fo.names[i] != row.name) ++i;
-        if (i == fo.names.size()) continue;
-        std::printf("%-10s %9.4g %9.4g", row.name, fo.truth[i], fo.best[0][i]);
-        for (int g : gens) std::printf(" %10.5g", fo.best[g][i]);
-        std::printf(" %8.1f %10.5g %8.2f %8.1f\n", pct(fo.best[last][i], fo.truth[i]), fo.final[i],
-                    pct(fo.final[i], fo.truth[i]), row.paper_error);
+        const int k = fo.space.index_of(row.name);
+        if (k < 0) continue;
+        const std::size_t i = static_cast<std::size_t>(k);
+        std::printf("%-10s %9.4g %9.4g", row.name, fo.truth[i], best_at(0)[i]);
+        for (int g : gens) std::printf(" %10.5g", best_at(g)[i]);
+        std::printf(" %8.1f %10.5g %8.2f %8.1f\n", pct(best_at(last)[i], fo.truth[i]), fo.best[i], pct(fo.best[i], fo.truth[i]),
+                    row.paper_error);
     }
     std::printf("images: %s (target), %s/best.png (fit), %s/gen_*.png (every 10 generations)\n",
                 (out / "target.png").string().c_str(), (out / "fit").string().c_str(), (out / "fit").string().c_str());
@@ -126,7 +129,7 @@ int run_dipole_demo(const DemoArgs& args, const std::filesystem::path& out) {
 
 int run_demo(const DemoArgs& args) {
     if (args.model != "phong" && args.model != "dipole")
-        throw InputError("--model: '" + args.model + "': expected 'phong' or 'dipole'");
+        throw InputError("--model: '" + args.model + "': expected 'phong' or 'dipole' (the demo's two scenes)");
     ThreadLimit limit(args.threads);
     std::filesystem::create_directories(args.outdir);
     const std::filesystem::path out(args.outdir);
@@ -138,11 +141,11 @@ int run_demo(const DemoArgs& args) {
                 (out / "target.exr").string().c_str());
     std::printf("fitting with the paper's GA (40 individuals, 50 generations, probabilities 0.8, Table 2 start)...\n");
     std::fflush(stdout);
-    const int rc = render_and_fit(args, out, scene_path, truth, "phong", nullptr);
+    render_and_fit(args, out, scene_path, truth);
     const std::string fit_dir = (out / "fit").string();
     std::printf("images: %s (target), %s/best.png (fit), %s/gen_*.png (every 10 generations)\n",
                 (out / "target.png").string().c_str(), fit_dir.c_str(), fit_dir.c_str());
-    return rc;
+    return 0;
 }
 
 }  // namespace matfit::app

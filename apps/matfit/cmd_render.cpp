@@ -11,17 +11,17 @@ namespace matfit::app {
 
 int run_render(const RenderArgs& args) {
     ThreadLimit limit(args.threads);
+    check_render_options(args.options);
     image_format_from_path(args.output);  // reject an unwritable extension before any work
     const Scene scene = load_scene(args.scene);
     warn_normal_maps(scene);
     const Material material = load_material(args.material);
-    RenderOptions options{.samples_per_pixel = args.spp};
-    apply_dipole_args(args.dipole, options);
-    if (std::holds_alternative<DipoleMaterial>(material)) warn_open_meshes(scene);
+    std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, material);
     const RayScene rays(scene);
-    const Image img = render(scene, rays, material, options);
+    const Image img = render(scene, rays, material, args.options);
     write_image(args.output, img, args.png_bits);
-    std::fprintf(stderr, "matfit: wrote %s (%dx%d, %d spp)\n", args.output.c_str(), img.width, img.height, args.spp);
+    std::fprintf(stderr, "matfit: wrote %s (%dx%d, %d spp)\n", args.output.c_str(), img.width, img.height,
+                 args.options.samples_per_pixel);
     return 0;
 }
 

@@ -7,10 +7,11 @@
 #include <exception>
 #include <filesystem>
 
-#include "checkpoint.h"
+#include "resume.h"
 #include "commands.h"
 #include "matfit/core/error.h"
 #include "matfit/render/presets.h"
+#include "matfit/render/renderer.h"
 
 using namespace matfit;
 
@@ -28,11 +29,12 @@ void add_ga_options(CLI::App* cmd, optim::GaOptions& ga) {
     cmd->add_option("--seed", ga.seed, "random seed")->capture_default_str();
 }
 
-void add_dipole_options(CLI::App* cmd, app::DipoleArgs& d) {
-    cmd->add_option("--max-solid-angle", d.max_solid_angle,
+// The translucent model's accuracy flags, bound to the library's options (their defaults).
+void add_dipole_options(CLI::App* cmd, RenderOptions& o) {
+    cmd->add_option("--max-solid-angle", o.dipole.max_solid_angle,
                     "translucent: use an octree node whole below this solid angle, sr (0 = brute force)")
         ->capture_default_str();
-    cmd->add_option("--max-spacing", d.max_spacing_mm, "translucent: largest irradiance point spacing, mm")
+    cmd->add_option("--max-spacing", o.dipole.max_spacing_mm, "translucent: largest irradiance point spacing, mm")
         ->capture_default_str();
 }
 
@@ -48,11 +50,11 @@ int main(int argc, char** argv) {
     rc->add_option("scene", render.scene, "scene JSON file")->required();
     rc->add_option("--material", render.material, "material JSON file, or inline JSON")->required();
     rc->add_option("-o,--output", render.output, "output image (.exr, .pfm: linear; .png: sRGB)")->required();
-    rc->add_option("--spp", render.spp, "samples per pixel")->capture_default_str()->check(CLI::Range(1, 4096));
+    rc->add_option("--spp", render.options.samples_per_pixel, "samples per pixel")->capture_default_str()->check(CLI::Range(1, 4096));
     rc->add_option("--png-bits", render.png_bits, "PNG bit depth (8 or 16)")->capture_default_str()->check(CLI::IsMember({8, 16}));
     rc->add_option("--threads", render.threads, "worker threads (0 = all cores)")->capture_default_str();
-    add_dipole_options(rc, render.dipole);
-    rc->add_option("--single-samples", render.dipole.single_samples,
+    add_dipole_options(rc, render.options);
+    rc->add_option("--single-samples", render.options.dipole.single.samples,
                    "translucent: distances per channel of the single-scattering estimate")->capture_default_str();
 
     app::FitArgs fit;
@@ -63,41 +65,42 @@ int main(int argc, char** argv) {
     fc->add_option("--components", fit.components,
                    "dipole: comma-separated subset of multiple,single,specular (default all three)");
     fc->add_option("--entry-transmission", fit.entry_transmission, "dipole: fresnel (default) or diffuse");
-    add_dipole_options(fc, fit.dipole);
-    fc->add_option("--pixel-noise", fit.pixel_noise,
+    fitting::FitOptions& fo = fit.options;
+    add_dipole_options(fc, fo.render);
+    fc->add_option("--pixel-noise", fo.pixel_noise,
                    "uncertainty: smallest pixel noise to assume, per display channel in [0, 1] (default: 8-bit "
                    "quantisation, 1/(255 sqrt 12))");
-    fc->add_option("--max-cache-mib", fit.dipole.max_cache_mib,
+    fc->add_option("--max-cache-mib", fo.render.dipole_cache.max_mib,
                    "translucent: refuse a fit whose precomputed tables could exceed this, MiB")
         ->capture_default_str();
-    fc->add_option("-o,--outdir", fit.outdir, "output folder")->required();
+    fc->add_option("-o,--outdir", fo.output_dir, "output folder")->required();
     fc->add_option("--target-encoding", fit.target_encoding,
                    "PNG/JPEG targets: srgb (default: display-encoded) or linear (raw camera values, e.g. 16-bit DiLiGenT)");
-    fc->add_flag("--fit-exposure", fit.fit_exposure,
+    fc->add_flag("--fit-exposure", fo.fit_exposure,
                  "also search a global scale of the render (parameter 'exposure', [0.05, 20]) for photos of unknown exposure");
-    fc->add_flag("--keep-clipped", fit.keep_clipped,
+    fc->add_flag("--keep-clipped", fo.keep_clipped,
                  "keep target pixels with a channel >= 99% of full scale in the objective (left out by default)");
     fc->add_option("--truth", fit.truth, "ground-truth material (reports percent error per parameter)");
     fc->add_option("--mask", fit.mask, "image restricting the objective to its bright pixels");
     fc->add_option("--init", fit.init, "initial population: paper (Table 2) or random")->capture_default_str();
-    fc->add_option("--fix", fit.fixes, "hold a parameter at a value, NAME=VALUE (repeatable)");
-    fc->add_option("--spp", fit.spp, "samples per pixel of the candidate renders")->capture_default_str();
-    fc->add_option("--threads", fit.threads, "worker threads (0 = all cores)")->capture_default_str();
-    fc->add_option("--progress-every", fit.progress_every, "write gen_NNN.png every N generations (0 = never)")->capture_default_str();
+    fc->add_option("--fix", fo.fixes, "hold a parameter at a value, NAME=VALUE (repeatable)");
+    fc->add_option("--spp", fo.render.samples_per_pixel, "samples per pixel of the candidate renders")->capture_default_str();
+    fc->add_option("--threads", fo.threads, "worker threads (0 = all cores)")->capture_default_str();
+    fc->add_option("--progress-every", fo.progress_every, "write gen_NNN.png every N generations (0 = never)")->capture_default_str();
     fc->add_flag("-q,--quiet", fit.quiet, "no per-generation progress on stderr");
     fc->add_flag("--strip", fit.strip,
                  "then lay out the paper's Figure 2: target, best every --progress-every generations, fit (strip.png)");
-    fc->add_option("--optimizer", fit.optimizer,
+    fc->add_option("--optimizer", fo.optimizer,
                    "auto (phong: varpro+bobyqa, dipole: ga+bobyqa; docs/optimizers.md), ga (the paper's), cmaes, de "
                    "(pagmo2), varpro (phong: kd, ks solved linearly, b searched), bobyqa, nelder-mead (NLopt, local), "
                    "or GLOBAL+LOCAL such as ga+bobyqa")
         ->capture_default_str();
-    fc->add_option("--max-evaluations", fit.max_evaluations,
+    fc->add_option("--max-evaluations", fo.max_evaluations,
                    "objective evaluations for all stages together (0: auto 2000; ga its generations, then 1000 local)")
         ->capture_default_str();
-    add_ga_options(fc, fit.ga);
-    fc->add_flag("--force", fit.force, "overwrite an OUTDIR that holds a fit (result.json or checkpoint.json)");
-    fc->add_flag("--resume-internal", fit.resume)->group("");  // set by `fit --resume OUTDIR` (checkpoint.h)
+    add_ga_options(fc, fo.ga);
+    fc->add_flag("--force", fo.overwrite, "overwrite an OUTDIR that holds a fit (result.json or checkpoint.json)");
+    fc->add_flag("--resume-internal", fo.resume)->group("");  // set by `fit --resume OUTDIR` (checkpoint.h)
     std::string resume_dir;  // only for --help: main() turns `fit --resume OUTDIR` into the saved command line
     fc->add_option("--resume", resume_dir, "continue the interrupted fit in this OUTDIR: matfit fit --resume OUTDIR [-q]");
 
@@ -119,7 +122,7 @@ int main(int argc, char** argv) {
     sc->add_flag("--resume", study.resume, "continue the study in OUTDIR with the same settings: finished fits are not run again");
     sc->add_flag("--force", study.force, "overwrite an OUTDIR that holds a study");
     sc->add_flag("--plot", study.plot, "then draw the paper's Figure 1 (figure1.png, .svg; needs python3-matplotlib)");
-    add_dipole_options(sc, study.dipole);
+    add_dipole_options(sc, study.render);
     add_ga_options(sc, study.ga);
 
     app::DemoArgs demo;
@@ -144,7 +147,7 @@ int main(int argc, char** argv) {
     cc->add_flag("--keep-clipped", compare.keep_clipped, "keep the target's clipped pixels in the error");
     cc->add_option("-o,--outdir", compare.outdir, "also write render.png, target.png, diff.png and compare.json here");
     cc->add_option("--threads", compare.threads, "worker threads (0 = all cores)")->capture_default_str();
-    add_dipole_options(cc, compare.dipole);
+    add_dipole_options(cc, compare.options);
 
     auto* pc = app.add_subcommand("presets", "list the measured translucent materials (Jensen et al. 2001)");
 
@@ -166,6 +169,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "matfit: error: %s\n", e.what());
         return 2;
     }
+    if (resumed.size() == 1 && resumed[0] == "--finished") return 0;
     if (!resumed.empty()) {
         for (auto& a : resumed) resumed_argv.push_back(a.data());
         argc = static_cast<int>(resumed_argv.size());
@@ -173,7 +177,7 @@ int main(int argc, char** argv) {
     }
     try {
         app.parse(argc, argv);
-        if (*fc) fit.argv = app::resumable_args(argc, argv);
+        if (*fc) fit.options.settings = app::resumable_args(argc, argv);
         if (*sc) study.argv = app::resumable_args(argc, argv);
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);

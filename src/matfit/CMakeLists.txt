@@ -42,3 +42,14 @@ matfit_module(fit
 # contraction in its AVX2 clone, so that it gives bit for bit the scalar comparison's errors (the
 # rest of the module is compiled for the baseline, which has no FMA to contract to).
 target_compile_options(matfit_fit PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
+
+# Running a fit as a library call (FitOptions -> FitSummary): the plan, the search, the
+# refinement, checkpoints, the outputs. The CLI, the demo, the study and the tests call it.
+matfit_module(fitting
+  SOURCES fitting/checkpoint.cpp fitting/fit.cpp fitting/plan.cpp fitting/search.cpp fitting/summary.cpp
+  DEPS matfit::fit)
+
+# The paper's GA study: jobs, their records and statistics (the CLI spreads them over MPI ranks).
+matfit_module(study
+  SOURCES study/study.cpp
+  DEPS matfit::fitting)

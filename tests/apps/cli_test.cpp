@@ -274,15 +274,15 @@ INSTANTIATE_TEST_SUITE_P(
                "--fix: eta=0.8: expected a relative index of refraction in [1, 3]"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipole --components multiple --fix b_deg=10",
                "--fix: b_deg is not used by the chosen components (add 'specular')"},
-        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-spacing 0", "--max-spacing: expected a point spacing > 0 (mm)"},
-        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-cache-mib 0", "--max-cache-mib: expected a size > 0 (MiB)"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-spacing 0", "--max-spacing: 0: expected a point spacing > 0 (mm)"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-cache-mib 0", "--max-cache-mib: 0: expected a size > 0 (MiB)"},
         BadRun{"fit SCENE TARGET -o DIR/out --optimizer lbfgs",
                "--optimizer: 'lbfgs': expected ga, cmaes, de, varpro, bobyqa, nelder-mead, or ga, cmaes, de or varpro "
                "followed by +bobyqa or +nelder-mead"},
         BadRun{"fit SCENE TARGET -o DIR/out --optimizer varpro --fix ks=0.3",
                "--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with kd, ks and "
                "b_deg all free"},
-        BadRun{"fit SCENE TARGET -o DIR/out --pixel-noise 2", "--pixel-noise: expected a standard deviation in [0, 1]"},
+        BadRun{"fit SCENE TARGET -o DIR/out --pixel-noise 2", "--pixel-noise: 2: expected a standard deviation in [0, 1]"},
         BadRun{"fit SCENE TARGET -o DIR/out --target-encoding gamma", "--target-encoding: 'gamma': expected 'srgb' or 'linear'"},
         BadRun{"fit SCENE TARGET -o DIR/out --target-encoding srgb",
                "t.exr: --target-encoding srgb: EXR, PFM and HDR images hold linear values"},
@@ -631,7 +631,7 @@ TEST_F(Cli, ResumeRefusesWhatItCannotContinue) {
     testing::write_file(dir / "bad" / "checkpoint.json", "{\"matfit_checkpoint\": 1, \"args\": [], \"cwd\": \"/\", \"finished\": false}");
     const CliRun bad = run("fit --resume " + (dir / "bad").string());
     EXPECT_EQ(bad.code, 2);
-    EXPECT_NE(bad.out.find("missing 'trace'"), std::string::npos) << bad.out;
+    EXPECT_NE(bad.out.find("checkpoint.json: trace: missing required field"), std::string::npos) << bad.out;
     // A checkpoint edited by hand (one individual fewer than the population) is refused too.
     const std::string target = (dir / "t.exr").string();
     ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);

@@ -123,6 +123,18 @@ int JsonObject::integer(const std::string& key) {
 
 int JsonObject::integer(const std::string& key, int fallback) { return has(key) ? integer(key) : fallback; }
 
+std::size_t JsonObject::count(const std::string& key) {
+    const Json& v = raw(key);
+    if (!v.is_number_unsigned()) fail(key, std::string("expected a count (an integer >= 0), found ") + v.dump());
+    return v.get<std::size_t>();
+}
+
+bool JsonObject::boolean(const std::string& key) {
+    const Json& v = raw(key);
+    if (!v.is_boolean()) fail(key, std::string("expected true or false, found ") + type_name(v));
+    return v.get<bool>();
+}
+
 std::string JsonObject::string(const std::string& key) {
     const Json& v = raw(key);
     if (!v.is_string()) fail(key, std::string("expected a string, found ") + type_name(v));

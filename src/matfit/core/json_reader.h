@@ -34,6 +34,8 @@ public:
     double number(const std::string& key, double fallback);
     int integer(const std::string& key);
     int integer(const std::string& key, int fallback);
+    std::size_t count(const std::string& key);  // a non-negative integer
+    bool boolean(const std::string& key);
     std::string string(const std::string& key);
     std::string string(const std::string& key, const std::string& fallback);
     std::array<double, 3> vec3(const std::string& key);

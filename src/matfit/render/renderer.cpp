@@ -1,7 +1,9 @@
 #include "matfit/render/renderer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
+#include <sstream>
 
 #include "matfit/core/error.h"
 #include "matfit/core/parallel.h"
@@ -9,6 +11,18 @@
 #include "matfit/render/material_io.h"
 
 namespace matfit {
+
+std::string RenderOptions::validate() const {
+    std::ostringstream os;
+    if (samples_per_pixel < 1) os << "spp: " << samples_per_pixel << ": expected at least 1 sample per pixel";
+    else if (!(dipole.max_solid_angle >= 0 && dipole.max_solid_angle < 4 * kPi))
+        os << "max-solid-angle: " << dipole.max_solid_angle << ": expected a solid angle in [0, 4 pi) steradians (0 = brute force)";
+    else if (!(dipole.max_spacing_mm > 0 && std::isfinite(dipole.max_spacing_mm)))
+        os << "max-spacing: " << dipole.max_spacing_mm << ": expected a point spacing > 0 (mm)";
+    else if (dipole.single.samples < 1) os << "single-samples: " << dipole.single.samples << ": expected at least 1";
+    else if (!(dipole_cache.max_mib > 0)) os << "max-cache-mib: " << dipole_cache.max_mib << ": expected a size > 0 (MiB)";
+    return os.str();
+}
 
 std::vector<std::uint32_t> visible_pixels(const Scene& scene, const RayScene& rays) {
     const Camera& cam = scene.camera;

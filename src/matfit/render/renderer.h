@@ -25,6 +25,9 @@ struct RenderOptions {
     int samples_per_pixel = 1;  // 1: the pixel centre; more: R2 sub-pixel pattern, box filtered
     DipoleOptions dipole;       // translucent materials only
     DipoleCacheOptions dipole_cache;  // ShadingCache of a translucent material only
+
+    // "" when valid, else "name: value: what is expected", named as the CLI's flags.
+    std::string validate() const;
 };
 
 // Image indices (y * width + x) of the pixels whose centre ray hits an object, in raster order.

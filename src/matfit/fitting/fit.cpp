@@ -1,0 +1,314 @@
+#include "matfit/fitting/fit.h"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "matfit/core/error.h"
+#include "matfit/core/file_util.h"
+#include "matfit/core/image.h"
+#include "matfit/core/parallel.h"
+#include "matfit/fitting/checkpoint.h"
+#include "matfit/optim/local.h"
+#include "matfit/render/material_io.h"
+
+namespace matfit::fitting {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// The process's peak resident set so far (getrusage: kilobytes on Linux).
+double peak_rss_mib() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+std::string progress_name(int generation) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "gen_%03d.png", generation);
+    return buf;
+}
+
+Termination termination_from(const std::string& stop_reason) {
+    for (Termination t : {Termination::generations, Termination::target_error, Termination::time_limit,
+                          Termination::evaluations, Termination::skipped, Termination::interrupted})
+        if (stop_reason == termination_name(t)) return t;
+    throw InternalError("fit: unknown stop reason '" + stop_reason + "'");
+}
+
+// The parameter space the options describe: the model, its settings, the exposure, the fixes.
+ParameterSpace space_for(const FitOptions& o) {
+    ParameterSpace space = ParameterSpace::for_material(o.model);
+    if (o.fit_exposure) space.add_exposure();
+    for (const auto& f : o.fixes) space.fix(f);
+    if (space.free_indices().empty()) throw InputError("--fix: every parameter is fixed; nothing to fit");
+    return space;
+}
+
+// The output folder: refused when it holds a fit unless resuming or overwriting.
+void prepare_output_dir(const FitOptions& o) {
+    const std::filesystem::path out(o.output_dir);
+    if (!o.resume && !o.overwrite) {
+        for (const char* f : {"result.json", kCheckpointFile})
+            if (std::filesystem::exists(out / f))
+                throw InputError(o.output_dir + ": holds a fit already (" + f + "); matfit fit --resume " + o.output_dir +
+                                 " continues it, --force starts over");
+    }
+    std::filesystem::create_directories(out);
+}
+
+// A fit's state while it runs: what the search and the refinement share.
+struct Run {
+    const FitInputs& in;
+    const FitOptions& opt;
+    const ProgressCallback& progress;
+    ParameterSpace space;
+    SearchPlan plan;
+    RenderOptions render;
+    Clock::time_point t0 = Clock::now();
+
+    void say(Progress::Event event, const std::string& text, FitSummary& summary) const {
+        if (event == Progress::Event::warning) summary.warnings.push_back(text);
+        if (progress) progress(Progress{.event = event, .summary = text});
+    }
+};
+
+// The render of a full parameter vector as the objective sees it (times --fit-exposure's scale).
+Image image_of(const ShadingCache& cache, const ParameterSpace& space, const std::vector<double>& full) {
+    Image img = cache.image(space.to_material(full));
+    for (float& v : img.pixels) v = static_cast<float>(v * space.exposure(full));
+    return img;
+}
+
+// One point spacing serves every candidate (the translucent model's max spacing, 1 mm): a medium
+// whose diffusion length is shorter needs finer points (docs/models.md). When the result asks for
+// a spacing well below the one used, the tables are rebuilt at that spacing and BOBYQA polishes the
+// result on them with what is left of the budget (plans with a local stage only: --optimizer ga
+// stays the paper's GA exactly).
+std::unique_ptr<ShadingCache> refine(const Run& run, const RayScene& rays, std::span<const std::uint32_t> pixels,
+                                     const Material& model_tag, optim::GaResult& result, FitSummary& summary,
+                                     std::unique_ptr<ImageObjective>& fine_objective) {
+    if (!run.plan.local) return nullptr;
+    const Material found = run.space.to_material(run.space.expand(result.best));
+    const std::optional<double> want_mm = std::visit([&](const auto& m) {
+        return ModelTraits<std::decay_t<decltype(m)>>::refined_spacing_mm(m, run.render);
+    }, found);
+    if (!want_mm) return nullptr;
+    const std::size_t n = result.best.size(), max_evals = run.plan.max_evaluations;
+    const std::size_t left =
+        max_evals > 0 ? (max_evals > result.evaluations ? max_evals - result.evaluations : 0) : kLocalBudget;
+    if (left < 2 * n + 2) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "the fitted medium wants a point spacing of %.3g mm but the fit used %.3g mm and no evaluations are "
+                      "left to refine it (raise --max-evaluations or lower --max-spacing)",
+                      *want_mm, run.render.dipole.max_spacing_mm);
+        run.say(Progress::Event::warning, buf, summary);
+        return nullptr;
+    }
+    const auto t_fine = Clock::now();
+    RenderOptions fine = run.render;
+    fine.dipole.spacing_mm = *want_mm;
+    auto fine_cache = std::make_unique<ShadingCache>(run.in.scene, rays, pixels, model_tag, fine);
+    fine_objective = std::make_unique<ImageObjective>(*fine_cache, run.space, run.in.target);
+    fine_objective->set_parallel_pixels(true);
+    const double fine_setup_s = seconds_since(t_fine);
+    optim::LocalOptions lo;
+    lo.max_evaluations = left;
+    lo.initial_step = 0.01;  // a polish: the result is already close
+    const optim::LocalResult lr = refine_local(*fine_objective, run.space.free_bounds(), result.best, lo);
+    result.best = lr.best;
+    result.best_error = lr.best_error;
+    result.evaluations += lr.evaluations;
+    result.seconds += lr.seconds;
+    summary.refinement = Refinement{.spacing_mm = *want_mm,
+                                    .setup_seconds = fine_setup_s,
+                                    .evaluations = lr.evaluations,
+                                    .start_error = lr.start_error,
+                                    .final_error = lr.best_error,
+                                    .stop_reason = lr.stop_reason};
+    if (run.progress) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "refined: point spacing %.3g mm (%.2fs set-up), bobyqa %zu evaluations, error %.6e -> %.6e",
+                      *want_mm, fine_setup_s, lr.evaluations, lr.start_error, lr.best_error);
+        run.progress(Progress{.event = Progress::Event::stage, .stage = "refinement", .summary = buf});
+    }
+    return fine_cache;
+}
+
+}  // namespace
+
+const char* termination_name(Termination t) {
+    switch (t) {
+        case Termination::generations: return "generations";
+        case Termination::target_error: return "target_error";
+        case Termination::time_limit: return "time_limit";
+        case Termination::evaluations: return "evaluations";
+        case Termination::skipped: return "skipped";
+        case Termination::interrupted: return "interrupted";
+    }
+    return "?";
+}
+
+std::optional<double> percent_error(double fit, double truth) {
+    if (truth == 0) return std::nullopt;
+    return 100.0 * std::abs(fit - truth) / std::abs(truth);
+}
+
+std::string FitOptions::validate() const {
+    if (std::string err = ga.validate(); !err.empty()) return err;
+    if (std::string err = render.validate(); !err.empty()) return err;
+    std::ostringstream os;
+    if (!(pixel_noise < 0 || (pixel_noise <= 1 && std::isfinite(pixel_noise))))
+        os << "pixel-noise: " << pixel_noise << ": expected a standard deviation in [0, 1] (display units)";
+    else if (progress_every < 0) os << "progress-every: " << progress_every << ": expected >= 0 (0 = never)";
+    else if (threads < 0) os << "threads: " << threads << ": expected >= 0 (0 = all cores)";
+    else if (resume && output_dir.empty()) os << "resume: expected an output folder to resume";
+    return os.str();
+}
+
+void check_options(const FitOptions& opt) {
+    if (const std::string err = opt.validate(); !err.empty()) throw InputError("--" + err);
+    plan_search(opt.optimizer, space_for(opt), opt.max_evaluations);
+}
+
+FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallback& progress, const std::atomic<bool>* stop) {
+    const ThreadLimit limit(opt.threads);
+    // Every option before any work.
+    if (const std::string err = opt.validate(); !err.empty()) throw InputError("--" + err);
+    Run run{in, opt, progress, space_for(opt), {}, opt.render};
+    run.plan = plan_search(opt.optimizer, run.space, opt.max_evaluations);
+    FitSummary summary;
+    summary.options = opt;
+    summary.scene_file = in.scene_file;
+    summary.target_file = in.target.file;
+    summary.mask_file = in.mask_file;
+    summary.target_ldr = in.target.ldr;
+    summary.target_encoded = in.target.encoded();
+    summary.plan = run.plan;
+    if (in.truth) summary.truth = run.space.from_material(*in.truth);
+    const ParameterSpace& space = run.space;
+
+    const bool write = !opt.output_dir.empty();
+    const std::filesystem::path out(opt.output_dir);
+    std::optional<Checkpoint> resumed;
+    Checkpoint checkpoint;
+    if (write) {
+        if (opt.resume) resumed = read_checkpoint(opt.output_dir);
+        prepare_output_dir(opt);
+        checkpoint.args = opt.settings;
+        checkpoint.cwd = std::filesystem::current_path().string();
+        if (!resumed) write_checkpoint(opt.output_dir, checkpoint);  // resumable from the start (methods without generations)
+    }
+
+    // The objective's pixels: visible, inside the mask, and (unless asked) not clipped by the
+    // target: clipped pixels (integer images at >= 99% of full scale) say nothing about the
+    // material beyond "bright".
+    const Scene& scene = in.scene;
+    run.t0 = Clock::now();
+    const RayScene rays(scene);
+    const std::vector<std::uint32_t> visible = visible_pixels(scene, rays);
+    const std::vector<std::uint32_t> pixels = objective_pixels(
+        visible, in.mask, opt.keep_clipped ? std::span<const std::uint8_t>{} : std::span<const std::uint8_t>(in.target.clipped));
+    for (std::uint32_t p : visible)
+        summary.clipped_pixels += !in.target.clipped.empty() && in.target.clipped[p] && (in.mask.empty() || in.mask[p]);
+    if (pixels.empty())
+        throw InputError(in.scene_file + ": the object covers no pixel of the camera" +
+                         std::string(in.mask.empty() ? "" : " inside the mask"));
+    summary.pixels = pixels.size();
+    const Material model_tag = space.to_material(space.expand(space.free_paper_initial()));
+    std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, model_tag);
+    space.configure(run.render);
+    const ShadingCache cache(scene, rays, pixels, model_tag, run.render);
+    ImageObjective objective(cache, space, in.target);
+    summary.setup_seconds = seconds_since(run.t0);
+
+    optim::TracedObjective traced(objective);  // every optimiser evaluates through it (trace.csv)
+    if (resumed && resumed->ga) {
+        traced.restore(resumed->trace, resumed->trace_evaluations, resumed->trace_seconds);
+        run.say(Progress::Event::note,
+                "resuming " + opt.output_dir + " at generation " + std::to_string(resumed->ga->generation) + " (" +
+                    std::to_string(resumed->trace_evaluations) + " evaluations)",
+                summary);
+    }
+
+    SearchHooks hooks;
+    hooks.progress = [&](const Progress& p) {
+        const bool go = !progress || progress(p);
+        if (write && p.event == Progress::Event::generation && opt.progress_every > 0 && p.generation % opt.progress_every == 0)
+            write_image((out / progress_name(p.generation)).string(), image_of(cache, space, space.expand(p.ga->best)));
+        return go;
+    };
+    hooks.resume = resumed && resumed->ga ? &*resumed->ga : nullptr;
+    hooks.stop = stop;
+    if (write)
+        hooks.checkpoint = [&](const optim::GaState& st) {
+            checkpoint.ga = st;
+            checkpoint.trace = traced.improvements();
+            checkpoint.trace_evaluations = traced.evaluations();
+            checkpoint.trace_seconds = traced.seconds();
+            write_checkpoint(opt.output_dir, checkpoint);
+        };
+    SearchOutcome so = [&] {
+        try {
+            return run_search(run.plan, objective, traced, space, cache, in.target, opt.ga, opt.init, hooks);
+        } catch (const std::invalid_argument& e) {
+            if (!hooks.resume) throw;
+            throw InputError(opt.output_dir + "/" + kCheckpointFile + ": does not fit this run (" + e.what() +
+                             "); start over with --force");
+        }
+    }();
+    optim::GaResult& result = so.result;
+    summary.termination = termination_from(result.stop_reason);
+
+    std::unique_ptr<ImageObjective> fine_objective;
+    std::unique_ptr<ShadingCache> fine_cache;
+    if (!summary.interrupted()) fine_cache = refine(run, rays, pixels, model_tag, result, summary, fine_objective);
+    const ShadingCache& final_cache = fine_cache ? *fine_cache : cache;
+    const ImageObjective& final_objective = fine_objective ? *fine_objective : objective;
+
+    // How sure: the linearised covariance at the optimum (fit/uncertainty.h).
+    summary.uncertainty =
+        estimate_uncertainty(final_objective, space, result.best, opt.pixel_noise < 0 ? kEightBitNoise : opt.pixel_noise);
+
+    summary.space = space;
+    summary.best = space.expand(result.best);
+    summary.material = space.to_material(summary.best);
+    summary.final_error = result.best_error;
+    summary.evaluations = result.evaluations;
+    summary.generations = result.generations;
+    summary.seconds = result.seconds;
+    summary.cache_bytes = std::max(cache.bytes(), final_cache.bytes());
+    summary.peak_rss_mib = peak_rss_mib();
+    summary.evolution_runs = so.evolution_runs;
+    summary.polish = so.polish;
+    summary.history = result.history;
+    summary.trace = traced.improvements();
+
+    if (write) {
+        write_material((out / "material.json").string(), summary.material);
+        write_image((out / "best.png").string(), image_of(final_cache, space, summary.best));
+        if (opt.progress_every > 0 && !result.history.empty() && result.generations % opt.progress_every != 0)
+            write_image((out / progress_name(result.history.back().generation)).string(),
+                        image_of(cache, space, space.expand(result.history.back().best)));
+        write_text_atomic((out / "history.csv").string(), summary.history_csv());
+        write_text_atomic((out / "trace.csv").string(), summary.trace_csv());
+        write_text_atomic((out / "result.json").string(), summary.to_json().dump(2) + "\n");
+        if (!summary.interrupted()) {
+            checkpoint.finished = true;
+            write_checkpoint(opt.output_dir, checkpoint);
+        }
+    }
+    return summary;
+}
+
+}  // namespace matfit::fitting

@@ -1,0 +1,206 @@
+#include "matfit/fitting/search.h"
+
+#include <chrono>
+#include <limits>
+#include <cstdio>
+#include <mutex>
+
+#include "matfit/core/error.h"
+#include "matfit/core/rng.h"
+#include "matfit/fit/phong_linear.h"
+#include "matfit/optim/evolution.h"
+#include "matfit/optim/scalar.h"
+
+namespace matfit::fitting {
+namespace {
+
+std::string printf_string(const char* format, auto... args) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, format, args...);
+    return buf;
+}
+
+// The objective as the methods other than the GA see it: refuses to start an evaluation once a
+// stop was asked for (optim::Interrupted, which the methods let pass), and reports each
+// evaluation to the progress callback.
+class ReportingObjective final : public optim::Objective {
+public:
+    ReportingObjective(const optim::Objective& inner, const std::atomic<bool>& stop, const ProgressCallback& progress)
+        : m_inner(inner), m_stop(stop), m_progress(progress) {}
+
+    void begin_stage(const std::string& stage) {
+        const std::lock_guard lock(m_mutex);
+        m_progress_state = Progress{.event = Progress::Event::evaluation, .stage = stage};
+        m_best = std::numeric_limits<double>::infinity();
+        m_t0 = std::chrono::steady_clock::now();
+    }
+    double operator()(std::span<const double> x) const override {
+        check();
+        const double e = m_inner(x);
+        report(std::span<const double>(&e, 1));
+        return e;
+    }
+    void evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const override {
+        check();
+        m_inner.evaluate(xs, out);
+        report(out);
+    }
+
+private:
+    void check() const {
+        if (m_stop.load() || m_refused.load()) throw optim::Interrupted();
+    }
+    void report(std::span<const double> errors) const {
+        if (!m_progress) return;
+        const std::lock_guard lock(m_mutex);
+        for (double e : errors) m_best = std::min(m_best, e);
+        m_progress_state.evaluations += errors.size();
+        m_progress_state.best_error = m_best;
+        m_progress_state.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - m_t0).count();
+        if (!m_progress(m_progress_state)) m_refused = true;
+    }
+
+    const optim::Objective& m_inner;
+    const std::atomic<bool>& m_stop;
+    const ProgressCallback& m_progress;
+    mutable std::mutex m_mutex;
+    mutable Progress m_progress_state;
+    mutable double m_best = 0;
+    mutable std::atomic<bool> m_refused{false};
+    std::chrono::steady_clock::time_point m_t0;
+};
+
+}  // namespace
+
+SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, const optim::TracedObjective& traced,
+                         const ParameterSpace& space, const ShadingCache& cache, const Target& target,
+                         const optim::GaOptions& ga_options, Init init, const SearchHooks& hooks) {
+    const std::vector<double> initial = init == Init::paper ? space.free_paper_initial() : std::vector<double>{};
+    const optim::BoxBounds bounds = space.free_bounds();
+    SearchOutcome out;
+    optim::GaResult& result = out.result;
+    static const std::atomic<bool> never{false};
+    const std::atomic<bool>& stop = hooks.stop ? *hooks.stop : never;
+    ReportingObjective reporting(traced, stop, hooks.progress);
+    auto stage_done = [&](const std::string& stage, std::string summary) {
+        if (hooks.progress) hooks.progress(Progress{.event = Progress::Event::stage, .stage = stage, .summary = std::move(summary)});
+    };
+    // An interrupted method other than the GA: the best point the trace saw stands.
+    auto interrupted = [&] {
+        const auto best = traced.improvements();
+        if (!best.empty()) {
+            result.best = best.back().x;
+            result.best_error = best.back().error;
+        }
+        result.evaluations = traced.evaluations();
+        result.seconds = traced.seconds();
+        result.stop_reason = "interrupted";
+        objective.set_parallel_pixels(false);
+        return out;
+    };
+    try {
+        if (plan.global == Global::ga) {
+            optim::GaOptions ga = ga_options;
+            // With a budget and a local stage, the GA gets two thirds of it (as CMA-ES and DE do).
+            if (plan.max_evaluations > 0) ga.max_evaluations = plan.global_budget(plan.max_evaluations);
+            // The GA ends its generation, then stops.
+            auto on_generation = [&](const optim::GaGeneration& g) {
+                const bool go = !hooks.progress || hooks.progress(Progress{.event = Progress::Event::generation,
+                                                                            .stage = "ga",
+                                                                            .generation = g.generation,
+                                                                            .generations = ga.generations,
+                                                                            .evaluations = g.evaluations,
+                                                                            .best_error = g.best_error,
+                                                                            .mean_error = g.mean_error,
+                                                                            .seconds = g.seconds,
+                                                                            .ga = &g});
+                return go && !stop.load();
+            };
+            result = run_ga(traced, bounds, initial, ga, on_generation, hooks.checkpoint, hooks.resume);
+            if (result.stop_reason == "interrupted") {
+                objective.set_parallel_pixels(false);
+                return out;
+            }
+        } else if (plan.global == Global::cmaes || plan.global == Global::de) {
+            // pagmo evaluates one candidate at a time: each evaluation uses every core instead.
+            objective.set_parallel_pixels(true);
+            optim::EvolutionOptions eo;
+            eo.method = plan.global == Global::cmaes ? optim::EvolutionMethod::cmaes : optim::EvolutionMethod::de;
+            const std::size_t budget = plan.max_evaluations > 0 ? plan.max_evaluations : kGlobalBudget;
+            eo.max_evaluations = plan.global_budget(budget);
+            eo.seed = ga_options.seed;
+            const char* name = optim::evolution_method_name(eo.method);
+            reporting.begin_stage(name);
+            const optim::EvolutionResult er = run_evolution(reporting, bounds, initial, eo);
+            stage_done(name, printf_string("%s: %zu evaluations in %d run(s), error %.6e, %.2fs", name, er.evaluations, er.runs,
+                                           er.best_error, er.seconds));
+            result.best = er.best;
+            result.best_error = er.best_error;
+            result.evaluations = er.evaluations;
+            result.stop_reason = er.stop_reason;
+            result.seconds = er.seconds;
+            out.evolution_runs = er.runs;
+        } else if (plan.global == Global::varpro) {
+            // b alone is searched; kd, ks are solved linearly for each b (fit/phong_linear.h).
+            const auto t_start = std::chrono::steady_clock::now();
+            objective.set_parallel_pixels(true);
+            const std::size_t budget = plan.max_evaluations > 0 ? plan.max_evaluations : kGlobalBudget;
+            const std::size_t b_evals = std::max<std::size_t>(
+                kVarproMinValues,
+                std::min<std::size_t>(kVarproMaxValues, (plan.local ? budget / 4 : budget) / kVarproCostPerValue));
+            auto at_b = [&](double b) {
+                const PhongLinearSolution lin = solve_phong_linear(cache, target, b);
+                return std::vector<double>{lin.kd.r, lin.kd.g, lin.kd.b, lin.ks, b};
+            };
+            const auto [b_lo, b_hi] = space.range("b_deg");
+            reporting.begin_stage("varpro");
+            const optim::ScalarResult sr = optim::minimize_scalar([&](double b) { return reporting(at_b(b)); }, b_lo, b_hi,
+                                                                  true, std::min<std::size_t>(kVarproGrid, b_evals), b_evals);
+            result.best = at_b(sr.x);
+            result.best_error = reporting(result.best);
+            result.evaluations = kVarproCostPerValue * (sr.evaluations + 1);
+            result.stop_reason = "evaluations";
+            result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+            stage_done("varpro", printf_string("varpro: b = %.6g deg after %zu b values, error %.6e, %.2fs", sr.x,
+                                               sr.evaluations, result.best_error, result.seconds));
+        } else {
+            // No global stage: the local method starts from the Table 2 point or one uniform draw in the box.
+            result.best = initial;
+            if (result.best.empty()) {
+                Rng rng(ga_options.seed, 0, 0, 0x1417);
+                for (std::size_t j = 0; j < bounds.dimension(); ++j) result.best.push_back(rng.uniform(bounds.lower[j], bounds.upper[j]));
+            }
+            result.stop_reason = "skipped";
+        }
+        if (plan.local) {
+            optim::LocalOptions lo;
+            lo.method = *plan.local;
+            const std::size_t used = result.evaluations;
+            lo.max_evaluations =
+                plan.max_evaluations > 0 ? (plan.max_evaluations > used ? plan.max_evaluations - used : 0) : kLocalBudget;
+            if (lo.max_evaluations > 0) {
+                objective.set_parallel_pixels(true);  // one candidate at a time: every core on its pixels
+                const char* name = optim::local_method_name(*plan.local);
+                reporting.begin_stage(name);
+                out.polish = refine_local(reporting, bounds, result.best, lo);
+                const optim::LocalResult& polish = *out.polish;
+                stage_done(name, printf_string("%s: %zu evaluations, error %.6e -> %.6e (%s), %.2fs", name, polish.evaluations,
+                                               polish.start_error, polish.best_error, polish.stop_reason.c_str(),
+                                               polish.seconds));
+                if (polish.best_error <= result.best_error || plan.global == Global::none) {
+                    result.best = polish.best;
+                    result.best_error = polish.best_error;
+                }
+                result.evaluations += polish.evaluations;
+                result.seconds += polish.seconds;
+            }
+        }
+    } catch (const optim::Interrupted&) {
+        return interrupted();
+    }
+
+    objective.set_parallel_pixels(false);
+    return out;
+}
+
+}  // namespace matfit::fitting

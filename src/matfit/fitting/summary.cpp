@@ -1,0 +1,179 @@
+// What a fit reports: result.json, the printed table, history.csv and trace.csv.
+#include <cstdio>
+#include <sstream>
+
+#include "matfit/core/parallel.h"
+#include "matfit/fitting/fit.h"
+#include "matfit/render/material_io.h"
+
+namespace matfit::fitting {
+namespace {
+
+// A number for the CSV outputs: %.6g.
+std::string csv_number(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+void append(std::string& s, const char* format, auto... args) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf, format, args...);
+    s += buf;
+}
+
+}  // namespace
+
+Json FitSummary::to_json() const {
+    const auto& params = space.parameters();
+    Json res;
+    res["model"] = space.model();
+    res["material"] = material_to_json(material);
+    res["unused"] = Json::array();
+    for (std::size_t i = 0; i < params.size(); ++i) {
+        res["parameters"][params[i].name] = best[i];
+        if (space.is_unused(i)) res["unused"].push_back(params[i].name);
+        else if (space.is_fixed(i)) res["fixed"][params[i].name] = best[i];
+    }
+    if (cache_bytes) res["cache_mib"] = static_cast<double>(cache_bytes) / (1 << 20);
+    res["peak_rss_mib"] = peak_rss_mib;
+    res["final_error"] = final_error;
+    res["evaluations"] = evaluations;
+    res["generations"] = generations;
+    res["stop_reason"] = termination_name(termination);
+    res["seconds"] = seconds;
+    res["setup_seconds"] = setup_seconds;
+    res["pixels"] = pixels;
+    res["scene"] = scene_file;
+    res["target"] = target_file;
+    res["target_range"] = target_ldr ? "ldr" : "hdr";
+    res["target_encoding"] = target_encoded ? "srgb" : "linear";
+    res["clipped_pixels"] = clipped_pixels;  // object pixels of the target at >= 99% of full scale
+    res["clipped_pixels_used"] = options.keep_clipped;
+    if (!mask_file.empty()) res["mask"] = mask_file;
+    res["samples_per_pixel"] = options.render.samples_per_pixel;
+    res["threads"] = options.threads > 0 ? options.threads : hardware_threads();
+    const optim::GaOptions& ga = options.ga;
+    res["optimizer"] = {{"method", plan.name},
+                        {"requested", options.optimizer},
+                        {"max_evaluations", plan.max_evaluations},
+                        {"init", options.init == Init::paper ? "paper" : "random"},
+                        {"population", ga.population},
+                        {"generations", ga.generations},
+                        {"replacement", ga.replacement},
+                        {"crossover", ga.crossover},
+                        {"mutation", ga.mutation},
+                        {"mutation_range", ga.mutation_range},
+                        {"target_error", ga.target_error},
+                        {"time_limit_s", ga.time_limit_s},
+                        {"seed", ga.seed}};
+    if (evolution_runs > 0) res["optimizer"]["runs"] = evolution_runs;
+    if (refinement)
+        res["optimizer"]["refinement"] = {{"spacing_mm", refinement->spacing_mm},   {"setup_seconds", refinement->setup_seconds},
+                                          {"evaluations", refinement->evaluations}, {"start_error", refinement->start_error},
+                                          {"final_error", refinement->final_error}, {"stop_reason", refinement->stop_reason}};
+    if (polish)
+        res["optimizer"]["local"] = {{"method", optim::local_method_name(*plan.local)},
+                                     {"evaluations", polish->evaluations},
+                                     {"start_error", polish->start_error},
+                                     {"final_error", polish->best_error},
+                                     {"stop_reason", polish->stop_reason},
+                                     {"seconds", polish->seconds}};
+    {
+        Json& u = res["uncertainty"];
+        u["noise_model"] = "independent Gaussian noise per display channel (R'G'B'), linearised least squares";
+        u["pixel_sigma"] = uncertainty.pixel_sigma;
+        u["residual_sigma"] = uncertainty.residual_sigma;
+        u["evaluations"] = uncertainty.evaluations;
+        u["unconstrained"] = Json::array();
+        for (const auto& p : uncertainty.parameters) {
+            Json& q = u["parameters"][p.name];
+            q["sigma"] = p.sigma ? Json(*p.sigma) : Json(nullptr);
+            q["relative"] = p.relative ? Json(*p.relative) : Json(nullptr);
+            q["constrained"] = p.constrained;
+            if (!p.correlated_with.empty()) {
+                q["correlated_with"] = p.correlated_with;
+                q["correlation"] = p.correlation;
+            }
+            if (!p.constrained) u["unconstrained"].push_back(p.name);
+        }
+    }
+    if (!truth.empty()) {
+        double pct_sum = 0;
+        int pct_n = 0;
+        for (std::size_t i = 0; i < params.size(); ++i) {
+            if (space.is_unused(i)) continue;
+            res["truth"][params[i].name] = truth[i];
+            if (const auto pct = percent_error(best[i], truth[i])) {
+                res["percent_error"][params[i].name] = *pct;
+                if (!space.is_fixed(i)) {
+                    pct_sum += *pct;
+                    ++pct_n;
+                }
+            } else {
+                res["percent_error"][params[i].name] = nullptr;  // undefined for a zero truth
+                res["absolute_error"][params[i].name] = std::abs(best[i]);
+            }
+        }
+        if (pct_n) res["mean_percent_error"] = pct_sum / pct_n;
+    }
+    return res;
+}
+
+std::string FitSummary::brief_report() const {
+    const auto& params = space.parameters();
+    std::string s;
+    append(s, "%-9s %12s", "param", "fit");
+    if (!truth.empty()) append(s, " %12s %10s", "truth", "error %");
+    s += "\n";
+    for (std::size_t i = 0; i < params.size(); ++i) {
+        if (space.is_unused(i)) {
+            append(s, "%-9s %12s\n", params[i].name.c_str(), "unused");
+            continue;
+        }
+        append(s, "%-9s %12.6g", params[i].name.c_str(), best[i]);
+        if (!truth.empty()) {
+            append(s, " %12.6g", truth[i]);
+            if (space.is_fixed(i)) append(s, " %10s", "fixed");
+            else if (const auto pct = percent_error(best[i], truth[i])) append(s, " %10.3f", *pct);
+            else append(s, " %10s", "n/a");
+        }
+        s += "\n";
+    }
+    append(s, "image error %.6e after %zu evaluations, %d generations (%s), %.2f s (+%.2f s set-up), %zu pixels\n",
+           final_error, evaluations, generations, termination_name(termination), seconds, setup_seconds, pixels);
+    std::string loose;
+    for (const auto& p : uncertainty.parameters)
+        if (!p.constrained) loose += (loose.empty() ? "" : ", ") + p.name;
+    if (!loose.empty()) s += "barely constrained by this image (see uncertainty in result.json): " + loose + "\n";
+    return s;
+}
+
+std::string FitSummary::history_csv() const {
+    std::ostringstream csv;
+    csv << "generation,evaluations,seconds,best_error,mean_error";
+    for (const auto& p : space.parameters()) csv << "," << p.name;
+    csv << "\n";
+    for (const auto& g : history) {
+        csv << g.generation << "," << g.evaluations << "," << csv_number(g.seconds) << "," << csv_number(g.best_error) << ","
+            << csv_number(g.mean_error);
+        for (double v : space.expand(g.best)) csv << "," << csv_number(v);
+        csv << "\n";
+    }
+    return csv.str();
+}
+
+std::string FitSummary::trace_csv() const {
+    std::ostringstream tr;  // every improvement of the best so far, whatever the method
+    tr << "evaluation,seconds,error";
+    for (const auto& p : space.parameters()) tr << "," << p.name;
+    tr << "\n";
+    for (const auto& e : trace) {
+        tr << e.evaluation << "," << csv_number(e.seconds) << "," << csv_number(e.error);
+        for (double v : space.expand(e.x)) tr << "," << csv_number(v);
+        tr << "\n";
+    }
+    return tr.str();
+}
+
+}  // namespace matfit::fitting
