@@ -31,3 +31,5 @@ add_dependencies(cli_test matfit)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME GoldenFits.EveryFitWritesWhatItWroteBeforeTheRefactor
          COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/golden_fits.py $<TARGET_FILE:matfit>)
+matfit_test(fitting_test SOURCES fitting/fitting_test.cpp DEPS matfit::study)
+matfit_test(study_test SOURCES study/study_test.cpp DEPS matfit::study)

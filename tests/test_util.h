@@ -36,4 +36,21 @@ std::string message_of(F&& f) {
     return "";
 }
 
+// A readable, unique name for a parameterised test's case: its index, then `text` in lower case
+// with every run of characters other than letters and digits made one '_', cut to 48 characters.
+inline std::string case_name(std::size_t index, const std::string& text) {
+    std::string out = std::to_string(index) + "_";
+    bool gap = false;
+    for (char c : text) {
+        if (out.size() >= 48) break;
+        const bool word = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
+        if (word) {
+            if (gap && out.back() != '_') out += '_';
+            out += static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+        }
+        gap = !word;
+    }
+    return out;
+}
+
 }  // namespace matfit::testing

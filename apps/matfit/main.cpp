@@ -215,6 +215,10 @@ int main(int argc, char** argv) {
         // A path the user gave that cannot be used (no permission, a name too long, a full disk).
         std::fprintf(stderr, "matfit: error: %s\n", e.what());
         return 2;
+    } catch (const optim::InvalidArgument& e) {
+        // Settings an optimiser refused (a study's, say): bad input like any other.
+        std::fprintf(stderr, "matfit: error: %s\n", e.what());
+        return 2;
     } catch (const InternalError& e) {
         std::fprintf(stderr, "matfit: internal error: %s\n", e.what());
         return 1;

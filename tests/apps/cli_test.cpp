@@ -234,7 +234,8 @@ class CliErrors : public Cli, public ::testing::WithParamInterface<BadRun> {};
 TEST_P(CliErrors, ExitTwoWithOneLineNamingTheProblem) {
     std::string args = GetParam().args;
     auto subst = [&](const std::string& key, const std::string& value) {
-        for (auto pos = args.find(key); pos != std::string::npos; pos = args.find(key)) args.replace(pos, key.size(), value);
+        for (auto pos = args.find(key); pos != std::string::npos; pos = args.find(key, pos + value.size()))
+            args.replace(pos, key.size(), value);
     };
     testing::write_file(dir / "small.exr", "");
     subst("SCENE", scene);
@@ -303,7 +304,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{"compare SCENE TARGET --material '{\"model\": \"phong\", \"kd\": [1, 1, 1], \"ks\": 0, \"b_deg\": 0}'",
                "--material: b_deg"},
         BadRun{"fit SCENE TARGET -o DIR/out --fix ks=0 --fix b_deg=5", "--fix: b_deg is not used when ks = 0 (a Lambertian fit)"},
-        BadRun{"frobnicate", "frobnicate"}));
+        BadRun{"frobnicate", "frobnicate"}),
+    [](const auto& info) { return testing::case_name(info.index, info.param.args); });
 
 // The fit path's tables are estimated before they are built and refused with the figure.
 TEST_F(Cli, DipoleFitRefusesTablesBeyondTheMemoryLimit) {

@@ -78,6 +78,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"{" + kCamera + R"(, "lights": [], "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]})",
                  "s.json: lights: the scene needs at least one light"},
         BadScene{"{" + kCamera + R"(, "lights": [{"type": "point", "position": [1, 2, 3], "intensity": [1, 1, 1]}], "shapes": []})",
-                 "s.json: shapes: the scene needs at least one shape"}));
+                 "s.json: shapes: the scene needs at least one shape"}),
+    [](const auto& info) { return testing::case_name(info.index, info.param.expected); });
 
 }  // namespace matfit

@@ -81,10 +81,22 @@ inline Rgb clamp01(const Rgb& c) {
 }
 
 // BT.601 luma and colour differences (ITU-R BT.601; Poynton 1996, the paper's reference):
-// Y' = 0.299 R' + 0.587 G' + 0.114 B', Cb = (B' - Y') / 1.772, Cr = (R' - Y') / 1.402.
+// Y' = 0.299 R' + 0.587 G' + 0.114 B', Cb = (B' - Y') / 1.772, Cr = (R' - Y') / 1.402
+// (1.772 = 2 (1 - 0.114), 1.402 = 2 (1 - 0.299)). The only place these numbers are written: the
+// objective's vectorised comparison and the uncertainty's noise transform use them from here.
+namespace bt601 {
+inline constexpr double kR = 0.299, kG = 0.587, kB = 0.114;  // luma weights
+inline constexpr double kCbScale = 1.772, kCrScale = 1.402;
+inline constexpr double kInvCb = 1.0 / kCbScale, kInvCr = 1.0 / kCrScale;  // reciprocals: no division per pixel
+// Y'CbCr = kMatrix R'G'B', row by row.
+inline constexpr double kMatrix[3][3] = {{kR, kG, kB},
+                                         {-kR / kCbScale, -kG / kCbScale, (1 - kB) / kCbScale},
+                                         {(1 - kR) / kCrScale, -kG / kCrScale, -kB / kCrScale}};
+}  // namespace bt601
+
 inline YCbCr to_ycbcr(const EncodedRgb& c) {
-    const double y = 0.299 * c.r + 0.587 * c.g + 0.114 * c.b;
-    return {y, (c.b - y) * (1.0 / 1.772), (c.r - y) * (1.0 / 1.402)};  // reciprocals: no division per pixel
+    const double y = bt601::kR * c.r + bt601::kG * c.g + bt601::kB * c.b;
+    return {y, (c.b - y) * bt601::kInvCb, (c.r - y) * bt601::kInvCr};
 }
 
 inline double squared_distance(const YCbCr& a, const YCbCr& b) {

@@ -106,8 +106,8 @@ bool block_distances(const double* __restrict table, const Rgb* __restrict c, co
     };
     for (std::size_t k = 0; k < n; ++k) {
         const double r = encode(c[k].r * scale), g = encode(c[k].g * scale), b = encode(c[k].b * scale);
-        const double y = 0.299 * r + 0.587 * g + 0.114 * b;
-        const double dy = y - t[k].y, db = (b - y) * (1.0 / 1.772) - t[k].cb, dr = (r - y) * (1.0 / 1.402) - t[k].cr;
+        const double y = bt601::kR * r + bt601::kG * g + bt601::kB * b;  // to_ycbcr, inlined for the vectoriser
+        const double dy = y - t[k].y, db = (b - y) * bt601::kInvCb - t[k].cb, dr = (r - y) * bt601::kInvCr - t[k].cr;
         d[k] = dy * dy + db * db + dr * dr;
     }
     return high == 0;

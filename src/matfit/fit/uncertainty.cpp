@@ -34,8 +34,8 @@ UncertaintyReport estimate_uncertainty(const ImageObjective& objective, const Pa
 
     // Y'CbCr = T R'G'B' (BT.601, as in to_ycbcr): noise sigma on R'G'B' is sigma^2 T T^T on Y'CbCr.
     Eigen::Matrix3d t;
-    t << 0.299, 0.587, 0.114, -0.299 / 1.772, -0.587 / 1.772, (1 - 0.114) / 1.772, (1 - 0.299) / 1.402,
-        -0.587 / 1.402, -0.114 / 1.402;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) t(i, j) = bt601::kMatrix[i][j];
     const Eigen::Matrix3d s = t * t.transpose(), s_inv = s.inverse();
     Eigen::MatrixXd a = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
     Eigen::MatrixXd mm = a;

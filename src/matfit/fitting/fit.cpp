@@ -261,8 +261,10 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     SearchOutcome so = [&] {
         try {
             return run_search(run.plan, objective, traced, space, cache, in.target, opt.ga, opt.init, hooks);
-        } catch (const std::invalid_argument& e) {
-            if (!hooks.resume) throw;
+        } catch (const optim::InvalidArgument& e) {
+            // What a method refused: the settings (--max-evaluations too small for CMA-ES's
+            // generations, say), or a resumed state that belongs to another run.
+            if (!hooks.resume) throw InputError("--optimizer " + run.plan.name + ": " + e.what());
             throw InputError(opt.output_dir + "/" + kCheckpointFile + ": does not fit this run (" + e.what() +
                              "); start over with --force");
         }

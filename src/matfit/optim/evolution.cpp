@@ -54,11 +54,11 @@ const char* evolution_method_name(EvolutionMethod m) { return m == EvolutionMeth
 EvolutionResult run_evolution(const Objective& objective, const BoxBounds& bounds, const std::vector<double>& initial,
                               const EvolutionOptions& options) {
     const std::size_t n = bounds.dimension();
-    if (n == 0 || bounds.upper.size() != n) throw std::invalid_argument("evolution: bounds must be non-empty and matching");
-    if (!initial.empty() && initial.size() != n) throw std::invalid_argument("evolution: initial has the wrong size");
+    if (n == 0 || bounds.upper.size() != n) throw InvalidArgument("evolution: bounds must be non-empty and matching");
+    if (!initial.empty() && initial.size() != n) throw InvalidArgument("evolution: initial has the wrong size");
     for (std::size_t j = 0; j < n; ++j)
         if (!(bounds.lower[j] < bounds.upper[j]))
-            throw std::invalid_argument("evolution: empty box for coordinate " + std::to_string(j));
+            throw InvalidArgument("evolution: empty box for coordinate " + std::to_string(j));
     const auto t0 = std::chrono::steady_clock::now();
     const bool cmaes = options.method == EvolutionMethod::cmaes;
     std::size_t lambda = options.population > 0
@@ -66,7 +66,7 @@ EvolutionResult run_evolution(const Objective& objective, const BoxBounds& bound
                              : (cmaes ? 4 + static_cast<std::size_t>(3 * std::log(static_cast<double>(n))) : 10 * n);
     lambda = std::max<std::size_t>(lambda, cmaes ? 4 : 5);  // pagmo's minimums (de needs 5)
     if (options.max_evaluations < 2 * lambda + (initial.empty() ? 0 : 1))
-        throw std::invalid_argument("evolution: max_evaluations must allow two generations of " + std::to_string(lambda));
+        throw InvalidArgument("evolution: max_evaluations must allow two generations of " + std::to_string(lambda));
 
     EvolutionResult result;
     result.best_error = std::numeric_limits<double>::infinity();

@@ -35,7 +35,7 @@ struct EvolutionResult {
     double seconds = 0;
 };
 
-// `initial` (may be empty) is placed in the first run's population. Throws std::invalid_argument on
+// `initial` (may be empty) is placed in the first run's population. Throws InvalidArgument on
 // bad bounds or options.
 EvolutionResult run_evolution(const Objective& objective, const BoxBounds& bounds, const std::vector<double>& initial,
                               const EvolutionOptions& options);

@@ -85,12 +85,12 @@ GaGeneration summarise(const std::vector<Individual>& pop, int generation, std::
 GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::vector<double>& initial,
                 const GaOptions& options, const GaCallback& callback, const GaCheckpoint& checkpoint,
                 const GaState* resume) {
-    if (const std::string err = options.validate(); !err.empty()) throw std::invalid_argument(err);
+    if (const std::string err = options.validate(); !err.empty()) throw InvalidArgument(err);
     const std::size_t n = bounds.dimension();
-    if (n == 0 || bounds.upper.size() != n) throw std::invalid_argument("bounds: expected matching, non-empty lower and upper");
+    if (n == 0 || bounds.upper.size() != n) throw InvalidArgument("bounds: expected matching, non-empty lower and upper");
     for (std::size_t j = 0; j < n; ++j)
-        if (!(bounds.lower[j] <= bounds.upper[j])) throw std::invalid_argument("bounds: lower > upper for gene " + std::to_string(j));
-    if (!initial.empty() && initial.size() != n) throw std::invalid_argument("initial: wrong number of genes");
+        if (!(bounds.lower[j] <= bounds.upper[j])) throw InvalidArgument("bounds: lower > upper for gene " + std::to_string(j));
+    if (!initial.empty() && initial.size() != n) throw InvalidArgument("initial: wrong number of genes");
 
     const auto pop_size = static_cast<std::size_t>(options.population);
     if (resume) {
@@ -98,7 +98,7 @@ GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::
                   resume->generation <= options.generations &&
                   resume->history.size() == static_cast<std::size_t>(resume->generation) + 1;
         for (const auto& g : resume->genes) ok = ok && g.size() == n;
-        if (!ok) throw std::invalid_argument("resume: the state does not belong to a run with these options and bounds");
+        if (!ok) throw InvalidArgument("resume: the state does not belong to a run with these options and bounds");
     }
     using clock = std::chrono::steady_clock;
     const auto start = clock::now();

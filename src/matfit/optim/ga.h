@@ -76,7 +76,7 @@ using GaCheckpoint = std::function<void(const GaState&)>;
 // `initial`: one chromosome every individual starts from (the paper's Table 2), or empty for a
 // uniform random population within the bounds. `resume`: a state a checkpoint of a run with the
 // same objective, bounds and options saw; the run continues from it and ends as the run it came
-// from would have. Throws std::invalid_argument on invalid options, bounds or state.
+// from would have. Throws InvalidArgument on invalid options, bounds or state.
 GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::vector<double>& initial,
                 const GaOptions& options, const GaCallback& callback = {}, const GaCheckpoint& checkpoint = {},
                 const GaState* resume = nullptr);

@@ -14,7 +14,7 @@ namespace matfit::optim {
 LocalMethod local_method_from_name(const std::string& name) {
     if (name == "bobyqa") return LocalMethod::bobyqa;
     if (name == "nelder-mead") return LocalMethod::nelder_mead;
-    throw std::invalid_argument("unknown local method '" + name + "' (expected bobyqa or nelder-mead)");
+    throw InvalidArgument("unknown local method '" + name + "' (expected bobyqa or nelder-mead)");
 }
 
 const char* local_method_name(LocalMethod m) { return m == LocalMethod::bobyqa ? "bobyqa" : "nelder-mead"; }
@@ -60,10 +60,10 @@ LocalResult refine_local(const Objective& objective, const BoxBounds& bounds, co
                          const LocalOptions& options) {
     const std::size_t n = bounds.dimension();
     if (n == 0 || bounds.upper.size() != n || start.size() != n)
-        throw std::invalid_argument("refine_local: bounds and start must have the same, non-zero size");
-    if (options.max_evaluations < 1) throw std::invalid_argument("refine_local: max_evaluations must be at least 1");
+        throw InvalidArgument("refine_local: bounds and start must have the same, non-zero size");
+    if (options.max_evaluations < 1) throw InvalidArgument("refine_local: max_evaluations must be at least 1");
     if (!(options.initial_step > 0 && options.initial_step <= 1))
-        throw std::invalid_argument("refine_local: initial_step must be in (0, 1]");
+        throw InvalidArgument("refine_local: initial_step must be in (0, 1]");
     const auto t0 = std::chrono::steady_clock::now();
 
     Scaled s{&objective, &bounds, std::vector<double>(n), 0, std::numeric_limits<double>::infinity(), {},
@@ -71,7 +71,7 @@ LocalResult refine_local(const Objective& objective, const BoxBounds& bounds, co
     std::vector<double> u(n), step(n);
     for (std::size_t j = 0; j < n; ++j) {
         const double w = bounds.upper[j] - bounds.lower[j];
-        if (!(w >= 0)) throw std::invalid_argument("refine_local: lower > upper for coordinate " + std::to_string(j));
+        if (!(w >= 0)) throw InvalidArgument("refine_local: lower > upper for coordinate " + std::to_string(j));
         u[j] = w > 0 ? std::clamp((start[j] - bounds.lower[j]) / w, 0.0, 1.0) : 0.0;
         // A first step that would leave the box is taken the other way.
         step[j] = u[j] + options.initial_step <= 1 ? options.initial_step : -options.initial_step;
@@ -103,7 +103,7 @@ LocalResult refine_local(const Objective& objective, const BoxBounds& bounds, co
         result.stop_reason = "roundoff";  // the best point so far stands
     } catch (const std::invalid_argument& e) {
         if (s.error) throw;
-        throw std::invalid_argument(std::string("refine_local: NLopt refused the problem: ") + e.what());
+        throw InvalidArgument(std::string("refine_local: NLopt refused the problem: ") + e.what());
     }
     result.start_error = s.first;
     result.best = s.best_x;

@@ -15,7 +15,7 @@ namespace matfit::optim {
 
 enum class LocalMethod { bobyqa, nelder_mead };
 
-// "bobyqa" or "nelder-mead"; throws std::invalid_argument otherwise.
+// "bobyqa" or "nelder-mead"; throws InvalidArgument otherwise.
 LocalMethod local_method_from_name(const std::string& name);
 const char* local_method_name(LocalMethod m);
 
@@ -35,7 +35,7 @@ struct LocalResult {
     double seconds = 0;
 };
 
-// Minimises `objective` from `start` (clamped into the box). Throws std::invalid_argument on bad
+// Minimises `objective` from `start` (clamped into the box). Throws InvalidArgument on bad
 // bounds or options.
 LocalResult refine_local(const Objective& objective, const BoxBounds& bounds, const std::vector<double>& start,
                          const LocalOptions& options);

@@ -7,7 +7,7 @@
 namespace matfit::optim {
 
 void Objective::evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const {
-    if (out.size() != xs.size()) throw std::invalid_argument("Objective::evaluate: output size differs from the batch");
+    if (out.size() != xs.size()) throw InvalidArgument("Objective::evaluate: output size differs from the batch");
     parallel_for(xs.size(), [&](std::size_t i) { out[i] = (*this)(xs[i]); });
 }
 

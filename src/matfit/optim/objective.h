@@ -6,10 +6,19 @@
 #include <cstddef>
 #include <exception>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace matfit::optim {
+
+// Thrown by every method for options, bounds or a resumed state it cannot use, with a message
+// naming the option and the value it needs ("evolution: max_evaluations must allow two
+// generations of 13"). Callers turn it into their own input error (fitting/fit.cpp: exit 2).
+class InvalidArgument : public std::invalid_argument {
+public:
+    using std::invalid_argument::invalid_argument;
+};
 
 struct BoxBounds {
     std::vector<double> lower, upper;

@@ -4,12 +4,14 @@
 #include <stdexcept>
 #include <vector>
 
+#include "matfit/optim/objective.h"
+
 namespace matfit::optim {
 
 ScalarResult minimize_scalar(const std::function<double(double)>& f, double lo, double hi, bool log_spacing,
                              std::size_t grid, std::size_t max_evaluations, double x_tolerance) {
-    if (!(lo < hi) || (log_spacing && !(lo > 0))) throw std::invalid_argument("minimize_scalar: bad interval");
-    if (grid < 3 || max_evaluations < grid) throw std::invalid_argument("minimize_scalar: grid >= 3 and budget >= grid");
+    if (!(lo < hi) || (log_spacing && !(lo > 0))) throw InvalidArgument("minimize_scalar: bad interval");
+    if (grid < 3 || max_evaluations < grid) throw InvalidArgument("minimize_scalar: grid >= 3 and budget >= grid");
     // The search runs in u = x or u = ln x.
     const double u_lo = log_spacing ? std::log(lo) : lo, u_hi = log_spacing ? std::log(hi) : hi;
     auto x_of = [&](double u) { return log_spacing ? std::exp(u) : u; };

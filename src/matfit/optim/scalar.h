@@ -14,7 +14,7 @@ struct ScalarResult {
 
 // `grid` >= 3 points evenly spaced on [lo, hi] (spaced in ln x when log_spacing, lo > 0), then
 // golden-section steps until the bracket is below `x_tolerance` of (hi - lo) or `max_evaluations`.
-// Throws std::invalid_argument on a bad interval or options.
+// Throws InvalidArgument on a bad interval or options.
 ScalarResult minimize_scalar(const std::function<double(double)>& f, double lo, double hi, bool log_spacing,
                              std::size_t grid, std::size_t max_evaluations, double x_tolerance = 1e-6);
 

@@ -36,8 +36,8 @@ namespace matfit {
 // over [eta_min, eta_max] and the cosines c_j = j / 256 (V linear between them), a_m(eta) =
 // sum_j Ft(eta, c_j) V_m(c_j) the projection onto them. Five vectors over eta in [1, 2] reproduce
 // c Ft(eta, c) within 5e-4 for eta >= 1.05 and within 5e-3 just above 1, where Ft cuts off at
-// grazing (FresnelBasis.ReproducesTheTransmittanceOverTheRange); the first scheme, 8 hat
-// functions of the cosine alone, left 5e-3 everywhere and 0.44% RMS in the image (now 0.05%).
+// grazing (FresnelBasis.ReproducesTheTransmittanceOverTheRange), 0.05% RMS in the image; hat
+// functions of the cosine alone would need more terms for 5e-3 (docs/models.md).
 class FresnelBasis {
 public:
     static constexpr int kSize = 5;       // M

@@ -187,7 +187,10 @@ Bounds3 scene_bounds(const Scene& scene) {
 }
 
 Scene parse_scene(const std::string& json_text, const std::string& name, const std::string& base_dir) {
-    const Json j = parse_json_text(json_text, name);
+    return parse_scene_json(parse_json_text(json_text, name), name, base_dir);
+}
+
+Scene parse_scene_json(const Json& j, const std::string& name, const std::string& base_dir) {
     JsonObject root(j, name, "");
     Scene scene;
     scene.file = name;
@@ -208,12 +211,8 @@ Scene parse_scene(const std::string& json_text, const std::string& name, const s
 
 Scene load_scene(const std::string& path) {
     if (!file_exists(path)) throw_input_error(path, "", "scene file not found");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw_input_error(path, "", "cannot open scene file");
-    std::stringstream ss;
-    ss << in.rdbuf();
     const std::string dir = std::filesystem::path(path).parent_path().string();
-    return parse_scene(ss.str(), path, dir.empty() ? "." : dir);
+    return parse_scene_json(parse_json_file(path), path, dir.empty() ? "." : dir);
 }
 
 }  // namespace matfit

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "matfit/core/json_reader.h"
 #include "matfit/scene/scene.h"
 
 namespace matfit {
@@ -12,5 +13,7 @@ Scene load_scene(const std::string& path);
 
 // Same, from JSON text; `base_dir` resolves relative mesh paths, `name` labels errors.
 Scene parse_scene(const std::string& json_text, const std::string& name, const std::string& base_dir);
+// The same from parsed JSON (load_scene reads the file with core's parse_json_file).
+Scene parse_scene_json(const Json& json, const std::string& name, const std::string& base_dir);
 
 }  // namespace matfit
