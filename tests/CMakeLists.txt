@@ -8,7 +8,8 @@ function(matfit_test name)
   target_compile_definitions(${name} PRIVATE MATFIT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              MATFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              MATFIT_BINARY="$<TARGET_FILE:matfit>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # Named cases (test_util.h case_name) without the byte dumps of their parameters.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES)
 endfunction()
 
 matfit_test(core_test SOURCES core/color_test.cpp core/fast_math_test.cpp core/image_test.cpp core/json_reader_test.cpp
