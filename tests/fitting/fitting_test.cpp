@@ -296,9 +296,10 @@ TEST(Models, EveryModelWalksThroughRenderFitCompareStudyAndPresets) {
                                                  {"none", 0, 0, 1});
         EXPECT_EQ(rec.percent_errors.size(), space.free_indices().size());
         // Presets: a model that has them parses each one.
-        if constexpr (Traits::has_presets)
+        if constexpr (Traits::has_presets) {
             for (const auto& p : jensen2001_presets())
                 EXPECT_EQ(parse_material(Json{{"preset", p.name}}, "p.json").index(), truth.index()) << p.name;
+        }
     });
     EXPECT_EQ(walked, model_names());
 }

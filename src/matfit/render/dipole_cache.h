@@ -26,30 +26,11 @@
 #include <vector>
 
 #include "matfit/render/dipole.h"
+#include "matfit/render/fresnel_basis.h"
 #include "matfit/render/ray_scene.h"
 #include "matfit/scene/scene.h"
 
 namespace matfit {
-
-// The Fresnel transmittance in a low-rank basis over an eta range: Ft(eta, c) ~ sum_m a_m(eta)
-// V_m(c), V_m the leading right singular vectors of the matrix Ft(eta_i, c_j) on 33 values of eta
-// over [eta_min, eta_max] and the cosines c_j = j / 256 (V linear between them), a_m(eta) =
-// sum_j Ft(eta, c_j) V_m(c_j) the projection onto them. Five vectors over eta in [1, 2] reproduce
-// c Ft(eta, c) within 5e-4 for eta >= 1.05 and within 5e-3 just above 1, where Ft cuts off at
-// grazing (FresnelBasis.ReproducesTheTransmittanceOverTheRange), 0.05% RMS in the image; hat
-// functions of the cosine alone would need more terms for 5e-3 (docs/models.md).
-class FresnelBasis {
-public:
-    static constexpr int kSize = 5;       // M
-    static constexpr int kCosines = 257;
-    FresnelBasis(double eta_min, double eta_max);
-    void add(double c, double w, double* out) const;  // out[m] += w V_m(c)
-    // a_m(eta); with diffuse_entry, the coefficients of Ft = 1.
-    std::array<double, kSize> coefficients(double eta, bool diffuse_entry) const;
-
-private:
-    std::vector<double> m_v;  // V_m(c_j), [j][m]
-};
 
 struct DipoleCandidate;  // per-candidate constants (dipole_cache.cpp)
 
@@ -84,6 +65,9 @@ public:
     std::size_t bytes() const;  // memory held by the tables
 
 private:
+    void store_binned_cut(std::size_t r, const std::vector<double>& acc, std::size_t stride);
+    void append_single_nodes(std::size_t r0, std::size_t r1, const std::vector<float>& full,
+                             const std::vector<std::uint64_t>& chunk_keep, const std::vector<float>& chunk_scale);
     void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const;
 
     DipoleCacheOptions m_opt;
@@ -100,14 +84,21 @@ private:
     std::vector<std::uint32_t> m_pixel_begin;
     double m_sample_weight = 1;
     std::vector<float> m_cos_o;     // per record
-    std::vector<float> m_w_area;    // per record, B: binned dA (mm^2)
+    std::vector<float> m_binned_area;    // per record, B: binned dA (mm^2)
     std::vector<std::uint16_t> m_first_bin;  // per record: bins below it (a multiple of 8) are zero
     // Per record, binned dA I_l c V_m(c): with one chromaticity laid out in blocks of 8 bins,
     // [B / 8][M][8] (so the Fresnel sum of 8 bins is one vector multiply-add per node), otherwise
     // [B][M][3].
-    std::vector<float> m_w_e;
-    std::vector<float> m_q_here;    // per record, M x colours: the shading point's own I_l c V_m(c)
-    std::vector<float> m_light;     // per record and light: I_l (3), N.L, R.V (0 where unlit)
+    std::vector<float> m_binned_irradiance;
+    std::vector<float> m_irradiance_here;    // per record, M x colours: the shading point's own I_l c V_m(c)
+    // What the highlight and single scattering need of a light at a shading point.
+    struct LightRecord {
+        float intensity[3];   // I_l(x_o), RGB
+        float n_dot_l = 0;    // 0 where the light does not reach x_o
+        float r_dot_v = 0;    // mirror direction of the light against the view direction, >= 0
+    };
+    static_assert(sizeof(LightRecord) == 5 * sizeof(float));
+    std::vector<LightRecord> m_light;  // per record and light
     // Single scattering. Per record and light, the distance nodes that linear interpolation needs
     // (none where no light arrives at any eta node), nodes [m_single_begin[r L + l],
     // m_single_begin[r L + l + 1]) (a record's lights follow each other); per eta node j and field

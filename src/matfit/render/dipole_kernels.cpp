@@ -1,0 +1,172 @@
+#include "matfit/render/dipole_kernels.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "matfit/core/fast_math.h"
+
+namespace matfit::dipole_kernels {
+
+// The single-scattering tables of two eta nodes interpolated with weights (u, t): per node ds, the
+// path length h and the phase-Fresnel factor (Henyey-Greenstein times the stored factor), n nodes
+// padded to n_pad. Straight-line float arithmetic: vectorised, and compiled for the baseline and
+// for x86-64-v3 (AVX2 + FMA), the loader picking what the CPU runs (GCC target_clones), so the
+// default build runs on any x86-64.
+MATFIT_TARGET_CLONES
+void single_nodes(const float* const* n0, const float* const* n1, std::size_t n, std::size_t n_pad, float u, float t,
+                  float hg_a, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk, float* __restrict gk,
+                  float* __restrict inv_dh) {
+    const float *__restrict d0 = n0[0], *__restrict d1 = n1[0], *__restrict h0 = n0[1], *__restrict h1 = n1[1];
+    const float *__restrict c0 = n0[2], *__restrict c1 = n1[2], *__restrict g0 = n0[3], *__restrict g1 = n1[3];
+    for (std::size_t k = 0; k < n; ++k) {
+        dk[k] = u * d0[k] + t * d1[k];
+        hk[k] = u * h0[k] + t * h1[k];
+        const float d = std::max(hg_a - hg_b * (u * c0[k] + t * c1[k]), 1e-12f);
+        gk[k] = (u * g0[k] + t * g1[k]) * hg_norm / (d * std::sqrt(d));  // HG: (1 - g^2) / (4 pi d^1.5)
+    }
+    for (std::size_t k = n; k < n_pad + 1; ++k) {
+        dk[k] = 0;
+        hk[k] = hk[n - 1];
+        gk[k] = gk[n - 1];
+    }
+    for (std::size_t k = 0; k < n_pad; ++k) inv_dh[k] = 1.0f / (hk[k + 1] - hk[k]);  // inf where equal: unused
+}
+
+// Per channel c, int g(s) exp(-sigma_t[c] h(s)) ds over the nodes, g and h linear between them
+// (interval a from node a to a + 1, of length dk[a]):
+// per interval ds int_0^1 (g_a + (g_b - g_a) u) exp(-sigma_t (h_a + (h_b - h_a) u)) du =
+// ds (g_a phi1 + (g_b - g_a) phi2), phi1 = (e_a - e_b) / kappa, phi2 = (e_a - e_b (1 + kappa)) /
+// kappa^2, kappa = sigma_t (h_b - h_a); their Taylor series below |kappa| = 0.1 (truncation below
+// 1e-8). Nodes deeper than 40 mean free paths (exp < 5e-18) add nothing and are zeroed, not left
+// denormal (slow); where only one end of an interval is zeroed the interval holds < 5e-18 anyway.
+MATFIT_TARGET_CLONES
+void single_integrals(const float* dk, const float* hk, const float* gk, const float* inv_dh, std::size_t n_pad,
+                      const float* sigma_t, double* out) {
+    for (int c = 0; c < 3; ++c) {
+        const float st = sigma_t[c], inv_st = 1.0f / st;
+        float ek[kMaxNodes + 1];
+        for (std::size_t k = 0; k < n_pad; k += 8)
+            for (std::size_t i = 0; i < 8; ++i) {
+                const float x = st * hk[k + i];
+                ek[k + i] = zero_if(x > 40, fast_expf(-x));
+            }
+        ek[n_pad] = ek[n_pad - 1];  // node n_pad - 1 is the last node or a copy of it
+        float acc[8] = {};  // independent partial sums: vectorised without reassociating
+        for (std::size_t k = 0; k < n_pad; k += 8)
+            for (std::size_t i = 0; i < 8; ++i) {
+                const std::size_t a = k + i;
+                const float kappa = st * (hk[a + 1] - hk[a]), ea = ek[a], eb = ek[a + 1];
+                const bool small = std::abs(kappa) < 0.1f;
+                const float inv = inv_dh[a] * inv_st;  // 1 / kappa, used where |kappa| >= 0.1
+                const float phi1 = small ? ea * (1 + kappa * (-0.5f + kappa * (1.f / 6 + kappa * (-1.f / 24 + kappa * (1.f / 120)))))
+                                         : (ea - eb) * inv;
+                const float phi2 = small ? ea * (0.5f + kappa * (-1.f / 3 + kappa * (1.f / 8 + kappa * (-1.f / 30 + kappa * (1.f / 144)))))
+                                         : (ea - eb * (1 + kappa)) * inv * inv;
+                acc[i] += dk[a] * (gk[a] * phi1 + (gk[a + 1] - gk[a]) * phi2);
+            }
+        double sum = 0;
+        for (float x : acc) sum += x;
+        out[c] = sum;
+    }
+}
+
+// Multiple scattering with one chromaticity: sum_b k_c(r_b) sum_m f_m W_bm and sum_b k_c(r_b) A_b
+// for the three channels over bins [first, B) (first a multiple of 8), W laid out [B / 8][M][8], k as [3][B]; eight independent accumulators
+// per sum (vectorised without reassociating), cloned like the single-scattering kernels.
+MATFIT_TARGET_CLONES
+void multiple_mono(const float* we, const float* wa, const float* f, const float* kc, std::size_t first, std::size_t B,
+                   double* s_e, double* s_area) {
+    float acc[3][8] = {}, acc_area[3][8] = {};
+    we += first * kFresnelTerms;
+    for (std::size_t b = first; b < B; b += 8, we += 8 * kFresnelTerms) {
+        float v[8] = {};
+        for (int mi = 0; mi < kFresnelTerms; ++mi)
+            for (int i = 0; i < 8; ++i) v[i] += f[mi] * we[mi * 8 + i];
+        for (int c = 0; c < 3; ++c)
+            for (int i = 0; i < 8; ++i) {
+                acc[c][i] += kc[c * B + b + i] * v[i];
+                acc_area[c][i] += kc[c * B + b + i] * wa[b + i];
+            }
+    }
+    for (int c = 0; c < 3; ++c) {
+        s_e[c] = s_area[c] = 0;
+        for (int i = 0; i < 8; ++i) {
+            s_e[c] += acc[c][i];
+            s_area[c] += acc_area[c][i];
+        }
+    }
+}
+
+
+// t for n squared distances, in place: branch-free (fast_logf: t off by < 1e-5 bins), so
+// vectorised and cloned like the other kernels.
+MATFIT_TARGET_CLONES
+void cut_bin_positions(float* d2, std::size_t n, const CutBinning& bin) {
+    const float t_max = static_cast<float>(bin.bins - 1);
+    for (std::size_t k = 0; k < n; ++k) {
+        const float x = std::min(std::max(d2[k], bin.d2_min), 1e38f);
+        d2[k] = std::min(std::max(bin.half_inv_step * fast_logf(x) + bin.offset, 0.0f), t_max);
+    }
+}
+
+// acc[i - 1 .. i + 1] += w(u) row for each entry (t, row), i the nearest bin kept inside [1, B - 2],
+// u = t - i, w the quadratic Lagrange weights; in double. (GCC 12 vectorises the baseline clone
+// with SSE2 and keeps the x86-64-v3 one scalar with FMA; either is bound by the rows' loads.)
+template <std::size_t S>
+inline void add_cut_rows(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+    const int i_max = static_cast<int>(bins) - 2;
+    for (std::size_t e = 0; e < n; ++e) {
+        const int i = std::clamp(static_cast<int>(t[e] + 0.5f), 1, i_max);
+        const double u = static_cast<double>(t[e]) - i;
+        const double w[3] = {0.5 * u * (u - 1), 1 - u * u, 0.5 * u * (u + 1)};
+        const float* __restrict row = rows[e];
+        double* __restrict a = acc + static_cast<std::size_t>(i - 1) * S;
+        for (int o = 0; o < 3; ++o)
+            for (std::size_t j = 0; j < S; ++j) a[o * S + j] += w[o] * row[j];
+    }
+}
+MATFIT_TARGET_CLONES
+void add_cut_rows_8(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+    add_cut_rows<8>(t, rows, n, bins, acc);
+}
+MATFIT_TARGET_CLONES
+void add_cut_rows_16(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+    add_cut_rows<16>(t, rows, n, bins, acc);
+}
+
+// One shading point's fixed cut binned onto the radii: each entry's row (S floats: dA I_l c V_m(c),
+// then dA, then zeros) is added to bins i - 1, i, i + 1 (i the nearest bin, kept inside [1, B - 2])
+// with quadratic Lagrange weights in t, so sum_k w_k f(r_k) ~ sum_b W_b f(r_b) to third order in the
+// bin width. acc: B x S, zeroed by the caller. In three passes: the descent collects the entries,
+// then their bin positions are computed together, then added (the descent's branches would
+// otherwise stall on each logarithm).
+template <std::size_t S>
+void bin_cut(const IrradianceOctree& tree, const Vec3& x, double max_solid_angle, const float* point_rows,
+             const float* node_rows, const CutBinning& bin, std::vector<float>& t, std::vector<const float*>& rows,
+             double* acc) {
+    t.clear();
+    rows.clear();
+    tree.visit_cut(
+        x, max_solid_angle, [](const IrradianceOctree::Node& n) -> const Vec3& { return n.area_centroid; },
+        [&](std::uint32_t n, double d2) {
+            t.push_back(static_cast<float>(d2));
+            rows.push_back(node_rows + n * S);
+            __builtin_prefetch(rows.back());  // read in the last pass
+        },
+        [&](std::uint32_t k, double d2) {
+            t.push_back(static_cast<float>(d2));
+            rows.push_back(point_rows + k * S);
+            __builtin_prefetch(rows.back());
+        });
+    cut_bin_positions(t.data(), t.size(), bin);
+    if constexpr (S == 8) add_cut_rows_8(t.data(), rows.data(), t.size(), bin.bins, acc);
+    else add_cut_rows_16(t.data(), rows.data(), t.size(), bin.bins, acc);
+}
+
+
+template void bin_cut<8>(const IrradianceOctree&, const Vec3&, double, const float*, const float*, const CutBinning&,
+                         std::vector<float>&, std::vector<const float*>&, double*);
+template void bin_cut<16>(const IrradianceOctree&, const Vec3&, double, const float*, const float*, const CutBinning&,
+                          std::vector<float>&, std::vector<const float*>&, double*);
+
+}  // namespace matfit::dipole_kernels

@@ -1,0 +1,78 @@
+// The translucent fit path's kernels (dipole_cache.cpp): straight-line float loops over whole
+// vectors, each compiled for the baseline and for x86-64-v3 (AVX2 + FMA) with the loader picking
+// what the CPU runs (GCC target_clones, core/fast_math.h), so the default build runs on any x86-64.
+// Set-up: the binning of an octree cut onto the radius bins. Per candidate: single scattering
+// along the refracted view ray, multiple scattering with one chromaticity.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "matfit/core/vec.h"
+#include "matfit/render/fresnel_basis.h"
+#include "matfit/render/irradiance.h"
+
+namespace matfit::dipole_kernels {
+
+// The Fresnel basis functions per row of the binned tables (M, fresnel_basis.h).
+inline constexpr int kFresnelTerms = FresnelBasis::kSize;
+// Per node: ds, the distance to the light's next node (0 at its last: the interval to the next
+// light's first node adds nothing), h = s + s'_i, the phase cosine, and Ft(eta_j, cos theta_i)
+// I_l(x_i) / I_l(x_o), times |I_l(x_o)| (the sum of its channels) when the lights share one
+// chromaticity (then the lights of a record are integrated together).
+inline constexpr int kSingleFields = 4;
+
+// Single scattering kernels work on nodes padded to a multiple of 8 (the padding repeats the last
+// node with ds = 0), so that every loop is whole vectors; the nodes of several lights are
+// integrated in one call, at most kMaxNodes.
+inline constexpr std::size_t kMaxNodes = 128;
+
+// The single-scattering tables of two eta nodes interpolated with weights (u, t): per node ds, the
+// path length h and the phase-Fresnel factor (Henyey-Greenstein times the stored factor), n nodes
+// padded to n_pad. Straight-line float arithmetic: vectorised, and compiled for the baseline and
+// for x86-64-v3 (see above).
+void single_nodes(const float* const* n0, const float* const* n1, std::size_t n, std::size_t n_pad, float u, float t,
+                  float hg_a, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk, float* __restrict gk,
+                  float* __restrict inv_dh);
+
+// Per channel c, int g(s) exp(-sigma_t[c] h(s)) ds over the nodes, g and h linear between them
+// (interval a from node a to a + 1, of length dk[a]):
+// per interval ds int_0^1 (g_a + (g_b - g_a) u) exp(-sigma_t (h_a + (h_b - h_a) u)) du =
+// ds (g_a phi1 + (g_b - g_a) phi2), phi1 = (e_a - e_b) / kappa, phi2 = (e_a - e_b (1 + kappa)) /
+// kappa^2, kappa = sigma_t (h_b - h_a); their Taylor series below |kappa| = 0.1 (truncation below
+// 1e-8). Nodes deeper than 40 mean free paths (exp < 5e-18) add nothing and are zeroed, not left
+// denormal (slow); where only one end of an interval is zeroed the interval holds < 5e-18 anyway.
+void single_integrals(const float* dk, const float* hk, const float* gk, const float* inv_dh, std::size_t n_pad,
+                      const float* sigma_t, double* out);
+
+// Multiple scattering with one chromaticity: sum_b k_c(r_b) sum_m f_m W_bm and sum_b k_c(r_b) A_b
+// for the three channels over bins [first, B) (first a multiple of 8), W laid out [B / 8][M][8], k as [3][B]; eight independent accumulators
+// per sum (vectorised without reassociating), cloned like the single-scattering kernels.
+void multiple_mono(const float* we, const float* wa, const float* f, const float* kc, std::size_t first, std::size_t B,
+                   double* s_e, double* s_area);
+
+// Where a cut entry at squared distance d^2 (scene units^2) falls among the radius bins:
+// t = ln(r / r0) / log_step = ln(d^2) / (2 log_step) + offset, r clamped below at r0.
+struct CutBinning {
+    float d2_min = 0;         // (r0 / unit_mm)^2
+    float half_inv_step = 0;  // 1 / (2 log_step)
+    float offset = 0;         // (ln unit_mm - ln r0) / log_step
+    std::size_t bins = 0;     // B
+};
+
+// t for n squared distances, in place: branch-free (fast_logf: t off by < 1e-5 bins), so
+// vectorised and cloned like the other kernels.
+void cut_bin_positions(float* d2, std::size_t n, const CutBinning& bin);
+
+// One shading point's fixed cut binned onto the radii: each entry's row (S floats: dA I_l c V_m(c),
+// then dA, then zeros) is added to bins i - 1, i, i + 1 (i the nearest bin, kept inside [1, B - 2])
+// with quadratic Lagrange weights in t, so sum_k w_k f(r_k) ~ sum_b W_b f(r_b) to third order in the
+// bin width. acc: B x S, zeroed by the caller. In three passes: the descent collects the entries,
+// then their bin positions are computed together, then added (the descent's branches would
+// otherwise stall on each logarithm).
+template <std::size_t S>
+void bin_cut(const IrradianceOctree& tree, const Vec3& x, double max_solid_angle, const float* point_rows,
+             const float* node_rows, const CutBinning& bin, std::vector<float>& t, std::vector<const float*>& rows,
+             double* acc);
+
+}  // namespace matfit::dipole_kernels
