@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "matfit/render/bssrdf.h"
+#include "matfit/render/profile.h"
 
 namespace matfit {
 
@@ -61,22 +62,22 @@ struct Medium {
 TEST(Dipole, RdOverThePlaneEqualsTheClosedFormTotalReflectance) {
     for (const Medium& m : {Medium{2.19, 0.0021, 0.0, 1.3}, Medium{0.74, 0.032, 0.0, 1.3}, Medium{7.38, 0.0002, 0.5, 1.5},
                             Medium{0.18, 0.061, 0.2, 1.4}, Medium{1.0, 1.0, 0.0, 1.3}}) {
-        const DipoleChannel d(m.sigma_s, m.sigma_a, m.g, m.eta);
+        const RadialProfile d(m.sigma_s, m.sigma_a, m.g, m.eta);
         // Integrate in u = log(r) to resolve both the peak near 0 and the long tail.
         const double numeric = simpson([&](double u) {
             const double r = std::exp(u);
             return 2 * kPi * r * d.rd(r) * r;
         }, std::log(1e-7), std::log(200.0 / d.sigma_tr + 50 * d.z_v), 400000);
-        EXPECT_NEAR(numeric / d.rd_total(m.eta), 1.0, 1e-3) << m.sigma_s << " " << m.sigma_a;
+        EXPECT_NEAR(numeric / d.rd_total(), 1.0, 1e-3) << m.sigma_s << " " << m.sigma_a;
         // The closed-form disc integral agrees with both.
-        EXPECT_NEAR(d.rd_disc(1e6) / d.rd_total(m.eta), 1.0, 1e-9);
+        EXPECT_NEAR(d.rd_disc(1e6) / d.rd_total(), 1.0, 1e-9);
         const double half = simpson([&](double r) { return 2 * kPi * r * d.rd(r); }, 0, 0.7, 20000);
         EXPECT_NEAR(d.rd_disc(0.7) / half, 1.0, 1e-8);
     }
 }
 
 TEST(Dipole, TableOneQuantities) {
-    const DipoleChannel d(2.0, 0.5, 0.5, 1.3);
+    const RadialProfile d(2.0, 0.5, 0.5, 1.3);
     EXPECT_DOUBLE_EQ(d.sigma_s_prime, 1.0);
     EXPECT_DOUBLE_EQ(d.sigma_t_prime, 1.5);
     EXPECT_DOUBLE_EQ(d.alpha_prime, 1.0 / 1.5);

@@ -39,21 +39,23 @@ inline double henyey_greenstein(double cos_theta, double g) {
     return (1.0 - g * g) / (4.0 * kPi * d * std::sqrt(d));
 }
 
-// One colour channel of the dipole (Table 1), precomputed from (sigma_s, sigma_a, g, eta).
-struct DipoleChannel {
+// The radial profile of Jensen 2001's dipole for one colour channel (Table 1), precomputed from
+// (sigma_s, sigma_a, g, eta). Used through RadialProfile (render/profile.h).
+struct JensenDipoleProfile {
     double sigma_s_prime;  // (1 - g) sigma_s, 1/mm
     double sigma_t_prime;  // sigma_a + sigma_s', 1/mm
     double alpha_prime;    // sigma_s' / sigma_t'
     double sigma_tr;       // sqrt(3 sigma_a sigma_t') (the square root covers the product)
     double z_r, z_v;       // real and virtual source depths, mm
+    double a;              // A = (1 + F_dr) / (1 - F_dr), the boundary condition (Jensen 2001 eq. 8)
 
-    DipoleChannel(double sigma_s, double sigma_a, double g, double eta) {
+    JensenDipoleProfile(double sigma_s, double sigma_a, double g, double eta) {
         sigma_s_prime = (1.0 - g) * sigma_s;
         sigma_t_prime = sigma_a + sigma_s_prime;
         alpha_prime = sigma_s_prime / sigma_t_prime;
         sigma_tr = std::sqrt(3.0 * sigma_a * sigma_t_prime);
         const double fdr = diffuse_fresnel_reflectance(eta);
-        const double a = (1.0 + fdr) / (1.0 - fdr);
+        a = (1.0 + fdr) / (1.0 - fdr);
         z_r = 1.0 / sigma_t_prime;
         z_v = z_r * (1.0 + 4.0 * a / 3.0);
     }
@@ -80,9 +82,7 @@ struct DipoleChannel {
 
     // Total diffuse reflectance int_0^inf 2 pi r Rd(r) dr (Jensen 2001 eq. 15):
     // (alpha'/2) (1 + exp(-(4/3) A sqrt(3 (1 - alpha')))) exp(-sqrt(3 (1 - alpha'))).
-    double rd_total(double eta) const {
-        const double fdr = diffuse_fresnel_reflectance(eta);
-        const double a = (1.0 + fdr) / (1.0 - fdr);
+    double rd_total() const {
         const double s = std::sqrt(3.0 * (1.0 - alpha_prime));
         return 0.5 * alpha_prime * (1.0 + std::exp(-4.0 / 3.0 * a * s)) * std::exp(-s);
     }

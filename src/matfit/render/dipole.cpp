@@ -9,7 +9,7 @@ namespace matfit {
 double dipole_spacing(const DipoleMaterial& m, double unit_mm, const DipoleOptions& o) {
     if (o.spacing_mm > 0) return o.spacing_mm / unit_mm;
     double sigma_tr = 0;
-    for (int c = 0; c < 3; ++c) sigma_tr = std::max(sigma_tr, DipoleChannel(m.sigma_s[c], m.sigma_a[c], m.g, m.eta).sigma_tr);
+    for (int c = 0; c < 3; ++c) sigma_tr = std::max(sigma_tr, RadialProfile(m.sigma_s[c], m.sigma_a[c], m.g, m.eta).sigma_tr);
     const double mm = sigma_tr > 0 ? std::min(o.max_spacing_mm, 0.5 / sigma_tr) : o.max_spacing_mm;
     return mm / unit_mm;
 }
@@ -21,7 +21,7 @@ DipoleRenderer::DipoleRenderer(const Scene& scene, const RayScene& rays, double 
 
 void DipoleRenderer::set_material(const DipoleMaterial& m) {
     m_material = m;
-    for (int c = 0; c < 3; ++c) m_channel[c] = DipoleChannel(m.sigma_s[c], m.sigma_a[c], m.g, m.eta);
+    for (int c = 0; c < 3; ++c) m_channel[c] = RadialProfile(m.sigma_s[c], m.sigma_a[c], m.g, m.eta);
     const double spacing_mm = m_points.spacing * m_scene->unit_mm;
     for (int c = 0; c < 3; ++c) m_rd_cap[c] = near_field_rd_cap(m_channel[c], spacing_mm);
     m_alpha = phong_exponent(m.highlight_angle_deg);
@@ -49,7 +49,7 @@ Rgb DipoleRenderer::shade(const SurfaceHit& hit, const Vec3& to_eye) const {
         const IrradianceOctree::Sums s = m_tree->sum(hit.position, m_channel, m_rd_cap, m_scene->unit_mm, m_options.max_solid_angle);
         Rgb sum;
         for (int c = 0; c < 3; ++c)
-            sum[c] = std::max(0.0, e_here[c] * (m_channel[c].rd_total(m.eta) - s.area[c]) + s.irradiance[c]);
+            sum[c] = std::max(0.0, e_here[c] * (m_channel[c].rd_total() - s.area[c]) + s.irradiance[c]);
         const double cos_o = std::max(0.0, dot(hit.normal, to_eye));
         double scale = fresnel_ft(m.eta, cos_o) / kPi;
         if (m.diffuse_entry) scale *= 1.0 - diffuse_fresnel_reflectance(m.eta);

@@ -32,7 +32,7 @@ double dipole_spacing(const DipoleMaterial& m, double unit_mm, const DipoleOptio
 // capped at the mean of Rd over a disc of that area centred on x_o (closed form, rd_disc). Where
 // 1/sigma'_t is far below the spacing, Rd(r_i) dA_i of the nearest point would otherwise exceed
 // the whole integral and turn small variations of E into dark or bright pixels. Per mm^2.
-inline double near_field_rd_cap(const DipoleChannel& ch, double spacing_mm) {
+inline double near_field_rd_cap(const RadialProfile& ch, double spacing_mm) {
     return ch.rd_disc(spacing_mm / std::sqrt(kPi)) / (spacing_mm * spacing_mm);
 }
 
@@ -53,7 +53,7 @@ private:
     IrradiancePoints m_points;
     std::unique_ptr<IrradianceOctree> m_tree;
     DipoleMaterial m_material;
-    DipoleChannel m_channel[3]{{1, 1, 0, 1.3}, {1, 1, 0, 1.3}, {1, 1, 0, 1.3}};
+    RadialProfile m_channel[3]{{1, 1, 0, 1.3}, {1, 1, 0, 1.3}, {1, 1, 0, 1.3}};
     Rgb m_rd_cap;  // per channel, per mm^2
     double m_alpha = 1;
 };

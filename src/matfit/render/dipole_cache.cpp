@@ -13,6 +13,7 @@
 #include "matfit/core/fast_math.h"
 #include "matfit/core/parallel.h"
 #include "matfit/render/bssrdf.h"
+#include "matfit/render/profile.h"
 #include "matfit/render/dipole_kernels.h"
 #include "matfit/render/irradiance.h"
 #include "matfit/render/lighting.h"
@@ -522,7 +523,7 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
     auto pc_ptr = std::make_shared<PerCandidate>();
     PerCandidate& pc = *pc_ptr;
     const std::size_t B = m_bins;
-    DipoleChannel ch[3] = {{m.sigma_s.r, m.sigma_a.r, m.g, m.eta},
+    RadialProfile ch[3] = {{m.sigma_s.r, m.sigma_a.r, m.g, m.eta},
                            {m.sigma_s.g, m.sigma_a.g, m.g, m.eta},
                            {m.sigma_s.b, m.sigma_a.b, m.g, m.eta}};
     pc.fresnel = m_fresnel.coefficients(m.eta, m.diffuse_entry);
@@ -531,7 +532,7 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
     if (m_colours == 3) pc.rd_fresnel.resize(B * kFresnelTerms * 3);  // only the per-channel tables need it
     for (int c = 0; c < 3; ++c) {
         const double cap = near_field_rd_cap(ch[c], m_spacing_mm);
-        pc.rd_total[c] = ch[c].rd_total(m.eta);
+        pc.rd_total[c] = ch[c].rd_total();
         for (std::size_t b = 0; b < B; ++b) {
             const double rd = std::min(ch[c].rd(m_r0_mm * std::exp(m_log_step * b)), cap);
             pc.rd_bins[c * B + b] = rd < 1e-30 ? 0.f : static_cast<float>(rd);  // no float denormals (slow)

@@ -220,7 +220,7 @@ void IrradianceOctree::set_irradiance(const std::vector<Rgb>& irradiance) {
     }
 }
 
-IrradianceOctree::Sums IrradianceOctree::sum(const Vec3& x, const DipoleChannel (&rd)[3], const Rgb& rd_cap,
+IrradianceOctree::Sums IrradianceOctree::sum(const Vec3& x, const RadialProfile (&rd)[3], const Rgb& rd_cap,
                                              double unit_mm, double max_solid_angle) const {
     const double mm2 = unit_mm * unit_mm;
     Sums total;

@@ -11,6 +11,7 @@
 
 #include "matfit/core/error.h"
 #include "matfit/render/bssrdf.h"
+#include "matfit/render/profile.h"
 #include "matfit/render/ray_scene.h"
 #include "matfit/scene/scene.h"
 
@@ -51,7 +52,7 @@ public:
     };
     // max_solid_angle <= 0 visits every point (brute force). `rd_cap` (per mm^2, per channel) bounds
     // the kernel: a point's weight is min(Rd(r), rd_cap) dA (see DipoleRenderer::set_material).
-    Sums sum(const Vec3& x, const DipoleChannel (&rd)[3], const Rgb& rd_cap, double unit_mm,
+    Sums sum(const Vec3& x, const RadialProfile (&rd)[3], const Rgb& rd_cap, double unit_mm,
              double max_solid_angle) const;
 
     struct Node {
