@@ -23,7 +23,8 @@ DipoleMaterial table3_marble() {
 
 bench::FitFixture& fixture() {
     // The candidate is the paper's Table 2 start: eta 1.3, g 0, sigma 1 per mm, b 10 deg.
-    static bench::FitFixture f("bunny/translucent.json", 256, table3_marble(), DipoleMaterial{}, ParameterSpace::dipole());
+    static bench::FitFixture f("bunny/translucent.json", 256, table3_marble(), DipoleMaterial{},
+                               ParameterSpace::dipole());
     return f;
 }
 

@@ -8,9 +8,9 @@ namespace {
 using namespace matfit;
 
 bench::FitFixture& fixture() {
-    static bench::FitFixture f("bunny/scene.json", 512, PhongMaterial{.kd = {0.7, 0.4, 0.2}, .ks = 0.3, .highlight_angle_deg = 15},
-                               PhongMaterial{.kd = {0.5, 0.5, 0.5}, .ks = 0.5, .highlight_angle_deg = 10},
-                               ParameterSpace::phong());
+    static bench::FitFixture f(
+        "bunny/scene.json", 512, PhongMaterial{.kd = {0.7, 0.4, 0.2}, .ks = 0.3, .highlight_angle_deg = 15},
+        PhongMaterial{.kd = {0.5, 0.5, 0.5}, .ks = 0.5, .highlight_angle_deg = 10}, ParameterSpace::phong());
     return f;
 }
 

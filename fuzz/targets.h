@@ -25,8 +25,7 @@ namespace matfit::fuzz {
 inline void scene(const std::uint8_t* data, std::size_t size) {
     try {
         parse_scene(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json", "/nonexistent");
-    } catch (const InputError&) {
-    }
+    } catch (const InputError&) {}
 }
 
 // The material parser (inline JSON, presets, components).
@@ -35,14 +34,16 @@ inline void material(const std::uint8_t* data, std::size_t size) {
     if (text.find('{') == std::string::npos) return;  // anything else is read as a file name
     try {
         load_material(text);
-    } catch (const InputError&) {
-    }
+    } catch (const InputError&) {}
 }
 
 // Writes the input after its first byte to a temporary file whose extension the first byte picks.
-inline std::string as_file(const std::uint8_t* data, std::size_t size, const char* const* ext, int n_ext, const char* tag) {
-    const std::string path = "/tmp/matfit_fuzz_" + std::string(tag) + "_" + std::to_string(getpid()) + ext[data[0] % n_ext];
-    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
+inline std::string as_file(const std::uint8_t* data, std::size_t size, const char* const* ext, int n_ext,
+                           const char* tag) {
+    const std::string path =
+        "/tmp/matfit_fuzz_" + std::string(tag) + "_" + std::to_string(getpid()) + ext[data[0] % n_ext];
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
     return path;
 }
 
@@ -54,8 +55,7 @@ inline void image(const std::uint8_t* data, std::size_t size) {
     try {
         const Image img = read_image(path);
         if (img.pixels.size() != img.size() * 3) __builtin_trap();  // the loader's promise
-    } catch (const InputError&) {
-    }
+    } catch (const InputError&) {}
     std::remove(path.c_str());
 }
 
@@ -69,8 +69,7 @@ inline void mesh(const std::uint8_t* data, std::size_t size) {
         for (std::uint32_t i : m.indices)
             if (i >= m.positions.size()) __builtin_trap();  // every index names a vertex
         if (m.normals.size() != m.positions.size()) __builtin_trap();
-    } catch (const InputError&) {
-    }
+    } catch (const InputError&) {}
     std::remove(path.c_str());
 }
 

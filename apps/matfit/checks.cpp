@@ -13,10 +13,11 @@ void check_render_options(const RenderOptions& options) {
 void warn_normal_maps(const Scene& scene) {
     for (const auto& shape : scene.shapes)
         if (const auto* m = std::get_if<NormalMap>(&shape); m && m->facing_away > 0)
-            std::fprintf(stderr,
-                         "matfit: warning: %s: %zu pixels of the mask have normals facing away from the camera (z <= 0); "
-                         "they are left out\n",
-                         m->file.c_str(), m->facing_away);
+            std::fprintf(
+                stderr,
+                "matfit: warning: %s: %zu pixels of the mask have normals facing away from the camera (z <= 0); "
+                "they are left out\n",
+                m->file.c_str(), m->facing_away);
 }
 
 }  // namespace matfit::app

@@ -31,7 +31,8 @@ int run_compare(const CompareArgs& args) {
     const std::vector<std::uint32_t> visible = visible_pixels(scene, rays);
     const std::vector<std::uint32_t> pixels =
         objective_pixels(visible, {}, args.keep_clipped ? std::span<const std::uint8_t>{} : target.clipped);
-    if (pixels.empty()) throw InputError(args.scene + ": the object covers no pixel of the camera (outside clipped pixels)");
+    if (pixels.empty())
+        throw InputError(args.scene + ": the object covers no pixel of the camera (outside clipped pixels)");
     const std::size_t clipped = visible.size() - pixels.size();
     const ShadingCache cache(scene, rays, pixels, material, options);
     const ImageObjective objective(cache, space, target);
@@ -54,9 +55,11 @@ int run_compare(const CompareArgs& args) {
             diff.set(p, Rgb(1, 0, 1));
             continue;
         }
-        const EncodedRgb a = encode_for_comparison(img.at(p), target.ldr), b = encode_for_comparison(tgt.at(p), target.ldr);
-        diff.set(p, srgb_decode(EncodedRgb{std::min(1.0, 4 * std::abs(a.r - b.r)), std::min(1.0, 4 * std::abs(a.g - b.g)),
-                                           std::min(1.0, 4 * std::abs(a.b - b.b))}));
+        const EncodedRgb a = encode_for_comparison(img.at(p), target.ldr),
+                         b = encode_for_comparison(tgt.at(p), target.ldr);
+        diff.set(p,
+                 srgb_decode(EncodedRgb{std::min(1.0, 4 * std::abs(a.r - b.r)), std::min(1.0, 4 * std::abs(a.g - b.g)),
+                                        std::min(1.0, 4 * std::abs(a.b - b.b))}));
     }
     write_image((out / "render.png").string(), img);
     write_image((out / "target.png").string(), tgt);

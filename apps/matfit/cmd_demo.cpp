@@ -43,11 +43,12 @@ struct Table3Row {
     const char* name;
     double paper_error;
 };
-constexpr Table3Row kTable3[] = {{"eta", 9.7},        {"g", 0.3},          {"b_deg", 7.6},
-                                 {"sigma_s_r", 5.1},  {"sigma_s_g", 2.9},  {"sigma_s_b", 3.0},
+constexpr Table3Row kTable3[] = {{"eta", 9.7},         {"g", 0.3},           {"b_deg", 7.6},
+                                 {"sigma_s_r", 5.1},   {"sigma_s_g", 2.9},   {"sigma_s_b", 3.0},
                                  {"sigma_a_r", 226.2}, {"sigma_a_g", 123.4}, {"sigma_a_b", 2.1}};
 
-std::string scene_or_fallback(const std::string& name, const std::string& fallback_json, const std::filesystem::path& out) {
+std::string scene_or_fallback(const std::string& name, const std::string& fallback_json,
+                              const std::filesystem::path& out) {
     const std::filesystem::path p = std::filesystem::path(MATFIT_SCENES_DIR) / "bunny" / name;
     if (std::filesystem::exists(p)) return p.string();
     const std::string path = (out / "sphere_scene.json").string();
@@ -58,8 +59,8 @@ std::string scene_or_fallback(const std::string& name, const std::string& fallba
 
 // Renders the truth to target.exr/.png, then fits it back with the library (the paper's GA
 // settings) into OUT/fit, and prints the fit's table.
-fitting::FitSummary render_and_fit(const DemoArgs& args, const std::filesystem::path& out, const std::string& scene_path,
-                                   const Material& truth) {
+fitting::FitSummary render_and_fit(const DemoArgs& args, const std::filesystem::path& out,
+                                   const std::string& scene_path, const Material& truth) {
     write_material((out / "truth.json").string(), truth);
     const Scene scene = load_scene(scene_path);
     const RayScene rays(scene);
@@ -92,16 +93,19 @@ int run_dipole_demo(const DemoArgs& args, const std::filesystem::path& out) {
     truth.sigma_s = {2.19, 2.62, 3.0};
     truth.sigma_a = {0.0021, 0.0041, 0.0071};
     truth.highlight_angle_deg = 20;
-    std::printf("matfit demo --model dipole: scene %s, the paper's Table 3 marble (eta 1.5, g 0.5, sigma_s "
-                "[2.19 2.62 3.0], sigma_a [0.0021 0.0041 0.0071] per mm, b 20 deg)\n",
-                scene_path.c_str());
-    std::printf("fitting 9 parameters with the paper's GA (40 individuals, 50 generations, probabilities 0.8, "
-                "Table 2 start), then BOBYQA (NLopt) from its best...\n");
+    std::printf(
+        "matfit demo --model dipole: scene %s, the paper's Table 3 marble (eta 1.5, g 0.5, sigma_s "
+        "[2.19 2.62 3.0], sigma_a [0.0021 0.0041 0.0071] per mm, b 20 deg)\n",
+        scene_path.c_str());
+    std::printf(
+        "fitting 9 parameters with the paper's GA (40 individuals, 50 generations, probabilities 0.8, "
+        "Table 2 start), then BOBYQA (NLopt) from its best...\n");
     std::fflush(stdout);
     const fitting::FitSummary fo = render_and_fit(args, out, scene_path, truth);
     // The paper's Table 3: the best individual's parameters as the generations go by.
-    std::printf("\nTable 3 (this run): the GA's best by generation, its percent error, then after BOBYQA; "
-                "last column: the paper's percent error after its 50 generations\n");
+    std::printf(
+        "\nTable 3 (this run): the GA's best by generation, its percent error, then after BOBYQA; "
+        "last column: the paper's percent error after its 50 generations\n");
     std::printf("%-10s %9s %9s", "parameter", "truth", "initial");
     const int last = static_cast<int>(fo.history.size()) - 1;
     std::vector<int> gens;
@@ -117,8 +121,8 @@ int run_dipole_demo(const DemoArgs& args, const std::filesystem::path& out) {
         const std::size_t i = static_cast<std::size_t>(k);
         std::printf("%-10s %9.4g %9.4g", row.name, fo.truth[i], best_at(0)[i]);
         for (int g : gens) std::printf(" %10.5g", best_at(g)[i]);
-        std::printf(" %8.1f %10.5g %8.2f %8.1f\n", pct(best_at(last)[i], fo.truth[i]), fo.best[i], pct(fo.best[i], fo.truth[i]),
-                    row.paper_error);
+        std::printf(" %8.1f %10.5g %8.2f %8.1f\n", pct(best_at(last)[i], fo.truth[i]), fo.best[i],
+                    pct(fo.best[i], fo.truth[i]), row.paper_error);
     }
     std::printf("images: %s (target), %s/best.png (fit), %s/gen_*.png (every 10 generations)\n",
                 (out / "target.png").string().c_str(), (out / "fit").string().c_str(), (out / "fit").string().c_str());

@@ -53,8 +53,8 @@ int run_fit(const FitArgs& args, fitting::FitSummary* summary_out) {
     const Scene scene = load_scene(args.scene);
     warn_normal_maps(scene);
     const Target target = load_target(args.target, scene.camera, args.target_encoding);
-    fitting::FitInputs inputs{.scene = scene, .target = target, .scene_file = args.scene, .mask_file = args.mask,
-                              .truth = truth};
+    fitting::FitInputs inputs{
+        .scene = scene, .target = target, .scene_file = args.scene, .mask_file = args.mask, .truth = truth};
     if (!args.mask.empty()) inputs.mask = read_mask(args.mask, scene.camera.width, scene.camera.height);
 
     const int generations = options.ga.generations;
@@ -64,8 +64,9 @@ int run_fit(const FitArgs& args, fitting::FitSummary* summary_out) {
         if (args.quiet) return true;
         if (p.event == Event::generation) {
             const double per_gen = p.generation > 0 ? p.seconds / p.generation : 0;
-            std::fprintf(stderr, "generation %d/%d  best %.6e  mean %.6e  elapsed %.2fs  remaining %.2fs\n", p.generation,
-                         generations, p.best_error, p.mean_error, p.seconds, per_gen * (generations - p.generation));
+            std::fprintf(stderr, "generation %d/%d  best %.6e  mean %.6e  elapsed %.2fs  remaining %.2fs\n",
+                         p.generation, generations, p.best_error, p.mean_error, p.seconds,
+                         per_gen * (generations - p.generation));
         } else if (p.event == Event::stage || p.event == Event::note) {
             std::fprintf(stderr, "%s\n", p.summary.c_str());
         }
@@ -85,7 +86,8 @@ int run_fit(const FitArgs& args, fitting::FitSummary* summary_out) {
                 args.strip ? ",target.png,strip.png" : "");
     if (summary_out) *summary_out = summary;
     if (summary.interrupted()) {
-        std::fprintf(stderr, "matfit: interrupted (signal %d): wrote the best so far; matfit fit --resume %s continues\n",
+        std::fprintf(stderr,
+                     "matfit: interrupted (signal %d): wrote the best so far; matfit fit --resume %s continues\n",
                      InterruptGuard::signal_number(), options.output_dir.c_str());
         return kInterruptedExit;
     }

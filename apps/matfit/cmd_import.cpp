@@ -24,12 +24,13 @@ int run_import_diligent(const ImportArgs& args) {
     parse_scene(text, args.output, out_dir);  // what is written must load (the normal map and mask included)
     write_text_atomic(args.output, text);
     const auto& light = imp.scene["lights"][0];
-    std::printf("wrote %s: %dx%d orthographic camera, normal map and mask of %s, one directional light from row %d\n"
-                "  direction %s (the way the light travels), irradiance %s\n"
-                "fit it:  matfit fit %s %s --target-encoding linear -o fit-%s\n",
-                args.output.c_str(), imp.width, imp.height, args.folder.c_str(), imp.row,
-                light["direction"].dump().c_str(), light["irradiance"].dump().c_str(), args.output.c_str(),
-                imp.photo.c_str(), std::filesystem::path(imp.photo).stem().c_str());
+    std::printf(
+        "wrote %s: %dx%d orthographic camera, normal map and mask of %s, one directional light from row %d\n"
+        "  direction %s (the way the light travels), irradiance %s\n"
+        "fit it:  matfit fit %s %s --target-encoding linear -o fit-%s\n",
+        args.output.c_str(), imp.width, imp.height, args.folder.c_str(), imp.row, light["direction"].dump().c_str(),
+        light["irradiance"].dump().c_str(), args.output.c_str(), imp.photo.c_str(),
+        std::filesystem::path(imp.photo).stem().c_str());
     return 0;
 }
 

@@ -25,8 +25,8 @@ namespace {
 // each fit (single process) so that --resume runs only the fits that are missing.
 constexpr int kStudyCheckpointVersion = 2;
 
-std::map<std::size_t, study::Record> read_study_checkpoint(const std::string& file, const std::vector<std::string>& argv,
-                                                           std::size_t jobs) {
+std::map<std::size_t, study::Record> read_study_checkpoint(const std::string& file,
+                                                           const std::vector<std::string>& argv, std::size_t jobs) {
     if (!std::filesystem::exists(file))
         throw InputError(file + ": not found: nothing to resume (a study writes it after each fit)");
     const Json c = parse_json_file(file);
@@ -86,9 +86,12 @@ int run_study(const StudyArgs& args) {
     const std::filesystem::path out(args.outdir);
     const std::string ckpt_file = (out / "study-checkpoint.json").string();
     std::map<std::size_t, study::Record> done;
-    if (args.resume) done = read_study_checkpoint(ckpt_file, args.argv, jobs.size());
+    if (args.resume)
+        done = read_study_checkpoint(ckpt_file, args.argv, jobs.size());
     else if (!args.force && (std::filesystem::exists(ckpt_file) || std::filesystem::exists(out / "study.csv")))
-        throw InputError(args.outdir + ": holds a study already; add --resume to continue it (same settings) or --force to start over");
+        throw InputError(
+            args.outdir +
+            ": holds a study already; add --resume to continue it (same settings) or --force to start over");
 
     const Scene scene = load_scene(args.scene);
     const RayScene rays(scene);
@@ -106,7 +109,8 @@ int run_study(const StudyArgs& args) {
     const std::vector<std::uint32_t> pixels = objective_pixels(visible_pixels(scene, rays), {}, target.clipped);
     if (pixels.empty()) throw InputError(args.scene + ": the object covers no pixel of the camera");
     space.configure(render_options);
-    const ShadingCache cache(scene, rays, pixels, space.to_material(space.expand(space.free_paper_initial())), render_options);
+    const ShadingCache cache(scene, rays, pixels, space.to_material(space.expand(space.free_paper_initial())),
+                             render_options);
     ImageObjective objective(cache, space, target);
     const study::Problem problem{plan, objective, space, cache, target, args.ga, init, truth};
 
@@ -136,8 +140,10 @@ int run_study(const StudyArgs& args) {
         }
     }
     if (interrupt && InterruptGuard::requested().load() && done.size() < jobs.size()) {
-        std::fprintf(stderr, "matfit: interrupted (signal %d) after %zu of %zu fits: wrote %s/study.csv; matfit study "
-                     "... --resume continues\n", InterruptGuard::signal_number(), done.size(), jobs.size(), args.outdir.c_str());
+        std::fprintf(stderr,
+                     "matfit: interrupted (signal %d) after %zu of %zu fits: wrote %s/study.csv; matfit study "
+                     "... --resume continues\n",
+                     InterruptGuard::signal_number(), done.size(), jobs.size(), args.outdir.c_str());
         return kInterruptedExit;
     }
     const std::vector<std::string> gathered = dist.gather(mine, jobs.size());

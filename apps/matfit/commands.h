@@ -40,13 +40,13 @@ void run_tool(const std::string& flag, const std::string& script, const std::str
 struct FitArgs {
     std::string scene, target, truth, mask;
     std::string model = "phong";
-    std::string init = "paper";          // paper (Table 2) or random
-    std::string components;              // dipole: comma-separated subset of multiple,single,specular
-    std::string entry_transmission;      // dipole: fresnel (default) or diffuse
-    std::string target_encoding;         // integer targets: srgb (default) or linear
-    bool quiet = false;                  // no per-generation progress on stderr
-    bool strip = false;                  // then tools/strip.py: strip.png (the paper's Figure 2)
-    fitting::FitOptions options;         // everything else (fitting/fit.h)
+    std::string init = "paper";      // paper (Table 2) or random
+    std::string components;          // dipole: comma-separated subset of multiple,single,specular
+    std::string entry_transmission;  // dipole: fresnel (default) or diffuse
+    std::string target_encoding;     // integer targets: srgb (default) or linear
+    bool quiet = false;              // no per-generation progress on stderr
+    bool strip = false;              // then tools/strip.py: strip.png (the paper's Figure 2)
+    fitting::FitOptions options;     // everything else (fitting/fit.h)
 };
 
 // Runs the fit, prints the summary table; returns the exit code. `summary`: what the fit found.
@@ -58,19 +58,19 @@ fitting::Init parse_init(const std::string& init);
 
 struct StudyArgs {
     std::string scene, truth, target, model, outdir;
-    std::vector<std::string> sweeps;     // NAME=v1,v2,...
+    std::vector<std::string> sweeps;  // NAME=v1,v2,...
     int repeats = 3;
     std::vector<std::string> fixes;
-    RenderOptions render;                // the translucent model's accuracy flags
+    RenderOptions render;  // the translucent model's accuracy flags
     optim::GaOptions ga;
-    std::string optimizer = "ga";        // a study is of the GA by default
+    std::string optimizer = "ga";  // a study is of the GA by default
     std::string init = "paper";
     std::size_t max_evaluations = 0;
     int threads = 0;
-    bool plot = false;                   // then tools/plot_study.py: figure1.png and .svg
-    bool resume = false;                 // skip the fits OUTDIR's study-checkpoint.json holds
-    bool force = false;                  // overwrite an OUTDIR that holds a study
-    std::vector<std::string> argv;       // the settings, kept in the checkpoint (resumable_args)
+    bool plot = false;              // then tools/plot_study.py: figure1.png and .svg
+    bool resume = false;            // skip the fits OUTDIR's study-checkpoint.json holds
+    bool force = false;             // overwrite an OUTDIR that holds a study
+    std::vector<std::string> argv;  // the settings, kept in the checkpoint (resumable_args)
 };
 // Runs the sweeps, writes OUTDIR/study.csv and summary.csv; returns the exit code.
 int run_study(const StudyArgs& args);
@@ -85,7 +85,7 @@ struct CompareArgs {
     std::string scene, target, material, outdir, target_encoding;
     bool keep_clipped = false;
     int threads = 0;
-    RenderOptions options;               // the translucent model's accuracy flags
+    RenderOptions options;  // the translucent model's accuracy flags
 };
 // Prints the objective's error of a material against a photograph; with an outdir also the
 // render, the target and their difference.

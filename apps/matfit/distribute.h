@@ -22,7 +22,8 @@ public:
     bool mine(std::size_t job) const { return static_cast<int>(job % static_cast<std::size_t>(m_size)) == m_rank; }
     // Every rank passes the records of its jobs; rank 0 gets all `jobs` records in job order
     // (the other ranks get an empty vector).
-    std::vector<std::string> gather(const std::vector<std::pair<std::size_t, std::string>>& mine, std::size_t jobs) const;
+    std::vector<std::string> gather(const std::vector<std::pair<std::size_t, std::string>>& mine,
+                                    std::size_t jobs) const;
 
 private:
     bool m_mpi = false;

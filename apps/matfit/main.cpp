@@ -3,15 +3,15 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
-#include <string>
 #include <exception>
 #include <filesystem>
+#include <string>
 
-#include "resume.h"
 #include "commands.h"
 #include "matfit/core/error.h"
 #include "matfit/render/presets.h"
 #include "matfit/render/renderer.h"
+#include "resume.h"
 
 using namespace matfit;
 
@@ -20,11 +20,14 @@ namespace {
 void add_ga_options(CLI::App* cmd, optim::GaOptions& ga) {
     cmd->add_option("--population", ga.population, "individuals per generation")->capture_default_str();
     cmd->add_option("--generations", ga.generations, "generations after the initial one")->capture_default_str();
-    cmd->add_option("--replacement", ga.replacement, "fraction replaced each generation, in [0, 1]")->capture_default_str();
+    cmd->add_option("--replacement", ga.replacement, "fraction replaced each generation, in [0, 1]")
+        ->capture_default_str();
     cmd->add_option("--crossover", ga.crossover, "crossover probability, in [0, 1]")->capture_default_str();
     cmd->add_option("--mutation", ga.mutation, "per-gene mutation probability, in [0, 1]")->capture_default_str();
-    cmd->add_option("--mutation-range", ga.mutation_range, "largest relative change of a mutated gene")->capture_default_str();
-    cmd->add_option("--target-error", ga.target_error, "stop once the image error is at most this (0 = off)")->capture_default_str();
+    cmd->add_option("--mutation-range", ga.mutation_range, "largest relative change of a mutated gene")
+        ->capture_default_str();
+    cmd->add_option("--target-error", ga.target_error, "stop once the image error is at most this (0 = off)")
+        ->capture_default_str();
     cmd->add_option("--time-limit", ga.time_limit_s, "stop after this many seconds (0 = off)")->capture_default_str();
     cmd->add_option("--seed", ga.seed, "random seed")->capture_default_str();
 }
@@ -50,15 +53,21 @@ int main(int argc, char** argv) {
     rc->add_option("scene", render.scene, "scene JSON file")->required();
     rc->add_option("--material", render.material, "material JSON file, or inline JSON")->required();
     rc->add_option("-o,--output", render.output, "output image (.exr, .pfm: linear; .png: sRGB)")->required();
-    rc->add_option("--spp", render.options.samples_per_pixel, "samples per pixel")->capture_default_str()->check(CLI::Range(1, 4096));
-    rc->add_option("--png-bits", render.png_bits, "PNG bit depth (8 or 16)")->capture_default_str()->check(CLI::IsMember({8, 16}));
+    rc->add_option("--spp", render.options.samples_per_pixel, "samples per pixel")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 4096));
+    rc->add_option("--png-bits", render.png_bits, "PNG bit depth (8 or 16)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({8, 16}));
     rc->add_option("--threads", render.threads, "worker threads (0 = all cores)")->capture_default_str();
     add_dipole_options(rc, render.options);
     rc->add_option("--single-samples", render.options.dipole.single.samples,
-                   "translucent: distances per channel of the single-scattering estimate")->capture_default_str();
+                   "translucent: distances per channel of the single-scattering estimate")
+        ->capture_default_str();
 
     app::FitArgs fit;
-    auto* fc = app.add_subcommand("fit", "fit a material to a target image (the paper's GA, CMA-ES, DE, local methods)");
+    auto* fc =
+        app.add_subcommand("fit", "fit a material to a target image (the paper's GA, CMA-ES, DE, local methods)");
     fc->add_option("scene", fit.scene, "scene JSON file")->required();
     fc->add_option("target", fit.target, "target image (.png/.jpg: sRGB LDR; .exr/.pfm/.hdr: linear)")->required();
     fc->add_option("--model", fit.model, "reflectance model: phong or dipole")->capture_default_str();
@@ -74,19 +83,23 @@ int main(int argc, char** argv) {
                    "translucent: refuse a fit whose precomputed tables could exceed this, MiB")
         ->capture_default_str();
     fc->add_option("-o,--outdir", fo.output_dir, "output folder")->required();
-    fc->add_option("--target-encoding", fit.target_encoding,
-                   "PNG/JPEG targets: srgb (default: display-encoded) or linear (raw camera values, e.g. 16-bit DiLiGenT)");
-    fc->add_flag("--fit-exposure", fo.fit_exposure,
-                 "also search a global scale of the render (parameter 'exposure', [0.05, 20]) for photos of unknown exposure");
+    fc->add_option(
+        "--target-encoding", fit.target_encoding,
+        "PNG/JPEG targets: srgb (default: display-encoded) or linear (raw camera values, e.g. 16-bit DiLiGenT)");
+    fc->add_flag(
+        "--fit-exposure", fo.fit_exposure,
+        "also search a global scale of the render (parameter 'exposure', [0.05, 20]) for photos of unknown exposure");
     fc->add_flag("--keep-clipped", fo.keep_clipped,
                  "keep target pixels with a channel >= 99% of full scale in the objective (left out by default)");
     fc->add_option("--truth", fit.truth, "ground-truth material (reports percent error per parameter)");
     fc->add_option("--mask", fit.mask, "image restricting the objective to its bright pixels");
     fc->add_option("--init", fit.init, "initial population: paper (Table 2) or random")->capture_default_str();
     fc->add_option("--fix", fo.fixes, "hold a parameter at a value, NAME=VALUE (repeatable)");
-    fc->add_option("--spp", fo.render.samples_per_pixel, "samples per pixel of the candidate renders")->capture_default_str();
+    fc->add_option("--spp", fo.render.samples_per_pixel, "samples per pixel of the candidate renders")
+        ->capture_default_str();
     fc->add_option("--threads", fo.threads, "worker threads (0 = all cores)")->capture_default_str();
-    fc->add_option("--progress-every", fo.progress_every, "write gen_NNN.png every N generations (0 = never)")->capture_default_str();
+    fc->add_option("--progress-every", fo.progress_every, "write gen_NNN.png every N generations (0 = never)")
+        ->capture_default_str();
     fc->add_flag("-q,--quiet", fit.quiet, "no per-generation progress on stderr");
     fc->add_flag("--strip", fit.strip,
                  "then lay out the paper's Figure 2: target, best every --progress-every generations, fit (strip.png)");
@@ -102,16 +115,20 @@ int main(int argc, char** argv) {
     fc->add_flag("--force", fo.overwrite, "overwrite an OUTDIR that holds a fit (result.json or checkpoint.json)");
     fc->add_flag("--resume-internal", fo.resume)->group("");  // set by `fit --resume OUTDIR` (checkpoint.h)
     std::string resume_dir;  // only for --help: main() turns `fit --resume OUTDIR` into the saved command line
-    fc->add_option("--resume", resume_dir, "continue the interrupted fit in this OUTDIR: matfit fit --resume OUTDIR [-q]");
+    fc->add_option("--resume", resume_dir,
+                   "continue the interrupted fit in this OUTDIR: matfit fit --resume OUTDIR [-q]");
 
     app::StudyArgs study;
-    auto* sc = app.add_subcommand("study", "the paper's GA study: sweep GA parameters, several fits each (study.csv, summary.csv)");
+    auto* sc = app.add_subcommand(
+        "study", "the paper's GA study: sweep GA parameters, several fits each (study.csv, summary.csv)");
     sc->add_option("scene", study.scene, "scene JSON file")->required();
-    sc->add_option("--truth", study.truth, "the material the target is rendered from (and the errors are against)")->required();
+    sc->add_option("--truth", study.truth, "the material the target is rendered from (and the errors are against)")
+        ->required();
     sc->add_option("--target", study.target, "a target image instead of rendering the truth");
     sc->add_option("--model", study.model, "phong or dipole (default: the truth's)");
-    sc->add_option("--sweep", study.sweeps,
-                   "NAME=v1,v2,...: replacement, crossover, mutation, mutation-range, population or generations (repeatable)");
+    sc->add_option(
+        "--sweep", study.sweeps,
+        "NAME=v1,v2,...: replacement, crossover, mutation, mutation-range, population or generations (repeatable)");
     sc->add_option("--repeats", study.repeats, "fits per value, seeds seed, seed + 1, ...")->capture_default_str();
     sc->add_option("--fix", study.fixes, "hold a parameter at a value, NAME=VALUE (repeatable)");
     sc->add_option("--optimizer", study.optimizer, "as for fit (default the paper's GA)")->capture_default_str();
@@ -119,7 +136,8 @@ int main(int argc, char** argv) {
     sc->add_option("--init", study.init, "paper or random")->capture_default_str();
     sc->add_option("-o,--outdir", study.outdir, "output folder")->required();
     sc->add_option("--threads", study.threads, "worker threads (0 = all cores)")->capture_default_str();
-    sc->add_flag("--resume", study.resume, "continue the study in OUTDIR with the same settings: finished fits are not run again");
+    sc->add_flag("--resume", study.resume,
+                 "continue the study in OUTDIR with the same settings: finished fits are not run again");
     sc->add_flag("--force", study.force, "overwrite an OUTDIR that holds a study");
     sc->add_flag("--plot", study.plot, "then draw the paper's Figure 1 (figure1.png, .svg; needs python3-matplotlib)");
     add_dipole_options(sc, study.render);
@@ -133,13 +151,17 @@ int main(int argc, char** argv) {
     dc->add_option("--threads", demo.threads, "worker threads (0 = all cores)")->capture_default_str();
 
     app::ImportArgs import;
-    auto* ic = app.add_subcommand("import-diligent", "write a scene for one photograph of a DiLiGenT-style photometric-stereo folder");
-    ic->add_option("folder", import.folder, "folder with filenames.txt, light_directions.txt, light_intensities.txt, Normal_gt.png, mask.png")->required();
+    auto* ic = app.add_subcommand("import-diligent",
+                                  "write a scene for one photograph of a DiLiGenT-style photometric-stereo folder");
+    ic->add_option("folder", import.folder,
+                   "folder with filenames.txt, light_directions.txt, light_intensities.txt, Normal_gt.png, mask.png")
+        ->required();
     ic->add_option("--image", import.image, "the photograph, as named in filenames.txt (052 or 052.png)")->required();
     ic->add_option("-o,--output", import.output, "scene JSON to write")->required();
 
     app::CompareArgs compare;
-    auto* cc = app.add_subcommand("compare", "the fit's error of a material against a photograph (relighting checks), and difference images");
+    auto* cc = app.add_subcommand(
+        "compare", "the fit's error of a material against a photograph (relighting checks), and difference images");
     cc->add_option("scene", compare.scene, "scene JSON file")->required();
     cc->add_option("target", compare.target, "photograph or render to compare with")->required();
     cc->add_option("--material", compare.material, "material JSON file, or inline JSON")->required();
@@ -152,12 +174,13 @@ int main(int argc, char** argv) {
     auto* pc = app.add_subcommand("presets", "list the measured translucent materials (Jensen et al. 2001)");
 
     const std::string first = argc > 1 ? argv[1] : "";
-    if (!first.empty() && first[0] != '-' && first != "render" && first != "fit" && first != "study" && first != "demo" &&
-        first != "presets" && first != "import-diligent" && first != "compare") {
-        std::fprintf(stderr,
-                     "matfit: error: unknown command '%s' (expected render, fit, study, compare, import-diligent, demo or "
-                     "presets; see --help)\n",
-                     argv[1]);
+    if (!first.empty() && first[0] != '-' && first != "render" && first != "fit" && first != "study" &&
+        first != "demo" && first != "presets" && first != "import-diligent" && first != "compare") {
+        std::fprintf(
+            stderr,
+            "matfit: error: unknown command '%s' (expected render, fit, study, compare, import-diligent, demo or "
+            "presets; see --help)\n",
+            argv[1]);
         return 2;
     }
     // `fit --resume OUTDIR` runs the command line its checkpoint saved.
@@ -194,12 +217,13 @@ int main(int argc, char** argv) {
         if (*pc) {
             std::printf("%-11s %28s %28s\n", "preset", "sigma_s' [1/mm] (R G B)", "sigma_a [1/mm] (R G B)");
             for (const auto& m : jensen2001_presets())
-                std::printf("%-11s %8.4g %8.4g %8.4g   %8.4g %8.4g %8.4g\n", m.name, m.sigma_s_prime.r, m.sigma_s_prime.g,
-                            m.sigma_s_prime.b, m.sigma_a.r, m.sigma_a.g, m.sigma_a.b);
-            std::printf("source: Jensen, Marschner, Levoy, Hanrahan, SIGGRAPH 2001 (via pbrt-v3's table).\n"
-                        "a preset sets eta = %.1f, g = %.0f (sigma_s = sigma_s'), b_deg = %.0f; any field overrides it:\n"
-                        "  --material '{\"preset\": \"marble\", \"eta\": 1.5}'\n",
-                        kPresetEta, kPresetG, kPresetHighlightDeg);
+                std::printf("%-11s %8.4g %8.4g %8.4g   %8.4g %8.4g %8.4g\n", m.name, m.sigma_s_prime.r,
+                            m.sigma_s_prime.g, m.sigma_s_prime.b, m.sigma_a.r, m.sigma_a.g, m.sigma_a.b);
+            std::printf(
+                "source: Jensen, Marschner, Levoy, Hanrahan, SIGGRAPH 2001 (via pbrt-v3's table).\n"
+                "a preset sets eta = %.1f, g = %.0f (sigma_s = sigma_s'), b_deg = %.0f; any field overrides it:\n"
+                "  --material '{\"preset\": \"marble\", \"eta\": 1.5}'\n",
+                kPresetEta, kPresetG, kPresetHighlightDeg);
             return 0;
         }
         if (*rc) return app::run_render(render);

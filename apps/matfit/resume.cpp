@@ -20,8 +20,8 @@ std::vector<std::string> resumable_args(int argc, char** argv) {
             ++i;  // and its value
             continue;
         }
-        if (a == "--force" || a == "--resume-internal" || a == "--resume" || a == "--plot" || a == "-q" || a == "--quiet" ||
-            a.rfind("--outdir=", 0) == 0)
+        if (a == "--force" || a == "--resume-internal" || a == "--resume" || a == "--plot" || a == "-q" ||
+            a == "--quiet" || a.rfind("--outdir=", 0) == 0)
             continue;
         if (a == "--threads") {  // results do not depend on it
             ++i;
@@ -43,8 +43,11 @@ std::vector<std::string> resume_command_line(int argc, char** argv) {
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
         if (i == at || i == at + 1) continue;
-        if (a == "-q" || a == "--quiet") quiet = true;
-        else throw InputError("--resume: '" + a + "': a resumed fit takes its settings from the checkpoint (only -q may be added)");
+        if (a == "-q" || a == "--quiet")
+            quiet = true;
+        else
+            throw InputError("--resume: '" + a +
+                             "': a resumed fit takes its settings from the checkpoint (only -q may be added)");
     }
     const std::string dir = std::filesystem::absolute(argv[at + 1]).lexically_normal().string();
     const fitting::Checkpoint c = read_checkpoint(dir);
@@ -54,7 +57,9 @@ std::vector<std::string> resume_command_line(int argc, char** argv) {
     }
     std::error_code ec;
     std::filesystem::current_path(c.cwd, ec);
-    if (ec) throw InputError(dir + "/" + kCheckpointFile + ": cwd: cannot change to " + c.cwd + ", where the fit was started");
+    if (ec)
+        throw InputError(dir + "/" + kCheckpointFile + ": cwd: cannot change to " + c.cwd +
+                         ", where the fit was started");
     std::vector<std::string> cmd{argv[0], "fit"};
     cmd.insert(cmd.end(), c.args.begin(), c.args.end());
     cmd.insert(cmd.end(), {"-o", dir, "--resume-internal"});

@@ -73,7 +73,8 @@ TEST_F(Cli, RenderThenFitWritesEveryOutput) {
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("generation 12/12"), std::string::npos) << "progress line per generation";
     EXPECT_NE(r.out.find("error %"), std::string::npos) << "summary table";
-    for (const char* f : {"material.json", "result.json", "history.csv", "best.png", "gen_000.png", "gen_010.png", "gen_012.png"})
+    for (const char* f :
+         {"material.json", "result.json", "history.csv", "best.png", "gen_000.png", "gen_010.png", "gen_012.png"})
         EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
     const Json res = Json::parse(read(out / "result.json"));
     EXPECT_EQ(res["model"], "phong");
@@ -93,7 +94,8 @@ TEST_F(Cli, RenderThenFitWritesEveryOutput) {
     while (std::getline(hist, line)) ++lines;
     EXPECT_EQ(lines, 13);
     // The fitted material renders again.
-    r = run("render " + scene + " --material " + (out / "material.json").string() + " -o " + (dir / "again.png").string());
+    r = run("render " + scene + " --material " + (out / "material.json").string() + " -o " +
+            (dir / "again.png").string());
     EXPECT_EQ(r.code, 0) << r.out;
 }
 
@@ -104,9 +106,10 @@ TEST_F(Cli, DipoleSameSeedSameResultWhateverTheThreadCount) {
     std::string materials[2];
     for (int t = 1; t <= 2; ++t) {
         const auto out = dir / ("fit" + std::to_string(t));
-        const CliRun r = run("fit " + scene + " " + target + " -o " + out.string() +
-                             " --model dipole --population 8 --generations 3 --optimizer ga+bobyqa --max-evaluations 60 -q --threads " +
-                             std::to_string(t));
+        const CliRun r = run(
+            "fit " + scene + " " + target + " -o " + out.string() +
+            " --model dipole --population 8 --generations 3 --optimizer ga+bobyqa --max-evaluations 60 -q --threads " +
+            std::to_string(t));
         ASSERT_EQ(r.code, 0) << r.out;
         materials[t - 1] = read(out / "material.json");
     }
@@ -140,8 +143,9 @@ TEST_F(Cli, StudyWritesOneRowPerFitTheSameWhateverTheThreadCount) {
     std::string rows[2];
     for (int t = 1; t <= 2; ++t) {
         const auto out = dir / ("study" + std::to_string(t));
-        const CliRun r = run("study " + scene + " --truth " + truth + " --sweep mutation=0.2,0.8 --sweep population=6 --repeats 2" +
-                             " --generations 3 -o " + out.string() + " --threads " + std::to_string(t));
+        const CliRun r =
+            run("study " + scene + " --truth " + truth + " --sweep mutation=0.2,0.8 --sweep population=6 --repeats 2" +
+                " --generations 3 -o " + out.string() + " --threads " + std::to_string(t));
         ASSERT_EQ(r.code, 0) << r.out;
         std::istringstream csv(read(out / "study.csv"));
         std::string line;
@@ -166,7 +170,8 @@ TEST_F(Cli, StudyWritesOneRowPerFitTheSameWhateverTheThreadCount) {
 // mpirun -np 2: the fits are spread over two ranks and rank 0 writes the same rows (apart from the
 // seconds) as a single process.
 TEST_F(Cli, StudyUnderMpiWritesTheSameRowsAsOneProcess) {
-    const std::string study = "study " + scene + " --truth " + truth + " --sweep mutation=0.3,0.8 --repeats 3 --generations 3 -o ";
+    const std::string study =
+        "study " + scene + " --truth " + truth + " --sweep mutation=0.3,0.8 --repeats 3 --generations 3 -o ";
     const CliRun one = run(study + (dir / "one").string());
     ASSERT_EQ(one.code, 0) << one.out;
     const std::string mpirun =
@@ -183,7 +188,8 @@ TEST_F(Cli, StudyUnderMpiWritesTheSameRowsAsOneProcess) {
     EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 7);  // header + 2 values x 3 repeats
     EXPECT_EQ(a, b);
     EXPECT_EQ(std::count(two.out.begin(), two.out.end(), '\n'), std::count(one.out.begin(), one.out.end(), '\n'))
-        << "only rank 0 reports:\n" << two.out;
+        << "only rank 0 reports:\n"
+        << two.out;
 }
 
 // --strip lays out Figure 2 (target, every --progress-every generations, the fit) in strip.png.
@@ -191,8 +197,8 @@ TEST_F(Cli, FitStripWritesFigureTwo) {
     const std::string target = (dir / "t.png").string();
     ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
     const auto out = dir / "fit";
-    const CliRun r = run("fit " + scene + " " + target + " --optimizer ga --generations 4 --progress-every 2 --strip -q -o " +
-                         out.string());
+    const CliRun r = run("fit " + scene + " " + target +
+                         " --optimizer ga --generations 4 --progress-every 2 --strip -q -o " + out.string());
     ASSERT_EQ(r.code, 0) << r.out;
     for (const char* f : {"target.png", "gen_000.png", "gen_002.png", "gen_004.png", "strip.png"})
         EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
@@ -202,8 +208,8 @@ TEST_F(Cli, FitStripWritesFigureTwo) {
 // --plot draws Figure 1 through tools/plot_study.py (Debian's matplotlib).
 TEST_F(Cli, StudyPlotsTheFigure) {
     const auto out = dir / "study";
-    const CliRun r = run("study " + scene + " --truth " + truth + " --sweep crossover=0.4,0.8 --repeats 2 --generations 2" +
-                         " --plot -o " + out.string());
+    const CliRun r = run("study " + scene + " --truth " + truth +
+                         " --sweep crossover=0.4,0.8 --repeats 2 --generations 2" + " --plot -o " + out.string());
     ASSERT_EQ(r.code, 0) << r.out;
     for (const char* f : {"figure1.png", "figure1.svg"}) {
         EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
@@ -217,8 +223,8 @@ TEST_F(Cli, SameSeedSameResultWhateverTheThreadCount) {
     std::string materials[2];
     for (int t = 1; t <= 2; ++t) {
         const auto out = dir / ("fit" + std::to_string(t));
-        const CliRun r = run("fit " + scene + " " + target + " -o " + out.string() + " --optimizer ga --generations 8 -q --threads " +
-                          std::to_string(t));
+        const CliRun r = run("fit " + scene + " " + target + " -o " + out.string() +
+                             " --optimizer ga --generations 8 -q --threads " + std::to_string(t));
         ASSERT_EQ(r.code, 0) << r.out;
         materials[t - 1] = read(out / "material.json");
     }
@@ -256,9 +262,11 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadRun{"render DIR/none.json --material TRUTH -o DIR/x.exr", "none.json: scene file not found"},
         BadRun{"render SCENE --material TRUTH -o DIR/x.tga", "unsupported image type '.tga'"},
-        BadRun{"render SCENE --material '{\"model\": \"phong\"}' -o DIR/x.exr", "--material: kd: missing required field"},
+        BadRun{"render SCENE --material '{\"model\": \"phong\"}' -o DIR/x.exr",
+               "--material: kd: missing required field"},
         BadRun{"fit SCENE DIR/none.exr -o DIR/out", "none.exr: file not found"},
-        BadRun{"fit SCENE TARGET -o DIR/out --fix kz=1", "--fix: unknown parameter 'kz' for model phong; did you mean 'ks'?"},
+        BadRun{"fit SCENE TARGET -o DIR/out --fix kz=1",
+               "--fix: unknown parameter 'kz' for model phong; did you mean 'ks'?"},
         BadRun{"fit SCENE TARGET -o DIR/out --crossover 1.5", "--crossover: 1.5: expected a probability in [0, 1]"},
         BadRun{"fit SCENE TARGET -o DIR/out --population 1", "--population: 1: expected at least 2 individuals"},
         BadRun{"fit SCENE TARGET -o DIR/out --model ward", "--model: unknown model 'ward'"},
@@ -275,43 +283,54 @@ INSTANTIATE_TEST_SUITE_P(
                "--fix: eta=0.8: expected a relative index of refraction in [1, 3]"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipole --components multiple --fix b_deg=10",
                "--fix: b_deg is not used by the chosen components (add 'specular')"},
-        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-spacing 0", "--max-spacing: 0: expected a point spacing > 0 (mm)"},
-        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-cache-mib 0", "--max-cache-mib: 0: expected a size > 0 (MiB)"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-spacing 0",
+               "--max-spacing: 0: expected a point spacing > 0 (mm)"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --max-cache-mib 0",
+               "--max-cache-mib: 0: expected a size > 0 (MiB)"},
         BadRun{"fit SCENE TARGET -o DIR/out --optimizer lbfgs",
                "--optimizer: 'lbfgs': expected ga, cmaes, de, varpro, bobyqa, nelder-mead, or ga, cmaes, de or varpro "
                "followed by +bobyqa or +nelder-mead"},
         BadRun{"fit SCENE TARGET -o DIR/out --optimizer varpro --fix ks=0.3",
                "--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with kd, ks and "
                "b_deg all free"},
-        BadRun{"fit SCENE TARGET -o DIR/out --pixel-noise 2", "--pixel-noise: 2: expected a standard deviation in [0, 1]"},
-        BadRun{"fit SCENE TARGET -o DIR/out --target-encoding gamma", "--target-encoding: 'gamma': expected 'srgb' or 'linear'"},
+        BadRun{"fit SCENE TARGET -o DIR/out --pixel-noise 2",
+               "--pixel-noise: 2: expected a standard deviation in [0, 1]"},
+        BadRun{"fit SCENE TARGET -o DIR/out --target-encoding gamma",
+               "--target-encoding: 'gamma': expected 'srgb' or 'linear'"},
         BadRun{"fit SCENE TARGET -o DIR/out --target-encoding srgb",
                "t.exr: --target-encoding srgb: EXR, PFM and HDR images hold linear values"},
-        BadRun{"fit SCENE TARGET -o DIR/out --model dipol", "--model: unknown model 'dipol' (expected 'phong' or 'dipole'); did you mean 'dipole'?"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipol",
+               "--model: unknown model 'dipol' (expected 'phong' or 'dipole'); did you mean 'dipole'?"},
         BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep mutaton=0.1",
                "--sweep: unknown GA parameter 'mutaton' (expected replacement, crossover, mutation, mutation-range, "
                "population or generations); did you mean 'mutation'?"},
-        BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep population=10.5", "--sweep: population: 10.5: expected a whole number"},
-        BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep crossover=0.5,x", "--sweep: crossover: 'x' is not a number"},
-        BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep mutation=1.5", "--sweep: mutation: 1.5: expected a probability in [0, 1]"},
+        BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep population=10.5",
+               "--sweep: population: 10.5: expected a whole number"},
+        BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep crossover=0.5,x",
+               "--sweep: crossover: 'x' is not a number"},
+        BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep mutation=1.5",
+               "--sweep: mutation: 1.5: expected a probability in [0, 1]"},
         BadRun{"study SCENE --truth TRUTH -o DIR/st --model dipole", "--model: dipole but the truth"},
         BadRun{"import-diligent DIR/nowhere --image 052 -o DIR/s.json", "nowhere: not a folder"},
         BadRun{"import-diligent " MATFIT_SOURCE_DIR "/scenes/diligent-ball --image 999 -o DIR/s.json",
                "filenames.txt: no photograph named '999' (it lists 96: 001.png, 002.png, 003.png, ...)"},
         BadRun{"import-diligent " MATFIT_SOURCE_DIR "/scenes/diligent-ball --image 002 -o DIR/s.json",
                "diligent-ball/002.png: not found"},
-        BadRun{"import-diligent " MATFIT_SOURCE_DIR "/scenes/diligent-ball --image 052 -o DIR/s.txt", "expected a .json scene file"},
+        BadRun{"import-diligent " MATFIT_SOURCE_DIR "/scenes/diligent-ball --image 052 -o DIR/s.txt",
+               "expected a .json scene file"},
         BadRun{"compare SCENE TARGET --material '{\"model\": \"phong\", \"kd\": [1, 1, 1], \"ks\": 0, \"b_deg\": 0}'",
                "--material: b_deg"},
-        BadRun{"fit SCENE TARGET -o DIR/out --fix ks=0 --fix b_deg=5", "--fix: b_deg is not used when ks = 0 (a Lambertian fit)"},
+        BadRun{"fit SCENE TARGET -o DIR/out --fix ks=0 --fix b_deg=5",
+               "--fix: b_deg is not used when ks = 0 (a Lambertian fit)"},
         BadRun{"frobnicate", "frobnicate"}),
-    [](const auto& info) { return testing::case_name(info.index, info.param.args); });
+    [](const auto& c) { return testing::case_name(c.index, c.param.args); });
 
 // The fit path's tables are estimated before they are built and refused with the figure.
 TEST_F(Cli, DipoleFitRefusesTablesBeyondTheMemoryLimit) {
     const std::string target = (dir / "t.exr").string();
     ASSERT_EQ(run("render " + scene + " --material '{\"preset\": \"marble\"}' -o " + target).code, 0);
-    const CliRun r = run("fit " + scene + " " + target + " --model dipole -q --max-cache-mib 1 -o " + (dir / "out").string());
+    const CliRun r =
+        run("fit " + scene + " " + target + " --model dipole -q --max-cache-mib 1 -o " + (dir / "out").string());
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find("MiB, more than the limit of 1 MiB; lower the resolution or the samples per pixel, or raise "
                          "--max-cache-mib"),
@@ -320,12 +339,14 @@ TEST_F(Cli, DipoleFitRefusesTablesBeyondTheMemoryLimit) {
 }
 
 TEST_F(Cli, DipoleFitReportsUnusedParametersAndTheLocalStage) {
-    const std::string mat = testing::write_file(dir / "marble.json", R"({"preset": "marble", "components": ["multiple", "single"]})");
+    const std::string mat =
+        testing::write_file(dir / "marble.json", R"({"preset": "marble", "components": ["multiple", "single"]})");
     const std::string target = (dir / "t.exr").string();
     ASSERT_EQ(run("render " + scene + " --material " + mat + " -o " + target).code, 0);
     const auto out = dir / "out";
-    const CliRun r = run("fit " + scene + " " + target + " -o " + out.string() + " --model dipole --components multiple,single" +
-                         " --population 6 --generations 2 --optimizer ga+nelder-mead --max-evaluations 40 -q --truth " + mat);
+    const CliRun r =
+        run("fit " + scene + " " + target + " -o " + out.string() + " --model dipole --components multiple,single" +
+            " --population 6 --generations 2 --optimizer ga+nelder-mead --max-evaluations 40 -q --truth " + mat);
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("b_deg           unused"), std::string::npos) << r.out;
     const Json res = Json::parse(read(out / "result.json"));
@@ -335,12 +356,14 @@ TEST_F(Cli, DipoleFitReportsUnusedParametersAndTheLocalStage) {
     EXPECT_EQ(res["optimizer"]["local"]["method"], "nelder-mead");
     EXPECT_EQ(res["evaluations"].get<int>(), 40);  // the budget covers both stages
     EXPECT_LE(res["final_error"].get<double>(), res["optimizer"]["local"]["start_error"].get<double>());
-    for (const char* f : {"material.json", "history.csv", "best.png", "gen_000.png"}) EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+    for (const char* f : {"material.json", "history.csv", "best.png", "gen_000.png"})
+        EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
 }
 
 TEST_F(Cli, TargetOfTheWrongSizeIsRefused) {
-    const std::string other = testing::write_file(dir / "other.json", std::string(kScene).replace(
-                                                                          std::string(kScene).find("\"width\": 48"), 11, "\"width\": 50"));
+    const std::string other = testing::write_file(
+        dir / "other.json",
+        std::string(kScene).replace(std::string(kScene).find("\"width\": 48"), 11, "\"width\": 50"));
     ASSERT_EQ(run("render " + other + " --material " + truth + " -o " + (dir / "t50.exr").string()).code, 0);
     const CliRun r = run("fit " + scene + " " + (dir / "t50.exr").string() + " -o " + (dir / "out").string());
     EXPECT_EQ(r.code, 2);
@@ -360,7 +383,8 @@ TEST(CliDemo, DipoleMarbleOnTheBunnyWithinTheIssuesBounds) {
     const Json res = Json::parse(read(dir / "demo" / "fit" / "result.json"));
     for (const char* p : {"eta", "sigma_s_r", "sigma_s_g", "sigma_s_b", "b_deg"})
         EXPECT_LT(res["percent_error"][p].get<double>(), 10.0) << p;
-    for (const char* p : {"sigma_a_r", "sigma_a_g", "sigma_a_b"}) EXPECT_LT(res["percent_error"][p].get<double>(), 20.0) << p;
+    for (const char* p : {"sigma_a_r", "sigma_a_g", "sigma_a_b"})
+        EXPECT_LT(res["percent_error"][p].get<double>(), 20.0) << p;
     EXPECT_LE(res["evaluations"].get<int>(), 2601);  // the GA's 1,601 and at most 1,000 for BOBYQA
 }
 
@@ -384,7 +408,8 @@ static Json fit_shipped(const std::string& scene_file, const std::string& truth_
     const std::string truth = testing::write_file(dir / "truth.json", truth_json);
     const std::string target = (dir / "t.exr").string();
     EXPECT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
-    const CliRun r = run("fit " + scene + " " + target + " -o " + (dir / "fit").string() + " --truth " + truth + " -q " + flags);
+    const CliRun r =
+        run("fit " + scene + " " + target + " -o " + (dir / "fit").string() + " --truth " + truth + " -q " + flags);
     EXPECT_EQ(r.code, 0) << r.out;
     return Json::parse(read(dir / "fit" / "result.json"));
 }
@@ -398,13 +423,15 @@ TEST(CliDefault, PhongBunnyEveryParameterWithinHalfAPercent) {
     const Json res = fit_shipped("bunny/scene.json", kBunnyPhong, "");
     EXPECT_EQ(res["optimizer"]["method"], "varpro+bobyqa");
     EXPECT_LE(res["evaluations"].get<int>(), 2000);
-    for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"}) EXPECT_LT(res["percent_error"][p].get<double>(), 0.5) << p;
+    for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"})
+        EXPECT_LT(res["percent_error"][p].get<double>(), 0.5) << p;
 }
 
 TEST(CliDefault, DipoleMarbleBunnyEveryParameterWithinFivePercent) {
-    const Json res = fit_shipped("bunny/translucent.json", R"({"model": "dipole", "eta": 1.5, "g": 0.5, "sigma_s": [2.19, 2.62, 3.0],
+    const Json res =
+        fit_shipped("bunny/translucent.json", R"({"model": "dipole", "eta": 1.5, "g": 0.5, "sigma_s": [2.19, 2.62, 3.0],
                                                               "sigma_a": [0.0021, 0.0041, 0.0071], "b_deg": 20})",
-                                 "--model dipole");
+                    "--model dipole");
     EXPECT_EQ(res["optimizer"]["method"], "ga+bobyqa");
     EXPECT_LE(res["evaluations"].get<int>(), 2000);
     for (const auto& [name, pct] : res["percent_error"].items()) EXPECT_LT(pct.get<double>(), 5.0) << name;
@@ -417,7 +444,8 @@ TEST(CliExposure, PhongExposureIsFlaggedUntilKsIsKnown) {
     const Json& u = loose["uncertainty"];
     EXPECT_FALSE(u["parameters"]["exposure"]["constrained"].get<bool>()) << u.dump(1);
     EXPECT_NEAR(std::abs(u["parameters"]["exposure"]["correlation"].get<double>()), 1.0, 0.01) << u.dump(1);
-    const Json fixed = fit_shipped("bunny/scene.json", kBunnyPhong, "--fit-exposure --optimizer ga+bobyqa --fix ks=0.3");
+    const Json fixed =
+        fit_shipped("bunny/scene.json", kBunnyPhong, "--fit-exposure --optimizer ga+bobyqa --fix ks=0.3");
     EXPECT_TRUE(fixed["uncertainty"]["parameters"]["exposure"]["constrained"].get<bool>());
     EXPECT_LT(fixed["percent_error"]["exposure"].get<double>(), 1.0);
     EXPECT_LT(fixed["percent_error"]["kd_r"].get<double>(), 1.0);
@@ -427,8 +455,9 @@ TEST(CliExposure, PhongExposureIsFlaggedUntilKsIsKnown) {
 // tables at half of it and polishes there, which brings every parameter of the Buddha within 3%
 // (7% on the 1 mm tables, docs/optimizers.md).
 TEST(CliDefault, DipoleRefinesThePointSpacingForAShortDiffusionLength) {
-    const Json res = fit_shipped("buddha/translucent.json",
-                                 R"({"model": "dipole", "preset": "skin1", "eta": 1.4, "g": 0.3, "b_deg": 15})", "--model dipole");
+    const Json res =
+        fit_shipped("buddha/translucent.json",
+                    R"({"model": "dipole", "preset": "skin1", "eta": 1.4, "g": 0.3, "b_deg": 15})", "--model dipole");
     ASSERT_TRUE(res["optimizer"].contains("refinement")) << res.dump(1);
     const Json& r = res["optimizer"]["refinement"];
     EXPECT_NEAR(r["spacing_mm"].get<double>(), 0.35, 0.03);
@@ -441,8 +470,10 @@ TEST(CliDefault, DipoleRefinesThePointSpacingForAShortDiffusionLength) {
 // kd = [0.7, 0.4, 0.2], ks = 0.3, b = 15 deg, every parameter within 5% (with mutation 0.3 and
 // 100 generations; docs/models.md gives what the paper's own defaults reach).
 TEST(CliBunny, EveryPhongParameterWithinFivePercent) {
-    const Json res = fit_shipped("bunny/scene.json", kBunnyPhong, "--optimizer ga --mutation 0.3 --generations 100 --seed 1 --progress-every 0");
-    for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"}) EXPECT_LT(res["percent_error"][p].get<double>(), 5.0) << p;
+    const Json res = fit_shipped("bunny/scene.json", kBunnyPhong,
+                                 "--optimizer ga --mutation 0.3 --generations 100 --seed 1 --progress-every 0");
+    for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"})
+        EXPECT_LT(res["percent_error"][p].get<double>(), 5.0) << p;
 }
 
 // import-diligent: one directional light from row i of the folder's tables (travelling against
@@ -466,7 +497,8 @@ TEST_F(Cli, ImportDiligentWritesTheRowsLight) {
     EXPECT_EQ(s["camera"]["width"], 160);
     EXPECT_EQ(s["shapes"][0]["type"], "normal_map");
     // The written scene renders: the lit ball covers the mask's 15,791 pixels.
-    const CliRun c = run("compare " + out + " " + folder + "/052.png --target-encoding linear --material "
+    const CliRun c = run("compare " + out + " " + folder +
+                         "/052.png --target-encoding linear --material "
                          "'{\"model\": \"phong\", \"kd\": [0.15, 0.13, 0.08], \"ks\": 0.2, \"b_deg\": 5}'");
     ASSERT_EQ(c.code, 0) << c.out;
     EXPECT_NE(c.out.find("over 15783 object pixels (8 clipped left out)"), std::string::npos) << c.out;
@@ -485,7 +517,8 @@ TEST_F(Cli, PhongFittedToOneRealPhotoPredictsTheOthersBetterThanLambertian) {
     const std::string train = scene_of("052"), photo = folder + "/052.png";
     const CliRun p = run("fit " + train + " " + photo + " --target-encoding linear -q -o " + (dir / "phong").string());
     ASSERT_EQ(p.code, 0) << p.out;
-    const CliRun l = run("fit " + train + " " + photo + " --target-encoding linear -q --fix ks=0 -o " + (dir / "lambertian").string());
+    const CliRun l = run("fit " + train + " " + photo + " --target-encoding linear -q --fix ks=0 -o " +
+                         (dir / "lambertian").string());
     ASSERT_EQ(l.code, 0) << l.out;
     const Json phong = parse_json_file((dir / "phong/result.json").string());
     EXPECT_EQ(phong["clipped_pixels"], 8);  // the highlight's core clips at 65535: left out
@@ -574,7 +607,8 @@ protected:
         EXPECT_EQ(comparable(outdir), comparable(dir / "full"));
         EXPECT_EQ(read(outdir / "material.json"), read(dir / "full" / "material.json"));
         EXPECT_EQ(without_column(read(outdir / "trace.csv"), 1), without_column(read(dir / "full" / "trace.csv"), 1));
-        EXPECT_EQ(without_column(read(outdir / "history.csv"), 2), without_column(read(dir / "full" / "history.csv"), 2));
+        EXPECT_EQ(without_column(read(outdir / "history.csv"), 2),
+                  without_column(read(dir / "full" / "history.csv"), 2));
     }
     std::filesystem::path dir;
     std::string scene, target, args;
@@ -593,11 +627,13 @@ TEST_F(CliResume, SignalledFitWritesTheBestSoFarAndResumesToTheSameResult) {
         const Json part = Json::parse(read(out / "result.json"));
         EXPECT_EQ(part["stop_reason"], "interrupted");
         EXPECT_LT(part["generations"].get<int>(), 300);
-        for (const char* f : {"material.json", "history.csv", "trace.csv", "best.png"}) EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+        for (const char* f : {"material.json", "history.csv", "trace.csv", "best.png"})
+            EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
         // Not overwritten by accident; continued on request.
         const CliRun again = run("fit " + args + " -o " + out.string());
         EXPECT_EQ(again.code, 2);
-        EXPECT_NE(again.out.find("holds a fit already (result.json); matfit fit --resume"), std::string::npos) << again.out;
+        EXPECT_NE(again.out.find("holds a fit already (result.json); matfit fit --resume"), std::string::npos)
+            << again.out;
         const CliRun resumed = run("fit --resume " + out.string());
         ASSERT_EQ(resumed.code, 0) << resumed.out;
         expect_same_as_full(out);
@@ -630,14 +666,17 @@ TEST_F(Cli, ResumeRefusesWhatItCannotContinue) {
     EXPECT_EQ(none.code, 2);
     EXPECT_NE(none.out.find("checkpoint.json: not found: nothing to resume"), std::string::npos) << none.out;
     std::filesystem::create_directories(dir / "bad");
-    testing::write_file(dir / "bad" / "checkpoint.json", "{\"matfit_checkpoint\": 1, \"args\": [], \"cwd\": \"/\", \"finished\": false}");
+    testing::write_file(dir / "bad" / "checkpoint.json",
+                        "{\"matfit_checkpoint\": 1, \"args\": [], \"cwd\": \"/\", \"finished\": false}");
     const CliRun bad = run("fit --resume " + (dir / "bad").string());
     EXPECT_EQ(bad.code, 2);
     EXPECT_NE(bad.out.find("checkpoint.json: trace: missing required field"), std::string::npos) << bad.out;
     // A checkpoint edited by hand (one individual fewer than the population) is refused too.
     const std::string target = (dir / "t.exr").string();
     ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
-    ASSERT_EQ(run("fit " + scene + " " + target + " --optimizer ga --generations 5 -q -o " + (dir / "edited").string()).code, 0);
+    ASSERT_EQ(
+        run("fit " + scene + " " + target + " --optimizer ga --generations 5 -q -o " + (dir / "edited").string()).code,
+        0);
     Json c = Json::parse(read(dir / "edited" / "checkpoint.json"));
     c["finished"] = false;
     c["ga"]["genes"].erase(c["ga"]["genes"].size() - 1);
@@ -656,7 +695,8 @@ TEST(CliStudyResume, KilledStudyResumesWithoutRerunningFinishedFits) {
     const auto dir = testing::temp_dir();
     const std::string scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json";
     const std::string truth = testing::write_file(dir / "truth.json", kBunnyPhong);
-    const std::string settings = "study " + scene + " --truth " + truth + " --sweep mutation=0.2,0.5 --repeats 2 --generations 60";
+    const std::string settings =
+        "study " + scene + " --truth " + truth + " --sweep mutation=0.2,0.5 --repeats 2 --generations 60";
     ASSERT_EQ(run(settings + " -o " + (dir / "full").string()).code, 0);
     const auto out = dir / "part";
     const pid_t pid = spawn(settings + " -o " + out.string(), dir / "part.log");
@@ -686,7 +726,8 @@ TEST(CliStudyResume, KilledStudyResumesWithoutRerunningFinishedFits) {
     std::stringstream kept(before);
     std::string line;
     std::getline(kept, line);  // header
-    for (std::size_t k = 0; k < finished && std::getline(kept, line); ++k) EXPECT_NE(part.find(line), std::string::npos) << line;
+    for (std::size_t k = 0; k < finished && std::getline(kept, line); ++k)
+        EXPECT_NE(part.find(line), std::string::npos) << line;
 }
 
 // Every kind of bad input the issue lists: exit 2 and one line naming the file, the field or line,
@@ -694,7 +735,9 @@ TEST(CliStudyResume, KilledStudyResumesWithoutRerunningFinishedFits) {
 TEST(CliBadInput, EveryKindOfBadInputGetsOneLineAndExitTwo) {
     const auto dir = testing::temp_dir();
     const std::string ok = kScene;
-    auto scene_file = [&](const std::string& name, const std::string& text) { return testing::write_file(dir / name, text); };
+    auto scene_file = [&](const std::string& name, const std::string& text) {
+        return testing::write_file(dir / name, text);
+    };
     auto replaced = [&](std::string text, const std::string& from, const std::string& to) {
         const auto at = text.find(from);
         EXPECT_NE(at, std::string::npos) << from;
@@ -726,30 +769,33 @@ TEST(CliBadInput, EveryKindOfBadInputGetsOneLineAndExitTwo) {
     const std::string out = " -o " + (dir / "out").string() + " --force -q";
     const std::string target = " " + (dir / "t.exr").string();
     const std::vector<Case> cases = {
-        {"render " + scene_file("m.json", "{\"camera\": {\"type\": \"perspective\",\n \"eye\": [0, 0 4]}}") + " --material " + phong +
-             " -o x.png",
+        {"render " + scene_file("m.json", "{\"camera\": {\"type\": \"perspective\",\n \"eye\": [0, 0 4]}}") +
+             " --material " + phong + " -o x.png",
          "m.json: invalid JSON at line 2, column 15"},
-        {"render " + scene_file("u.json", replaced(ok, "\"radius\": 1", "\"radius\": 1, \"raduis\": 2")) + " --material " + phong +
-             " -o x.png",
+        {"render " + scene_file("u.json", replaced(ok, "\"radius\": 1", "\"radius\": 1, \"raduis\": 2")) +
+             " --material " + phong + " -o x.png",
          "u.json: shapes[0]: unknown field 'raduis'"},
-        {"render " + scene_file("u2.json", replaced(ok, "\"fov_y_deg\"", "\"fov_deg\"")) + " --material " + phong + " -o x.png",
-         "u2.json: camera.fov_y_deg: missing required field (found 'fov_deg': did you mean 'fov_y_deg'?)"},
-        {"render " + scene_file("w.json", replaced(ok, "\"fov_y_deg\": 35", "\"fov_y_deg\": \"wide\"")) + " --material " + phong +
+        {"render " + scene_file("u2.json", replaced(ok, "\"fov_y_deg\"", "\"fov_deg\"")) + " --material " + phong +
              " -o x.png",
+         "u2.json: camera.fov_y_deg: missing required field (found 'fov_deg': did you mean 'fov_y_deg'?)"},
+        {"render " + scene_file("w.json", replaced(ok, "\"fov_y_deg\": 35", "\"fov_y_deg\": \"wide\"")) +
+             " --material " + phong + " -o x.png",
          "w.json: camera.fov_y_deg: expected a number, found string"},
-        {"render " + scene_file("nomesh.json", replaced(ok, sphere, R"({"type": "mesh", "file": "none.ply"})")) + " --material " +
-             phong + " -o x.png",
+        {"render " + scene_file("nomesh.json", replaced(ok, sphere, R"({"type": "mesh", "file": "none.ply"})")) +
+             " --material " + phong + " -o x.png",
          "nomesh.json: shapes[0].file: mesh file not found"},
-        {"render " + scene_file("gm.json", replaced(ok, sphere, R"({"type": "mesh", "file": "garbage.ply"})")) + " --material " +
-             phong + " -o x.png",
+        {"render " + scene_file("gm.json", replaced(ok, sphere, R"({"type": "mesh", "file": "garbage.ply"})")) +
+             " --material " + phong + " -o x.png",
          "garbage.ply: cannot read mesh"},
-        {"render " + scene_file("flat.json", replaced(ok, sphere, R"({"type": "mesh", "file": "flat.obj"})")) + " --material " +
-             phong + " -o x.png",
+        {"render " + scene_file("flat.json", replaced(ok, sphere, R"({"type": "mesh", "file": "flat.obj"})")) +
+             " --material " + phong + " -o x.png",
          "flat.obj: mesh has no non-degenerate triangles"},
-        {"render " + scene_file("in.json", replaced(ok, "\"position\": [3, 3, 4]", "\"position\": [0.1, 0.2, 0]")) + " --material " +
-             phong + " -o x.png",
+        {"render " + scene_file("in.json", replaced(ok, "\"position\": [3, 3, 4]", "\"position\": [0.1, 0.2, 0]")) +
+             " --material " + phong + " -o x.png",
          "in.json: lights[0]: the point light at (0.100000, 0.200000, 0.000000) is inside shapes[0]"},
-        {"render " + scene_file("big.json", replaced(replaced(ok, "\"width\": 48", "\"width\": 16384"), "\"height\": 40", "\"height\": 16384")) +
+        {"render " +
+             scene_file("big.json", replaced(replaced(ok, "\"width\": 48", "\"width\": 16384"), "\"height\": 40",
+                                             "\"height\": 16384")) +
              " --material " + phong + " -o x.png",
          "big.json: camera.width: 16384x16384 = 268435456 pixels, more than the limit of 67,108,864"},
         {"render " + scene_file("huge.json", replaced(ok, "\"shapes\"", "\"unit_mm\": 1e6, \"shapes\"")) +
@@ -764,30 +810,38 @@ TEST(CliBadInput, EveryKindOfBadInputGetsOneLineAndExitTwo) {
         {"fit " + scene + " " + (dir / "neg.exr").string() + out, "neg.exr: pixel (24, 20)"},
         {"fit " + scene_file("small.json", replaced(ok, "\"width\": 48", "\"width\": 40")) + target + out,
          "t.exr: target is 48x40 but the camera is 40x40"},
-        {"fit " + scene_file("away.json", replaced(ok, "\"look_at\": [0, 0, 0]", "\"look_at\": [0, 0, 8]")) + target + out,
+        {"fit " + scene_file("away.json", replaced(ok, "\"look_at\": [0, 0, 0]", "\"look_at\": [0, 0, 8]")) + target +
+             out,
          "away.json: the object covers no pixel of the camera"},
-        {"render " + scene + " --material '{\"model\": \"dipole\", \"preset\": \"marble\", \"sigma_s\": [0, 1, 1]}' -o x.png",
+        {"render " + scene +
+             " --material '{\"model\": \"dipole\", \"preset\": \"marble\", \"sigma_s\": [0, 1, 1]}' -o x.png",
          "--material: sigma_s: expected values > 0 (per mm)"},
-        {"render " + scene + " --material '{\"model\": \"dipole\", \"preset\": \"marble\", \"sigma_a\": [1, -1, 1]}' -o x.png",
+        {"render " + scene +
+             " --material '{\"model\": \"dipole\", \"preset\": \"marble\", \"sigma_a\": [1, -1, 1]}' -o x.png",
          "--material: sigma_a: expected values >= 0 (per mm)"},  // 0: a non-absorbing medium, valid
         {"render " + scene + " --material '{\"model\": \"dipole\", \"preset\": \"marble\", \"eta\": 0.9}' -o x.png",
          "--material: eta: expected a relative index of refraction in [1, 3]"},
         {"render " + scene + " --material '{\"model\": \"dipole\", \"preset\": \"marble\", \"g\": -1}' -o x.png",
          "--material: g: expected a mean cosine in (-1, 1)"},
-        {"render " + scene + " --material '{\"model\": \"phong\", \"kd\": [0.5, 0.4, 0.3], \"ks\": 0.3, \"b_deg\": 90}' -o x.png",
+        {"render " + scene +
+             " --material '{\"model\": \"phong\", \"kd\": [0.5, 0.4, 0.3], \"ks\": 0.3, \"b_deg\": 90}' -o x.png",
          "--material: b_deg: expected a highlight angle in (0, 90) degrees"},
-        {"render " + scene + " --material '{\"model\": \"phong\", \"kd\": [0.5, 0.4, 0.3], \"ks\": 0.3, \"b_deg\": 0}' -o x.png",
+        {"render " + scene +
+             " --material '{\"model\": \"phong\", \"kd\": [0.5, 0.4, 0.3], \"ks\": 0.3, \"b_deg\": 0}' -o x.png",
          "--material: b_deg: expected a highlight angle in (0, 90) degrees"},
         {"fit " + scene + target + out + " --fix g=1 --model dipole", "--fix: g=1: expected a mean cosine in (-1, 1)"},
-        {"fit " + scene + target + out + " --fix sigma_s=0 --model dipole", "--fix: sigma_s_r=0: expected a scattering coefficient > 0"},
-        {"fit " + scene + target + out + " --replacement -0.1", "--replacement: -0.1: expected a probability in [0, 1]"},
+        {"fit " + scene + target + out + " --fix sigma_s=0 --model dipole",
+         "--fix: sigma_s_r=0: expected a scattering coefficient > 0"},
+        {"fit " + scene + target + out + " --replacement -0.1",
+         "--replacement: -0.1: expected a probability in [0, 1]"},
         {"fit " + scene + target + out + " --crossover 1.01", "--crossover: 1.01: expected a probability in [0, 1]"},
         {"fit " + scene + target + out + " --population 1", "--population: 1: expected at least 2 individuals"},
     };
     for (const auto& c : cases) {
         const CliRun r = run(c.args);
         EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
-        EXPECT_NE(r.out.find(c.expected), std::string::npos) << c.args << "\n  expected: " << c.expected << "\n  got: " << r.out;
+        EXPECT_NE(r.out.find(c.expected), std::string::npos)
+            << c.args << "\n  expected: " << c.expected << "\n  got: " << r.out;
         EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << c.args << "\n" << r.out;
         EXPECT_EQ(r.out.rfind("matfit: error: ", 0), 0u) << r.out;
     }

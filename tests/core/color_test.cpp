@@ -11,7 +11,7 @@ TEST(Srgb, KnownValuesFromTheStandard) {
     EXPECT_DOUBLE_EQ(srgb_encode(0.0), 0.0);
     EXPECT_NEAR(srgb_encode(1.0), 1.0, 1e-12);
     EXPECT_NEAR(srgb_encode(0.0031308), 12.92 * 0.0031308, 1e-12);  // the linear segment's end
-    EXPECT_NEAR(srgb_encode(0.5), 0.735356983, 1e-8);             // 1.055 * 0.5^(1/2.4) - 0.055
+    EXPECT_NEAR(srgb_encode(0.5), 0.735356983, 1e-8);               // 1.055 * 0.5^(1/2.4) - 0.055
     EXPECT_NEAR(srgb_decode(0.5), 0.214041140, 1e-8);
     EXPECT_EQ(srgb_encode(-1.0), 0.0);
 }
@@ -69,4 +69,3 @@ TEST(YCbCr, SquaredDistance) {
 }
 
 }  // namespace matfit
-

@@ -33,7 +33,8 @@ TEST(FastMath, LogfStaysWithinItsStatedError) {
             const double want = std::log(static_cast<double>(x));
             worst = std::max(worst, std::abs(fast_logf(x) - want) / std::max(1.0, std::abs(want)));
         }
-    for (float x : {1.0f, std::nextafter(1.0f, 2.0f), std::nextafter(1.0f, 0.0f), 1.41421356f, 1.41421365f, 0.70710677f})
+    for (float x :
+         {1.0f, std::nextafter(1.0f, 2.0f), std::nextafter(1.0f, 0.0f), 1.41421356f, 1.41421365f, 0.70710677f})
         worst = std::max(worst, std::abs(fast_logf(x) - std::log(static_cast<double>(x))));
     EXPECT_LT(worst, 1e-7);
     EXPECT_EQ(fast_logf(1.0f), 0.0f);

@@ -57,7 +57,7 @@ TEST(ImageIo, PngStoresSrgbCodesIn8And16Bits) {
     for (int bits : {8, 16}) {
         const std::string p = (dir / ("a" + std::to_string(bits) + ".png")).string();
         write_image(p, img, bits);
-        const Image back = read_image(p);  // stored (encoded) values in [0, 1]
+        const Image back = read_image(p);                        // stored (encoded) values in [0, 1]
         const double q = bits == 8 ? 0.51 / 255 : 0.51 / 65535;  // half a code, plus float rounding
         EXPECT_NEAR(back.at(0, 0).r, srgb_encode(0.5), q);
         EXPECT_NEAR(back.at(0, 0).b, 1.0, 1e-9);
@@ -77,7 +77,8 @@ TEST(ImageIo, ErrorsNameTheFile) {
     EXPECT_NE(msg.find("bad.exr"), std::string::npos);
     msg = testing::message_of<InputError>([&] { read_image((dir / "x.tga").string()); });
     EXPECT_NE(msg.find("unsupported image type"), std::string::npos);
-    msg = testing::message_of<InputError>([&] { read_image(testing::write_file(dir / "short.pfm", "PF\n4 4\n-1.0\nabc")); });
+    msg = testing::message_of<InputError>(
+        [&] { read_image(testing::write_file(dir / "short.pfm", "PF\n4 4\n-1.0\nabc")); });
     EXPECT_NE(msg.find("truncated"), std::string::npos);
 }
 

@@ -7,7 +7,8 @@
 namespace matfit {
 
 TEST(JsonReader, SyntaxErrorsGiveLineAndColumn) {
-    const auto msg = testing::message_of<InputError>([] { parse_json_text("{\n  \"a\": 1,\n  \"b\": ]\n}", "s.json"); });
+    const auto msg =
+        testing::message_of<InputError>([] { parse_json_text("{\n  \"a\": 1,\n  \"b\": ]\n}", "s.json"); });
     EXPECT_NE(msg.find("s.json: invalid JSON at line 3, column 8"), std::string::npos) << msg;
 }
 

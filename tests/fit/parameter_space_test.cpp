@@ -51,7 +51,8 @@ TEST(ParameterSpace, BadFixesAreInputErrors) {
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("ks=abc"); }), "--fix: 'ks=abc': 'abc' is not a number");
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("b_deg=90"); }),
               "--fix: b_deg=90: expected a highlight angle in (0, 90) degrees");
-    EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("ks=-1"); }), "--fix: ks=-1: expected a specular weight >= 0");
+    EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("ks=-1"); }),
+              "--fix: ks=-1: expected a specular weight >= 0");
 }
 
 TEST(ParameterSpace, DipoleHasNineParametersTable2StartAndLogCoefficients) {
@@ -106,7 +107,9 @@ TEST(ParameterSpace, DipoleFixesAreCheckedPerParameter) {
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("g=1"); }), "--fix: g=1: expected a mean cosine in (-1, 1)");
     EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("sigma_s_r=0"); }),
               "--fix: sigma_s_r=0: expected a scattering coefficient > 0 (per mm)");
-    EXPECT_EQ(testing::message_of<InputError>([&] { s.fix("sigma_x=1"); }).rfind("--fix: unknown parameter 'sigma_x'", 0), 0u);
+    EXPECT_EQ(
+        testing::message_of<InputError>([&] { s.fix("sigma_x=1"); }).rfind("--fix: unknown parameter 'sigma_x'", 0),
+        0u);
 }
 
 }  // namespace matfit

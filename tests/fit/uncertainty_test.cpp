@@ -79,7 +79,8 @@ TEST(Uncertainty, PredictedSpreadMatchesRepeatedFitsToNoisyImages) {
         const double mean = sum[j] / fits, sd = std::sqrt(sum2[j] / fits - mean * mean);
         const double want = *predicted.parameters[j].sigma;
         std::printf("%s: repeated fits %.3g, predicted %.3g\n", predicted.parameters[j].name.c_str(), sd, want);
-        EXPECT_GT(sd / want, 0.65) << predicted.parameters[j].name << ": repeated fits " << sd << ", predicted " << want;
+        EXPECT_GT(sd / want, 0.65) << predicted.parameters[j].name << ": repeated fits " << sd << ", predicted "
+                                   << want;
         EXPECT_LT(sd / want, 1.5) << predicted.parameters[j].name << ": repeated fits " << sd << ", predicted " << want;
         EXPECT_TRUE(predicted.parameters[j].constrained) << predicted.parameters[j].name;
     }

@@ -63,16 +63,18 @@ TEST(SearchPlan, VarproFallsBackWhenAutomaticAndIsRefusedWhenAskedFor) {
     const fitting::SearchPlan plan = fitting::plan_search("auto", lambertian, 0);
     EXPECT_EQ(plan.name, "ga+bobyqa");
     EXPECT_EQ(plan.global, Global::ga);
-    EXPECT_NE(testing::message_of<InputError>([&] { fitting::plan_search("varpro", lambertian, 0); })
-                  .find("--optimizer: varpro solves kd and ks linearly"),
+    EXPECT_NE(testing::message_of<InputError>([&] {
+                  fitting::plan_search("varpro", lambertian, 0);
+              }).find("--optimizer: varpro solves kd and ks linearly"),
               std::string::npos);
     EXPECT_THROW(fitting::plan_search("varpro", ParameterSpace::dipole(), 0), InputError);
 }
 
 TEST(SearchPlan, UnknownOrMisorderedMethodsAreInputErrors) {
     for (const char* bad : {"gaa", "bobyqa+ga", "ga+cmaes", "ga+", "+bobyqa"})
-        EXPECT_NE(testing::message_of<InputError>([&] { fitting::plan_search(bad, ParameterSpace::phong(), 0); })
-                      .find(std::string("--optimizer: '") + bad + "'"),
+        EXPECT_NE(testing::message_of<InputError>([&] {
+                      fitting::plan_search(bad, ParameterSpace::phong(), 0);
+                  }).find(std::string("--optimizer: '") + bad + "'"),
                   std::string::npos)
             << bad;
 }
@@ -88,7 +90,8 @@ TEST(Checkpoint, RoundTripsEveryNumberBitForBit) {
     g.seconds = 1.0 / 3.0;
     g.genes = {{0.1, std::nextafter(0.2, 1.0), -3e-300}, {1e300, 0.0, -0.0}};
     g.errors = {1.0 / 7.0, std::numeric_limits<double>::infinity()};
-    g.history.push_back({.generation = 0, .evaluations = 1, .best_error = 0.25, .mean_error = 0.5, .best = {0.3}, .seconds = 0.01});
+    g.history.push_back(
+        {.generation = 0, .evaluations = 1, .best_error = 0.25, .mean_error = 0.5, .best = {0.3}, .seconds = 0.01});
     c.ga = g;
     c.trace.push_back({.evaluation = 4, .seconds = 0.125, .error = 2.0 / 3.0, .x = {0.7, 5e-324}});
     c.trace_evaluations = 225;
@@ -116,19 +119,26 @@ TEST(Checkpoint, RoundTripsEveryNumberBitForBit) {
 TEST(Checkpoint, AnotherVersionOrADamagedFileIsRefusedNamingTheField) {
     const auto dir = testing::temp_dir();
     const std::string file = (dir / fitting::kCheckpointFile).string();
-    EXPECT_NE(testing::message_of<InputError>([&] { fitting::read_checkpoint(dir.string()); }).find("not found: nothing to resume"),
+    EXPECT_NE(testing::message_of<InputError>([&] {
+                  fitting::read_checkpoint(dir.string());
+              }).find("not found: nothing to resume"),
               std::string::npos);
     testing::write_file(file, R"({"matfit_checkpoint": 99, "args": [], "cwd": "/", "finished": false, "trace": {}})");
-    EXPECT_NE(testing::message_of<InputError>([&] { fitting::read_checkpoint(dir.string()); })
-                  .find("checkpoint.json: matfit_checkpoint: expected version 1"),
+    EXPECT_NE(testing::message_of<InputError>([&] {
+                  fitting::read_checkpoint(dir.string());
+              }).find("checkpoint.json: matfit_checkpoint: expected version 1"),
               std::string::npos);
     testing::write_file(file, R"({"matfit_checkpoint": 1, "args": [], "cwd": "/", "finished": false,
         "trace": {"evaluations": 3, "seconds": "0x1p+0", "improvements": [{"evaluation": 1, "seconds": "zz", "error": "0x1p+0", "x": []}]}})");
-    EXPECT_NE(testing::message_of<InputError>([&] { fitting::read_checkpoint(dir.string()); })
-                  .find("trace.improvements[0].seconds: 'zz' is not a number"),
+    EXPECT_NE(testing::message_of<InputError>([&] {
+                  fitting::read_checkpoint(dir.string());
+              }).find("trace.improvements[0].seconds: 'zz' is not a number"),
               std::string::npos);
-    testing::write_file(file, R"({"matfit_checkpoint": 1, "args": [], "cwd": "/", "finished": false, "trace": {"evaluations": -1}})");
-    EXPECT_NE(testing::message_of<InputError>([&] { fitting::read_checkpoint(dir.string()); }).find("trace.evaluations: expected a count"),
+    testing::write_file(
+        file, R"({"matfit_checkpoint": 1, "args": [], "cwd": "/", "finished": false, "trace": {"evaluations": -1}})");
+    EXPECT_NE(testing::message_of<InputError>([&] {
+                  fitting::read_checkpoint(dir.string());
+              }).find("trace.evaluations: expected a count"),
               std::string::npos);
 }
 
@@ -174,11 +184,12 @@ TEST(Fit, ReportsEachGenerationAndEndsWithASummary) {
     o.ga.generations = 5;
     o.ga.population = 8;
     std::vector<int> seen;
-    const fitting::FitSummary r = fitting::fit({.scene = s, .target = target, .scene_file = "sphere", .truth = kPhongTruth}, o,
-                                               [&](const fitting::Progress& p) {
-                                                   if (p.event == fitting::Progress::Event::generation) seen.push_back(p.generation);
-                                                   return true;
-                                               });
+    const fitting::FitSummary r =
+        fitting::fit({.scene = s, .target = target, .scene_file = "sphere", .truth = kPhongTruth}, o,
+                     [&](const fitting::Progress& p) {
+                         if (p.event == fitting::Progress::Event::generation) seen.push_back(p.generation);
+                         return true;
+                     });
     EXPECT_EQ(seen, (std::vector<int>{0, 1, 2, 3, 4, 5}));
     EXPECT_EQ(r.termination, fitting::Termination::generations);
     EXPECT_EQ(r.generations, 5);
@@ -206,10 +217,9 @@ TEST(Fit, TheCallbacksFalseStopsTheFitWithTheBestSoFar) {
         o.ga.generations = 20;
         o.max_evaluations = 400;
         int calls = 0;
-        const fitting::FitSummary r =
-            fitting::fit({.scene = s, .target = target, .scene_file = "sphere"}, o, [&](const fitting::Progress& p) {
-                return p.event == fitting::Progress::Event::stage || ++calls < 3;
-            });
+        const fitting::FitSummary r = fitting::fit(
+            {.scene = s, .target = target, .scene_file = "sphere"}, o,
+            [&](const fitting::Progress& p) { return p.event == fitting::Progress::Event::stage || ++calls < 3; });
         EXPECT_EQ(r.termination, fitting::Termination::interrupted) << optimizer;
         EXPECT_TRUE(std::isfinite(r.final_error)) << optimizer;
         EXPECT_LT(r.evaluations, 400u) << optimizer;
@@ -227,12 +237,13 @@ TEST(Fit, WritesItsFolderAndRefusesToOverwriteAFit) {
     o.output_dir = (dir / "out").string();
     const fitting::FitInputs in{.scene = s, .target = target, .scene_file = "sphere"};
     const fitting::FitSummary r = fitting::fit(in, o);
-    for (const char* f : {"material.json", "result.json", "history.csv", "trace.csv", "best.png", "gen_000.png", "gen_003.png",
-                          "checkpoint.json"})
+    for (const char* f : {"material.json", "result.json", "history.csv", "trace.csv", "best.png", "gen_000.png",
+                          "gen_003.png", "checkpoint.json"})
         EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
     EXPECT_TRUE(fitting::read_checkpoint(o.output_dir).finished);
     EXPECT_EQ(material_to_json(load_material((dir / "out" / "material.json").string())), material_to_json(r.material));
-    EXPECT_NE(testing::message_of<InputError>([&] { fitting::fit(in, o); }).find("holds a fit already"), std::string::npos);
+    EXPECT_NE(testing::message_of<InputError>([&] { fitting::fit(in, o); }).find("holds a fit already"),
+              std::string::npos);
     o.overwrite = true;
     EXPECT_EQ(fitting::fit(in, o).best, r.best);  // deterministic
 }
@@ -283,7 +294,8 @@ TEST(Models, EveryModelWalksThroughRenderFitCompareStudyAndPresets) {
         o.optimizer = "ga";
         o.ga.population = 6;
         o.ga.generations = 2;
-        const fitting::FitSummary r = fitting::fit({.scene = s, .target = target, .scene_file = "sphere", .truth = truth}, o);
+        const fitting::FitSummary r =
+            fitting::fit({.scene = s, .target = target, .scene_file = "sphere", .truth = truth}, o);
         EXPECT_EQ(r.space.model(), std::string(Traits::name));
         EXPECT_TRUE(std::isfinite(r.final_error));
         ParameterSpace known = ParameterSpace::for_material(r.material);
@@ -292,8 +304,8 @@ TEST(Models, EveryModelWalksThroughRenderFitCompareStudyAndPresets) {
         // A study job.
         const fitting::SearchPlan plan = fitting::plan_search("ga", space, 0);
         ImageObjective study_objective(cache, space, target);
-        const study::Record rec = study::run_job({plan, study_objective, space, cache, target, o.ga, fitting::Init::paper, x},
-                                                 {"none", 0, 0, 1});
+        const study::Record rec = study::run_job(
+            {plan, study_objective, space, cache, target, o.ga, fitting::Init::paper, x}, {"none", 0, 0, 1});
         EXPECT_EQ(rec.percent_errors.size(), space.free_indices().size());
         // Presets: a model that has them parses each one.
         if constexpr (Traits::has_presets) {

@@ -21,7 +21,9 @@ struct Sphere final : Objective {
     }
 };
 
-static BoxBounds box(std::size_t n, double lo, double hi) { return {std::vector<double>(n, lo), std::vector<double>(n, hi)}; }
+static BoxBounds box(std::size_t n, double lo, double hi) {
+    return {std::vector<double>(n, lo), std::vector<double>(n, hi)};
+}
 
 TEST(GaOperators, OnePointCrossoverTakesThePrefixOfOneParentAndTheSuffixOfTheOther) {
     const std::vector<double> a{1, 2, 3, 4, 5}, b{10, 20, 30, 40, 50};
@@ -139,7 +141,8 @@ TEST(Ga, BitIdenticalAcrossThreadCountsAndDifferentAcrossSeeds) {
     }
     EXPECT_EQ(one.best, two.best);
     EXPECT_EQ(one.best_error, two.best_error);
-    for (std::size_t g = 0; g < one.history.size(); ++g) EXPECT_EQ(one.history[g].mean_error, two.history[g].mean_error);
+    for (std::size_t g = 0; g < one.history.size(); ++g)
+        EXPECT_EQ(one.history[g].mean_error, two.history[g].mean_error);
     o.seed = 12;
     const GaResult other = run_ga(f, box(5, 0, 1), {}, o);
     EXPECT_NE(other.best, one.best);
@@ -199,8 +202,9 @@ TEST(Ga, AStoppedRunCheckpointsItsLastGeneration) {
     o.population = 8;
     o.generations = 20;
     int last = -1;
-    const GaResult r = run_ga(f, box(2, -1, 1), {}, o, [](const GaGeneration& g) { return g.generation < 4; },
-                              [&](const GaState& s) { last = s.generation; });
+    const GaResult r = run_ga(
+        f, box(2, -1, 1), {}, o, [](const GaGeneration& g) { return g.generation < 4; },
+        [&](const GaState& s) { last = s.generation; });
     EXPECT_EQ(r.stop_reason, "interrupted");
     EXPECT_EQ(r.generations, 4);
     EXPECT_EQ(last, 4);

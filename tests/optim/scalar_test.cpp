@@ -10,7 +10,8 @@ namespace matfit::optim {
 // A known minimum (x = 3 for (ln x - ln 3)^2 + 1, and one at an end of the interval), within the
 // tolerance and the budget.
 TEST(MinimizeScalar, FindsKnownMinimaWithinTheBudget) {
-    const ScalarResult a = minimize_scalar([](double x) { return std::pow(std::log(x / 3), 2) + 1; }, 0.5, 60, true, 16, 60);
+    const ScalarResult a =
+        minimize_scalar([](double x) { return std::pow(std::log(x / 3), 2) + 1; }, 0.5, 60, true, 16, 60);
     EXPECT_NEAR(a.x, 3.0, 1e-4);
     EXPECT_NEAR(a.value, 1.0, 1e-9);
     EXPECT_LE(a.evaluations, 60u);

@@ -21,7 +21,7 @@ TEST(TracedObjective, NumbersBatchesInOrderAndKeepsImprovements) {
         const ThreadLimit limit(threads);
         const Square f;
         const TracedObjective t(f);
-        EXPECT_EQ(t(std::vector<double>{3.0}), 9.0);  // evaluation 1
+        EXPECT_EQ(t(std::vector<double>{3.0}), 9.0);                                // evaluation 1
         const std::vector<std::vector<double>> batch{{4.0}, {2.0}, {-1.0}, {5.0}};  // evaluations 2..5
         std::vector<double> out(batch.size());
         t.evaluate(batch, out);

@@ -60,14 +60,17 @@ struct Medium {
 };
 
 TEST(Dipole, RdOverThePlaneEqualsTheClosedFormTotalReflectance) {
-    for (const Medium& m : {Medium{2.19, 0.0021, 0.0, 1.3}, Medium{0.74, 0.032, 0.0, 1.3}, Medium{7.38, 0.0002, 0.5, 1.5},
-                            Medium{0.18, 0.061, 0.2, 1.4}, Medium{1.0, 1.0, 0.0, 1.3}}) {
+    for (const Medium& m :
+         {Medium{2.19, 0.0021, 0.0, 1.3}, Medium{0.74, 0.032, 0.0, 1.3}, Medium{7.38, 0.0002, 0.5, 1.5},
+          Medium{0.18, 0.061, 0.2, 1.4}, Medium{1.0, 1.0, 0.0, 1.3}}) {
         const RadialProfile d(m.sigma_s, m.sigma_a, m.g, m.eta);
         // Integrate in u = log(r) to resolve both the peak near 0 and the long tail.
-        const double numeric = simpson([&](double u) {
-            const double r = std::exp(u);
-            return 2 * kPi * r * d.rd(r) * r;
-        }, std::log(1e-7), std::log(200.0 / d.sigma_tr + 50 * d.z_v), 400000);
+        const double numeric = simpson(
+            [&](double u) {
+                const double r = std::exp(u);
+                return 2 * kPi * r * d.rd(r) * r;
+            },
+            std::log(1e-7), std::log(200.0 / d.sigma_tr + 50 * d.z_v), 400000);
         EXPECT_NEAR(numeric / d.rd_total(), 1.0, 1e-3) << m.sigma_s << " " << m.sigma_a;
         // The closed-form disc integral agrees with both.
         EXPECT_NEAR(d.rd_disc(1e6) / d.rd_total(), 1.0, 1e-9);

@@ -32,7 +32,7 @@ TEST(FresnelBasis, ReproducesTheTransmittanceOverTheRange) {
         return w;
     };
     const FresnelBasis wide(1.0, 2.0), narrow(1.4, 1.6);
-    EXPECT_LT(worst(wide, 1.0, 2.0, false), 5e-3);   // the worst just above eta = 1 (Ft's cut-off at grazing)
+    EXPECT_LT(worst(wide, 1.0, 2.0, false), 5e-3);  // the worst just above eta = 1 (Ft's cut-off at grazing)
     EXPECT_LT(worst(wide, 1.05, 2.0, false), 5e-4);
     EXPECT_LT(worst(narrow, 1.4, 1.6, false), 1e-5);
     EXPECT_LT(worst(wide, 1.0, 2.0, true), 5e-3);
@@ -110,10 +110,10 @@ TEST(DipoleCache, MatchesTheReferenceRendererAcrossTheBounds) {
                 m.specular = comp == 2 || comp == 3;
                 const double err = rms_relative(cache.image(m), render(scene, rays, m, opt), pixels);
                 worst[comp] = std::max(worst[comp], err);
-                EXPECT_LT(err, tol[comp]) << name << " trial " << trial << " " << names[comp] << ": eta " << m.eta
-                                          << " g " << m.g << " sigma_s " << m.sigma_s.r << "," << m.sigma_s.g << ","
-                                          << m.sigma_s.b << " sigma_a " << m.sigma_a.r << "," << m.sigma_a.g << ","
-                                          << m.sigma_a.b;
+                EXPECT_LT(err, tol[comp])
+                    << name << " trial " << trial << " " << names[comp] << ": eta " << m.eta << " g " << m.g
+                    << " sigma_s " << m.sigma_s.r << "," << m.sigma_s.g << "," << m.sigma_s.b << " sigma_a "
+                    << m.sigma_a.r << "," << m.sigma_a.g << "," << m.sigma_a.b;
             }
         }
         std::printf("%s: worst RMS relative error of the cache: multiple %.4f, single %.4f, specular %.2e, all %.4f\n",

@@ -90,7 +90,7 @@ TEST(DipoleHierarchy, MatchesBruteForceOnTheBunnyMesh) {
     DipoleOptions hier, brute;
     brute.max_solid_angle = 0;
     DipoleMaterial m = marble();
-    m.sigma_a = Rgb(0.05, 0.1, 0.2);  // shorter diffusion length: exercises both near and far field
+    m.sigma_a = Rgb(0.05, 0.1, 0.2);   // shorter diffusion length: exercises both near and far field
     const double h = 2.0 / s.unit_mm;  // 2 mm
     DipoleRenderer a(s, rays, h, hier), b(s, rays, h, brute);
     a.set_material(m);
@@ -131,8 +131,10 @@ TEST(DipoleHierarchy, TheFitsFixedSpacingHoldsAcrossTheSearchBounds) {
     const Scene s = lit_sphere(10);
     const RayScene rays(s);
     DipoleOptions o;
-    struct Medium { Rgb sigma_s, sigma_a; };
-    for (const Medium& med : {Medium{{100, 50, 20}, {10, 1, 0.1}},          // opaque: 1/sigma'_t 0.01-0.05 mm
+    struct Medium {
+        Rgb sigma_s, sigma_a;
+    };
+    for (const Medium& med : {Medium{{100, 50, 20}, {10, 1, 0.1}},             // opaque: 1/sigma'_t 0.01-0.05 mm
                               Medium{{0.05, 0.02, 0.01}, {1e-4, 1e-3, 1e-2}},  // clear: 1/sigma'_t 20-100 mm
                               Medium{{2.19, 2.62, 3.0}, {0.0021, 0.0041, 0.0071}}}) {
         DipoleMaterial m = marble();
@@ -140,7 +142,8 @@ TEST(DipoleHierarchy, TheFitsFixedSpacingHoldsAcrossTheSearchBounds) {
         m.sigma_s = med.sigma_s;
         m.sigma_a = med.sigma_a;
         auto shade_all = [&](double spacing) { return shade_probes(s, rays, m, spacing, o, 10, 80); };
-        EXPECT_LT(rms_relative(shade_all(1.0), shade_all(0.25)), 0.01) << "sigma_s " << med.sigma_s.r << " sigma_a " << med.sigma_a.r;
+        EXPECT_LT(rms_relative(shade_all(1.0), shade_all(0.25)), 0.01)
+            << "sigma_s " << med.sigma_s.r << " sigma_a " << med.sigma_a.r;
     }
 }
 

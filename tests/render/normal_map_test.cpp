@@ -19,7 +19,8 @@ std::string scene_text(int w, const std::string& shape) {
     return R"({"camera": {"type": "orthographic", "eye": [0, 0, 5], "look_at": [0, 0, 0], "view_height": 2.5, "width": )" +
            std::to_string(w) + R"(, "height": )" + std::to_string(w) + R"(},
       "lights": [{"type": "directional", "direction": [-0.6, -0.5, -0.62], "irradiance": [1.5, 1.2, 1.0]}],
-      "shapes": [)" + shape + "]}";
+      "shapes": [)" +
+           shape + "]}";
 }
 
 // The sphere's normals in the map's frame (x right, y up, z towards the camera, rows top to
@@ -43,10 +44,11 @@ TEST(NormalMap, RendersAsTheSphereItsNormalsComeFrom) {
     const auto dir = testing::temp_dir();
     constexpr int kW = 64;
     write_sphere_map(dir, kW);
-    const Scene sphere = parse_scene(scene_text(kW, R"({"type": "sphere", "center": [0, 0, 0], "radius": 1})"), "sphere.json",
-                                     dir.string());
+    const Scene sphere = parse_scene(scene_text(kW, R"({"type": "sphere", "center": [0, 0, 0], "radius": 1})"),
+                                     "sphere.json", dir.string());
     const Scene map = parse_scene(
-        scene_text(kW, R"({"type": "normal_map", "normals": "normals.exr", "mask": "mask.exr", "encoding": "unit_rgb"})"),
+        scene_text(kW,
+                   R"({"type": "normal_map", "normals": "normals.exr", "mask": "mask.exr", "encoding": "unit_rgb"})"),
         "map.json", dir.string());
     const auto& nm = std::get<NormalMap>(map.shapes[0]);
     EXPECT_EQ(nm.facing_away, 0u);
@@ -79,8 +81,9 @@ TEST(NormalMap, CastsNoShadowsAndCoversOnlyItsMask) {
     const auto dir = testing::temp_dir();
     constexpr int kW = 32;
     write_sphere_map(dir, kW);
-    const Scene map = parse_scene(scene_text(kW, R"({"type": "normal_map", "normals": "normals.exr", "mask": "mask.exr"})"),
-                                  "map.json", dir.string());
+    const Scene map =
+        parse_scene(scene_text(kW, R"({"type": "normal_map", "normals": "normals.exr", "mask": "mask.exr"})"),
+                    "map.json", dir.string());
     const RayScene rays(map);
     const auto& nm = std::get<NormalMap>(map.shapes[0]);
     EXPECT_EQ(visible_pixels(map, rays).size(), nm.pixels);
@@ -119,7 +122,9 @@ TEST(NormalMap, PixelsFacingAwayAreLeftOutAndCounted) {
 TEST(NormalMap, TheTranslucentModelRefusesIt) {
     const auto dir = testing::temp_dir();
     write_sphere_map(dir, 16);
-    const Scene map = parse_scene(scene_text(16, R"({"type": "normal_map", "normals": "normals.exr", "mask": "mask.exr"})"), "map.json", dir.string());
+    const Scene map =
+        parse_scene(scene_text(16, R"({"type": "normal_map", "normals": "normals.exr", "mask": "mask.exr"})"),
+                    "map.json", dir.string());
     const RayScene rays(map);
     const std::string msg = testing::message_of<InputError>([&] { sample_irradiance_points(map, rays, 0.1, 1000000); });
     EXPECT_NE(msg.find("normals.exr: a normal_map shape has no volume"), std::string::npos) << msg;
@@ -129,15 +134,19 @@ TEST(NormalMap, TheTranslucentModelRefusesIt) {
 TEST(LightsOutside, ALightInsideAShapeIsRefused) {
     const std::string mesh = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/bunny_res2.ply";  // open at its base
     auto scene_with = [&](const std::string& position, const std::string& shape) {
-        return parse_scene(R"({"camera": {"type": "perspective", "eye": [0, 0.1, 1], "look_at": [0, 0.1, 0], "fov_y_deg": 30, "width": 8, "height": 8},
+        return parse_scene(
+            R"({"camera": {"type": "perspective", "eye": [0, 0.1, 1], "look_at": [0, 0.1, 0], "fov_y_deg": 30, "width": 8, "height": 8},
             "lights": [{"type": "directional", "direction": [0, 0, -1], "irradiance": [1, 1, 1]},
-                       {"type": "point", "position": )" + position + R"(, "intensity": [1, 1, 1]}],
-            "shapes": [)" + shape + "]}",
-                           "s.json", ".");
+                       {"type": "point", "position": )" +
+                position + R"(, "intensity": [1, 1, 1]}],
+            "shapes": [)" +
+                shape + "]}",
+            "s.json", ".");
     };
     const std::string sphere = R"({"type": "sphere", "center": [0, 0.1, 0], "radius": 0.05})";
     const std::string bunny = R"({"type": "mesh", "file": ")" + mesh + R"("})";
-    for (const auto& [pos, shape] : {std::pair{std::string("[0, 0.12, 0.01]"), sphere}, {std::string("[-0.017, 0.11, 0.0]"), bunny}}) {
+    for (const auto& [pos, shape] :
+         {std::pair{std::string("[0, 0.12, 0.01]"), sphere}, {std::string("[-0.017, 0.11, 0.0]"), bunny}}) {
         const Scene s = scene_with(pos, shape);
         const std::string msg = testing::message_of<InputError>([&] { RayScene r(s); });
         EXPECT_NE(msg.find("s.json: lights[1]: the point light at"), std::string::npos) << msg;
@@ -164,22 +173,27 @@ TEST(NormalMap, BadInputIsRefusedNamingTheField) {
     write_image((dir / "grey.exr").string(), grey);
     write_image((dir / "empty.exr").string(), Image(16, 16));
     write_image((dir / "small.exr").string(), Image(8, 16));
-    const std::string ortho = R"({"type": "orthographic", "eye": [0, 0, 5], "look_at": [0, 0, 0], "view_height": 2, "width": 16, "height": 16})";
-    const std::string persp = R"({"type": "perspective", "eye": [0, 0, 5], "look_at": [0, 0, 0], "fov_y_deg": 30, "width": 16, "height": 16})";
+    const std::string ortho =
+        R"({"type": "orthographic", "eye": [0, 0, 5], "look_at": [0, 0, 0], "view_height": 2, "width": 16, "height": 16})";
+    const std::string persp =
+        R"({"type": "perspective", "eye": [0, 0, 5], "look_at": [0, 0, 0], "fov_y_deg": 30, "width": 16, "height": 16})";
     const std::vector<BadMap> cases = {
         {persp, R"({"type": "normal_map", "normals": "normals.exr"})", "needs an orthographic camera"},
         {ortho, R"({"type": "normal_map", "normals": "missing.png"})", "shapes[0].normals: normal map not found"},
-        {ortho, R"({"type": "normal_map", "normals": "normals.exr", "mask": "nope.png"})", "shapes[0].mask: mask not found"},
+        {ortho, R"({"type": "normal_map", "normals": "normals.exr", "mask": "nope.png"})",
+         "shapes[0].mask: mask not found"},
         {ortho, R"({"type": "normal_map", "normals": "small.exr"})", "is 8x16 but the camera is 16x16"},
         {ortho, R"({"type": "normal_map", "normals": "normals.exr", "encoding": "xyz"})", "unknown encoding 'xyz'"},
         {ortho, R"({"type": "normal_map", "normals": "grey.exr"})", "holds no unit normal"},
         {ortho, R"({"type": "normal_map", "normals": "normals.exr", "mask": "empty.exr"})", "no pixel inside the mask"},
-        {ortho, R"({"type": "normal_map", "normals": "normals.exr", "mask": "mask.exr", "scale": 2})", "unknown field 'scale'"},
+        {ortho, R"({"type": "normal_map", "normals": "normals.exr", "mask": "mask.exr", "scale": 2})",
+         "unknown field 'scale'"},
     };
     for (const auto& c : cases) {
-        const std::string text = R"({"camera": )" + c.camera_type +
-                                 R"(, "lights": [{"type": "directional", "direction": [0, 0, -1], "irradiance": [1, 1, 1]}], "shapes": [)" +
-                                 c.shape + "]}";
+        const std::string text =
+            R"({"camera": )" + c.camera_type +
+            R"(, "lights": [{"type": "directional", "direction": [0, 0, -1], "irradiance": [1, 1, 1]}], "shapes": [)" +
+            c.shape + "]}";
         const std::string msg = testing::message_of<InputError>([&] { parse_scene(text, "s.json", dir.string()); });
         EXPECT_NE(msg.find(c.expected), std::string::npos) << c.shape << "\n  got: " << msg;
         EXPECT_NE(msg.find("s.json"), std::string::npos) << msg;

@@ -40,7 +40,9 @@ TEST(Refraction, SnellsLawAndTotalInternalReflection) {
 // collimated light of irradiance E: L = (sigma_s / sigma_t) Ft(theta_i) Ft(theta_o) p(cos)
 // cos(theta'_i) / (cos(theta'_i) + cos(theta'_o)) E, with refracted angles theta'.
 TEST(SingleScattering, MatchesHanrahanKruegerOnASemiInfiniteSlab) {
-    struct Case { double theta_i, phi_i, theta_o, eta, g; };
+    struct Case {
+        double theta_i, phi_i, theta_o, eta, g;
+    };
     for (const Case k : {Case{0, 0, 0, 1.3, 0}, Case{30, 0, 45, 1.5, 0.4}, Case{60, 90, 20, 1.3, -0.3},
                          Case{45, 180, 60, 1.2, 0.8}, Case{10, 45, 75, 1.8, 0.2}}) {
         const double ti = radians(k.theta_i), pi_ = radians(k.phi_i), to = radians(k.theta_o);
@@ -59,8 +61,7 @@ TEST(SingleScattering, MatchesHanrahanKruegerOnASemiInfiniteSlab) {
 
         const double ti_t = std::asin(std::sin(ti) / k.eta), to_t = std::asin(std::sin(to) / k.eta);
         // Inside: the light travels away from its azimuth and down; the scattered light goes to the eye.
-        const double cos_phase =
-            -std::sin(ti_t) * std::sin(to_t) * std::cos(pi_) - std::cos(ti_t) * std::cos(to_t);
+        const double cos_phase = -std::sin(ti_t) * std::sin(to_t) * std::cos(pi_) - std::cos(ti_t) * std::cos(to_t);
         const double geo = std::cos(ti_t) / (std::cos(ti_t) + std::cos(to_t));
         const double fresnel = fresnel_ft(k.eta, std::cos(ti)) * fresnel_ft(k.eta, std::cos(to));
         const Rgb e(1.0, 0.5, 2.0);

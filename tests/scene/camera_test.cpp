@@ -59,7 +59,7 @@ TEST(Camera, OrthographicRaysAreParallelAndSpanViewHeight) {
     const Ray a = camera_ray(c, f, 0, 0), b = camera_ray(c, f, 20, 10);
     EXPECT_NEAR(a.direction.z, -1, 1e-12);
     EXPECT_NEAR(b.direction.z, -1, 1e-12);
-    EXPECT_NEAR(a.origin.y, 1, 1e-12);   // top edge at +view_height / 2
+    EXPECT_NEAR(a.origin.y, 1, 1e-12);  // top edge at +view_height / 2
     EXPECT_NEAR(b.origin.y, -1, 1e-12);
     EXPECT_NEAR(a.origin.x, -2, 1e-12);  // width = view_height * aspect
     EXPECT_NEAR(b.origin.x, 2, 1e-12);

@@ -30,19 +30,23 @@ TEST(MeshIo, MeshesBeyondTheTriangleLimitAreRefusedWithTheFigure) {
     const std::string file = testing::write_file(dir / "t.obj", kTetrahedron);
     EXPECT_NO_THROW(load_mesh(file, {}, 4));
     const std::string msg = testing::message_of<InputError>([&] { load_mesh(file, {}, 3); });
-    EXPECT_NE(msg.find("t.obj: 4 triangles would need about 0 MiB, more than the limit of 3 triangles; decimate the mesh"),
-              std::string::npos) << msg;
+    EXPECT_NE(
+        msg.find("t.obj: 4 triangles would need about 0 MiB, more than the limit of 3 triangles; decimate the mesh"),
+        std::string::npos)
+        << msg;
 }
 
 // Polygons become triangle fans (matfit's own: Assimp's triangulation aborts on some malformed
 // files, fuzz/regressions/mesh/assimp-triangulate-abort).
 TEST(MeshIo, PolygonsBecomeTriangleFans) {
     const auto dir = testing::temp_dir();
-    const TriangleMesh m = load_mesh(testing::write_file(dir / "q.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0.5 1.5 0\nv 0 1 0\nf 1 2 3 4 5\n"), {});
+    const TriangleMesh m = load_mesh(
+        testing::write_file(dir / "q.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0.5 1.5 0\nv 0 1 0\nf 1 2 3 4 5\n"), {});
     ASSERT_EQ(m.triangle_count(), 3u);
     double area = 0;
     for (std::size_t t = 0; t < 3; ++t) {
-        const Vec3 &a = m.positions[m.indices[3 * t]], &b = m.positions[m.indices[3 * t + 1]], &c = m.positions[m.indices[3 * t + 2]];
+        const Vec3 &a = m.positions[m.indices[3 * t]], &b = m.positions[m.indices[3 * t + 1]],
+                   &c = m.positions[m.indices[3 * t + 2]];
         area += 0.5 * length(cross(b - a, c - a));
     }
     EXPECT_NEAR(area, 1.25, 1e-12);  // the unit square and the triangle on top
@@ -74,7 +78,8 @@ TEST(MeshIo, PlyAndStlLoad) {
         "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
     EXPECT_EQ(load_mesh(testing::write_file(dir / "t.ply", ply), {}).triangle_count(), 1u);
     const std::string stl =
-        "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+        "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 "
+        "0\nendloop\nendfacet\nendsolid t\n";
     EXPECT_EQ(load_mesh(testing::write_file(dir / "t.stl", stl), {}).triangle_count(), 1u);
 }
 

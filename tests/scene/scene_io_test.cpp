@@ -9,15 +9,16 @@ namespace matfit {
 static const std::string kCamera =
     R"("camera": {"type": "perspective", "eye": [0, 0, 5], "look_at": [0, 0, 0], "fov_y_deg": 30, "width": 8, "height": 6})";
 
-static std::string scene_text(const std::string& extra_lights = "", const std::string& shapes =
-                                  R"([{"type": "sphere", "center": [0, 0, 0], "radius": 1}])") {
+static std::string scene_text(const std::string& extra_lights = "",
+                              const std::string& shapes = R"([{"type": "sphere", "center": [0, 0, 0], "radius": 1}])") {
     return "{" + kCamera + R"(, "lights": [{"type": "point", "position": [1, 2, 3], "intensity": [1, 1, 1]})" +
            extra_lights + R"(], "shapes": )" + shapes + "}";
 }
 
 TEST(SceneIo, ParsesCameraLightsShapesAndDefaults) {
-    const Scene s = parse_scene(
-        scene_text(R"(, {"type": "directional", "direction": [0, 0, -2], "irradiance": [0.5, 0.5, 0.5]})"), "s.json", ".");
+    const Scene s =
+        parse_scene(scene_text(R"(, {"type": "directional", "direction": [0, 0, -2], "irradiance": [0.5, 0.5, 0.5]})"),
+                    "s.json", ".");
     EXPECT_EQ(s.camera.width, 8);
     EXPECT_EQ(s.camera.height, 6);
     EXPECT_EQ(s.camera.up.y, 1);  // default up
@@ -35,7 +36,8 @@ TEST(SceneIo, MeshPathsResolveAgainstTheSceneFolder) {
     testing::write_file(dir / "meshes" / "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
     const std::string path = testing::write_file(
         dir / "scene.json",
-        scene_text("", R"([{"type": "mesh", "file": "meshes/t.obj", "transform": {"scale": 2, "translate": [0, 0, 1]}}])"));
+        scene_text("",
+                   R"([{"type": "mesh", "file": "meshes/t.obj", "transform": {"scale": 2, "translate": [0, 0, 1]}}])"));
     const Scene s = load_scene(path);
     const auto& m = std::get<TriangleMesh>(s.shapes[0]);
     EXPECT_EQ(m.triangle_count(), 1u);
@@ -65,20 +67,25 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{scene_text("", R"([{"type": "cube"}])"), "s.json: shapes[0].type: unknown shape type 'cube'"},
         BadScene{scene_text("", R"([{"type": "sphere", "center": [0, 0, 0], "radius": -1}])"),
                  "s.json: shapes[0].radius: expected a value > 0"},
-        BadScene{scene_text("", R"([{"type": "mesh", "file": "nope.ply"}])"), "s.json: shapes[0].file: mesh file not found"},
+        BadScene{scene_text("", R"([{"type": "mesh", "file": "nope.ply"}])"),
+                 "s.json: shapes[0].file: mesh file not found"},
         BadScene{scene_text(R"(, {"type": "spot"})"), "s.json: lights[1].type: unknown light type 'spot'"},
         BadScene{scene_text(R"(, {"type": "point", "position": [0, 0, 0], "intensity": [-1, 0, 0]})"),
                  "s.json: lights[1].intensity: expected non-negative values"},
-        BadScene{R"({"camera": {"type": "perspective", "eye": [0, 0, 5], "look_at": [0, 0, 0], "fov_y_deg": 190, "width": 8, "height": 6}, "lights": [], "shapes": []})",
-                 "s.json: camera.fov_y_deg: expected a value in (0, 180) degrees"},
-        BadScene{R"({"camera": {"type": "perspective", "eye": [0, 0, 5], "look_at": [0, 0, 0], "fov_y_deg": 30, "width": 0, "height": 6}, "lights": [], "shapes": []})",
-                 "s.json: camera.width: expected an integer in [1, 16384]"},
-        BadScene{R"({"camera": {"type": "perspective", "eye": [0, 0, 5], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov_y_deg": 30, "width": 8, "height": 6}, "lights": [], "shapes": []})",
-                 "s.json: camera.up: must not be parallel"},
+        BadScene{
+            R"({"camera": {"type": "perspective", "eye": [0, 0, 5], "look_at": [0, 0, 0], "fov_y_deg": 190, "width": 8, "height": 6}, "lights": [], "shapes": []})",
+            "s.json: camera.fov_y_deg: expected a value in (0, 180) degrees"},
+        BadScene{
+            R"({"camera": {"type": "perspective", "eye": [0, 0, 5], "look_at": [0, 0, 0], "fov_y_deg": 30, "width": 0, "height": 6}, "lights": [], "shapes": []})",
+            "s.json: camera.width: expected an integer in [1, 16384]"},
+        BadScene{
+            R"({"camera": {"type": "perspective", "eye": [0, 0, 5], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov_y_deg": 30, "width": 8, "height": 6}, "lights": [], "shapes": []})",
+            "s.json: camera.up: must not be parallel"},
         BadScene{"{" + kCamera + R"(, "lights": [], "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]})",
                  "s.json: lights: the scene needs at least one light"},
-        BadScene{"{" + kCamera + R"(, "lights": [{"type": "point", "position": [1, 2, 3], "intensity": [1, 1, 1]}], "shapes": []})",
+        BadScene{"{" + kCamera +
+                     R"(, "lights": [{"type": "point", "position": [1, 2, 3], "intensity": [1, 1, 1]}], "shapes": []})",
                  "s.json: shapes: the scene needs at least one shape"}),
-    [](const auto& info) { return testing::case_name(info.index, info.param.expected); });
+    [](const auto& c) { return testing::case_name(c.index, c.param.expected); });
 
 }  // namespace matfit

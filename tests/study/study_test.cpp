@@ -16,7 +16,8 @@ TEST(StudySweep, ParsesValuesAndRefusesWhatTheGaWouldRefuse) {
     EXPECT_EQ(s.values, (std::vector<double>{0.1, 0.5}));
     EXPECT_EQ(study::swept(base, "population", 12.0).population, 12);
     EXPECT_EQ(testing::message_of<InputError>([&] { study::parse_sweep("mutaton=0.1", base); }),
-              "--sweep: unknown GA parameter 'mutaton' (expected replacement, crossover, mutation, mutation-range, population "
+              "--sweep: unknown GA parameter 'mutaton' (expected replacement, crossover, mutation, mutation-range, "
+              "population "
               "or generations); did you mean 'mutation'?");
     EXPECT_EQ(testing::message_of<InputError>([&] { study::parse_sweep("population=10.5", base); }),
               "--sweep: population: 10.5: expected a whole number");
@@ -51,11 +52,13 @@ TEST(StudyRecord, RoundTripsExactlyThroughJson) {
     EXPECT_EQ(back.final_error, r.final_error);
     EXPECT_EQ(back.evaluations, r.evaluations);
     EXPECT_EQ(back.seconds, r.seconds);
-    EXPECT_NE(testing::message_of<InputError>([] { study::Record::from_json(Json{{"percent_errors", Json::array()}}, "c.json"); })
-                  .find("c.json: record.mean_percent_error: missing required field"),
+    EXPECT_NE(testing::message_of<InputError>([] {
+                  study::Record::from_json(Json{{"percent_errors", Json::array()}}, "c.json");
+              }).find("c.json: record.mean_percent_error: missing required field"),
               std::string::npos);
     // A row: a zero truth's column is empty.
-    EXPECT_EQ(study::csv_row({"population", 8, 1, 12}, r), "population,8,1,12,0.333333,,7e-310,0.666667,1.42857e-10,1601,0.1\n");
+    EXPECT_EQ(study::csv_row({"population", 8, 1, 12}, r),
+              "population,8,1,12,0.333333,,7e-310,0.666667,1.42857e-10,1601,0.1\n");
 }
 
 TEST(StudyStatistics, MeanAndSampleStandardDeviationByHand) {

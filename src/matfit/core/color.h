@@ -19,8 +19,18 @@ struct Rgb {
 
     constexpr double operator[](int i) const { return i == 0 ? r : (i == 1 ? g : b); }
     constexpr double& operator[](int i) { return i == 0 ? r : (i == 1 ? g : b); }
-    constexpr Rgb& operator+=(const Rgb& o) { r += o.r; g += o.g; b += o.b; return *this; }
-    constexpr Rgb& operator*=(double s) { r *= s; g *= s; b *= s; return *this; }
+    constexpr Rgb& operator+=(const Rgb& o) {
+        r += o.r;
+        g += o.g;
+        b += o.b;
+        return *this;
+    }
+    constexpr Rgb& operator*=(double s) {
+        r *= s;
+        g *= s;
+        b *= s;
+        return *this;
+    }
     constexpr bool is_black() const { return r == 0 && g == 0 && b == 0; }
 };
 

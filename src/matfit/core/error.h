@@ -38,10 +38,14 @@ template <typename A, typename B>
 
 }  // namespace matfit
 
-#define MATFIT_CHECK(cond) \
-    do { if (!(cond)) ::matfit::detail::check_failed(#cond, __FILE__, __LINE__); } while (0)
-#define MATFIT_CHECK_OP(a, op, b) \
-    do { if (!((a)op(b))) ::matfit::detail::check_failed(#a " " #op " " #b, (a), (b), __FILE__, __LINE__); } while (0)
+#define MATFIT_CHECK(cond)                                                      \
+    do {                                                                        \
+        if (!(cond)) ::matfit::detail::check_failed(#cond, __FILE__, __LINE__); \
+    } while (0)
+#define MATFIT_CHECK_OP(a, op, b)                                                                         \
+    do {                                                                                                  \
+        if (!((a)op(b))) ::matfit::detail::check_failed(#a " " #op " " #b, (a), (b), __FILE__, __LINE__); \
+    } while (0)
 #define MATFIT_CHECK_LT(a, b) MATFIT_CHECK_OP(a, <, b)
 #define MATFIT_CHECK_LE(a, b) MATFIT_CHECK_OP(a, <=, b)
 #define MATFIT_CHECK_EQ(a, b) MATFIT_CHECK_OP(a, ==, b)

@@ -23,9 +23,9 @@ inline float zero_if(bool c, float v) {
 }
 
 // exp(x) for x in [-87, 88], relative error below 3e-7 (tested against std::exp); 0 below -87
-// (rather than a denormal: denormal arithmetic is slow) and exp(88) above 88. Cody-Waite reduction x = n ln2 + r with |r| <= ln2 / 2, then the degree-6 minimax
-// polynomial of Cephes' expf (S. Moshier, Cephes Math Library, expf.c), and 2^n through the
-// exponent bits.
+// (rather than a denormal: denormal arithmetic is slow) and exp(88) above 88. Cody-Waite reduction x = n ln2 + r with
+// |r| <= ln2 / 2, then the degree-6 minimax polynomial of Cephes' expf (S. Moshier, Cephes Math Library, expf.c), and
+// 2^n through the exponent bits.
 inline float fast_expf(float x) {
     const bool underflow = x < -87.0f;
     x = x < -87.0f ? -87.0f : (x > 88.0f ? 88.0f : x);

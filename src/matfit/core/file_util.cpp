@@ -1,8 +1,8 @@
 #include "matfit/core/file_util.h"
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "matfit/core/error.h"
 

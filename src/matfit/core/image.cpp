@@ -56,7 +56,8 @@ Image read_exr(const std::string& path) {
         file.setFrameBuffer(fb);
         file.readPixels(dw.min.y, dw.max.y);
         if (!has_rgb)
-            for (std::size_t i = 0; i < img.size(); ++i) img.pixels[3 * i + 1] = img.pixels[3 * i + 2] = img.pixels[3 * i];
+            for (std::size_t i = 0; i < img.size(); ++i)
+                img.pixels[3 * i + 1] = img.pixels[3 * i + 2] = img.pixels[3 * i];
         return img;
     } catch (const InputError&) {
         throw;
@@ -121,7 +122,8 @@ Image read_pfm(const std::string& path) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < 3; ++c) {
-                const std::size_t src = (static_cast<std::size_t>(h - 1 - y) * w + x) * channels + (channels == 3 ? c : 0);
+                const std::size_t src =
+                    (static_cast<std::size_t>(h - 1 - y) * w + x) * channels + (channels == 3 ? c : 0);
                 img.pixels[(static_cast<std::size_t>(y) * w + x) * 3 + c] = raw[src];
             }
     return img;
@@ -229,19 +231,30 @@ Image read_image(const std::string& path) {
     const ImageFormat f = image_format_from_path(path);
     if (!file_exists(path)) throw_input_error(path, "", "file not found");
     switch (f) {
-        case ImageFormat::exr: return read_exr(path);
-        case ImageFormat::pfm: return read_pfm(path);
-        case ImageFormat::hdr: return read_stb(path, true);
-        default: return read_stb(path, false);
+        case ImageFormat::exr:
+            return read_exr(path);
+        case ImageFormat::pfm:
+            return read_pfm(path);
+        case ImageFormat::hdr:
+            return read_stb(path, true);
+        default:
+            return read_stb(path, false);
     }
 }
 
 void write_image(const std::string& path, const Image& img, int png_bits) {
     switch (image_format_from_path(path)) {
-        case ImageFormat::exr: write_exr(path, img); return;
-        case ImageFormat::pfm: write_pfm(path, img); return;
-        case ImageFormat::png: write_png(path, img, png_bits); return;
-        default: throw_input_error(path, "", "can only write .exr, .pfm or .png");
+        case ImageFormat::exr:
+            write_exr(path, img);
+            return;
+        case ImageFormat::pfm:
+            write_pfm(path, img);
+            return;
+        case ImageFormat::png:
+            write_png(path, img, png_bits);
+            return;
+        default:
+            throw_input_error(path, "", "can only write .exr, .pfm or .png");
     }
 }
 

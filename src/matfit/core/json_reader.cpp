@@ -19,13 +19,18 @@ Json parse_json_text(const std::string& text, const std::string& file) {
         std::size_t line = 1, col = 1;
         const std::size_t end = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
         for (std::size_t i = 0; i < end; ++i) {
-            if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
+            if (text[i] == '\n') {
+                ++line;
+                col = 1;
+            } else {
+                ++col;
+            }
         }
         std::string what = e.what();
         const auto pos = what.find("syntax error");
         if (pos != std::string::npos) what = what.substr(pos);
-        throw_input_error(file, "", "invalid JSON at line " + std::to_string(line) + ", column " + std::to_string(col) +
-                                        ": " + what);
+        throw_input_error(
+            file, "", "invalid JSON at line " + std::to_string(line) + ", column " + std::to_string(col) + ": " + what);
     } catch (const Json::exception& e) {
         // Not a syntax error but still the file's fault: a number too large for a double (found by
         // fuzz_scene, fuzz/regressions/scene/number-overflow), invalid UTF-8 and the like.
@@ -65,7 +70,10 @@ std::string closest_match(const std::string& word, const std::vector<std::string
     std::size_t best_d = std::string::npos;
     for (const auto& c : candidates) {
         const std::size_t d = edit_distance(word, c);
-        if (d < best_d) { best_d = d; best = c; }
+        if (d < best_d) {
+            best_d = d;
+            best = c;
+        }
     }
     const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
     return best_d <= limit ? best : std::string();
@@ -115,7 +123,8 @@ double JsonObject::number(const std::string& key, double fallback) { return has(
 
 int JsonObject::integer(const std::string& key) {
     const Json& v = raw(key);
-    if (!v.is_number_integer()) fail(key, std::string("expected an integer, found ") + (v.is_number() ? v.dump() : type_name(v)));
+    if (!v.is_number_integer())
+        fail(key, std::string("expected an integer, found ") + (v.is_number() ? v.dump() : type_name(v)));
     const auto i = v.get<long long>();
     if (i < -(1LL << 31) || i > (1LL << 31) - 1) fail(key, "integer out of range");
     return static_cast<int>(i);

@@ -64,8 +64,9 @@ ThreadLimit::~ThreadLimit() = default;
 int hardware_threads() { return tbb::info::default_concurrency(); }
 
 int worker_threads() {
-    return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(hardware_threads()),
-                                                  tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+    return static_cast<int>(
+        std::min<std::size_t>(static_cast<std::size_t>(hardware_threads()),
+                              tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
 }
 
 }  // namespace matfit

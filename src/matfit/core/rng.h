@@ -22,7 +22,10 @@ public:
         k = mix64(k ^ mix64(a + 0x632be59bd9b4e019ULL));
         k = mix64(k ^ mix64(b + 0x8cb92ba72f3d8dd7ULL));
         k = mix64(k ^ mix64(c + 0xd1b54a32d192ed03ULL));
-        for (auto& s : m_state) { k = mix64(k); s = k; }
+        for (auto& s : m_state) {
+            k = mix64(k);
+            s = k;
+        }
     }
 
     std::uint64_t next_u64() {

@@ -42,8 +42,8 @@ Target load_target(const std::string& path, const Camera& camera, const std::str
         if (!std::isfinite(v) || v < 0) {
             const std::size_t p = i / 3;
             std::ostringstream os;
-            os << "pixel (" << p % t.image.width << ", " << p / t.image.width << ") channel " << "RGB"[i % 3] << " is "
-               << v << ", expected a finite value >= 0";
+            os << "pixel (" << p % t.image.width << ", " << p / t.image.width << ") channel "
+               << "RGB"[i % 3] << " is " << v << ", expected a finite value >= 0";
             throw_input_error(path, "", os.str());
         }
     }
@@ -134,9 +134,12 @@ double ImageObjective::error(const Material& m, bool parallel_pixels, double sca
     // Per-block partial sums, added in block order: the same result serial or parallel.
     // (A local vector: the blocks may run on other threads, which a thread_local would not reach.)
     std::vector<double> partial((m_target.size() + ShadingCache::kBlock - 1) / ShadingCache::kBlock, 0.0);
-    m_cache.shade_blocks(m, [&](std::size_t begin, std::span<const Rgb> block) {
-        partial[begin / ShadingCache::kBlock] = block_error(begin, block, scale);
-    }, parallel_pixels);
+    m_cache.shade_blocks(
+        m,
+        [&](std::size_t begin, std::span<const Rgb> block) {
+            partial[begin / ShadingCache::kBlock] = block_error(begin, block, scale);
+        },
+        parallel_pixels);
     double sum = 0;
     for (double p : partial) sum += p;
     return sum / static_cast<double>(m_target.size());
@@ -148,15 +151,18 @@ std::vector<double> ImageObjective::residuals(std::span<const double> free) cons
     std::vector<double> out(3 * m_target.size());
     const std::vector<double> full = m_space.expand(free);
     const double scale = m_space.exposure(full);
-    m_cache.shade_blocks(m_space.to_material(full), [&](std::size_t begin, std::span<const Rgb> block) {
-        for (std::size_t k = 0; k < block.size(); ++k) {
-            const YCbCr c = to_ycbcr(encode_for_comparison(block[k] * scale, m_ldr)), &t = m_target[begin + k];
-            double* r = &out[3 * (begin + k)];
-            r[0] = c.y - t.y;
-            r[1] = c.cb - t.cb;
-            r[2] = c.cr - t.cr;
-        }
-    }, true);
+    m_cache.shade_blocks(
+        m_space.to_material(full),
+        [&](std::size_t begin, std::span<const Rgb> block) {
+            for (std::size_t k = 0; k < block.size(); ++k) {
+                const YCbCr c = to_ycbcr(encode_for_comparison(block[k] * scale, m_ldr)), &t = m_target[begin + k];
+                double* r = &out[3 * (begin + k)];
+                r[0] = c.y - t.y;
+                r[1] = c.cb - t.cb;
+                r[2] = c.cr - t.cr;
+            }
+        },
+        true);
     return out;
 }
 
@@ -177,9 +183,12 @@ void ImageObjective::evaluate(std::span<const std::vector<double>> xs, std::span
         }
         const std::size_t blocks = (m_target.size() + ShadingCache::kBlock - 1) / ShadingCache::kBlock;
         std::vector<double> partial(xs.size() * blocks, 0.0);
-        m_cache.shade_blocks_many(ms, [&](std::size_t i, std::size_t begin, std::span<const Rgb> block) {
-            partial[i * blocks + begin / ShadingCache::kBlock] = block_error(begin, block, scales[i]);
-        }, true);
+        m_cache.shade_blocks_many(
+            ms,
+            [&](std::size_t i, std::size_t begin, std::span<const Rgb> block) {
+                partial[i * blocks + begin / ShadingCache::kBlock] = block_error(begin, block, scales[i]);
+            },
+            true);
         for (std::size_t i = 0; i < xs.size(); ++i) {
             double sum = 0;
             for (std::size_t b = 0; b < blocks; ++b) sum += partial[i * blocks + b];

@@ -18,9 +18,9 @@ namespace matfit {
 
 struct Target {
     std::string file;
-    Image image;          // PNG/JPEG: the stored values in [0, 1]; EXR/PFM/HDR: linear radiance
-    bool ldr = true;      // integer images: candidates are clamped to [0, 1] after exposure, as a sensor clips
-    bool raw = false;     // an integer image holding linear values (raw camera data), not sRGB-encoded
+    Image image;       // PNG/JPEG: the stored values in [0, 1]; EXR/PFM/HDR: linear radiance
+    bool ldr = true;   // integer images: candidates are clamped to [0, 1] after exposure, as a sensor clips
+    bool raw = false;  // an integer image holding linear values (raw camera data), not sRGB-encoded
     bool encoded() const { return ldr && !raw; }  // the stored values are display-encoded
     // Integer images: pixels with a channel at or above kClipLevel of full scale (clipped by the
     // sensor or the encoding); the objective leaves them out unless asked not to.

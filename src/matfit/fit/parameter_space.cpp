@@ -13,11 +13,13 @@ namespace matfit {
 ParameterSpace ParameterSpace::for_material(const Material& prototype) {
     ParameterSpace s;
     s.m_prototype = prototype;
-    std::visit([&](const auto& m) {
-        using Traits = ModelTraits<std::decay_t<decltype(m)>>;
-        s.m_model = Traits::name;
-        s.m_params = Traits::parameters();
-    }, prototype);
+    std::visit(
+        [&](const auto& m) {
+            using Traits = ModelTraits<std::decay_t<decltype(m)>>;
+            s.m_model = Traits::name;
+            s.m_params = Traits::parameters();
+        },
+        prototype);
     s.m_material_size = s.m_params.size();
     s.m_fixed.assign(s.m_params.size(), std::nullopt);
     s.m_unused.assign(s.m_params.size(), false);
@@ -37,9 +39,8 @@ void ParameterSpace::update_unused() {
     std::vector<std::optional<double>> by_user(m_material_size);
     for (std::size_t i = 0; i < m_material_size; ++i)
         if (!m_unused[i]) by_user[i] = m_fixed[i];
-    const std::vector<bool> unused = std::visit([&](const auto& m) {
-        return ModelTraits<std::decay_t<decltype(m)>>::unused(m, by_user);
-    }, m_prototype);
+    const std::vector<bool> unused = std::visit(
+        [&](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::unused(m, by_user); }, m_prototype);
     MATFIT_CHECK_EQ(unused.size(), m_material_size);
     for (std::size_t i = 0; i < m_material_size; ++i) {
         if (unused[i] && !m_unused[i]) m_fixed[i] = m_params[i].paper_initial;
@@ -49,9 +50,12 @@ void ParameterSpace::update_unused() {
 }
 
 void ParameterSpace::configure(RenderOptions& options) const {
-    std::visit([&](const auto& m) {
-        ModelTraits<std::decay_t<decltype(m)>>::fit_cache_options(options, [&](const std::string& n) { return range(n); });
-    }, m_prototype);
+    std::visit(
+        [&](const auto& m) {
+            ModelTraits<std::decay_t<decltype(m)>>::fit_cache_options(options,
+                                                                      [&](const std::string& n) { return range(n); });
+        },
+        m_prototype);
 }
 
 void ParameterSpace::fix_all(const Material& m) {
@@ -105,9 +109,9 @@ void ParameterSpace::fix(const std::string& name, double value) {
             throw InputError(os.str());
         }
         if (m_unused[i]) {
-            const std::string why = std::visit([&](const auto& m) {
-                return ModelTraits<std::decay_t<decltype(m)>>::unused_reason(m, p.name);
-            }, m_prototype);
+            const std::string why = std::visit(
+                [&](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::unused_reason(m, p.name); },
+                m_prototype);
             throw InputError("--fix: " + why);
         }
         m_fixed[i] = value;
@@ -170,15 +174,18 @@ std::vector<double> ParameterSpace::expand(std::span<const double> free) const {
 
 Material ParameterSpace::to_material(std::span<const double> x) const {
     MATFIT_CHECK_EQ(x.size(), m_params.size());  // (an exposure, if any, comes last and is not the material's)
-    return std::visit([&](const auto& proto) -> Material {
-        return ModelTraits<std::decay_t<decltype(proto)>>::from_vector(proto, x.first(m_material_size));
-    }, m_prototype);
+    return std::visit(
+        [&](const auto& proto) -> Material {
+            return ModelTraits<std::decay_t<decltype(proto)>>::from_vector(proto, x.first(m_material_size));
+        },
+        m_prototype);
 }
 
 std::vector<double> ParameterSpace::from_material(const Material& mat) const {
     if (mat.index() != m_prototype.index())
         throw InputError(std::string("material is of model '") + model_name(mat) + "', expected '" + m_model + "'");
-    std::vector<double> x = std::visit([](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::to_vector(m); }, mat);
+    std::vector<double> x =
+        std::visit([](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::to_vector(m); }, mat);
     if (m_exposure) x.push_back(1.0);
     return x;
 }

@@ -4,9 +4,9 @@
 #pragma once
 
 #include <optional>
-#include <utility>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "matfit/optim/objective.h"
@@ -81,7 +81,7 @@ private:
     std::vector<ParameterInfo> m_params;
     std::vector<std::optional<double>> m_fixed;
     std::vector<bool> m_unused;
-    std::size_t m_material_size = 0;        // the model's parameters, before any exposure
+    std::size_t m_material_size = 0;  // the model's parameters, before any exposure
     std::optional<std::size_t> m_exposure;
 };
 

@@ -43,7 +43,8 @@ UncertaintyReport estimate_uncertainty(const ImageObjective& objective, const Pa
     for (std::size_t p = 0; p < pixels; ++p) {
         Eigen::Matrix<double, 3, Eigen::Dynamic> jp(3, static_cast<Eigen::Index>(n));
         for (std::size_t j = 0; j < n; ++j)
-            for (int c = 0; c < 3; ++c) jp(c, static_cast<Eigen::Index>(j)) = jac[j][3 * p + static_cast<std::size_t>(c)];
+            for (int c = 0; c < 3; ++c)
+                jp(c, static_cast<Eigen::Index>(j)) = jac[j][3 * p + static_cast<std::size_t>(c)];
         a.noalias() += jp.transpose() * jp;
         mm.noalias() += jp.transpose() * s * jp;
         const Eigen::Vector3d rp(r0[3 * p], r0[3 * p + 1], r0[3 * p + 2]);

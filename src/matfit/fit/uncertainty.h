@@ -23,17 +23,17 @@ namespace matfit {
 
 struct ParameterUncertainty {
     std::string name;
-    double value = 0;                 // physical units
-    std::optional<double> sigma;      // one standard deviation, physical units (none: unconstrained)
-    std::optional<double> relative;   // sigma / |value| (log-scale parameters: sigma of ln value)
-    bool constrained = true;          // relative <= 0.1 (log-scale) or sigma <= 5% of the box width
-    std::string correlated_with;      // the free parameter most correlated with this one, if |rho| > 0.9
+    double value = 0;                // physical units
+    std::optional<double> sigma;     // one standard deviation, physical units (none: unconstrained)
+    std::optional<double> relative;  // sigma / |value| (log-scale parameters: sigma of ln value)
+    bool constrained = true;         // relative <= 0.1 (log-scale) or sigma <= 5% of the box width
+    std::string correlated_with;     // the free parameter most correlated with this one, if |rho| > 0.9
     double correlation = 0;
 };
 
 struct UncertaintyReport {
-    double pixel_sigma = 0;        // the noise standard deviation used (display units, per channel)
-    double residual_sigma = 0;     // what the residuals alone give
+    double pixel_sigma = 0;     // the noise standard deviation used (display units, per channel)
+    double residual_sigma = 0;  // what the residuals alone give
     std::size_t evaluations = 0;
     std::vector<ParameterUncertainty> parameters;  // the free ones, in the space's order
 };

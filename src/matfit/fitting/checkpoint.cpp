@@ -56,9 +56,12 @@ void write_checkpoint(const std::string& outdir, const Checkpoint& c) {
         s["errors"] = hex_list(g.errors);
         s["history"] = Json::array();
         for (const auto& h : g.history)
-            s["history"].push_back({{"generation", h.generation}, {"evaluations", h.evaluations},
-                                    {"best_error", hex(h.best_error)}, {"mean_error", hex(h.mean_error)},
-                                    {"best", hex_list(h.best)}, {"seconds", hex(h.seconds)}});
+            s["history"].push_back({{"generation", h.generation},
+                                    {"evaluations", h.evaluations},
+                                    {"best_error", hex(h.best_error)},
+                                    {"mean_error", hex(h.mean_error)},
+                                    {"best", hex_list(h.best)},
+                                    {"seconds", hex(h.seconds)}});
     }
     Json& t = j["trace"];
     t["evaluations"] = c.trace_evaluations;

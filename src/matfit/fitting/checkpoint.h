@@ -18,13 +18,13 @@ inline constexpr int kCheckpointVersion = 1;
 inline constexpr const char* kCheckpointFile = "checkpoint.json";
 
 struct Checkpoint {
-    std::vector<std::string> args;          // the settings the fit was started with (the CLI: its arguments)
-    std::string cwd;                        // the folder they were given in (relative paths)
-    std::optional<optim::GaState> ga;       // absent before the first generation, or for other methods
+    std::vector<std::string> args;                     // the settings the fit was started with (the CLI: its arguments)
+    std::string cwd;                                   // the folder they were given in (relative paths)
+    std::optional<optim::GaState> ga;                  // absent before the first generation, or for other methods
     std::vector<optim::TracedObjective::Entry> trace;  // improvements so far
     std::size_t trace_evaluations = 0;
     double trace_seconds = 0;
-    bool finished = false;                  // the fit completed and wrote its results
+    bool finished = false;  // the fit completed and wrote its results
 };
 
 void write_checkpoint(const std::string& outdir, const Checkpoint& c);

@@ -60,8 +60,8 @@ void prepare_output_dir(const FitOptions& o) {
     if (!o.resume && !o.overwrite) {
         for (const char* f : {"result.json", kCheckpointFile})
             if (std::filesystem::exists(out / f))
-                throw InputError(o.output_dir + ": holds a fit already (" + f + "); matfit fit --resume " + o.output_dir +
-                                 " continues it, --force starts over");
+                throw InputError(o.output_dir + ": holds a fit already (" + f + "); matfit fit --resume " +
+                                 o.output_dir + " continues it, --force starts over");
     }
     std::filesystem::create_directories(out);
 }
@@ -99,19 +99,20 @@ std::unique_ptr<ShadingCache> refine(const Run& run, const RayScene& rays, std::
                                      std::unique_ptr<ImageObjective>& fine_objective) {
     if (!run.plan.local) return nullptr;
     const Material found = run.space.to_material(run.space.expand(result.best));
-    const std::optional<double> want_mm = std::visit([&](const auto& m) {
-        return ModelTraits<std::decay_t<decltype(m)>>::refined_spacing_mm(m, run.render);
-    }, found);
+    const std::optional<double> want_mm = std::visit(
+        [&](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::refined_spacing_mm(m, run.render); },
+        found);
     if (!want_mm) return nullptr;
     const std::size_t n = result.best.size(), max_evals = run.plan.max_evaluations;
     const std::size_t left =
         max_evals > 0 ? (max_evals > result.evaluations ? max_evals - result.evaluations : 0) : kLocalBudget;
     if (left < 2 * n + 2) {
         char buf[256];
-        std::snprintf(buf, sizeof buf,
-                      "the fitted medium wants a point spacing of %.3g mm but the fit used %.3g mm and no evaluations are "
-                      "left to refine it (raise --max-evaluations or lower --max-spacing)",
-                      *want_mm, run.render.dipole.max_spacing_mm);
+        std::snprintf(
+            buf, sizeof buf,
+            "the fitted medium wants a point spacing of %.3g mm but the fit used %.3g mm and no evaluations are "
+            "left to refine it (raise --max-evaluations or lower --max-spacing)",
+            *want_mm, run.render.dipole.max_spacing_mm);
         run.say(Progress::Event::warning, buf, summary);
         return nullptr;
     }
@@ -138,7 +139,8 @@ std::unique_ptr<ShadingCache> refine(const Run& run, const RayScene& rays, std::
                                     .stop_reason = lr.stop_reason};
     if (run.progress) {
         char buf[256];
-        std::snprintf(buf, sizeof buf, "refined: point spacing %.3g mm (%.2fs set-up), bobyqa %zu evaluations, error %.6e -> %.6e",
+        std::snprintf(buf, sizeof buf,
+                      "refined: point spacing %.3g mm (%.2fs set-up), bobyqa %zu evaluations, error %.6e -> %.6e",
                       *want_mm, fine_setup_s, lr.evaluations, lr.start_error, lr.best_error);
         run.progress(Progress{.event = Progress::Event::stage, .stage = "refinement", .summary = buf});
     }
@@ -149,12 +151,18 @@ std::unique_ptr<ShadingCache> refine(const Run& run, const RayScene& rays, std::
 
 const char* termination_name(Termination t) {
     switch (t) {
-        case Termination::generations: return "generations";
-        case Termination::target_error: return "target_error";
-        case Termination::time_limit: return "time_limit";
-        case Termination::evaluations: return "evaluations";
-        case Termination::skipped: return "skipped";
-        case Termination::interrupted: return "interrupted";
+        case Termination::generations:
+            return "generations";
+        case Termination::target_error:
+            return "target_error";
+        case Termination::time_limit:
+            return "time_limit";
+        case Termination::evaluations:
+            return "evaluations";
+        case Termination::skipped:
+            return "skipped";
+        case Termination::interrupted:
+            return "interrupted";
     }
     return "?";
 }
@@ -170,9 +178,12 @@ std::string FitOptions::validate() const {
     std::ostringstream os;
     if (!(pixel_noise < 0 || (pixel_noise <= 1 && std::isfinite(pixel_noise))))
         os << "pixel-noise: " << pixel_noise << ": expected a standard deviation in [0, 1] (display units)";
-    else if (progress_every < 0) os << "progress-every: " << progress_every << ": expected >= 0 (0 = never)";
-    else if (threads < 0) os << "threads: " << threads << ": expected >= 0 (0 = all cores)";
-    else if (resume && output_dir.empty()) os << "resume: expected an output folder to resume";
+    else if (progress_every < 0)
+        os << "progress-every: " << progress_every << ": expected >= 0 (0 = never)";
+    else if (threads < 0)
+        os << "threads: " << threads << ": expected >= 0 (0 = all cores)";
+    else if (resume && output_dir.empty())
+        os << "resume: expected an output folder to resume";
     return os.str();
 }
 
@@ -181,7 +192,8 @@ void check_options(const FitOptions& opt) {
     plan_search(opt.optimizer, space_for(opt), opt.max_evaluations);
 }
 
-FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallback& progress, const std::atomic<bool>* stop) {
+FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallback& progress,
+               const std::atomic<bool>* stop) {
     const ThreadLimit limit(opt.threads);
     // Every option before any work.
     if (const std::string err = opt.validate(); !err.empty()) throw InputError("--" + err);
@@ -207,7 +219,8 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
         prepare_output_dir(opt);
         checkpoint.args = opt.settings;
         checkpoint.cwd = std::filesystem::current_path().string();
-        if (!resumed) write_checkpoint(opt.output_dir, checkpoint);  // resumable from the start (methods without generations)
+        if (!resumed)
+            write_checkpoint(opt.output_dir, checkpoint);  // resumable from the start (methods without generations)
     }
 
     // The objective's pixels: visible, inside the mask, and (unless asked) not clipped by the
@@ -218,7 +231,8 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     const RayScene rays(scene);
     const std::vector<std::uint32_t> visible = visible_pixels(scene, rays);
     const std::vector<std::uint32_t> pixels = objective_pixels(
-        visible, in.mask, opt.keep_clipped ? std::span<const std::uint8_t>{} : std::span<const std::uint8_t>(in.target.clipped));
+        visible, in.mask,
+        opt.keep_clipped ? std::span<const std::uint8_t>{} : std::span<const std::uint8_t>(in.target.clipped));
     for (std::uint32_t p : visible)
         summary.clipped_pixels += !in.target.clipped.empty() && in.target.clipped[p] && (in.mask.empty() || in.mask[p]);
     if (pixels.empty())
@@ -244,7 +258,8 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     SearchHooks hooks;
     hooks.progress = [&](const Progress& p) {
         const bool go = !progress || progress(p);
-        if (write && p.event == Progress::Event::generation && opt.progress_every > 0 && p.generation % opt.progress_every == 0)
+        if (write && p.event == Progress::Event::generation && opt.progress_every > 0 &&
+            p.generation % opt.progress_every == 0)
             write_image((out / progress_name(p.generation)).string(), image_of(cache, space, space.expand(p.ga->best)));
         return go;
     };
@@ -279,8 +294,8 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     const ImageObjective& final_objective = fine_objective ? *fine_objective : objective;
 
     // How sure: the linearised covariance at the optimum (fit/uncertainty.h).
-    summary.uncertainty =
-        estimate_uncertainty(final_objective, space, result.best, opt.pixel_noise < 0 ? kEightBitNoise : opt.pixel_noise);
+    summary.uncertainty = estimate_uncertainty(final_objective, space, result.best,
+                                               opt.pixel_noise < 0 ? kEightBitNoise : opt.pixel_noise);
 
     summary.space = space;
     summary.best = space.expand(result.best);

@@ -29,30 +29,32 @@ namespace matfit::fitting {
 // Every field defaulted: FitOptions{} is the paper's GA settings with the default ("auto") search.
 struct FitOptions {
     // What is fitted.
-    Material model = PhongMaterial{};   // the model, and its settings that are not parameters (the dipole's components)
-    std::vector<std::string> fixes;     // "NAME=VALUE": parameters held at a value ("kd=0.5" holds kd_r, kd_g, kd_b)
-    bool fit_exposure = false;          // also search a global radiance scale, parameter "exposure" in [0.05, 20]
+    Material model = PhongMaterial{};  // the model, and its settings that are not parameters (the dipole's components)
+    std::vector<std::string> fixes;    // "NAME=VALUE": parameters held at a value ("kd=0.5" holds kd_r, kd_g, kd_b)
+    bool fit_exposure = false;         // also search a global radiance scale, parameter "exposure" in [0.05, 20]
 
     // How it is searched.
-    std::string optimizer = "auto";     // auto, ga, cmaes, de, varpro, bobyqa, nelder-mead, or GLOBAL+LOCAL (plan.h)
-    std::size_t max_evaluations = 0;    // all stages together; 0: "auto" 2,000, else each stage's default
-    Init init = Init::paper;            // the GA's (and a lone local method's) start
-    optim::GaOptions ga;                // the paper's GA settings (population 40, 50 generations, 0.8, 0.8, 0.8, 30%), seed
+    std::string optimizer = "auto";   // auto, ga, cmaes, de, varpro, bobyqa, nelder-mead, or GLOBAL+LOCAL (plan.h)
+    std::size_t max_evaluations = 0;  // all stages together; 0: "auto" 2,000, else each stage's default
+    Init init = Init::paper;          // the GA's (and a lone local method's) start
+    optim::GaOptions ga;  // the paper's GA settings (population 40, 50 generations, 0.8, 0.8, 0.8, 30%), seed
 
     // The objective.
-    bool keep_clipped = false;          // keep the target's clipped pixels (>= 99% of full scale) in the error
-    RenderOptions render;               // samples per pixel; the translucent model's accuracy and memory limit
-    int threads = 0;                    // worker threads (0: all cores); results never depend on it
+    bool keep_clipped = false;  // keep the target's clipped pixels (>= 99% of full scale) in the error
+    RenderOptions render;       // samples per pixel; the translucent model's accuracy and memory limit
+    int threads = 0;            // worker threads (0: all cores); results never depend on it
 
     // The uncertainty.
-    double pixel_noise = -1;            // the smallest pixel noise to assume, per display channel in [0, 1]; < 0: 8-bit quantisation
+    double pixel_noise =
+        -1;  // the smallest pixel noise to assume, per display channel in [0, 1]; < 0: 8-bit quantisation
 
     // The output folder (all optional).
-    std::string output_dir;             // empty: nothing is written
-    int progress_every = 10;            // with output_dir: gen_NNN.png every this many GA generations (0: never)
-    bool resume = false;                // continue the fit output_dir's checkpoint.json describes
-    bool overwrite = false;             // replace an output_dir that holds a fit (else refused)
-    std::vector<std::string> settings;  // kept in the checkpoint as given: what the caller needs to resume (the CLI: its arguments)
+    std::string output_dir;   // empty: nothing is written
+    int progress_every = 10;  // with output_dir: gen_NNN.png every this many GA generations (0: never)
+    bool resume = false;      // continue the fit output_dir's checkpoint.json describes
+    bool overwrite = false;   // replace an output_dir that holds a fit (else refused)
+    std::vector<std::string>
+        settings;  // kept in the checkpoint as given: what the caller needs to resume (the CLI: its arguments)
 
     // "" when valid, else "name: value: what is expected", the name as the CLI spells the flag
     // ("spp", "pixel-noise", "population", ...).
@@ -81,25 +83,25 @@ struct Refinement {
 
 struct FitSummary {
     ParameterSpace space = ParameterSpace::phong();  // the model's parameters, fixed and unused ones marked
-    std::vector<double> best;           // every parameter, physical units
-    Material material;                  // the fitted material (what material.json holds)
-    double final_error = 0;             // the objective at `best` (on the refined tables if refined)
-    std::size_t evaluations = 0;        // all stages
-    int generations = 0;                // GA generations after the initial one
+    std::vector<double> best;                        // every parameter, physical units
+    Material material;                               // the fitted material (what material.json holds)
+    double final_error = 0;                          // the objective at `best` (on the refined tables if refined)
+    std::size_t evaluations = 0;                     // all stages
+    int generations = 0;                             // GA generations after the initial one
     Termination termination = Termination::generations;
     double seconds = 0, setup_seconds = 0;
     std::size_t pixels = 0, clipped_pixels = 0;  // in the objective; of the object's, clipped by the target
-    std::size_t cache_bytes = 0;        // the larger of the fit's precomputed tables (translucent)
+    std::size_t cache_bytes = 0;                 // the larger of the fit's precomputed tables (translucent)
     double peak_rss_mib = 0;
     SearchPlan plan;
-    int evolution_runs = 0;             // CMA-ES / DE runs (restarts + 1)
+    int evolution_runs = 0;  // CMA-ES / DE runs (restarts + 1)
     std::optional<optim::LocalResult> polish;
     std::optional<Refinement> refinement;
     UncertaintyReport uncertainty;
     std::vector<optim::GaGeneration> history;          // the GA's generations (best: free vector)
     std::vector<optim::TracedObjective::Entry> trace;  // every improvement (x: free vector)
-    std::vector<double> truth;          // with a truth: every parameter
-    std::vector<std::string> warnings;  // also reported as they happen (Progress::Event::warning)
+    std::vector<double> truth;                         // with a truth: every parameter
+    std::vector<std::string> warnings;                 // also reported as they happen (Progress::Event::warning)
 
     // What the run was given, for result.json.
     FitOptions options;
@@ -120,10 +122,10 @@ struct FitSummary {
 struct FitInputs {
     const Scene& scene;
     const Target& target;
-    std::string scene_file;              // for messages and result.json
-    std::vector<std::uint8_t> mask;      // empty, or the camera's size: nonzero pixels are in the objective
+    std::string scene_file;          // for messages and result.json
+    std::vector<std::uint8_t> mask;  // empty, or the camera's size: nonzero pixels are in the objective
     std::string mask_file;
-    std::optional<Material> truth;       // then percent errors per parameter
+    std::optional<Material> truth;  // then percent errors per parameter
 };
 
 // Runs the fit. Throws InputError for invalid options or inputs (before any rendering where it

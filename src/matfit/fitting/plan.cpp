@@ -6,8 +6,9 @@ namespace matfit::fitting {
 namespace {
 
 std::string default_optimizer(const ParameterSpace& space) {
-    return std::visit([](const auto& m) -> std::string { return ModelTraits<std::decay_t<decltype(m)>>::default_optimizer; },
-                      space.prototype());
+    return std::visit(
+        [](const auto& m) -> std::string { return ModelTraits<std::decay_t<decltype(m)>>::default_optimizer; },
+        space.prototype());
 }
 
 // Variable projection (fit/phong_linear.h) solves Phong's kd and ks for each b: it needs exactly them free.
@@ -39,16 +40,19 @@ SearchPlan plan_search(const std::string& requested, const ParameterSpace& space
                   : first == "de"     ? Global::de
                   : first == "varpro" ? Global::varpro
                                       : Global::none;
-    if (first_local) plan.local = optim::local_method_from_name(first);
-    else if (!second.empty()) plan.local = optim::local_method_from_name(second);
+    if (first_local)
+        plan.local = optim::local_method_from_name(first);
+    else if (!second.empty())
+        plan.local = optim::local_method_from_name(second);
     plan.name = optimizer;
     plan.max_evaluations = max_evaluations > 0 ? max_evaluations : automatic ? kAutoBudget : 0;
     plan.automatic = automatic;
 
     if (plan.global == Global::varpro && !varpro_can_search(space)) {
         if (!automatic)
-            throw InputError("--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with "
-                             "kd, ks and b_deg all free and nothing else (not with --fit-exposure)");
+            throw InputError(
+                "--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with "
+                "kd, ks and b_deg all free and nothing else (not with --fit-exposure)");
         plan.global = Global::ga;  // a Phong parameter fixed (a Lambertian fit: ks = 0) or --fit-exposure
         plan.name = "ga+bobyqa";
     }

@@ -16,20 +16,20 @@ namespace matfit::fitting {
 enum class Global { ga, cmaes, de, varpro, none };
 
 // The budgets, named (docs/optimizers.md).
-inline constexpr std::size_t kAutoBudget = 2000;        // "auto" without --max-evaluations: the paper's 2,000
-inline constexpr std::size_t kGlobalBudget = 2000;      // CMA-ES, DE, varpro without a budget
-inline constexpr std::size_t kLocalBudget = 1000;       // a local stage without a budget
+inline constexpr std::size_t kAutoBudget = 2000;    // "auto" without --max-evaluations: the paper's 2,000
+inline constexpr std::size_t kGlobalBudget = 2000;  // CMA-ES, DE, varpro without a budget
+inline constexpr std::size_t kLocalBudget = 1000;   // a local stage without a budget
 // Variable projection evaluates 3 to 40 highlight angles, each costing four basis shadings and
 // one objective evaluation: counted as 5 evaluations; with a local stage it gets a quarter.
 inline constexpr std::size_t kVarproMinValues = 3, kVarproMaxValues = 40, kVarproGrid = 16;
 inline constexpr std::size_t kVarproCostPerValue = 5;
 
 struct SearchPlan {
-    std::string name;                        // what runs ("auto" resolved)
+    std::string name;  // what runs ("auto" resolved)
     Global global = Global::ga;
     std::optional<optim::LocalMethod> local;
-    std::size_t max_evaluations = 0;         // all stages together; 0: each stage's default
-    bool automatic = false;                  // chosen by "auto": may fall back (check_search)
+    std::size_t max_evaluations = 0;  // all stages together; 0: each stage's default
+    bool automatic = false;           // chosen by "auto": may fall back (check_search)
 
     // The global stage's share of `budget` evaluations: two thirds of it before a local stage
     // (integer division), all of it without one.

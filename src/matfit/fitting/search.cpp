@@ -1,8 +1,8 @@
 #include "matfit/fitting/search.h"
 
 #include <chrono>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <mutex>
 
 #include "matfit/core/error.h"
@@ -83,7 +83,8 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
     const std::atomic<bool>& stop = hooks.stop ? *hooks.stop : never;
     ReportingObjective reporting(traced, stop, hooks.progress);
     auto stage_done = [&](const std::string& stage, std::string summary) {
-        if (hooks.progress) hooks.progress(Progress{.event = Progress::Event::stage, .stage = stage, .summary = std::move(summary)});
+        if (hooks.progress)
+            hooks.progress(Progress{.event = Progress::Event::stage, .stage = stage, .summary = std::move(summary)});
     };
     // An interrupted method other than the GA: the best point the trace saw stands.
     auto interrupted = [&] {
@@ -106,14 +107,14 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
             // The GA ends its generation, then stops.
             auto on_generation = [&](const optim::GaGeneration& g) {
                 const bool go = !hooks.progress || hooks.progress(Progress{.event = Progress::Event::generation,
-                                                                            .stage = "ga",
-                                                                            .generation = g.generation,
-                                                                            .generations = ga.generations,
-                                                                            .evaluations = g.evaluations,
-                                                                            .best_error = g.best_error,
-                                                                            .mean_error = g.mean_error,
-                                                                            .seconds = g.seconds,
-                                                                            .ga = &g});
+                                                                           .stage = "ga",
+                                                                           .generation = g.generation,
+                                                                           .generations = ga.generations,
+                                                                           .evaluations = g.evaluations,
+                                                                           .best_error = g.best_error,
+                                                                           .mean_error = g.mean_error,
+                                                                           .seconds = g.seconds,
+                                                                           .ga = &g});
                 return go && !stop.load();
             };
             result = run_ga(traced, bounds, initial, ga, on_generation, hooks.checkpoint, hooks.resume);
@@ -132,8 +133,8 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
             const char* name = optim::evolution_method_name(eo.method);
             reporting.begin_stage(name);
             const optim::EvolutionResult er = run_evolution(reporting, bounds, initial, eo);
-            stage_done(name, printf_string("%s: %zu evaluations in %d run(s), error %.6e, %.2fs", name, er.evaluations, er.runs,
-                                           er.best_error, er.seconds));
+            stage_done(name, printf_string("%s: %zu evaluations in %d run(s), error %.6e, %.2fs", name, er.evaluations,
+                                           er.runs, er.best_error, er.seconds));
             result.best = er.best;
             result.best_error = er.best_error;
             result.evaluations = er.evaluations;
@@ -154,8 +155,9 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
             };
             const auto [b_lo, b_hi] = space.range("b_deg");
             reporting.begin_stage("varpro");
-            const optim::ScalarResult sr = optim::minimize_scalar([&](double b) { return reporting(at_b(b)); }, b_lo, b_hi,
-                                                                  true, std::min<std::size_t>(kVarproGrid, b_evals), b_evals);
+            const optim::ScalarResult sr =
+                optim::minimize_scalar([&](double b) { return reporting(at_b(b)); }, b_lo, b_hi, true,
+                                       std::min<std::size_t>(kVarproGrid, b_evals), b_evals);
             result.best = at_b(sr.x);
             result.best_error = reporting(result.best);
             result.evaluations = kVarproCostPerValue * (sr.evaluations + 1);
@@ -168,7 +170,8 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
             result.best = initial;
             if (result.best.empty()) {
                 Rng rng(ga_options.seed, 0, 0, 0x1417);
-                for (std::size_t j = 0; j < bounds.dimension(); ++j) result.best.push_back(rng.uniform(bounds.lower[j], bounds.upper[j]));
+                for (std::size_t j = 0; j < bounds.dimension(); ++j)
+                    result.best.push_back(rng.uniform(bounds.lower[j], bounds.upper[j]));
             }
             result.stop_reason = "skipped";
         }
@@ -176,17 +179,18 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
             optim::LocalOptions lo;
             lo.method = *plan.local;
             const std::size_t used = result.evaluations;
-            lo.max_evaluations =
-                plan.max_evaluations > 0 ? (plan.max_evaluations > used ? plan.max_evaluations - used : 0) : kLocalBudget;
+            lo.max_evaluations = plan.max_evaluations > 0
+                                     ? (plan.max_evaluations > used ? plan.max_evaluations - used : 0)
+                                     : kLocalBudget;
             if (lo.max_evaluations > 0) {
                 objective.set_parallel_pixels(true);  // one candidate at a time: every core on its pixels
                 const char* name = optim::local_method_name(*plan.local);
                 reporting.begin_stage(name);
                 out.polish = refine_local(reporting, bounds, result.best, lo);
                 const optim::LocalResult& polish = *out.polish;
-                stage_done(name, printf_string("%s: %zu evaluations, error %.6e -> %.6e (%s), %.2fs", name, polish.evaluations,
-                                               polish.start_error, polish.best_error, polish.stop_reason.c_str(),
-                                               polish.seconds));
+                stage_done(name, printf_string("%s: %zu evaluations, error %.6e -> %.6e (%s), %.2fs", name,
+                                               polish.evaluations, polish.start_error, polish.best_error,
+                                               polish.stop_reason.c_str(), polish.seconds));
                 if (polish.best_error <= result.best_error || plan.global == Global::none) {
                     result.best = polish.best;
                     result.best_error = polish.best_error;

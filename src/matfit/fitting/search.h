@@ -27,12 +27,12 @@ struct Progress {
         warning,     // something the user should know: `summary`
     };
     Event event = Event::generation;
-    std::string stage;                     // "ga", "cmaes", "de", "varpro", "bobyqa", "nelder-mead", "refinement"
-    int generation = 0, generations = 0;   // GA: this generation and how many the run has
-    std::size_t evaluations = 0;           // of the objective, in this stage
-    double best_error = 0, mean_error = 0; // best so far; mean of the generation (GA)
-    double seconds = 0;                    // since the stage began
-    std::string summary;                   // stage: "bobyqa: 120 evaluations, error 1e-5 -> 9e-6 (converged), 0.41s"
+    std::string stage;                        // "ga", "cmaes", "de", "varpro", "bobyqa", "nelder-mead", "refinement"
+    int generation = 0, generations = 0;      // GA: this generation and how many the run has
+    std::size_t evaluations = 0;              // of the objective, in this stage
+    double best_error = 0, mean_error = 0;    // best so far; mean of the generation (GA)
+    double seconds = 0;                       // since the stage began
+    std::string summary;                      // stage: "bobyqa: 120 evaluations, error 1e-5 -> 9e-6 (converged), 0.41s"
     const optim::GaGeneration* ga = nullptr;  // generation: the GA's record (best chromosome included)
 };
 // Called from the thread that runs the search (evaluation events: from any worker, one at a time).

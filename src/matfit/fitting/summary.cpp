@@ -32,8 +32,10 @@ Json FitSummary::to_json() const {
     res["unused"] = Json::array();
     for (std::size_t i = 0; i < params.size(); ++i) {
         res["parameters"][params[i].name] = best[i];
-        if (space.is_unused(i)) res["unused"].push_back(params[i].name);
-        else if (space.is_fixed(i)) res["fixed"][params[i].name] = best[i];
+        if (space.is_unused(i))
+            res["unused"].push_back(params[i].name);
+        else if (space.is_fixed(i))
+            res["fixed"][params[i].name] = best[i];
     }
     if (cache_bytes) res["cache_mib"] = static_cast<double>(cache_bytes) / (1 << 20);
     res["peak_rss_mib"] = peak_rss_mib;
@@ -69,9 +71,10 @@ Json FitSummary::to_json() const {
                         {"seed", ga.seed}};
     if (evolution_runs > 0) res["optimizer"]["runs"] = evolution_runs;
     if (refinement)
-        res["optimizer"]["refinement"] = {{"spacing_mm", refinement->spacing_mm},   {"setup_seconds", refinement->setup_seconds},
-                                          {"evaluations", refinement->evaluations}, {"start_error", refinement->start_error},
-                                          {"final_error", refinement->final_error}, {"stop_reason", refinement->stop_reason}};
+        res["optimizer"]["refinement"] = {
+            {"spacing_mm", refinement->spacing_mm},   {"setup_seconds", refinement->setup_seconds},
+            {"evaluations", refinement->evaluations}, {"start_error", refinement->start_error},
+            {"final_error", refinement->final_error}, {"stop_reason", refinement->stop_reason}};
     if (polish)
         res["optimizer"]["local"] = {{"method", optim::local_method_name(*plan.local)},
                                      {"evaluations", polish->evaluations},
@@ -134,9 +137,12 @@ std::string FitSummary::brief_report() const {
         append(s, "%-9s %12.6g", params[i].name.c_str(), best[i]);
         if (!truth.empty()) {
             append(s, " %12.6g", truth[i]);
-            if (space.is_fixed(i)) append(s, " %10s", "fixed");
-            else if (const auto pct = percent_error(best[i], truth[i])) append(s, " %10.3f", *pct);
-            else append(s, " %10s", "n/a");
+            if (space.is_fixed(i))
+                append(s, " %10s", "fixed");
+            else if (const auto pct = percent_error(best[i], truth[i]))
+                append(s, " %10.3f", *pct);
+            else
+                append(s, " %10s", "n/a");
         }
         s += "\n";
     }
@@ -155,8 +161,8 @@ std::string FitSummary::history_csv() const {
     for (const auto& p : space.parameters()) csv << "," << p.name;
     csv << "\n";
     for (const auto& g : history) {
-        csv << g.generation << "," << g.evaluations << "," << csv_number(g.seconds) << "," << csv_number(g.best_error) << ","
-            << csv_number(g.mean_error);
+        csv << g.generation << "," << g.evaluations << "," << csv_number(g.seconds) << "," << csv_number(g.best_error)
+            << "," << csv_number(g.mean_error);
         for (double v : space.expand(g.best)) csv << "," << csv_number(v);
         csv << "\n";
     }

@@ -35,7 +35,8 @@ struct UnitBoxProblem {
         std::vector<std::vector<double>> xs(count, std::vector<double>(n));
         for (std::size_t i = 0; i < count; ++i)
             for (std::size_t j = 0; j < n; ++j)
-                xs[i][j] = bounds->lower[j] + std::clamp(dvs[i * n + j], 0.0, 1.0) * (bounds->upper[j] - bounds->lower[j]);
+                xs[i][j] =
+                    bounds->lower[j] + std::clamp(dvs[i * n + j], 0.0, 1.0) * (bounds->upper[j] - bounds->lower[j]);
         pagmo::vector_double out(count);
         objective->evaluate(xs, out);
         for (double& e : out)
@@ -89,9 +90,9 @@ EvolutionResult run_evolution(const Objective& objective, const BoxBounds& bound
                 u[j] = std::clamp((initial[j] - bounds.lower[j]) / (bounds.upper[j] - bounds.lower[j]), 0.0, 1.0);
             pop.set_x(0, u);
         }
-        pagmo::algorithm algo = cmaes ? pagmo::algorithm{pagmo::cmaes(gens, -1, -1, -1, -1, options.sigma0, 1e-12, 1e-9,
-                                                                       false, true, seed)}
-                                      : pagmo::algorithm{pagmo::de(gens, 0.8, 0.9, 2u, 1e-12, 1e-9, seed)};
+        pagmo::algorithm algo =
+            cmaes ? pagmo::algorithm{pagmo::cmaes(gens, -1, -1, -1, -1, options.sigma0, 1e-12, 1e-9, false, true, seed)}
+                  : pagmo::algorithm{pagmo::de(gens, 0.8, 0.9, 2u, 1e-12, 1e-9, seed)};
         pop = algo.evolve(pop);
         const auto fevals = static_cast<std::size_t>(pop.get_problem().get_fevals());
         used += fevals;
@@ -101,7 +102,8 @@ EvolutionResult run_evolution(const Objective& objective, const BoxBounds& bound
             result.best_error = f;
             const auto u = pop.champion_x();
             result.best.resize(n);
-            for (std::size_t j = 0; j < n; ++j) result.best[j] = bounds.lower[j] + u[j] * (bounds.upper[j] - bounds.lower[j]);
+            for (std::size_t j = 0; j < n; ++j)
+                result.best[j] = bounds.lower[j] + u[j] * (bounds.upper[j] - bounds.lower[j]);
         }
         if (cmaes) lambda *= 2;  // IPOP
     }

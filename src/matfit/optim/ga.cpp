@@ -8,7 +8,6 @@
 #include <sstream>
 #include <stdexcept>
 
-
 namespace matfit::optim {
 
 std::string GaOptions::validate() const {
@@ -16,8 +15,10 @@ std::string GaOptions::validate() const {
     auto prob = [&](const char* name, double v) {
         if (!(v >= 0 && v <= 1) && os.tellp() == 0) os << name << ": " << v << ": expected a probability in [0, 1]";
     };
-    if (population < 2) os << "population: " << population << ": expected at least 2 individuals";
-    else if (generations < 0) os << "generations: " << generations << ": expected >= 0";
+    if (population < 2)
+        os << "population: " << population << ": expected at least 2 individuals";
+    else if (generations < 0)
+        os << "generations: " << generations << ": expected >= 0";
     prob("replacement", replacement);
     prob("crossover", crossover);
     prob("mutation", mutation);
@@ -64,7 +65,8 @@ void evaluate(const Objective& f, std::vector<Individual>& pop, std::size_t from
 
 // Rank order: error ascending, ties by position (stable), so selection is deterministic.
 void rank(std::vector<Individual>& pop) {
-    std::stable_sort(pop.begin(), pop.end(), [](const Individual& a, const Individual& b) { return a.error < b.error; });
+    std::stable_sort(pop.begin(), pop.end(),
+                     [](const Individual& a, const Individual& b) { return a.error < b.error; });
 }
 
 GaGeneration summarise(const std::vector<Individual>& pop, int generation, std::size_t evaluations, double seconds) {
@@ -87,9 +89,11 @@ GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::
                 const GaState* resume) {
     if (const std::string err = options.validate(); !err.empty()) throw InvalidArgument(err);
     const std::size_t n = bounds.dimension();
-    if (n == 0 || bounds.upper.size() != n) throw InvalidArgument("bounds: expected matching, non-empty lower and upper");
+    if (n == 0 || bounds.upper.size() != n)
+        throw InvalidArgument("bounds: expected matching, non-empty lower and upper");
     for (std::size_t j = 0; j < n; ++j)
-        if (!(bounds.lower[j] <= bounds.upper[j])) throw InvalidArgument("bounds: lower > upper for gene " + std::to_string(j));
+        if (!(bounds.lower[j] <= bounds.upper[j]))
+            throw InvalidArgument("bounds: lower > upper for gene " + std::to_string(j));
     if (!initial.empty() && initial.size() != n) throw InvalidArgument("initial: wrong number of genes");
 
     const auto pop_size = static_cast<std::size_t>(options.population);
@@ -139,7 +143,8 @@ GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::
         for (std::size_t i = 0; i < pop_size; ++i) {
             if (!initial.empty()) {
                 pop[i].genes = initial;
-                for (std::size_t j = 0; j < n; ++j) pop[i].genes[j] = std::clamp(initial[j], bounds.lower[j], bounds.upper[j]);
+                for (std::size_t j = 0; j < n; ++j)
+                    pop[i].genes[j] = std::clamp(initial[j], bounds.lower[j], bounds.upper[j]);
             } else {
                 Rng rng(options.seed, 0, i, 0x1417);
                 pop[i].genes.resize(n);
@@ -166,8 +171,14 @@ GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::
     const std::size_t survivors = pop_size - replaced;
 
     while (go_on && generation < options.generations) {
-        if (options.target_error > 0 && pop.front().error <= options.target_error) { result.stop_reason = "target_error"; break; }
-        if (options.time_limit_s > 0 && elapsed() >= options.time_limit_s) { result.stop_reason = "time_limit"; break; }
+        if (options.target_error > 0 && pop.front().error <= options.target_error) {
+            result.stop_reason = "target_error";
+            break;
+        }
+        if (options.time_limit_s > 0 && elapsed() >= options.time_limit_s) {
+            result.stop_reason = "time_limit";
+            break;
+        }
         if (options.max_evaluations > 0 && evaluations + replaced > options.max_evaluations) {
             result.stop_reason = "evaluations";
             break;
@@ -194,7 +205,8 @@ GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::
         go_on = record(generation);
         if (!go_on) result.stop_reason = "interrupted";
     }
-    if (go_on && generation == options.generations && options.target_error > 0 && pop.front().error <= options.target_error)
+    if (go_on && generation == options.generations && options.target_error > 0 &&
+        pop.front().error <= options.target_error)
         result.stop_reason = "target_error";
 
     result.best = pop.front().genes;

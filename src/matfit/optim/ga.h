@@ -24,14 +24,14 @@
 namespace matfit::optim {
 
 struct GaOptions {
-    int population = 40;          // individuals per generation (paper section 4: 40)
-    int generations = 50;         // generations after the initial one (paper: 50)
-    double replacement = 0.8;     // fraction of the population replaced each generation (paper: 0.8)
-    double crossover = 0.8;       // probability a descendant is a crossover of two survivors (paper: 0.8)
-    double mutation = 0.8;        // per-gene mutation probability (paper: 0.8)
-    double mutation_range = 0.3;  // largest relative change of a mutated gene (paper: +-30%)
-    double target_error = 0;      // stop once the best error is <= this; 0 = never
-    double time_limit_s = 0;      // stop after this many seconds; 0 = no limit
+    int population = 40;              // individuals per generation (paper section 4: 40)
+    int generations = 50;             // generations after the initial one (paper: 50)
+    double replacement = 0.8;         // fraction of the population replaced each generation (paper: 0.8)
+    double crossover = 0.8;           // probability a descendant is a crossover of two survivors (paper: 0.8)
+    double mutation = 0.8;            // per-gene mutation probability (paper: 0.8)
+    double mutation_range = 0.3;      // largest relative change of a mutated gene (paper: +-30%)
+    double target_error = 0;          // stop once the best error is <= this; 0 = never
+    double time_limit_s = 0;          // stop after this many seconds; 0 = no limit
     std::size_t max_evaluations = 0;  // stop before a generation that would exceed this; 0 = no limit
     std::uint64_t seed = 1;
 
@@ -40,19 +40,19 @@ struct GaOptions {
 };
 
 struct GaGeneration {
-    int generation = 0;              // 0 = the initial population
-    std::size_t evaluations = 0;     // objective calls so far
+    int generation = 0;           // 0 = the initial population
+    std::size_t evaluations = 0;  // objective calls so far
     double best_error = 0, mean_error = 0;
-    std::vector<double> best;        // best chromosome so far
-    double seconds = 0;              // since the start
+    std::vector<double> best;  // best chromosome so far
+    double seconds = 0;        // since the start
 };
 
 struct GaResult {
     std::vector<double> best;
     double best_error = 0;
     std::size_t evaluations = 0;
-    int generations = 0;             // generations completed after the initial one
-    std::string stop_reason;         // "generations", "target_error", "time_limit", "evaluations", "interrupted"
+    int generations = 0;      // generations completed after the initial one
+    std::string stop_reason;  // "generations", "target_error", "time_limit", "evaluations", "interrupted"
     double seconds = 0;
     std::vector<GaGeneration> history;
 };
@@ -63,12 +63,12 @@ using GaCallback = std::function<bool(const GaGeneration&)>;
 // The whole state of a run after a generation: enough to continue it exactly. No generator state
 // is needed: every draw comes from a stream keyed by (seed, generation, individual).
 struct GaState {
-    int generation = 0;                      // generations completed after the initial one
+    int generation = 0;  // generations completed after the initial one
     std::size_t evaluations = 0;
     std::vector<std::vector<double>> genes;  // the population in rank order (best first)
     std::vector<double> errors;              // theirs (+inf for a failed evaluation)
     std::vector<GaGeneration> history;
-    double seconds = 0;                      // run time so far (the time limit counts it)
+    double seconds = 0;  // run time so far (the time limit counts it)
 };
 // Called after each generation's callback with the state to resume from.
 using GaCheckpoint = std::function<void(const GaState&)>;

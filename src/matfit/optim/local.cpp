@@ -66,8 +66,14 @@ LocalResult refine_local(const Objective& objective, const BoxBounds& bounds, co
         throw InvalidArgument("refine_local: initial_step must be in (0, 1]");
     const auto t0 = std::chrono::steady_clock::now();
 
-    Scaled s{&objective, &bounds, std::vector<double>(n), 0, std::numeric_limits<double>::infinity(), {},
-             std::numeric_limits<double>::quiet_NaN(), nullptr};
+    Scaled s{&objective,
+             &bounds,
+             std::vector<double>(n),
+             0,
+             std::numeric_limits<double>::infinity(),
+             {},
+             std::numeric_limits<double>::quiet_NaN(),
+             nullptr};
     std::vector<double> u(n), step(n);
     for (std::size_t j = 0; j < n; ++j) {
         const double w = bounds.upper[j] - bounds.lower[j];

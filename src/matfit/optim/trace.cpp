@@ -41,7 +41,8 @@ void TracedObjective::evaluate(std::span<const std::vector<double>> xs, std::spa
 
 std::vector<TracedObjective::Entry> TracedObjective::improvements() const {
     const std::lock_guard lock(m_mutex);
-    std::sort(m_entries.begin(), m_entries.end(), [](const Entry& a, const Entry& b) { return a.evaluation < b.evaluation; });
+    std::sort(m_entries.begin(), m_entries.end(),
+              [](const Entry& a, const Entry& b) { return a.evaluation < b.evaluation; });
     std::vector<Entry> out;
     for (auto& e : m_entries)
         if (!std::isnan(e.error) && (out.empty() || e.error < out.back().error)) out.push_back(std::move(e));

@@ -9,13 +9,16 @@ namespace matfit {
 double dipole_spacing(const DipoleMaterial& m, double unit_mm, const DipoleOptions& o) {
     if (o.spacing_mm > 0) return o.spacing_mm / unit_mm;
     double sigma_tr = 0;
-    for (int c = 0; c < 3; ++c) sigma_tr = std::max(sigma_tr, RadialProfile(m.sigma_s[c], m.sigma_a[c], m.g, m.eta).sigma_tr);
+    for (int c = 0; c < 3; ++c)
+        sigma_tr = std::max(sigma_tr, RadialProfile(m.sigma_s[c], m.sigma_a[c], m.g, m.eta).sigma_tr);
     const double mm = sigma_tr > 0 ? std::min(o.max_spacing_mm, 0.5 / sigma_tr) : o.max_spacing_mm;
     return mm / unit_mm;
 }
 
 DipoleRenderer::DipoleRenderer(const Scene& scene, const RayScene& rays, double spacing, const DipoleOptions& options)
-    : m_scene(&scene), m_rays(&rays), m_options(options),
+    : m_scene(&scene),
+      m_rays(&rays),
+      m_options(options),
       m_points(sample_irradiance_points(scene, rays, spacing, options.max_points)),
       m_tree(std::make_unique<IrradianceOctree>(m_points)) {}
 
@@ -46,7 +49,8 @@ Rgb DipoleRenderer::shade(const SurfaceHit& hit, const Vec3& to_eye) const {
         // Control variate: sum Rd E dA = E(x_o) int_plane Rd dA + sum Rd (E_i - E(x_o)) dA. The
         // constant part is integrated in closed form (the total diffuse reflectance), so the
         // discrete sum only carries the variation of E, which vanishes where Rd peaks.
-        const IrradianceOctree::Sums s = m_tree->sum(hit.position, m_channel, m_rd_cap, m_scene->unit_mm, m_options.max_solid_angle);
+        const IrradianceOctree::Sums s =
+            m_tree->sum(hit.position, m_channel, m_rd_cap, m_scene->unit_mm, m_options.max_solid_angle);
         Rgb sum;
         for (int c = 0; c < 3; ++c)
             sum[c] = std::max(0.0, e_here[c] * (m_channel[c].rd_total() - s.area[c]) + s.irradiance[c]);

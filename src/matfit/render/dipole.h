@@ -21,7 +21,7 @@ struct DipoleOptions {
     double max_spacing_mm = 1.0;    // irradiance point spacing never exceeds this
     double spacing_mm = 0;          // > 0: exactly this spacing (tests; a fit uses max_spacing_mm)
     std::size_t max_points = 4'000'000;
-    SingleScatterOptions single;    // the reference estimator of single scattering
+    SingleScatterOptions single;  // the reference estimator of single scattering
 };
 
 // Spacing for a material: half the diffusion length 1 / sigma_tr of its most opaque channel,

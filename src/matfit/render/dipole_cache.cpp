@@ -13,10 +13,10 @@
 #include "matfit/core/fast_math.h"
 #include "matfit/core/parallel.h"
 #include "matfit/render/bssrdf.h"
-#include "matfit/render/profile.h"
 #include "matfit/render/dipole_kernels.h"
 #include "matfit/render/irradiance.h"
 #include "matfit/render/lighting.h"
+#include "matfit/render/profile.h"
 #include "matfit/render/single_scatter.h"
 
 namespace matfit {
@@ -31,11 +31,12 @@ std::optional<Rgb> shared_chromaticity(const Scene& scene) {
     Rgb first;
     for (const Light& light : scene.lights) {
         const Rgb i = std::holds_alternative<PointLight>(light) ? std::get<PointLight>(light).intensity
-                                                                  : std::get<DirectionalLight>(light).irradiance;
+                                                                : std::get<DirectionalLight>(light).irradiance;
         const double sum = i.r + i.g + i.b;
         if (sum <= 0) continue;
         const Rgb chroma = i * (1.0 / sum);
-        if (first.r + first.g + first.b == 0) first = chroma;
+        if (first.r + first.g + first.b == 0)
+            first = chroma;
         else if (std::abs(chroma.r - first.r) + std::abs(chroma.g - first.g) + std::abs(chroma.b - first.b) > 1e-12)
             return std::nullopt;
     }
@@ -58,12 +59,13 @@ std::uint64_t kept_single_nodes(const float* tab, std::size_t l, std::size_t J, 
         bool needed = false;
         for (std::size_t j = 0; j < J && !needed; ++j) {
             const float* base = &tab[((j * L + l) * K) * kSingleFields];
-            const float *fa = base + a * kSingleFields, *fk = base + k * kSingleFields, *fb = base + (k + 1) * kSingleFields;
+            const float *fa = base + a * kSingleFields, *fk = base + k * kSingleFields,
+                        *fb = base + (k + 1) * kSingleFields;
             const double span = fb[0] - fa[0];
             const double u = span > 0 ? (fk[0] - fa[0]) / span : 0.0;
             auto off = [&](int f) { return std::abs(fk[f] - (fa[f] + u * (fb[f] - fa[f]))); };
-            needed = off(1) > 1e-2 * std::abs(fk[1]) + 1e-6 ||                  // s + s'_i, relative
-                     off(2) > 1e-2 ||                                           // phase cosine
+            needed = off(1) > 1e-2 * std::abs(fk[1]) + 1e-6 ||                 // s + s'_i, relative
+                     off(2) > 1e-2 ||                                          // phase cosine
                      off(3) > 1e-2 * std::max({fa[3], fk[3], fb[3], 1e-30f});  // Fresnel x fall-off
         }
         if (needed) {
@@ -84,7 +86,9 @@ struct CutRows {
 
 CutRows make_cut_rows(const IrradiancePoints& pts, const IrradianceOctree& tree, const FresnelBasis& fresnel,
                       std::size_t colours, double mm2) {
-    auto colour = [&](const Rgb& i, std::size_t ch) { return colours == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b; };
+    auto colour = [&](const Rgb& i, std::size_t ch) {
+        return colours == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b;
+    };
     const auto& order = tree.order();
     const std::size_t np = order.size(), row_len = kFresnelTerms * colours;
     CutRows rows;
@@ -130,8 +134,8 @@ struct SingleGeometry {
     const Scene& scene;
     const RayScene& rays;
     const DipoleCacheOptions& opt;
-    std::size_t J, L, K;      // eta nodes, lights, distance nodes
-    double mm, diag_mm;       // millimetres per scene unit; the scene's diagonal, mm
+    std::size_t J, L, K;  // eta nodes, lights, distance nodes
+    double mm, diag_mm;   // millimetres per scene unit; the scene's diagonal, mm
 };
 
 // One record's single-scattering table at full size, [J][L][K][kSingleFields] (ds still as s),
@@ -171,7 +175,8 @@ void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec
                 if (!w_i) continue;
                 out[1] = static_cast<float>(s_mm + refracted_distance(e.straight * mm, e.cos_i, eta));
                 out[2] = static_cast<float>(dot(*w_i, -d));
-                out[3] = static_cast<float>(fresnel_ft(eta, e.cos_i) * (e.intensity.r + e.intensity.g + e.intensity.b) / i_sum);
+                out[3] = static_cast<float>(fresnel_ft(eta, e.cos_i) * (e.intensity.r + e.intensity.g + e.intensity.b) /
+                                            i_sum);
             }
         }
     }
@@ -184,32 +189,37 @@ struct CameraSample {
 };
 
 // samples_per_pixel samples of each pixel (R2 pattern, as the reference renderer), pixel by pixel.
-std::vector<CameraSample> camera_samples(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
-                                         int samples_per_pixel) {
+std::vector<CameraSample> camera_samples(const Scene& scene, const RayScene& rays,
+                                         std::span<const std::uint32_t> pixels, int samples_per_pixel) {
     const int spp = std::max(1, samples_per_pixel);
     const CameraFrame frame = camera_frame(scene.camera);
     std::vector<CameraSample> samples(pixels.size() * spp);
-    parallel_for(pixels.size(), [&](std::size_t p) {
-        const int x = static_cast<int>(pixels[p] % scene.camera.width), y = static_cast<int>(pixels[p] / scene.camera.width);
-        for (int s = 0; s < spp; ++s) {
-            double dx, dy;
-            pixel_sample(s, spp, dx, dy);
-            const Ray ray = camera_ray(scene.camera, frame, x + dx, y + dy);
-            if (const auto hit = rays.intersect(ray)) samples[p * spp + s] = CameraSample{*hit, -ray.direction};
-        }
-    }, 64);
+    parallel_for(
+        pixels.size(),
+        [&](std::size_t p) {
+            const int x = static_cast<int>(pixels[p] % scene.camera.width),
+                      y = static_cast<int>(pixels[p] / scene.camera.width);
+            for (int s = 0; s < spp; ++s) {
+                double dx, dy;
+                pixel_sample(s, spp, dx, dy);
+                const Ray ray = camera_ray(scene.camera, frame, x + dx, y + dy);
+                if (const auto hit = rays.intersect(ray)) samples[p * spp + s] = CameraSample{*hit, -ray.direction};
+            }
+        },
+        64);
     return samples;
 }
 
 // The tables' size before pruning (an upper bound), refused with the figure before allocating.
-void check_table_size(const Scene& scene, const DipoleCacheOptions& opt, std::size_t nr, std::size_t B, std::size_t row_len,
-                      std::size_t L, std::size_t J, std::size_t K) {
-    const std::size_t per_record = sizeof(float) * (1 + B + B * row_len + row_len + J) + sizeof(float) * 5 * L + sizeof(std::uint16_t) +
-                                   sizeof(std::uint32_t) * L + sizeof(float) * J * L * K * kSingleFields;
+void check_table_size(const Scene& scene, const DipoleCacheOptions& opt, std::size_t nr, std::size_t B,
+                      std::size_t row_len, std::size_t L, std::size_t J, std::size_t K) {
+    const std::size_t per_record = sizeof(float) * (1 + B + B * row_len + row_len + J) + sizeof(float) * 5 * L +
+                                   sizeof(std::uint16_t) + sizeof(std::uint32_t) * L +
+                                   sizeof(float) * J * L * K * kSingleFields;
     if (const double mib = static_cast<double>(nr) * per_record / (1 << 20); mib > opt.max_mib) {
         std::ostringstream os;
-        os << scene.file << ": the translucent fit's tables for " << nr << " object samples would take up to " << std::lround(mib)
-           << " MiB, more than the limit of " << std::lround(opt.max_mib)
+        os << scene.file << ": the translucent fit's tables for " << nr << " object samples would take up to "
+           << std::lround(mib) << " MiB, more than the limit of " << std::lround(opt.max_mib)
            << " MiB; lower the resolution or the samples per pixel, or raise --max-cache-mib";
         throw InputError(os.str());
     }
@@ -220,12 +230,12 @@ void check_table_size(const Scene& scene, const DipoleCacheOptions& opt, std::si
 struct DipoleCandidate {
     std::array<double, kFresnelTerms> fresnel{};  // a_m(eta): Ft(eta, c) ~ sum_m a_m V_m(c) (Ft = 1: diffuse entry)
     std::array<float, kFresnelTerms> fresnel_f32{};
-    std::vector<float> rd_bins;            // 3 x B: min(Rd_c(r_b), near-field cap)
-    std::vector<float> rd_fresnel;         // B x M x 3: rd_bins times fresnel (per-channel tables only)
-    Rgb rd_total;                          // the profile's total diffuse reflectance per channel
-    double exit_scale = 0;                 // 1 / pi, times 1 - F_dr with diffuse entry
-    double alpha = 1;                      // the highlight's Phong exponent
-    int eta_node = 0;                      // eta = (1 - eta_t) eta_node + eta_t eta_node+1 (single scattering)
+    std::vector<float> rd_bins;     // 3 x B: min(Rd_c(r_b), near-field cap)
+    std::vector<float> rd_fresnel;  // B x M x 3: rd_bins times fresnel (per-channel tables only)
+    Rgb rd_total;                   // the profile's total diffuse reflectance per channel
+    double exit_scale = 0;          // 1 / pi, times 1 - F_dr with diffuse entry
+    double alpha = 1;               // the highlight's Phong exponent
+    int eta_node = 0;               // eta = (1 - eta_t) eta_node + eta_t eta_node+1 (single scattering)
     double eta_t = 0;
 };
 
@@ -249,38 +259,45 @@ void DipoleCache::store_binned_cut(std::size_t r, const std::vector<double>& acc
             for (std::size_t j = 0; j < row_len; ++j) w_e[b * row_len + j] = static_cast<float>(acc[b * S + j]);
     } else {
         for (std::size_t b = 0; b < B; ++b)
-            for (int m = 0; m < kFresnelTerms; ++m) w_e[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = static_cast<float>(acc[b * S + m]);
+            for (int m = 0; m < kFresnelTerms; ++m)
+                w_e[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = static_cast<float>(acc[b * S + m]);
     }
 }
 
 void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std::vector<float>& full,
-                                      const std::vector<std::uint64_t>& chunk_keep, const std::vector<float>& chunk_scale) {
-    const std::size_t L = m_lights, J = static_cast<std::size_t>(m_eta_nodes), K = static_cast<std::size_t>(m_dist_nodes);
+                                      const std::vector<std::uint64_t>& chunk_keep,
+                                      const std::vector<float>& chunk_scale) {
+    const std::size_t L = m_lights, J = static_cast<std::size_t>(m_eta_nodes),
+                      K = static_cast<std::size_t>(m_dist_nodes);
     const std::size_t full_len = J * L * K * kSingleFields;
     for (std::size_t r = r0; r < r1; ++r)
         for (std::size_t l = 0; l < L; ++l)
             m_single_begin[r * L + l + 1] =
                 m_single_begin[r * L + l] + static_cast<std::uint32_t>(std::popcount(chunk_keep[(r - r0) * L + l]));
     for (auto& t : m_single) t.resize(m_single_begin[r1 * L]);
-    parallel_for(r1 - r0, [&](std::size_t rc) {
-        const std::size_t r = r0 + rc;
-        for (std::size_t l = 0; l < L; ++l) {
-            const std::uint64_t keep = chunk_keep[rc * L + l];
-            const float scale = chunk_scale[rc * L + l];
-            for (std::size_t j = 0; j < J; ++j) {
-                const float* base = &full[rc * full_len + ((j * L + l) * K) * kSingleFields];
-                std::size_t out = m_single_begin[r * L + l];
-                for (std::uint64_t bits = keep; bits; bits &= bits - 1, ++out) {
-                    const auto k = static_cast<std::size_t>(std::countr_zero(bits));
-                    const std::uint64_t rest = bits & (bits - 1);
-                    const float* f = base + k * kSingleFields;
-                    const float ds = rest ? base[static_cast<std::size_t>(std::countr_zero(rest)) * kSingleFields] - f[0] : 0.0f;
-                    const float fields[kSingleFields] = {ds, f[1], f[2], f[3] * scale};
-                    for (int i = 0; i < kSingleFields; ++i) m_single[j * kSingleFields + i][out] = fields[i];
+    parallel_for(
+        r1 - r0,
+        [&](std::size_t rc) {
+            const std::size_t r = r0 + rc;
+            for (std::size_t l = 0; l < L; ++l) {
+                const std::uint64_t keep = chunk_keep[rc * L + l];
+                const float scale = chunk_scale[rc * L + l];
+                for (std::size_t j = 0; j < J; ++j) {
+                    const float* base = &full[rc * full_len + ((j * L + l) * K) * kSingleFields];
+                    std::size_t out = m_single_begin[r * L + l];
+                    for (std::uint64_t bits = keep; bits; bits &= bits - 1, ++out) {
+                        const auto k = static_cast<std::size_t>(std::countr_zero(bits));
+                        const std::uint64_t rest = bits & (bits - 1);
+                        const float* f = base + k * kSingleFields;
+                        const float ds =
+                            rest ? base[static_cast<std::size_t>(std::countr_zero(rest)) * kSingleFields] - f[0] : 0.0f;
+                        const float fields[kSingleFields] = {ds, f[1], f[2], f[3] * scale};
+                        for (int i = 0; i < kSingleFields; ++i) m_single[j * kSingleFields + i][out] = fields[i];
+                    }
                 }
             }
-        }
-    }, 64);
+        },
+        64);
 }
 
 DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
@@ -308,7 +325,9 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_colours = chroma ? 1 : 3;
     m_chroma = chroma ? *chroma : Rgb(1.0 / 3, 1.0 / 3, 1.0 / 3);
     const std::size_t colours = static_cast<std::size_t>(m_colours), row_len = kFresnelTerms * colours;
-    auto colour = [&](const Rgb& i, std::size_t ch) { return colours == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b; };
+    auto colour = [&](const Rgb& i, std::size_t ch) {
+        return colours == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b;
+    };
     const CutRows rows = make_cut_rows(pts, tree, m_fresnel, colours, mm2);
     const std::size_t S = rows.stride;
     const std::vector<float>& point_q = rows.point;
@@ -351,57 +370,63 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     std::vector<std::uint64_t> chunk_keep(std::min(nr, kChunk) * L);
     std::vector<float> chunk_scale(std::min(nr, kChunk) * L);  // the factor of field 3 (|I_l(x_o)| or 1)
     for (std::size_t r0 = 0; r0 < nr; r0 += kChunk) {
-    const std::size_t r1 = std::min(nr, r0 + kChunk);
-    std::fill(full.begin(), full.end(), 0.f);
-    std::fill(chunk_keep.begin(), chunk_keep.end(), 0);
-    parallel_for(r1 - r0, [&](std::size_t rc) {
-        const std::size_t r = r0 + rc;
-        float* tab = &full[rc * full_len];
-        const SurfaceHit& hit = *records[r]->hit;
-        const Vec3& to_eye = records[r]->to_eye;
-        const double cos_o = dot(hit.normal, to_eye);
-        m_cos_o[r] = static_cast<float>(std::max(0.0, cos_o));
+        const std::size_t r1 = std::min(nr, r0 + kChunk);
+        std::fill(full.begin(), full.end(), 0.f);
+        std::fill(chunk_keep.begin(), chunk_keep.end(), 0);
+        parallel_for(
+            r1 - r0,
+            [&](std::size_t rc) {
+                const std::size_t r = r0 + rc;
+                float* tab = &full[rc * full_len];
+                const SurfaceHit& hit = *records[r]->hit;
+                const Vec3& to_eye = records[r]->to_eye;
+                const double cos_o = dot(hit.normal, to_eye);
+                m_cos_o[r] = static_cast<float>(std::max(0.0, cos_o));
 
-        // Lights at the shading point (highlight, control variate, single-scattering ratios).
-        std::vector<bool> lit(L);
-        std::vector<Rgb> i_here(L);
-        double q_here[kFresnelTerms * 3] = {};
-        for (std::size_t l = 0; l < L; ++l) {
-            const Incidence inc = incidence(scene.lights[l], hit.position);
-            const double n_dot_l = dot(hit.normal, inc.to_light);
-            lit[l] = n_dot_l > 0 && visible(rays, hit, inc);
-            i_here[l] = inc.intensity;
-            chunk_scale[rc * L + l] = colours == 1 ? static_cast<float>(inc.intensity.r + inc.intensity.g + inc.intensity.b) : 1.0f;
-            LightRecord& rec = m_light[r * L + l];
-            rec.intensity[0] = static_cast<float>(inc.intensity.r);
-            rec.intensity[1] = static_cast<float>(inc.intensity.g);
-            rec.intensity[2] = static_cast<float>(inc.intensity.b);
-            if (!lit[l]) continue;
-            rec.n_dot_l = static_cast<float>(n_dot_l);
-            rec.r_dot_v = static_cast<float>(std::max(0.0, dot(reflect(inc.to_light, hit.normal), to_eye)));
-            double h[kFresnelTerms] = {};
-            m_fresnel.add(n_dot_l, n_dot_l, h);
-            for (int m = 0; m < kFresnelTerms; ++m)
-                for (std::size_t ch = 0; ch < colours; ++ch) q_here[m * colours + ch] += h[m] * colour(inc.intensity, ch);
-        }
-        for (std::size_t j = 0; j < row_len; ++j) m_irradiance_here[r * row_len + j] = static_cast<float>(q_here[j]);
+                // Lights at the shading point (highlight, control variate, single-scattering ratios).
+                std::vector<bool> lit(L);
+                std::vector<Rgb> i_here(L);
+                double q_here[kFresnelTerms * 3] = {};
+                for (std::size_t l = 0; l < L; ++l) {
+                    const Incidence inc = incidence(scene.lights[l], hit.position);
+                    const double n_dot_l = dot(hit.normal, inc.to_light);
+                    lit[l] = n_dot_l > 0 && visible(rays, hit, inc);
+                    i_here[l] = inc.intensity;
+                    chunk_scale[rc * L + l] =
+                        colours == 1 ? static_cast<float>(inc.intensity.r + inc.intensity.g + inc.intensity.b) : 1.0f;
+                    LightRecord& rec = m_light[r * L + l];
+                    rec.intensity[0] = static_cast<float>(inc.intensity.r);
+                    rec.intensity[1] = static_cast<float>(inc.intensity.g);
+                    rec.intensity[2] = static_cast<float>(inc.intensity.b);
+                    if (!lit[l]) continue;
+                    rec.n_dot_l = static_cast<float>(n_dot_l);
+                    rec.r_dot_v = static_cast<float>(std::max(0.0, dot(reflect(inc.to_light, hit.normal), to_eye)));
+                    double h[kFresnelTerms] = {};
+                    m_fresnel.add(n_dot_l, n_dot_l, h);
+                    for (int m = 0; m < kFresnelTerms; ++m)
+                        for (std::size_t ch = 0; ch < colours; ++ch)
+                            q_here[m * colours + ch] += h[m] * colour(inc.intensity, ch);
+                }
+                for (std::size_t j = 0; j < row_len; ++j)
+                    m_irradiance_here[r * row_len + j] = static_cast<float>(q_here[j]);
 
-        // Multiple scattering: the fixed cut, binned onto the radii.
-        std::vector<double> acc(B * S, 0.0);  // per bin: W_bm (row_len values), then the binned dA
-        std::vector<float> cut_t;
-        std::vector<const float*> cut_rows;
-        (S == 8 ? bin_cut<8> : bin_cut<16>)(tree, hit.position, options.max_solid_angle, point_q.data(), node_q.data(),
-                                           binning, cut_t, cut_rows, acc.data());
-        store_binned_cut(r, acc, S);
+                // Multiple scattering: the fixed cut, binned onto the radii.
+                std::vector<double> acc(B * S, 0.0);  // per bin: W_bm (row_len values), then the binned dA
+                std::vector<float> cut_t;
+                std::vector<const float*> cut_rows;
+                (S == 8 ? bin_cut<8> : bin_cut<16>)(tree, hit.position, options.max_solid_angle, point_q.data(),
+                                                    node_q.data(), binning, cut_t, cut_rows, acc.data());
+                store_binned_cut(r, acc, S);
 
-        // Single scattering: the refracted view ray and the light paths, per eta node.
-        if (cos_o <= 0) return;
-        const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm};
-        fill_single_table(geo, hit, to_eye, cos_o, lit, i_here, tab, &m_single_exit[r * J]);
-        // Prune the nodes linear interpolation reproduces.
-        for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);
-    }, 16);
-    append_single_nodes(r0, r1, full, chunk_keep, chunk_scale);
+                // Single scattering: the refracted view ray and the light paths, per eta node.
+                if (cos_o <= 0) return;
+                const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm};
+                fill_single_table(geo, hit, to_eye, cos_o, lit, i_here, tab, &m_single_exit[r * J]);
+                // Prune the nodes linear interpolation reproduces.
+                for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);
+            },
+            16);
+        append_single_nodes(r0, r1, full, chunk_keep, chunk_scale);
     }
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);
     for (auto& t : m_single) t.shrink_to_fit();
@@ -410,8 +435,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
 std::size_t DipoleCache::bytes() const {
     std::size_t single = 0;
     for (const auto& t : m_single) single += t.size();
-    return sizeof(float) * (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() + m_irradiance_here.size() + single +
-                            m_single_exit.size()) +
+    return sizeof(float) * (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() +
+                            m_irradiance_here.size() + single + m_single_exit.size()) +
            sizeof(LightRecord) * m_light.size() +
            sizeof(std::uint32_t) * (m_single_begin.size() + m_pixel_begin.size()) +
            sizeof(std::uint16_t) * m_first_bin.size();
@@ -445,15 +470,15 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
             const float* q = &m_irradiance_here[r * row_len];
             double e = 0;
             for (int mi = 0; mi < kFresnelTerms; ++mi) e += pc.fresnel[mi] * q[mi];
-            multiple_mono(&m_binned_irradiance[r * B * row_len], wa, pc.fresnel_f32.data(), pc.rd_bins.data(), first, B, s_e, s_area);
+            multiple_mono(&m_binned_irradiance[r * B * row_len], wa, pc.fresnel_f32.data(), pc.rd_bins.data(), first, B,
+                          s_e, s_area);
             for (int c = 0; c < 3; ++c) {
                 s_e[c] *= m_chroma[c];
                 e_here[c] = m_chroma[c] * e;
             }
         }
         const double scale = fresnel_ft(m.eta, cos_o) * pc.exit_scale;
-        for (int c = 0; c < 3; ++c)
-            out[c] += std::max(0.0, e_here[c] * (pc.rd_total[c] - s_area[c]) + s_e[c]) * scale;
+        for (int c = 0; c < 3; ++c) out[c] += std::max(0.0, e_here[c] * (pc.rd_total[c] - s_area[c]) + s_e[c]) * scale;
     }
     if (m.specular) {
         for (std::size_t l = 0; l < L; ++l) {
@@ -470,7 +495,8 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
         const double ft_o = u * m_single_exit[r * J + j0] + t * m_single_exit[r * J + j1];
         const float hg_a = static_cast<float>(1 + m.g * m.g), hg_b = static_cast<float>(2 * m.g);
         const float hg_norm = static_cast<float>((1 - m.g * m.g) / (4 * kPi));
-        const float sigma_t[3] = {static_cast<float>(m.sigma_s.r + m.sigma_a.r), static_cast<float>(m.sigma_s.g + m.sigma_a.g),
+        const float sigma_t[3] = {static_cast<float>(m.sigma_s.r + m.sigma_a.r),
+                                  static_cast<float>(m.sigma_s.g + m.sigma_a.g),
                                   static_cast<float>(m.sigma_s.b + m.sigma_a.b)};
         // Nodes [first, first + n) of the record (one light's, or several lights' in turn).
         auto integrate = [&](std::size_t first, std::size_t n, double* integral) {
@@ -541,11 +567,14 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
     if (m_colours == 3)
         for (std::size_t b = 0; b < B; ++b)
             for (int mi = 0; mi < kFresnelTerms; ++mi)
-                for (int c = 0; c < 3; ++c) pc.rd_fresnel[(b * kFresnelTerms + mi) * 3 + c] = static_cast<float>(pc.rd_bins[c * B + b] * pc.fresnel[mi]);
+                for (int c = 0; c < 3; ++c)
+                    pc.rd_fresnel[(b * kFresnelTerms + mi) * 3 + c] =
+                        static_cast<float>(pc.rd_bins[c * B + b] * pc.fresnel[mi]);
     pc.exit_scale = (m.diffuse_entry ? 1.0 - diffuse_fresnel_reflectance(m.eta) : 1.0) / kPi;
     pc.alpha = phong_exponent(m.highlight_angle_deg);
     if (m_eta_nodes > 1) {
-        const double u = std::clamp((m.eta - m_opt.eta_min) / (m_opt.eta_max - m_opt.eta_min), 0.0, 1.0) * (m_eta_nodes - 1);
+        const double u =
+            std::clamp((m.eta - m_opt.eta_min) / (m_opt.eta_max - m_opt.eta_min), 0.0, 1.0) * (m_eta_nodes - 1);
         pc.eta_node = std::min(m_eta_nodes - 2, static_cast<int>(u));
         pc.eta_t = u - pc.eta_node;
     }

@@ -45,10 +45,9 @@ struct DipoleCacheOptions {
 
 class DipoleCache {
 public:
-
     // `pixels`: image indices (centre ray hits the object); samples_per_pixel as in RenderOptions.
-    DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
-                int samples_per_pixel, const DipoleOptions& options, const DipoleCacheOptions& cache_options);
+    DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels, int samples_per_pixel,
+                const DipoleOptions& options, const DipoleCacheOptions& cache_options);
 
     // Per-candidate constants (Rd at the bin radii, Fresnel at the interpolation nodes, ...).
     using PerCandidate = DipoleCandidate;
@@ -83,19 +82,19 @@ private:
     // [m_pixel_begin[p], m_pixel_begin[p + 1]), each of weight 1 / samples_per_pixel.
     std::vector<std::uint32_t> m_pixel_begin;
     double m_sample_weight = 1;
-    std::vector<float> m_cos_o;     // per record
-    std::vector<float> m_binned_area;    // per record, B: binned dA (mm^2)
+    std::vector<float> m_cos_o;              // per record
+    std::vector<float> m_binned_area;        // per record, B: binned dA (mm^2)
     std::vector<std::uint16_t> m_first_bin;  // per record: bins below it (a multiple of 8) are zero
     // Per record, binned dA I_l c V_m(c): with one chromaticity laid out in blocks of 8 bins,
     // [B / 8][M][8] (so the Fresnel sum of 8 bins is one vector multiply-add per node), otherwise
     // [B][M][3].
     std::vector<float> m_binned_irradiance;
-    std::vector<float> m_irradiance_here;    // per record, M x colours: the shading point's own I_l c V_m(c)
+    std::vector<float> m_irradiance_here;  // per record, M x colours: the shading point's own I_l c V_m(c)
     // What the highlight and single scattering need of a light at a shading point.
     struct LightRecord {
-        float intensity[3];   // I_l(x_o), RGB
-        float n_dot_l = 0;    // 0 where the light does not reach x_o
-        float r_dot_v = 0;    // mirror direction of the light against the view direction, >= 0
+        float intensity[3];  // I_l(x_o), RGB
+        float n_dot_l = 0;   // 0 where the light does not reach x_o
+        float r_dot_v = 0;   // mirror direction of the light against the view direction, >= 0
     };
     static_assert(sizeof(LightRecord) == 5 * sizeof(float));
     std::vector<LightRecord> m_light;  // per record and light

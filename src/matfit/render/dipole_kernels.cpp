@@ -14,10 +14,10 @@ namespace matfit::dipole_kernels {
 // default build runs on any x86-64.
 MATFIT_TARGET_CLONES
 void single_nodes(const float* const* n0, const float* const* n1, std::size_t n, std::size_t n_pad, float u, float t,
-                  float hg_a, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk, float* __restrict gk,
-                  float* __restrict inv_dh) {
-    const float *__restrict d0 = n0[0], *__restrict d1 = n1[0], *__restrict h0 = n0[1], *__restrict h1 = n1[1];
-    const float *__restrict c0 = n0[2], *__restrict c1 = n1[2], *__restrict g0 = n0[3], *__restrict g1 = n1[3];
+                  float hg_a, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk,
+                  float* __restrict gk, float* __restrict inv_dh) {
+    const float* __restrict d0 = n0[0], * __restrict d1 = n1[0], * __restrict h0 = n0[1], * __restrict h1 = n1[1];
+    const float* __restrict c0 = n0[2], * __restrict c1 = n1[2], * __restrict g0 = n0[3], * __restrict g1 = n1[3];
     for (std::size_t k = 0; k < n; ++k) {
         dk[k] = u * d0[k] + t * d1[k];
         hk[k] = u * h0[k] + t * h1[k];
@@ -51,17 +51,20 @@ void single_integrals(const float* dk, const float* hk, const float* gk, const f
                 ek[k + i] = zero_if(x > 40, fast_expf(-x));
             }
         ek[n_pad] = ek[n_pad - 1];  // node n_pad - 1 is the last node or a copy of it
-        float acc[8] = {};  // independent partial sums: vectorised without reassociating
+        float acc[8] = {};          // independent partial sums: vectorised without reassociating
         for (std::size_t k = 0; k < n_pad; k += 8)
             for (std::size_t i = 0; i < 8; ++i) {
                 const std::size_t a = k + i;
                 const float kappa = st * (hk[a + 1] - hk[a]), ea = ek[a], eb = ek[a + 1];
                 const bool small = std::abs(kappa) < 0.1f;
                 const float inv = inv_dh[a] * inv_st;  // 1 / kappa, used where |kappa| >= 0.1
-                const float phi1 = small ? ea * (1 + kappa * (-0.5f + kappa * (1.f / 6 + kappa * (-1.f / 24 + kappa * (1.f / 120)))))
-                                         : (ea - eb) * inv;
-                const float phi2 = small ? ea * (0.5f + kappa * (-1.f / 3 + kappa * (1.f / 8 + kappa * (-1.f / 30 + kappa * (1.f / 144)))))
-                                         : (ea - eb * (1 + kappa)) * inv * inv;
+                const float phi1 =
+                    small ? ea * (1 + kappa * (-0.5f + kappa * (1.f / 6 + kappa * (-1.f / 24 + kappa * (1.f / 120)))))
+                          : (ea - eb) * inv;
+                const float phi2 =
+                    small ? ea * (0.5f +
+                                  kappa * (-1.f / 3 + kappa * (1.f / 8 + kappa * (-1.f / 30 + kappa * (1.f / 144)))))
+                          : (ea - eb * (1 + kappa)) * inv * inv;
                 acc[i] += dk[a] * (gk[a] * phi1 + (gk[a + 1] - gk[a]) * phi2);
             }
         double sum = 0;
@@ -71,8 +74,8 @@ void single_integrals(const float* dk, const float* hk, const float* gk, const f
 }
 
 // Multiple scattering with one chromaticity: sum_b k_c(r_b) sum_m f_m W_bm and sum_b k_c(r_b) A_b
-// for the three channels over bins [first, B) (first a multiple of 8), W laid out [B / 8][M][8], k as [3][B]; eight independent accumulators
-// per sum (vectorised without reassociating), cloned like the single-scattering kernels.
+// for the three channels over bins [first, B) (first a multiple of 8), W laid out [B / 8][M][8], k as [3][B]; eight
+// independent accumulators per sum (vectorised without reassociating), cloned like the single-scattering kernels.
 MATFIT_TARGET_CLONES
 void multiple_mono(const float* we, const float* wa, const float* f, const float* kc, std::size_t first, std::size_t B,
                    double* s_e, double* s_area) {
@@ -96,7 +99,6 @@ void multiple_mono(const float* we, const float* wa, const float* f, const float
         }
     }
 }
-
 
 // t for n squared distances, in place: branch-free (fast_logf: t off by < 1e-5 bins), so
 // vectorised and cloned like the other kernels.
@@ -159,10 +161,11 @@ void bin_cut(const IrradianceOctree& tree, const Vec3& x, double max_solid_angle
             __builtin_prefetch(rows.back());
         });
     cut_bin_positions(t.data(), t.size(), bin);
-    if constexpr (S == 8) add_cut_rows_8(t.data(), rows.data(), t.size(), bin.bins, acc);
-    else add_cut_rows_16(t.data(), rows.data(), t.size(), bin.bins, acc);
+    if constexpr (S == 8)
+        add_cut_rows_8(t.data(), rows.data(), t.size(), bin.bins, acc);
+    else
+        add_cut_rows_16(t.data(), rows.data(), t.size(), bin.bins, acc);
 }
-
 
 template void bin_cut<8>(const IrradianceOctree&, const Vec3&, double, const float*, const float*, const CutBinning&,
                          std::vector<float>&, std::vector<const float*>&, double*);

@@ -32,8 +32,8 @@ inline constexpr std::size_t kMaxNodes = 128;
 // padded to n_pad. Straight-line float arithmetic: vectorised, and compiled for the baseline and
 // for x86-64-v3 (see above).
 void single_nodes(const float* const* n0, const float* const* n1, std::size_t n, std::size_t n_pad, float u, float t,
-                  float hg_a, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk, float* __restrict gk,
-                  float* __restrict inv_dh);
+                  float hg_a, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk,
+                  float* __restrict gk, float* __restrict inv_dh);
 
 // Per channel c, int g(s) exp(-sigma_t[c] h(s)) ds over the nodes, g and h linear between them
 // (interval a from node a to a + 1, of length dk[a]):
@@ -46,8 +46,8 @@ void single_integrals(const float* dk, const float* hk, const float* gk, const f
                       const float* sigma_t, double* out);
 
 // Multiple scattering with one chromaticity: sum_b k_c(r_b) sum_m f_m W_bm and sum_b k_c(r_b) A_b
-// for the three channels over bins [first, B) (first a multiple of 8), W laid out [B / 8][M][8], k as [3][B]; eight independent accumulators
-// per sum (vectorised without reassociating), cloned like the single-scattering kernels.
+// for the three channels over bins [first, B) (first a multiple of 8), W laid out [B / 8][M][8], k as [3][B]; eight
+// independent accumulators per sum (vectorised without reassociating), cloned like the single-scattering kernels.
 void multiple_mono(const float* we, const float* wa, const float* f, const float* kc, std::size_t first, std::size_t B,
                    double* s_e, double* s_area);
 

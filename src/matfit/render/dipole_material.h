@@ -55,11 +55,13 @@ struct ModelTraits<DipoleMaterial> {
     using Cache = DipoleCache;
     using Prepared = std::shared_ptr<const DipoleCandidate>;
     static std::shared_ptr<const Cache> build_cache(const Scene& scene, const RayScene& rays,
-                                                    std::span<const std::uint32_t> pixels, const RenderOptions& options);
+                                                    std::span<const std::uint32_t> pixels,
+                                                    const RenderOptions& options);
     static std::size_t cache_bytes(const Cache& c);
     static Prepared prepare(const Cache& c, const M& m);
     static void shade_block(const Cache& c, const Scene& scene, std::span<const M* const> ms,
-                            std::span<const Prepared> prepared, std::size_t begin, std::size_t count, std::span<Rgb> out);
+                            std::span<const Prepared> prepared, std::size_t begin, std::size_t count,
+                            std::span<Rgb> out);
 
     static void fit_cache_options(RenderOptions& options, const ParameterRanges& range);
     static std::optional<double> refined_spacing_mm(const M& found, const RenderOptions& options);

@@ -40,10 +40,14 @@ private:
 std::string set_dipole_components(DipoleMaterial& m, const std::vector<std::string>& names) {
     m.multiple = m.single = m.specular = false;
     for (const auto& c : names) {
-        if (c == "multiple") m.multiple = true;
-        else if (c == "single") m.single = true;
-        else if (c == "specular") m.specular = true;
-        else return "unknown component '" + c + "' (expected multiple, single, specular)";
+        if (c == "multiple")
+            m.multiple = true;
+        else if (c == "single")
+            m.single = true;
+        else if (c == "specular")
+            m.specular = true;
+        else
+            return "unknown component '" + c + "' (expected multiple, single, specular)";
     }
     if (!m.multiple && !m.single && !m.specular) return "expected at least one component";
     return "";
@@ -77,10 +81,14 @@ DipoleMaterial Traits::parse(JsonObject& o) {
     } else {
         o.fail("sigma_s", "missing required field (or give sigma_s_prime)");
     }
-    if (o.has("sigma_a")) m.sigma_a = checked_rgb(o, "sigma_a", kAbsorption);
-    else if (p) m.sigma_a = preset->sigma_a;
-    else o.fail("sigma_a", "missing required field");
-    m.highlight_angle_deg = checked_number(o, "b_deg", kHighlightAngle, p ? std::optional(kPresetHighlightDeg) : std::nullopt);
+    if (o.has("sigma_a"))
+        m.sigma_a = checked_rgb(o, "sigma_a", kAbsorption);
+    else if (p)
+        m.sigma_a = preset->sigma_a;
+    else
+        o.fail("sigma_a", "missing required field");
+    m.highlight_angle_deg =
+        checked_number(o, "b_deg", kHighlightAngle, p ? std::optional(kPresetHighlightDeg) : std::nullopt);
     if (o.has("components"))
         if (const std::string err = set_dipole_components(m, o.string_list("components")); !err.empty())
             o.fail("components", err);
@@ -123,7 +131,8 @@ std::vector<ParameterInfo> Traits::parameters() {
 }
 
 std::vector<double> Traits::to_vector(const DipoleMaterial& m) {
-    return {m.eta, m.g, m.sigma_s.r, m.sigma_s.g, m.sigma_s.b, m.sigma_a.r, m.sigma_a.g, m.sigma_a.b, m.highlight_angle_deg};
+    return {m.eta,       m.g,         m.sigma_s.r, m.sigma_s.g,          m.sigma_s.b,
+            m.sigma_a.r, m.sigma_a.g, m.sigma_a.b, m.highlight_angle_deg};
 }
 
 DipoleMaterial Traits::from_vector(const DipoleMaterial& prototype, std::span<const double> x) {
@@ -150,13 +159,14 @@ std::string Traits::unused_reason(const DipoleMaterial&, const std::string& para
            (parameter == "b_deg" ? std::string("add 'specular'") : std::string("add 'multiple' or 'single'")) + ")";
 }
 
-std::unique_ptr<const ReferenceShader> Traits::reference(const Scene& scene, const RayScene& rays, const DipoleMaterial& m,
-                                                         const RenderOptions& options) {
+std::unique_ptr<const ReferenceShader> Traits::reference(const Scene& scene, const RayScene& rays,
+                                                         const DipoleMaterial& m, const RenderOptions& options) {
     return std::make_unique<DipoleShader>(scene, rays, m, options.dipole);
 }
 
 std::shared_ptr<const DipoleCache> Traits::build_cache(const Scene& scene, const RayScene& rays,
-                                                       std::span<const std::uint32_t> pixels, const RenderOptions& options) {
+                                                       std::span<const std::uint32_t> pixels,
+                                                       const RenderOptions& options) {
     return std::make_shared<const DipoleCache>(scene, rays, pixels, options.samples_per_pixel, options.dipole,
                                                options.dipole_cache);
 }

@@ -16,7 +16,7 @@ namespace matfit {
 // functions of the cosine alone would need more terms for 5e-3 (docs/models.md).
 class FresnelBasis {
 public:
-    static constexpr int kSize = 5;       // M
+    static constexpr int kSize = 5;  // M
     static constexpr int kCosines = 257;
     FresnelBasis(double eta_min, double eta_max);
     void add(double c, double w, double* out) const;  // out[m] += w V_m(c)

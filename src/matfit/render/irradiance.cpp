@@ -33,7 +33,10 @@ void add_mesh_points(const TriangleMesh& m, double spacing, IrradiancePoints& ou
         const double target = (static_cast<double>(k) + 0.5) * da;  // systematic sampling of the area
         while (t + 1 < nt && cum[t + 1] < target) ++t;
         double u = frac(0.5 + kR2a * static_cast<double>(k)), v = frac(0.5 + kR2b * static_cast<double>(k));
-        if (u + v > 1) { u = 1 - u; v = 1 - v; }
+        if (u + v > 1) {
+            u = 1 - u;
+            v = 1 - v;
+        }
         const std::uint32_t* tri = &m.indices[3 * t];
         const double w = 1 - u - v;
         out.position.push_back(w * m.positions[tri[0]] + u * m.positions[tri[1]] + v * m.positions[tri[2]]);
@@ -63,7 +66,8 @@ std::size_t estimate_points(const Scene& scene, double spacing) {
         if (const auto* m = std::get_if<TriangleMesh>(&s)) {
             for (std::size_t t = 0; t < m->triangle_count(); ++t) area += triangle_area(*m, t);
         } else if (const auto* nm = std::get_if<NormalMap>(&s)) {
-            throw InputError(nm->file + ": a normal_map shape has no volume; the translucent model needs meshes or spheres");
+            throw InputError(nm->file +
+                             ": a normal_map shape has no volume; the translucent model needs meshes or spheres");
         } else {
             const auto& sp = std::get<Sphere>(s);
             area += 4 * kPi * sp.radius * sp.radius;
@@ -87,23 +91,28 @@ IrradiancePoints sample_irradiance_points(const Scene& scene, const RayScene& ra
     IrradiancePoints pts;
     pts.spacing = spacing;
     for (const auto& s : scene.shapes) {
-        if (const auto* m = std::get_if<TriangleMesh>(&s)) add_mesh_points(*m, spacing, pts);
-        else if (const auto* sp = std::get_if<Sphere>(&s)) add_sphere_points(*sp, spacing, pts);
+        if (const auto* m = std::get_if<TriangleMesh>(&s))
+            add_mesh_points(*m, spacing, pts);
+        else if (const auto* sp = std::get_if<Sphere>(&s))
+            add_sphere_points(*sp, spacing, pts);
     }
     pts.lights = scene.lights.size();
     pts.cos_light.assign(pts.size() * pts.lights, 0.0);
     pts.incident.assign(pts.size() * pts.lights, Rgb());
-    parallel_for(pts.size(), [&](std::size_t i) {
-        SurfaceHit h;
-        h.position = pts.position[i];
-        h.normal = h.geometric_normal = pts.normal[i];
-        for (std::size_t l = 0; l < pts.lights; ++l) {
-            const Incidence inc = incidence(scene.lights[l], h.position);
-            const double c = dot(h.normal, inc.to_light);
-            pts.incident[i * pts.lights + l] = inc.intensity;
-            if (c > 0 && visible(rays, h, inc)) pts.cos_light[i * pts.lights + l] = c;
-        }
-    }, 256);
+    parallel_for(
+        pts.size(),
+        [&](std::size_t i) {
+            SurfaceHit h;
+            h.position = pts.position[i];
+            h.normal = h.geometric_normal = pts.normal[i];
+            for (std::size_t l = 0; l < pts.lights; ++l) {
+                const Incidence inc = incidence(scene.lights[l], h.position);
+                const double c = dot(h.normal, inc.to_light);
+                pts.incident[i * pts.lights + l] = inc.intensity;
+                if (c > 0 && visible(rays, h, inc)) pts.cos_light[i * pts.lights + l] = c;
+            }
+        },
+        256);
     return pts;
 }
 

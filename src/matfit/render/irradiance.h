@@ -22,8 +22,8 @@ struct IrradiancePoints {
     std::vector<double> area;            // dA_i, scene units^2
     double spacing = 0;                  // mean distance between neighbours, scene units
     // Material-independent lighting, per point and light (index point * lights + light):
-    std::vector<double> cos_light;       // max(0, n_i . w_l), 0 where the shadow ray is blocked
-    std::vector<Rgb> incident;           // I_l at the point
+    std::vector<double> cos_light;  // max(0, n_i . w_l), 0 where the shadow ray is blocked
+    std::vector<Rgb> incident;      // I_l at the point
     std::size_t lights = 0;
 
     std::size_t size() const { return position.size(); }
@@ -56,11 +56,11 @@ public:
              double max_solid_angle) const;
 
     struct Node {
-        Vec3 lo, hi;                       // bounds of the node's points
-        Vec3 centroid;                     // irradiance-weighted centroid (set_irradiance)
-        Vec3 area_centroid;                // area-weighted centroid (material independent)
-        double area = 0;                   // sum dA
-        Rgb irradiance_area;               // sum E dA
+        Vec3 lo, hi;          // bounds of the node's points
+        Vec3 centroid;        // irradiance-weighted centroid (set_irradiance)
+        Vec3 area_centroid;   // area-weighted centroid (material independent)
+        double area = 0;      // sum dA
+        Rgb irradiance_area;  // sum E dA
         std::uint32_t first_child = 0, child_count = 0;
         std::uint32_t first_point = 0, point_count = 0;  // into the reordered points
     };
@@ -86,7 +86,7 @@ private:
     std::vector<std::uint32_t> m_order;  // point indices, leaf-contiguous
     std::vector<Vec3> m_pos;             // positions in m_order
     std::vector<double> m_area;
-    std::vector<Rgb> m_e_area;           // E dA in m_order
+    std::vector<Rgb> m_e_area;  // E dA in m_order
 };
 
 template <class Centroid, class OnNode, class OnPoint>

@@ -33,7 +33,10 @@ inline bool visible(const RayScene& rays, const SurfaceHit& hit, const Incidence
 // Sub-pixel sample positions: the pixel centre for one sample, else the R2 low-discrepancy
 // sequence (Roberts 2018), deterministic and well spread for any count.
 inline void pixel_sample(int index, int count, double& dx, double& dy) {
-    if (count <= 1) { dx = dy = 0.5; return; }
+    if (count <= 1) {
+        dx = dy = 0.5;
+        return;
+    }
     constexpr double a1 = 0.7548776662466927, a2 = 0.5698402909980532;
     dx = 0.5 + a1 * index;
     dy = 0.5 + a2 * index;

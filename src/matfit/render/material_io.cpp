@@ -41,8 +41,10 @@ Material parse_material(const Json& j, const std::string& name) {
     for_each_model([&]<class M>(std::type_identity<M>) {
         if (ModelTraits<M>::has_presets) preset_model = ModelTraits<M>::name;
     });
-    if (o.has("preset") && preset_model && !o.has("model")) model = preset_model;
-    else model = o.string("model");
+    if (o.has("preset") && preset_model && !o.has("model"))
+        model = preset_model;
+    else
+        model = o.string("model");
     if (o.has("preset") && (!preset_model || model != preset_model))
         o.fail("model", std::string("presets are ") + (preset_model ? preset_model : "no model's") + " materials");
     std::optional<Material> out;
@@ -55,7 +57,8 @@ Material parse_material(const Json& j, const std::string& name) {
 
 Material load_material(const std::string& spec) {
     const auto first = spec.find_first_not_of(" \t\r\n");
-    if (first != std::string::npos && spec[first] == '{') return parse_material(parse_json_text(spec, "--material"), "--material");
+    if (first != std::string::npos && spec[first] == '{')
+        return parse_material(parse_json_text(spec, "--material"), "--material");
     return parse_material(parse_json_file(spec), spec);
 }
 

@@ -23,10 +23,12 @@
 //   static std::vector<bool> unused(const M& prototype, std::span<const std::optional<double>> fixed);
 //   static std::string unused_reason(const M& prototype, const std::string& parameter);
 //   // the reference renderer: a shader prepared for one material
-//   static std::unique_ptr<const ReferenceShader> reference(const Scene&, const RayScene&, const M&, const RenderOptions&);
+//   static std::unique_ptr<const ReferenceShader> reference(const Scene&, const RayScene&, const M&, const
+//   RenderOptions&);
 //   // the fit's fast path: terms precomputed once per scene, per-candidate constants, a block of pixels
 //   using Cache; using Prepared;
-//   static std::shared_ptr<const Cache> build_cache(const Scene&, const RayScene&, std::span<const std::uint32_t> pixels,
+//   static std::shared_ptr<const Cache> build_cache(const Scene&, const RayScene&, std::span<const std::uint32_t>
+//   pixels,
 //                                                   const RenderOptions&);
 //   static std::size_t cache_bytes(const Cache&);
 //   static Prepared prepare(const Cache&, const M&);
@@ -36,8 +38,8 @@
 //                           std::size_t begin, std::size_t count, std::span<Rgb> out);
 //   // fit: the cache settings a fit over these parameter ranges needs, and a finer point spacing
 //   // (mm) the found material asks for (models without one: nullopt)
-//   static void fit_cache_options(RenderOptions&, const std::function<std::pair<double, double>(const std::string&)>& range);
-//   static std::optional<double> refined_spacing_mm(const M& found, const RenderOptions&);
+//   static void fit_cache_options(RenderOptions&, const std::function<std::pair<double, double>(const std::string&)>&
+//   range); static std::optional<double> refined_spacing_mm(const M& found, const RenderOptions&);
 //   // warnings about a scene this model will render (to stderr), once per fit or render
 //   static void warn_about(const Scene&);
 #pragma once

@@ -37,7 +37,6 @@ struct ParameterInfo {
     ValueRange valid{};    // every value the model accepts (a fixed value may lie outside the box)
 };
 
-
 // A material file's number field, or its fallback when absent and `fallback` is given; fails
 // naming the field unless the value lies in `valid` ("expected a highlight angle in (0, 90) degrees").
 double checked_number(JsonObject& o, const std::string& key, const ValueRange& valid,

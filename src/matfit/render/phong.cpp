@@ -39,31 +39,34 @@ PhongTerms precompute_phong_terms(const Scene& scene, const RayScene& rays, std:
         std::vector<double> cosine;
     };
     std::vector<Local> local(n);
-    parallel_for(n, [&](std::size_t k) {
-        const std::uint32_t idx = visible_px[k];
-        const int x = static_cast<int>(idx % scene.camera.width), y = static_cast<int>(idx / scene.camera.width);
-        Local& L = local[k];
-        for (int s = 0; s < n_samples; ++s) {
-            double dx, dy;
-            pixel_sample(s, n_samples, dx, dy);
-            const Ray ray = camera_ray(scene.camera, frame, x + dx, y + dy);
-            const auto hit = rays.intersect(ray);
-            if (!hit) continue;
-            L.coverage += w;
-            const Vec3 to_eye = -ray.direction;
-            for (const Light& light : scene.lights) {
-                const Incidence inc = incidence(light, hit->position);
-                const double n_dot_l = dot(hit->normal, inc.to_light);
-                if (n_dot_l <= 0 || !visible(rays, *hit, inc)) continue;
-                L.diffuse += inc.intensity * (w * n_dot_l);
-                const double r_dot_v = dot(reflect(inc.to_light, hit->normal), to_eye);
-                if (r_dot_v > 0) {
-                    L.weight.push_back(inc.intensity * w);
-                    L.cosine.push_back(r_dot_v);
+    parallel_for(
+        n,
+        [&](std::size_t k) {
+            const std::uint32_t idx = visible_px[k];
+            const int x = static_cast<int>(idx % scene.camera.width), y = static_cast<int>(idx / scene.camera.width);
+            Local& L = local[k];
+            for (int s = 0; s < n_samples; ++s) {
+                double dx, dy;
+                pixel_sample(s, n_samples, dx, dy);
+                const Ray ray = camera_ray(scene.camera, frame, x + dx, y + dy);
+                const auto hit = rays.intersect(ray);
+                if (!hit) continue;
+                L.coverage += w;
+                const Vec3 to_eye = -ray.direction;
+                for (const Light& light : scene.lights) {
+                    const Incidence inc = incidence(light, hit->position);
+                    const double n_dot_l = dot(hit->normal, inc.to_light);
+                    if (n_dot_l <= 0 || !visible(rays, *hit, inc)) continue;
+                    L.diffuse += inc.intensity * (w * n_dot_l);
+                    const double r_dot_v = dot(reflect(inc.to_light, hit->normal), to_eye);
+                    if (r_dot_v > 0) {
+                        L.weight.push_back(inc.intensity * w);
+                        L.cosine.push_back(r_dot_v);
+                    }
                 }
             }
-        }
-    }, 16);
+        },
+        16);
 
     PhongTerms t;
     t.pixel.assign(visible_px.begin(), visible_px.end());
@@ -82,8 +85,8 @@ PhongTerms precompute_phong_terms(const Scene& scene, const RayScene& rays, std:
 }
 
 MATFIT_TARGET_CLONES
-void phong_shade_block(const PhongTerms& t, std::size_t begin, std::span<Rgb> out, const PhongMaterial& m,
-                       double alpha, const Rgb& ambient) {
+void phong_shade_block(const PhongTerms& t, std::size_t begin, std::span<Rgb> out, const PhongMaterial& m, double alpha,
+                       const Rgb& ambient) {
     const std::uint32_t j0 = t.specular_begin[begin], j1 = t.specular_begin[begin + out.size()];
     thread_local std::vector<float> e;
     e.resize(j1 - j0);

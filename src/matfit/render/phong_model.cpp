@@ -17,8 +17,11 @@ constexpr ValueRange kHighlightAngle{0, 90, true, true, "a highlight angle", " d
 
 class PhongShader final : public ReferenceShader {
 public:
-    PhongShader(const Scene& scene, const RayScene& rays, const PhongMaterial& m) : m_scene(scene), m_rays(rays), m_m(m) {}
-    Rgb shade(const SurfaceHit& hit, const Vec3& to_eye) const override { return shade_phong(m_scene, m_rays, hit, to_eye, m_m); }
+    PhongShader(const Scene& scene, const RayScene& rays, const PhongMaterial& m)
+        : m_scene(scene), m_rays(rays), m_m(m) {}
+    Rgb shade(const SurfaceHit& hit, const Vec3& to_eye) const override {
+        return shade_phong(m_scene, m_rays, hit, to_eye, m_m);
+    }
 
 private:
     const Scene& m_scene;
@@ -76,13 +79,14 @@ std::string Traits::unused_reason(const PhongMaterial&, const std::string& param
     return parameter + " is not used when ks = 0 (a Lambertian fit)";
 }
 
-std::unique_ptr<const ReferenceShader> Traits::reference(const Scene& scene, const RayScene& rays, const PhongMaterial& m,
-                                                         const RenderOptions&) {
+std::unique_ptr<const ReferenceShader> Traits::reference(const Scene& scene, const RayScene& rays,
+                                                         const PhongMaterial& m, const RenderOptions&) {
     return std::make_unique<PhongShader>(scene, rays, m);
 }
 
 std::shared_ptr<const PhongTerms> Traits::build_cache(const Scene& scene, const RayScene& rays,
-                                                      std::span<const std::uint32_t> pixels, const RenderOptions& options) {
+                                                      std::span<const std::uint32_t> pixels,
+                                                      const RenderOptions& options) {
     return std::make_shared<const PhongTerms>(precompute_phong_terms(scene, rays, pixels, options.samples_per_pixel));
 }
 

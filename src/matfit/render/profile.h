@@ -18,7 +18,8 @@
 namespace matfit {
 
 template <class P>
-concept RadialProfileType = std::constructible_from<P, double, double, double, double> && requires(const P& p, double r) {
+concept RadialProfileType = std::constructible_from<P, double, double, double, double> &&
+    requires(const P& p, double r) {
     { p.rd(r) } -> std::same_as<double>;
     { p.rd_disc(r) } -> std::same_as<double>;
     { p.rd_total() } -> std::same_as<double>;

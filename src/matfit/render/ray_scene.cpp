@@ -109,9 +109,10 @@ void RayScene::check_lights_outside() const {
         if (!pl) continue;
         if (const int s = enclosing_shape(pl->position); s >= 0) {
             const Vec3& q = pl->position;
-            throw InputError(m_scene->file + ": lights[" + std::to_string(l) + "]: the point light at (" + std::to_string(q.x) +
-                             ", " + std::to_string(q.y) + ", " + std::to_string(q.z) + ") is inside shapes[" +
-                             std::to_string(s) + "]: it would light only the inside; move it out");
+            throw InputError(m_scene->file + ": lights[" + std::to_string(l) + "]: the point light at (" +
+                             std::to_string(q.x) + ", " + std::to_string(q.y) + ", " + std::to_string(q.z) +
+                             ") is inside shapes[" + std::to_string(s) +
+                             "]: it would light only the inside; move it out");
         }
     }
 }

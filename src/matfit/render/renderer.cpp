@@ -14,13 +14,17 @@ namespace matfit {
 
 std::string RenderOptions::validate() const {
     std::ostringstream os;
-    if (samples_per_pixel < 1) os << "spp: " << samples_per_pixel << ": expected at least 1 sample per pixel";
+    if (samples_per_pixel < 1)
+        os << "spp: " << samples_per_pixel << ": expected at least 1 sample per pixel";
     else if (!(dipole.max_solid_angle >= 0 && dipole.max_solid_angle < 4 * kPi))
-        os << "max-solid-angle: " << dipole.max_solid_angle << ": expected a solid angle in [0, 4 pi) steradians (0 = brute force)";
+        os << "max-solid-angle: " << dipole.max_solid_angle
+           << ": expected a solid angle in [0, 4 pi) steradians (0 = brute force)";
     else if (!(dipole.max_spacing_mm > 0 && std::isfinite(dipole.max_spacing_mm)))
         os << "max-spacing: " << dipole.max_spacing_mm << ": expected a point spacing > 0 (mm)";
-    else if (dipole.single.samples < 1) os << "single-samples: " << dipole.single.samples << ": expected at least 1";
-    else if (!(dipole_cache.max_mib > 0)) os << "max-cache-mib: " << dipole_cache.max_mib << ": expected a size > 0 (MiB)";
+    else if (dipole.single.samples < 1)
+        os << "single-samples: " << dipole.single.samples << ": expected at least 1";
+    else if (!(dipole_cache.max_mib > 0))
+        os << "max-cache-mib: " << dipole_cache.max_mib << ": expected a size > 0 (MiB)";
     return os.str();
 }
 
@@ -44,7 +48,8 @@ Image render(const Scene& scene, const RayScene& rays, const Material& material,
     const int spp = std::max(1, options.samples_per_pixel);
     Image img(cam.width, cam.height);
     const std::unique_ptr<const ReferenceShader> shader = std::visit(
-        [&](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::reference(scene, rays, m, options); }, material);
+        [&](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::reference(scene, rays, m, options); },
+        material);
     parallel_for(static_cast<std::size_t>(cam.height), [&](std::size_t y) {
         for (int x = 0; x < cam.width; ++x) {
             Rgb sum;
@@ -65,37 +70,45 @@ Image render(const Scene& scene, const RayScene& rays, const Material& material,
 ShadingCache::ShadingCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
                            const Material& model, const RenderOptions& options)
     : m_scene(&scene), m_pixels(pixels.begin(), pixels.end()) {
-    std::visit([&](const auto& m) {
-        using M = std::decay_t<decltype(m)>;
-        m_cache = ModelTraits<M>::build_cache(scene, rays, m_pixels, options);
-    }, model);
+    std::visit(
+        [&](const auto& m) {
+            using M = std::decay_t<decltype(m)>;
+            m_cache = ModelTraits<M>::build_cache(scene, rays, m_pixels, options);
+        },
+        model);
 }
 
 const char* ShadingCache::model() const {
-    return std::visit([](const auto& c) {
-        using Cache = std::remove_const_t<typename std::decay_t<decltype(c)>::element_type>;
-        const char* name = nullptr;
-        for_each_model([&]<class M>(std::type_identity<M>) {
-            if (std::is_same_v<typename ModelTraits<M>::Cache, Cache>) name = ModelTraits<M>::name;
-        });
-        return name;
-    }, m_cache);
+    return std::visit(
+        [](const auto& c) {
+            using Cache = std::remove_const_t<typename std::decay_t<decltype(c)>::element_type>;
+            const char* name = nullptr;
+            for_each_model([&]<class M>(std::type_identity<M>) {
+                if (std::is_same_v<typename ModelTraits<M>::Cache, Cache>) name = ModelTraits<M>::name;
+            });
+            return name;
+        },
+        m_cache);
 }
 
 std::size_t ShadingCache::bytes() const {
-    return std::visit([](const auto& c) {
-        using Cache = std::remove_const_t<typename std::decay_t<decltype(c)>::element_type>;
-        std::size_t bytes = 0;
-        for_each_model([&]<class M>(std::type_identity<M>) {
-            if constexpr (std::is_same_v<typename ModelTraits<M>::Cache, Cache>) bytes = ModelTraits<M>::cache_bytes(*c);
-        });
-        return bytes;
-    }, m_cache);
+    return std::visit(
+        [](const auto& c) {
+            using Cache = std::remove_const_t<typename std::decay_t<decltype(c)>::element_type>;
+            std::size_t bytes = 0;
+            for_each_model([&]<class M>(std::type_identity<M>) {
+                if constexpr (std::is_same_v<typename ModelTraits<M>::Cache, Cache>)
+                    bytes = ModelTraits<M>::cache_bytes(*c);
+            });
+            return bytes;
+        },
+        m_cache);
 }
 
 void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& consume, bool parallel) const {
-    shade_blocks_many(std::span<const Material>(&material, 1),
-                      [&](std::size_t, std::size_t begin, std::span<const Rgb> block) { consume(begin, block); }, parallel);
+    shade_blocks_many(
+        std::span<const Material>(&material, 1),
+        [&](std::size_t, std::size_t begin, std::span<const Rgb> block) { consume(begin, block); }, parallel);
 }
 
 void ShadingCache::shade_blocks_many(std::span<const Material> materials, const ManyBlockConsumer& consume,
@@ -103,10 +116,11 @@ void ShadingCache::shade_blocks_many(std::span<const Material> materials, const 
     if (materials.empty()) return;
     for (const Material& m : materials)
         if (m.index() != m_cache.index())
-            throw InternalError(std::string("ShadingCache: a ") + model_name(m) + " material, but the cache holds " + model() +
-                                " terms");
-    std::visit([&](const auto& first) { shade_model_blocks<std::decay_t<decltype(first)>>(materials, consume, parallel); },
-               materials.front());
+            throw InternalError(std::string("ShadingCache: a ") + model_name(m) + " material, but the cache holds " +
+                                model() + " terms");
+    std::visit(
+        [&](const auto& first) { shade_model_blocks<std::decay_t<decltype(first)>>(materials, consume, parallel); },
+        materials.front());
 }
 
 template <class M>
@@ -132,8 +146,10 @@ void ShadingCache::shade_model_blocks(std::span<const Material> materials, const
         for (Rgb& v : out) v *= exposure;
         for (std::size_t i = 0; i < count; ++i) consume(i, begin, std::span<const Rgb>(out).subspan(i * len, len));
     };
-    if (parallel) parallel_for(blocks, one);
-    else for (std::size_t b = 0; b < blocks; ++b) one(b);
+    if (parallel)
+        parallel_for(blocks, one);
+    else
+        for (std::size_t b = 0; b < blocks; ++b) one(b);
 }
 void ShadingCache::shade(const Material& material, std::span<Rgb> out) const {
     MATFIT_CHECK_EQ(out.size(), m_pixels.size());

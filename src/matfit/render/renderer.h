@@ -22,8 +22,8 @@
 namespace matfit {
 
 struct RenderOptions {
-    int samples_per_pixel = 1;  // 1: the pixel centre; more: R2 sub-pixel pattern, box filtered
-    DipoleOptions dipole;       // translucent materials only
+    int samples_per_pixel = 1;        // 1: the pixel centre; more: R2 sub-pixel pattern, box filtered
+    DipoleOptions dipole;             // translucent materials only
     DipoleCacheOptions dipole_cache;  // ShadingCache of a translucent material only
 
     // "" when valid, else "name: value: what is expected", named as the CLI's flags.
@@ -39,8 +39,8 @@ Image render(const Scene& scene, const RayScene& rays, const Material& material,
 class ShadingCache {
 public:
     // `model` names which model's terms to keep (a material of that model: only its type is used).
-    ShadingCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
-                 const Material& model, const RenderOptions& options = {});
+    ShadingCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels, const Material& model,
+                 const RenderOptions& options = {});
 
     std::size_t size() const { return m_pixels.size(); }
     // Memory held by the precomputed terms (reported where large: the translucent tables; 0 for Phong).

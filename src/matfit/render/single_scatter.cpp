@@ -67,7 +67,7 @@ Rgb single_scattering(const Scene& scene, const RayScene& rays, const SurfaceHit
         for (int k = 0; k < n_samples; ++k) {
             const double u = (k + 0.5) / n_samples;
             const double s = -std::log1p(-u) / sigma_t / scene.unit_mm;  // pdf sigma_t exp(-sigma_t s)
-            if (s >= t_exit) continue;  // beyond where the view ray leaves the object
+            if (s >= t_exit) continue;                                   // beyond where the view ray leaves the object
             for (std::size_t l = 0; l < scene.lights.size(); ++l) {
                 const LightEntry e = light_entry(scene, rays, hit, d, s, l, lit[l]);
                 if (!e.found) continue;

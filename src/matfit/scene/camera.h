@@ -14,8 +14,8 @@ struct Camera {
     enum class Type { perspective, orthographic };
     Type type = Type::perspective;
     Vec3 eye{0, 0, 1}, look_at{0, 0, 0}, up{0, 1, 0};
-    double fov_y_deg = 40;    // perspective: full vertical field of view
-    double view_height = 1;   // orthographic: height of the image plane in scene units
+    double fov_y_deg = 40;   // perspective: full vertical field of view
+    double view_height = 1;  // orthographic: height of the image plane in scene units
     int width = 256, height = 256;
 };
 

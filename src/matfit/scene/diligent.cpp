@@ -33,13 +33,15 @@ std::array<double, 3> triple(const fs::path& file, const std::vector<std::string
     std::array<double, 3> v{};
     std::string rest;
     if (!(is >> v[0] >> v[1] >> v[2]) || (is >> rest) || !std::isfinite(v[0] + v[1] + v[2]))
-        throw InputError(file.string() + ":" + std::to_string(row + 1) + ": expected three numbers, found '" + lines[row] + "'");
+        throw InputError(file.string() + ":" + std::to_string(row + 1) + ": expected three numbers, found '" +
+                         lines[row] + "'");
     return v;
 }
 
 // Relative to `dir` when the two share a folder below the root, else absolute.
 std::string relative_to(const fs::path& file, const std::string& dir) {
-    const fs::path a = fs::weakly_canonical(fs::absolute(file)), b = fs::weakly_canonical(fs::absolute(dir.empty() ? "." : dir));
+    const fs::path a = fs::weakly_canonical(fs::absolute(file)),
+                   b = fs::weakly_canonical(fs::absolute(dir.empty() ? "." : dir));
     auto ia = a.begin(), ib = b.begin();
     if (ia != a.end()) ++ia;  // the root
     if (ib != b.end()) ++ib;
@@ -58,9 +60,10 @@ DiligentImport import_diligent(const std::string& folder, const std::string& ima
     const auto directions = read_lines(dir / "light_directions.txt");
     const auto intensities = read_lines(dir / "light_intensities.txt");
     if (directions.size() != names.size() || intensities.size() != names.size()) {
-        throw InputError((dir / "light_directions.txt").string() + ": " + std::to_string(directions.size()) + " rows, " +
-                         "light_intensities.txt " + std::to_string(intensities.size()) + " rows, filenames.txt " +
-                         std::to_string(names.size()) + " rows: expected one row per photograph in each");
+        throw InputError((dir / "light_directions.txt").string() + ": " + std::to_string(directions.size()) +
+                         " rows, " + "light_intensities.txt " + std::to_string(intensities.size()) +
+                         " rows, filenames.txt " + std::to_string(names.size()) +
+                         " rows: expected one row per photograph in each");
     }
     std::size_t row = names.size();
     for (std::size_t i = 0; i < names.size() && row == names.size(); ++i)
@@ -75,9 +78,11 @@ DiligentImport import_diligent(const std::string& folder, const std::string& ima
     const auto intensity = triple(dir / "light_intensities.txt", intensities, row);
     const double len = std::sqrt(to_light[0] * to_light[0] + to_light[1] * to_light[1] + to_light[2] * to_light[2]);
     if (!(len > 0))
-        throw InputError((dir / "light_directions.txt").string() + ":" + std::to_string(row + 1) + ": a zero direction");
+        throw InputError((dir / "light_directions.txt").string() + ":" + std::to_string(row + 1) +
+                         ": a zero direction");
     if (intensity[0] < 0 || intensity[1] < 0 || intensity[2] < 0)
-        throw InputError((dir / "light_intensities.txt").string() + ":" + std::to_string(row + 1) + ": expected intensities >= 0");
+        throw InputError((dir / "light_intensities.txt").string() + ":" + std::to_string(row + 1) +
+                         ": expected intensities >= 0");
 
     const fs::path normals = dir / "Normal_gt.png", mask = dir / "mask.png", photo = dir / names[row];
     for (const fs::path& f : {normals, mask, photo})
@@ -91,9 +96,9 @@ DiligentImport import_diligent(const std::string& folder, const std::string& ima
     out.photo = photo.string();
     Json& s = out.scene;
     const double h = n.height;
-    s["camera"] = {{"type", "orthographic"},      {"eye", {0, 0, std::max(n.width, n.height)}},
-                   {"look_at", {0, 0, 0}},         {"up", {0, 1, 0}},
-                   {"view_height", h},             {"width", n.width},
+    s["camera"] = {{"type", "orthographic"}, {"eye", {0, 0, std::max(n.width, n.height)}},
+                   {"look_at", {0, 0, 0}},   {"up", {0, 1, 0}},
+                   {"view_height", h},       {"width", n.width},
                    {"height", n.height}};
     s["lights"] = Json::array({{{"type", "directional"},
                                 {"direction", {-to_light[0] / len, -to_light[1] / len, -to_light[2] / len}},

@@ -12,9 +12,9 @@
 namespace matfit {
 
 struct DiligentImport {
-    Json scene;            // a scene file's content (paths relative to the scene file's folder)
-    std::string photo;     // the photograph of that row, as a path usable from the working directory
-    int row = 0;           // 1-based row of filenames.txt
+    Json scene;         // a scene file's content (paths relative to the scene file's folder)
+    std::string photo;  // the photograph of that row, as a path usable from the working directory
+    int row = 0;        // 1-based row of filenames.txt
     int width = 0, height = 0;
 };
 

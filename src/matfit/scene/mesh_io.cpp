@@ -1,8 +1,8 @@
 #include "matfit/scene/mesh_io.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -64,11 +64,12 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::si
     // triangulation aborts the process (an ai_assert) on some malformed files (found by fuzz_mesh,
     // fuzz/regressions/mesh/assimp-triangulate-abort). ValidateDataStructure turns broken imports
     // into errors before the other steps see them.
-    const aiScene* ai = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_JoinIdenticalVertices |
-                                                    aiProcess_PreTransformVertices);
+    const aiScene* ai = importer.ReadFile(
+        path, aiProcess_ValidateDataStructure | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
     if (!ai || (ai->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || ai->mNumMeshes == 0)
-        throw_input_error(path, "", std::string("cannot read mesh: ") +
-                                        (importer.GetErrorString()[0] ? importer.GetErrorString() : "no meshes in file"));
+        throw_input_error(path, "",
+                          std::string("cannot read mesh: ") +
+                              (importer.GetErrorString()[0] ? importer.GetErrorString() : "no meshes in file"));
 
     // Refused with the figure before the copies, the BVH and the irradiance points are built:
     // about 150 bytes a triangle in matfit and Embree together.
@@ -77,9 +78,10 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::si
         for (unsigned f = 0; f < ai->mMeshes[m]->mNumFaces; ++f)
             faces += std::max(2u, ai->mMeshes[m]->mFaces[f].mNumIndices) - 2;
     if (faces > max_triangles)
-        throw_input_error(path, "", std::to_string(faces) + " triangles would need about " + std::to_string(faces * 150 >> 20) +
-                                        " MiB, more than the limit of " + std::to_string(max_triangles) +
-                                        " triangles; decimate the mesh");
+        throw_input_error(path, "",
+                          std::to_string(faces) + " triangles would need about " + std::to_string(faces * 150 >> 20) +
+                              " MiB, more than the limit of " + std::to_string(max_triangles) +
+                              " triangles; decimate the mesh");
 
     TriangleMesh mesh;
     mesh.file = path;
@@ -100,12 +102,14 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::si
             const aiFace& face = am->mFaces[f];
             for (unsigned k = 0; k < face.mNumIndices; ++k)
                 if (face.mIndices[k] >= am->mNumVertices)
-                    throw_input_error(path, "", "face " + std::to_string(f) + " refers to vertex " +
-                                                    std::to_string(face.mIndices[k]) + " of " + std::to_string(am->mNumVertices));
+                    throw_input_error(path, "",
+                                      "face " + std::to_string(f) + " refers to vertex " +
+                                          std::to_string(face.mIndices[k]) + " of " + std::to_string(am->mNumVertices));
             // A triangle, or a polygon as a fan from its first vertex (exact for convex polygons,
             // the faces scanned meshes have); points and lines are dropped.
             for (unsigned k = 1; k + 1 < face.mNumIndices; ++k)
-                for (unsigned idx : {face.mIndices[0], face.mIndices[k], face.mIndices[k + 1]}) mesh.indices.push_back(base + idx);
+                for (unsigned idx : {face.mIndices[0], face.mIndices[k], face.mIndices[k + 1]})
+                    mesh.indices.push_back(base + idx);
         }
     }
 
@@ -123,7 +127,8 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::si
     for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
         const Vec3 &a = mesh.positions[mesh.indices[t]], &b = mesh.positions[mesh.indices[t + 1]],
                    &c = mesh.positions[mesh.indices[t + 2]];
-        if (length(cross(b - a, c - a)) > 0) kept.insert(kept.end(), mesh.indices.begin() + t, mesh.indices.begin() + t + 3);
+        if (length(cross(b - a, c - a)) > 0)
+            kept.insert(kept.end(), mesh.indices.begin() + t, mesh.indices.begin() + t + 3);
     }
     mesh.indices = std::move(kept);
     if (mesh.indices.empty()) throw_input_error(path, "", "mesh has no non-degenerate triangles");
@@ -132,7 +137,10 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::si
     if (usable)
         for (auto& n : file_normals) {
             const double l = length(n);
-            if (!(l > 0) || !std::isfinite(l)) { usable = false; break; }
+            if (!(l > 0) || !std::isfinite(l)) {
+                usable = false;
+                break;
+            }
             n = n / l;
         }
     mesh.normals = usable ? std::move(file_normals) : smooth_vertex_normals(mesh.positions, mesh.indices);

@@ -31,11 +31,11 @@ using Light = std::variant<PointLight, DirectionalLight>;
 
 // A triangle mesh in world space (the transform is already applied).
 struct TriangleMesh {
-    std::string file;                      // where it came from, for messages
+    std::string file;  // where it came from, for messages
     std::vector<Vec3> positions;
-    std::vector<Vec3> normals;             // per vertex, unit length (smooth shading)
-    std::vector<std::uint32_t> indices;    // 3 per triangle
-    std::size_t boundary_edges = 0;        // edges used by one triangle only (holes in scans)
+    std::vector<Vec3> normals;           // per vertex, unit length (smooth shading)
+    std::vector<std::uint32_t> indices;  // 3 per triangle
+    std::size_t boundary_edges = 0;      // edges used by one triangle only (holes in scans)
 
     std::size_t triangle_count() const { return indices.size() / 3; }
 };
@@ -52,14 +52,14 @@ struct Sphere {
 // x right, y up, z towards the camera, rows top to bottom. No depth: nothing shadows anything
 // (a shadow ray leaving the plane never meets it again).
 struct NormalMap {
-    std::string file;                  // the normals image, for messages
-    int width = 0, height = 0;         // the camera's
-    std::vector<Vec3> normals;         // per pixel, world space, unit; zero outside the mask
-    Vec3 corner;                       // world position of the top-left corner of pixel (0, 0)
-    Vec3 step_x, step_y;               // world offset of one pixel right and one pixel down
-    Vec3 facing;                       // the plane's unit normal, towards the camera
-    std::size_t pixels = 0;            // pixels with a normal
-    std::size_t facing_away = 0;       // masked pixels left out: their normal has z <= 0
+    std::string file;             // the normals image, for messages
+    int width = 0, height = 0;    // the camera's
+    std::vector<Vec3> normals;    // per pixel, world space, unit; zero outside the mask
+    Vec3 corner;                  // world position of the top-left corner of pixel (0, 0)
+    Vec3 step_x, step_y;          // world offset of one pixel right and one pixel down
+    Vec3 facing;                  // the plane's unit normal, towards the camera
+    std::size_t pixels = 0;       // pixels with a normal
+    std::size_t facing_away = 0;  // masked pixels left out: their normal has z <= 0
 
     const Vec3* normal_at(int x, int y) const {
         if (x < 0 || y < 0 || x >= width || y >= height) return nullptr;
@@ -75,9 +75,9 @@ struct Scene {
     Camera camera;
     std::vector<Light> lights;
     std::vector<Shape> shapes;
-    Rgb ambient;              // the paper's I_a; zero when absent
-    double unit_mm = 1.0;     // millimetres per scene unit
-    double exposure = 1.0;    // applied to radiance before any display encoding
+    Rgb ambient;            // the paper's I_a; zero when absent
+    double unit_mm = 1.0;   // millimetres per scene unit
+    double exposure = 1.0;  // applied to radiance before any display encoding
 };
 
 // Axis-aligned bounds of all shapes.

@@ -86,7 +86,8 @@ NormalMap parse_normal_map(JsonObject& o, const Camera& cam, const std::string& 
         o.fail("type", "a normal_map shape needs an orthographic camera (its pixels are the camera's)");
     const std::string encoding = o.string("encoding", "unit_rgb");
     if (encoding != "unit_rgb")
-        o.fail("encoding", "unknown encoding '" + encoding + "' (expected 'unit_rgb': n = 2 v - 1 per channel, v in [0, 1])");
+        o.fail("encoding",
+               "unknown encoding '" + encoding + "' (expected 'unit_rgb': n = 2 v - 1 per channel, v in [0, 1])");
     NormalMap map;
     map.file = resolve(o.string("normals"), base_dir);
     const std::string mask_file = o.has("mask") ? resolve(o.string("mask"), base_dir) : std::string();

@@ -21,19 +21,25 @@ std::string number(double v) {  // %.6g, as every CSV output of matfit
 }  // namespace
 
 const std::vector<std::string>& sweepable() {
-    static const std::vector<std::string> names = {"replacement", "crossover",  "mutation",
+    static const std::vector<std::string> names = {"replacement",    "crossover",  "mutation",
                                                    "mutation-range", "population", "generations"};
     return names;
 }
 
 optim::GaOptions swept(const optim::GaOptions& base, const std::string& name, double v) {
     optim::GaOptions ga = base;
-    if (name == "replacement") ga.replacement = v;
-    else if (name == "crossover") ga.crossover = v;
-    else if (name == "mutation") ga.mutation = v;
-    else if (name == "mutation-range") ga.mutation_range = v;
-    else if (name == "population") ga.population = static_cast<int>(std::lround(v));
-    else if (name == "generations") ga.generations = static_cast<int>(std::lround(v));
+    if (name == "replacement")
+        ga.replacement = v;
+    else if (name == "crossover")
+        ga.crossover = v;
+    else if (name == "mutation")
+        ga.mutation = v;
+    else if (name == "mutation-range")
+        ga.mutation_range = v;
+    else if (name == "population")
+        ga.population = static_cast<int>(std::lround(v));
+    else if (name == "generations")
+        ga.generations = static_cast<int>(std::lround(v));
     return ga;
 }
 
@@ -48,15 +54,18 @@ Sweep parse_sweep(const std::string& spec, const optim::GaOptions& base) {
         if (const auto m = closest_match(s.name, names); !m.empty()) msg += "; did you mean '" + m + "'?";
         throw InputError(msg);
     }
-    if (eq == std::string::npos || eq + 1 == spec.size()) throw InputError("--sweep: '" + spec + "': expected NAME=v1,v2,...");
+    if (eq == std::string::npos || eq + 1 == spec.size())
+        throw InputError("--sweep: '" + spec + "': expected NAME=v1,v2,...");
     std::stringstream ss(spec.substr(eq + 1));
     for (std::string v; std::getline(ss, v, ',');) {
         char* end = nullptr;
         const double x = std::strtod(v.c_str(), &end);
-        if (v.empty() || *end != '\0' || !std::isfinite(x)) throw InputError("--sweep: " + s.name + ": '" + v + "' is not a number");
+        if (v.empty() || *end != '\0' || !std::isfinite(x))
+            throw InputError("--sweep: " + s.name + ": '" + v + "' is not a number");
         if ((s.name == "population" || s.name == "generations") && x != std::round(x))
             throw InputError("--sweep: " + s.name + ": " + number(x) + ": expected a whole number");
-        if (const std::string err = swept(base, s.name, x).validate(); !err.empty()) throw InputError("--sweep: " + err);
+        if (const std::string err = swept(base, s.name, x).validate(); !err.empty())
+            throw InputError("--sweep: " + err);
         s.values.push_back(x);
     }
     return s;
@@ -101,7 +110,8 @@ Record run_job(const Problem& p, const Job& job) {
     optim::GaOptions ga = job.sweep == "none" ? p.ga : swept(p.ga, job.sweep, job.value);
     ga.seed = job.seed;
     const optim::TracedObjective traced(p.objective);
-    const fitting::SearchOutcome so = fitting::run_search(p.plan, p.objective, traced, p.space, p.cache, p.target, ga, p.init);
+    const fitting::SearchOutcome so =
+        fitting::run_search(p.plan, p.objective, traced, p.space, p.cache, p.target, ga, p.init);
     const std::vector<double> best = p.space.expand(so.result.best);
     Record r;
     double sum = 0;
@@ -148,7 +158,8 @@ double sample_sd(const std::vector<double>& x) {
     return x.size() > 1 ? std::sqrt(t / static_cast<double>(x.size() - 1)) : 0.0;
 }
 
-std::vector<ConfigurationSummary> summarise(const std::vector<Job>& jobs, const std::vector<Record>& records, int repeats) {
+std::vector<ConfigurationSummary> summarise(const std::vector<Job>& jobs, const std::vector<Record>& records,
+                                            int repeats) {
     MATFIT_CHECK_EQ(jobs.size(), records.size());
     const std::size_t r = static_cast<std::size_t>(repeats);
     std::vector<ConfigurationSummary> out;
@@ -160,8 +171,8 @@ std::vector<ConfigurationSummary> summarise(const std::vector<Job>& jobs, const 
             evals.push_back(static_cast<double>(records[j].evaluations));
             secs.push_back(records[j].seconds);
         }
-        out.push_back({jobs[j0].sweep, jobs[j0].value, means.size(), mean(means), sample_sd(means), mean(errs), mean(evals),
-                       mean(secs), sample_sd(secs)});
+        out.push_back({jobs[j0].sweep, jobs[j0].value, means.size(), mean(means), sample_sd(means), mean(errs),
+                       mean(evals), mean(secs), sample_sd(secs)});
     }
     return out;
 }
@@ -172,8 +183,8 @@ std::string summary_csv(const std::vector<ConfigurationSummary>& rows) {
          "seconds_sd\n";
     for (const auto& c : rows)
         s << c.sweep << "," << number(c.value) << "," << c.fits << "," << number(c.mean_percent_error) << ","
-          << number(c.mean_percent_error_sd) << "," << number(c.final_error_mean) << "," << number(c.evaluations_mean) << ","
-          << number(c.seconds_mean) << "," << number(c.seconds_sd) << "\n";
+          << number(c.mean_percent_error_sd) << "," << number(c.final_error_mean) << "," << number(c.evaluations_mean)
+          << "," << number(c.seconds_mean) << "," << number(c.seconds_sd) << "\n";
     return s.str();
 }
 

@@ -20,7 +20,7 @@ namespace matfit::study {
 const std::vector<std::string>& sweepable();
 
 struct Sweep {
-    std::string name;            // one of sweepable(), or "none": the given settings alone
+    std::string name;  // one of sweepable(), or "none": the given settings alone
     std::vector<double> values;
 };
 // "NAME=v1,v2,...": InputError naming --sweep for an unknown setting, a bad number, a fractional
@@ -33,19 +33,19 @@ struct Job {
     std::string sweep;
     double value = 0;
     int repeat = 0;
-    std::uint64_t seed = 0;      // base seed + repeat
+    std::uint64_t seed = 0;  // base seed + repeat
 };
 // Every (sweep value, repeat), sweep by sweep, value by value, repeat by repeat.
 std::vector<Job> make_jobs(const std::vector<Sweep>& sweeps, int repeats, std::uint64_t seed);
 
 struct Record {
     std::vector<std::optional<double>> percent_errors;  // per free parameter (none: a zero truth)
-    double mean_percent_error = 0;  // over the parameters with a percent error
+    double mean_percent_error = 0;                      // over the parameters with a percent error
     double final_error = 0;
     std::size_t evaluations = 0;
     double seconds = 0;
 
-    Json to_json() const;  // exact: doubles are written to round-trip
+    Json to_json() const;                                             // exact: doubles are written to round-trip
     static Record from_json(const Json& j, const std::string& file);  // InputError naming the file
 };
 
@@ -79,7 +79,8 @@ struct ConfigurationSummary {
            seconds_mean = 0, seconds_sd = 0;
 };
 // One summary per configuration: jobs [k R, (k + 1) R) are configuration k's repeats.
-std::vector<ConfigurationSummary> summarise(const std::vector<Job>& jobs, const std::vector<Record>& records, int repeats);
+std::vector<ConfigurationSummary> summarise(const std::vector<Job>& jobs, const std::vector<Record>& records,
+                                            int repeats);
 std::string summary_csv(const std::vector<ConfigurationSummary>& rows);
 
 }  // namespace matfit::study
