@@ -147,6 +147,59 @@ std::unique_ptr<ShadingCache> refine(const Run& run, const RayScene& rays, std::
     return fine_cache;
 }
 
+// The summary's record of what the fit was given.
+FitSummary start_summary(const FitInputs& in, const FitOptions& opt, const ParameterSpace& space,
+                         const SearchPlan& plan) {
+    FitSummary summary;
+    summary.options = opt;
+    summary.scene_file = in.scene_file;
+    summary.target_file = in.target.file;
+    summary.mask_file = in.mask_file;
+    summary.target_ldr = in.target.ldr;
+    summary.target_encoded = in.target.encoded();
+    summary.plan = plan;
+    if (in.truth) summary.truth = space.from_material(*in.truth);
+    return summary;
+}
+
+// The objective's pixels: visible, inside the mask, and (unless asked) not clipped by the target:
+// clipped pixels (integer images at >= 99% of full scale) say nothing about the material beyond
+// "bright". Counts the object's clipped pixels into the summary.
+std::vector<std::uint32_t> fit_pixels(const FitInputs& in, const FitOptions& opt,
+                                      const std::vector<std::uint32_t>& visible, FitSummary& summary) {
+    const std::vector<std::uint32_t> pixels = objective_pixels(
+        visible, in.mask,
+        opt.keep_clipped ? std::span<const std::uint8_t>{} : std::span<const std::uint8_t>(in.target.clipped));
+    for (std::uint32_t p : visible)
+        summary.clipped_pixels += !in.target.clipped.empty() && in.target.clipped[p] && (in.mask.empty() || in.mask[p]);
+    if (pixels.empty())
+        throw InputError(in.scene_file + ": the object covers no pixel of the camera" +
+                         std::string(in.mask.empty() ? "" : " inside the mask"));
+    summary.pixels = pixels.size();
+    return pixels;
+}
+
+// The output folder: material.json, best.png (on the final tables), the last generation's image
+// if the progress images missed it, history.csv, trace.csv, result.json, and the checkpoint
+// marked finished (unless the fit was interrupted: then it stays resumable).
+void write_outputs(const FitSummary& summary, const ShadingCache& cache, const ShadingCache& final_cache,
+                   const FitOptions& opt, Checkpoint& checkpoint) {
+    const std::filesystem::path out(opt.output_dir);
+    const ParameterSpace& space = summary.space;
+    write_material((out / "material.json").string(), summary.material);
+    write_image((out / "best.png").string(), image_of(final_cache, space, summary.best));
+    if (opt.progress_every > 0 && !summary.history.empty() && summary.generations % opt.progress_every != 0)
+        write_image((out / progress_name(summary.history.back().generation)).string(),
+                    image_of(cache, space, space.expand(summary.history.back().best)));
+    write_text_atomic((out / "history.csv").string(), summary.history_csv());
+    write_text_atomic((out / "trace.csv").string(), summary.trace_csv());
+    write_text_atomic((out / "result.json").string(), summary.to_json().dump(2) + "\n");
+    if (!summary.interrupted()) {
+        checkpoint.finished = true;
+        write_checkpoint(opt.output_dir, checkpoint);
+    }
+}
+
 }  // namespace
 
 const char* termination_name(Termination t) {
@@ -199,15 +252,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     if (const std::string err = opt.validate(); !err.empty()) throw InputError("--" + err);
     Run run{in, opt, progress, space_for(opt), {}, opt.render};
     run.plan = plan_search(opt.optimizer, run.space, opt.max_evaluations);
-    FitSummary summary;
-    summary.options = opt;
-    summary.scene_file = in.scene_file;
-    summary.target_file = in.target.file;
-    summary.mask_file = in.mask_file;
-    summary.target_ldr = in.target.ldr;
-    summary.target_encoded = in.target.encoded();
-    summary.plan = run.plan;
-    if (in.truth) summary.truth = run.space.from_material(*in.truth);
+    FitSummary summary = start_summary(in, opt, run.space, run.plan);
     const ParameterSpace& space = run.space;
 
     const bool write = !opt.output_dir.empty();
@@ -223,22 +268,10 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
             write_checkpoint(opt.output_dir, checkpoint);  // resumable from the start (methods without generations)
     }
 
-    // The objective's pixels: visible, inside the mask, and (unless asked) not clipped by the
-    // target: clipped pixels (integer images at >= 99% of full scale) say nothing about the
-    // material beyond "bright".
     const Scene& scene = in.scene;
     run.t0 = Clock::now();
     const RayScene rays(scene);
-    const std::vector<std::uint32_t> visible = visible_pixels(scene, rays);
-    const std::vector<std::uint32_t> pixels = objective_pixels(
-        visible, in.mask,
-        opt.keep_clipped ? std::span<const std::uint8_t>{} : std::span<const std::uint8_t>(in.target.clipped));
-    for (std::uint32_t p : visible)
-        summary.clipped_pixels += !in.target.clipped.empty() && in.target.clipped[p] && (in.mask.empty() || in.mask[p]);
-    if (pixels.empty())
-        throw InputError(in.scene_file + ": the object covers no pixel of the camera" +
-                         std::string(in.mask.empty() ? "" : " inside the mask"));
-    summary.pixels = pixels.size();
+    const std::vector<std::uint32_t> pixels = fit_pixels(in, opt, visible_pixels(scene, rays), summary);
     const Material model_tag = space.to_material(space.expand(space.free_paper_initial()));
     std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, model_tag);
     space.configure(run.render);
@@ -311,20 +344,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     summary.history = result.history;
     summary.trace = traced.improvements();
 
-    if (write) {
-        write_material((out / "material.json").string(), summary.material);
-        write_image((out / "best.png").string(), image_of(final_cache, space, summary.best));
-        if (opt.progress_every > 0 && !result.history.empty() && result.generations % opt.progress_every != 0)
-            write_image((out / progress_name(result.history.back().generation)).string(),
-                        image_of(cache, space, space.expand(result.history.back().best)));
-        write_text_atomic((out / "history.csv").string(), summary.history_csv());
-        write_text_atomic((out / "trace.csv").string(), summary.trace_csv());
-        write_text_atomic((out / "result.json").string(), summary.to_json().dump(2) + "\n");
-        if (!summary.interrupted()) {
-            checkpoint.finished = true;
-            write_checkpoint(opt.output_dir, checkpoint);
-        }
-    }
+    if (write) write_outputs(summary, cache, final_cache, opt, checkpoint);
     return summary;
 }
 

@@ -70,6 +70,54 @@ private:
     std::chrono::steady_clock::time_point m_t0;
 };
 
+// CMA-ES or DE (pagmo2) with the global stage's share of the budget; returns the stage's summary.
+std::string evolution_stage(const SearchPlan& plan, ReportingObjective& reporting, const optim::BoxBounds& bounds,
+                            const std::vector<double>& initial, std::uint64_t seed, SearchOutcome& out) {
+    optim::EvolutionOptions eo;
+    eo.method = plan.global == Global::cmaes ? optim::EvolutionMethod::cmaes : optim::EvolutionMethod::de;
+    const std::size_t budget = plan.max_evaluations > 0 ? plan.max_evaluations : kGlobalBudget;
+    eo.max_evaluations = plan.global_budget(budget);
+    eo.seed = seed;
+    const char* name = optim::evolution_method_name(eo.method);
+    reporting.begin_stage(name);
+    const optim::EvolutionResult er = run_evolution(reporting, bounds, initial, eo);
+    optim::GaResult& result = out.result;
+    result.best = er.best;
+    result.best_error = er.best_error;
+    result.evaluations = er.evaluations;
+    result.stop_reason = er.stop_reason;
+    result.seconds = er.seconds;
+    out.evolution_runs = er.runs;
+    return printf_string("%s: %zu evaluations in %d run(s), error %.6e, %.2fs", name, er.evaluations, er.runs,
+                         er.best_error, er.seconds);
+}
+
+// Variable projection (Phong): b alone is searched, kd and ks solved linearly for each b
+// (fit/phong_linear.h); returns the stage's summary.
+std::string varpro_stage(const SearchPlan& plan, ReportingObjective& reporting, const ParameterSpace& space,
+                         const ShadingCache& cache, const Target& target, optim::GaResult& result) {
+    const auto t_start = std::chrono::steady_clock::now();
+    const std::size_t budget = plan.max_evaluations > 0 ? plan.max_evaluations : kGlobalBudget;
+    const std::size_t b_evals = std::max<std::size_t>(
+        kVarproMinValues,
+        std::min<std::size_t>(kVarproMaxValues, (plan.local ? budget / 4 : budget) / kVarproCostPerValue));
+    auto at_b = [&](double b) {
+        const PhongLinearSolution lin = solve_phong_linear(cache, target, b);
+        return std::vector<double>{lin.kd.r, lin.kd.g, lin.kd.b, lin.ks, b};
+    };
+    const auto [b_lo, b_hi] = space.range("b_deg");
+    reporting.begin_stage("varpro");
+    const optim::ScalarResult sr = optim::minimize_scalar([&](double b) { return reporting(at_b(b)); }, b_lo, b_hi,
+                                                          true, std::min<std::size_t>(kVarproGrid, b_evals), b_evals);
+    result.best = at_b(sr.x);
+    result.best_error = reporting(result.best);
+    result.evaluations = kVarproCostPerValue * (sr.evaluations + 1);
+    result.stop_reason = "evaluations";
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    return printf_string("varpro: b = %.6g deg after %zu b values, error %.6e, %.2fs", sr.x, sr.evaluations,
+                         result.best_error, result.seconds);
+}
+
 }  // namespace
 
 SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, const optim::TracedObjective& traced,
@@ -125,46 +173,13 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
         } else if (plan.global == Global::cmaes || plan.global == Global::de) {
             // pagmo evaluates one candidate at a time: each evaluation uses every core instead.
             objective.set_parallel_pixels(true);
-            optim::EvolutionOptions eo;
-            eo.method = plan.global == Global::cmaes ? optim::EvolutionMethod::cmaes : optim::EvolutionMethod::de;
-            const std::size_t budget = plan.max_evaluations > 0 ? plan.max_evaluations : kGlobalBudget;
-            eo.max_evaluations = plan.global_budget(budget);
-            eo.seed = ga_options.seed;
-            const char* name = optim::evolution_method_name(eo.method);
-            reporting.begin_stage(name);
-            const optim::EvolutionResult er = run_evolution(reporting, bounds, initial, eo);
-            stage_done(name, printf_string("%s: %zu evaluations in %d run(s), error %.6e, %.2fs", name, er.evaluations,
-                                           er.runs, er.best_error, er.seconds));
-            result.best = er.best;
-            result.best_error = er.best_error;
-            result.evaluations = er.evaluations;
-            result.stop_reason = er.stop_reason;
-            result.seconds = er.seconds;
-            out.evolution_runs = er.runs;
+            const std::string summary = evolution_stage(plan, reporting, bounds, initial, ga_options.seed, out);
+            stage_done(optim::evolution_method_name(plan.global == Global::cmaes ? optim::EvolutionMethod::cmaes
+                                                                                 : optim::EvolutionMethod::de),
+                       summary);
         } else if (plan.global == Global::varpro) {
-            // b alone is searched; kd, ks are solved linearly for each b (fit/phong_linear.h).
-            const auto t_start = std::chrono::steady_clock::now();
             objective.set_parallel_pixels(true);
-            const std::size_t budget = plan.max_evaluations > 0 ? plan.max_evaluations : kGlobalBudget;
-            const std::size_t b_evals = std::max<std::size_t>(
-                kVarproMinValues,
-                std::min<std::size_t>(kVarproMaxValues, (plan.local ? budget / 4 : budget) / kVarproCostPerValue));
-            auto at_b = [&](double b) {
-                const PhongLinearSolution lin = solve_phong_linear(cache, target, b);
-                return std::vector<double>{lin.kd.r, lin.kd.g, lin.kd.b, lin.ks, b};
-            };
-            const auto [b_lo, b_hi] = space.range("b_deg");
-            reporting.begin_stage("varpro");
-            const optim::ScalarResult sr =
-                optim::minimize_scalar([&](double b) { return reporting(at_b(b)); }, b_lo, b_hi, true,
-                                       std::min<std::size_t>(kVarproGrid, b_evals), b_evals);
-            result.best = at_b(sr.x);
-            result.best_error = reporting(result.best);
-            result.evaluations = kVarproCostPerValue * (sr.evaluations + 1);
-            result.stop_reason = "evaluations";
-            result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-            stage_done("varpro", printf_string("varpro: b = %.6g deg after %zu b values, error %.6e, %.2fs", sr.x,
-                                               sr.evaluations, result.best_error, result.seconds));
+            stage_done("varpro", varpro_stage(plan, reporting, space, cache, target, result));
         } else {
             // No global stage: the local method starts from the Table 2 point or one uniform draw in the box.
             result.best = initial;

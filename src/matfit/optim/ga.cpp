@@ -82,11 +82,9 @@ GaGeneration summarise(const std::vector<Individual>& pop, int generation, std::
     return g;
 }
 
-}  // namespace
-
-GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::vector<double>& initial,
-                const GaOptions& options, const GaCallback& callback, const GaCheckpoint& checkpoint,
-                const GaState* resume) {
+// Options, bounds, start and resumed state checked before any evaluation (InvalidArgument).
+void check_run(const BoxBounds& bounds, const std::vector<double>& initial, const GaOptions& options,
+               const GaState* resume) {
     if (const std::string err = options.validate(); !err.empty()) throw InvalidArgument(err);
     const std::size_t n = bounds.dimension();
     if (n == 0 || bounds.upper.size() != n)
@@ -95,15 +93,47 @@ GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::
         if (!(bounds.lower[j] <= bounds.upper[j]))
             throw InvalidArgument("bounds: lower > upper for gene " + std::to_string(j));
     if (!initial.empty() && initial.size() != n) throw InvalidArgument("initial: wrong number of genes");
-
-    const auto pop_size = static_cast<std::size_t>(options.population);
     if (resume) {
+        const auto pop_size = static_cast<std::size_t>(options.population);
         bool ok = resume->genes.size() == pop_size && resume->errors.size() == pop_size && resume->generation >= 0 &&
                   resume->generation <= options.generations &&
                   resume->history.size() == static_cast<std::size_t>(resume->generation) + 1;
         for (const auto& g : resume->genes) ok = ok && g.size() == n;
         if (!ok) throw InvalidArgument("resume: the state does not belong to a run with these options and bounds");
     }
+}
+
+// Individuals [survivors, P) replaced by descendants of the survivors (ranked best first): each
+// from its own stream (seed, generation, index), a one-point crossover of two distinct survivors
+// with probability `crossover`, else a copy of one, then mutated.
+void breed(std::vector<Individual>& pop, std::size_t survivors, int generation, const BoxBounds& bounds,
+           const GaOptions& options) {
+    const std::size_t n = bounds.dimension();
+    for (std::size_t i = survivors; i < pop.size(); ++i) {
+        Rng rng(options.seed, static_cast<std::uint64_t>(generation), i);
+        const std::size_t a = rng.below(survivors);
+        std::vector<double> child;
+        if (rng.uniform() < options.crossover && survivors > 1 && n > 1) {
+            std::size_t b = rng.below(survivors - 1);
+            if (b >= a) ++b;  // two distinct parents
+            const std::size_t cut = 1 + rng.below(n - 1);
+            child = one_point_crossover(pop[a].genes, pop[b].genes, cut);
+        } else {
+            child = pop[a].genes;
+        }
+        mutate(child, bounds, options.mutation, options.mutation_range, rng);
+        pop[i].genes = std::move(child);
+    }
+}
+
+}  // namespace
+
+GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::vector<double>& initial,
+                const GaOptions& options, const GaCallback& callback, const GaCheckpoint& checkpoint,
+                const GaState* resume) {
+    check_run(bounds, initial, options, resume);
+    const std::size_t n = bounds.dimension();
+    const auto pop_size = static_cast<std::size_t>(options.population);
     using clock = std::chrono::steady_clock;
     const auto start = clock::now();
     const double earlier = resume ? resume->seconds : 0.0;
@@ -184,21 +214,7 @@ GaResult run_ga(const Objective& objective, const BoxBounds& bounds, const std::
             break;
         }
         ++generation;
-        for (std::size_t i = survivors; i < pop_size; ++i) {
-            Rng rng(options.seed, static_cast<std::uint64_t>(generation), i);
-            const std::size_t a = rng.below(survivors);
-            std::vector<double> child;
-            if (rng.uniform() < options.crossover && survivors > 1 && n > 1) {
-                std::size_t b = rng.below(survivors - 1);
-                if (b >= a) ++b;  // two distinct parents
-                const std::size_t cut = 1 + rng.below(n - 1);
-                child = one_point_crossover(pop[a].genes, pop[b].genes, cut);
-            } else {
-                child = pop[a].genes;
-            }
-            mutate(child, bounds, options.mutation, options.mutation_range, rng);
-            pop[i].genes = std::move(child);
-        }
+        breed(pop, survivors, generation, bounds, options);
         evaluate(objective, pop, survivors);
         evaluations += replaced;
         rank(pop);

@@ -245,6 +245,37 @@ struct DipoleCandidate {
 // Record r's binned cut (acc: B x S, per bin the W_bm values, then the binned dA) into the
 // tables: the areas, the first bin that is not zero (those below it are skipped per candidate),
 // and the W_bm in the layout the candidate kernels read.
+// Record r's lights (LightRecord), its own irradiance I_l c V_m(c), whether each light reaches it
+// and its intensity there, and per light the factor of the single-scattering tables' last field
+// (|I_l(x_o)| with one chromaticity, else 1).
+void DipoleCache::store_lights(const Scene& scene, const RayScene& rays, std::size_t r, const SurfaceHit& hit,
+                               const Vec3& to_eye, std::vector<bool>& lit, std::vector<Rgb>& i_here, float* scale) {
+    const std::size_t L = m_lights, colours = static_cast<std::size_t>(m_colours), row_len = kFresnelTerms * colours;
+    auto colour = [&](const Rgb& i, std::size_t ch) {
+        return colours == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b;
+    };
+    double q_here[kFresnelTerms * 3] = {};
+    for (std::size_t l = 0; l < L; ++l) {
+        const Incidence inc = incidence(scene.lights[l], hit.position);
+        const double n_dot_l = dot(hit.normal, inc.to_light);
+        lit[l] = n_dot_l > 0 && visible(rays, hit, inc);
+        i_here[l] = inc.intensity;
+        scale[l] = colours == 1 ? static_cast<float>(inc.intensity.r + inc.intensity.g + inc.intensity.b) : 1.0f;
+        LightRecord& rec = m_light[r * L + l];
+        rec.intensity[0] = static_cast<float>(inc.intensity.r);
+        rec.intensity[1] = static_cast<float>(inc.intensity.g);
+        rec.intensity[2] = static_cast<float>(inc.intensity.b);
+        if (!lit[l]) continue;
+        rec.n_dot_l = static_cast<float>(n_dot_l);
+        rec.r_dot_v = static_cast<float>(std::max(0.0, dot(reflect(inc.to_light, hit.normal), to_eye)));
+        double h[kFresnelTerms] = {};
+        m_fresnel.add(n_dot_l, n_dot_l, h);
+        for (int m = 0; m < kFresnelTerms; ++m)
+            for (std::size_t ch = 0; ch < colours; ++ch) q_here[m * colours + ch] += h[m] * colour(inc.intensity, ch);
+    }
+    for (std::size_t j = 0; j < row_len; ++j) m_irradiance_here[r * row_len + j] = static_cast<float>(q_here[j]);
+}
+
 void DipoleCache::store_binned_cut(std::size_t r, const std::vector<double>& acc, std::size_t S) {
     const std::size_t B = static_cast<std::size_t>(m_bins), colours = static_cast<std::size_t>(m_colours),
                       row_len = kFresnelTerms * colours;
@@ -325,9 +356,6 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_colours = chroma ? 1 : 3;
     m_chroma = chroma ? *chroma : Rgb(1.0 / 3, 1.0 / 3, 1.0 / 3);
     const std::size_t colours = static_cast<std::size_t>(m_colours), row_len = kFresnelTerms * colours;
-    auto colour = [&](const Rgb& i, std::size_t ch) {
-        return colours == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b;
-    };
     const CutRows rows = make_cut_rows(pts, tree, m_fresnel, colours, mm2);
     const std::size_t S = rows.stride;
     const std::vector<float>& point_q = rows.point;
@@ -386,29 +414,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 // Lights at the shading point (highlight, control variate, single-scattering ratios).
                 std::vector<bool> lit(L);
                 std::vector<Rgb> i_here(L);
-                double q_here[kFresnelTerms * 3] = {};
-                for (std::size_t l = 0; l < L; ++l) {
-                    const Incidence inc = incidence(scene.lights[l], hit.position);
-                    const double n_dot_l = dot(hit.normal, inc.to_light);
-                    lit[l] = n_dot_l > 0 && visible(rays, hit, inc);
-                    i_here[l] = inc.intensity;
-                    chunk_scale[rc * L + l] =
-                        colours == 1 ? static_cast<float>(inc.intensity.r + inc.intensity.g + inc.intensity.b) : 1.0f;
-                    LightRecord& rec = m_light[r * L + l];
-                    rec.intensity[0] = static_cast<float>(inc.intensity.r);
-                    rec.intensity[1] = static_cast<float>(inc.intensity.g);
-                    rec.intensity[2] = static_cast<float>(inc.intensity.b);
-                    if (!lit[l]) continue;
-                    rec.n_dot_l = static_cast<float>(n_dot_l);
-                    rec.r_dot_v = static_cast<float>(std::max(0.0, dot(reflect(inc.to_light, hit.normal), to_eye)));
-                    double h[kFresnelTerms] = {};
-                    m_fresnel.add(n_dot_l, n_dot_l, h);
-                    for (int m = 0; m < kFresnelTerms; ++m)
-                        for (std::size_t ch = 0; ch < colours; ++ch)
-                            q_here[m * colours + ch] += h[m] * colour(inc.intensity, ch);
-                }
-                for (std::size_t j = 0; j < row_len; ++j)
-                    m_irradiance_here[r * row_len + j] = static_cast<float>(q_here[j]);
+                store_lights(scene, rays, r, hit, to_eye, lit, i_here, &chunk_scale[rc * L]);
 
                 // Multiple scattering: the fixed cut, binned onto the radii.
                 std::vector<double> acc(B * S, 0.0);  // per bin: W_bm (row_len values), then the binned dA
