@@ -184,17 +184,17 @@ int main(int argc, char** argv) {
         return 2;
     }
     // `fit --resume OUTDIR` runs the command line its checkpoint saved.
-    std::vector<std::string> resumed;
+    app::Resume resume;
     std::vector<char*> resumed_argv;
     try {
-        resumed = app::resume_command_line(argc, argv);
+        resume = app::resume_command_line(argc, argv);
     } catch (const InputError& e) {
         std::fprintf(stderr, "matfit: error: %s\n", e.what());
         return 2;
     }
-    if (resumed.size() == 1 && resumed[0] == "--finished") return 0;
-    if (!resumed.empty()) {
-        for (auto& a : resumed) resumed_argv.push_back(a.data());
+    if (resume.finished) return 0;
+    if (!resume.command.empty()) {
+        for (auto& a : resume.command) resumed_argv.push_back(a.data());
         argc = static_cast<int>(resumed_argv.size());
         argv = resumed_argv.data();
     }

@@ -32,7 +32,7 @@ std::vector<std::string> resumable_args(int argc, char** argv) {
     return out;
 }
 
-std::vector<std::string> resume_command_line(int argc, char** argv) {
+Resume resume_command_line(int argc, char** argv) {
     if (argc < 2 || std::string(argv[1]) != "fit") return {};
     int at = -1;
     for (int i = 2; i < argc; ++i)
@@ -53,7 +53,7 @@ std::vector<std::string> resume_command_line(int argc, char** argv) {
     const fitting::Checkpoint c = read_checkpoint(dir);
     if (c.finished) {
         std::printf("%s: the fit finished; its results are there (nothing to resume)\n", dir.c_str());
-        return {std::string("--finished")};
+        return {.finished = true};
     }
     std::error_code ec;
     std::filesystem::current_path(c.cwd, ec);
@@ -64,7 +64,7 @@ std::vector<std::string> resume_command_line(int argc, char** argv) {
     cmd.insert(cmd.end(), c.args.begin(), c.args.end());
     cmd.insert(cmd.end(), {"-o", dir, "--resume-internal"});
     if (quiet) cmd.push_back("-q");
-    return cmd;
+    return {.command = cmd};
 }
 
 }  // namespace matfit::app

@@ -11,11 +11,14 @@ namespace matfit::app {
 // --resume, --threads, --plot and -q (which change where and how, not what is computed).
 std::vector<std::string> resumable_args(int argc, char** argv);
 
-// `matfit fit --resume OUTDIR [-q]`: the command line to run instead (the checkpoint's arguments,
-// -o OUTDIR made absolute), after changing to the folder they were given in; empty when argv is
-// not a resume; {"--finished"} (after saying so) for a fit that already finished, which main()
-// answers with exit 0. InputError for anything else
-// next to --resume, or a checkpoint that cannot be read.
-std::vector<std::string> resume_command_line(int argc, char** argv);
+// What `matfit fit --resume OUTDIR [-q]` runs instead.
+struct Resume {
+    bool finished = false;              // the fit finished already: nothing to run (main exits 0)
+    std::vector<std::string> command;   // else the checkpoint's arguments, -o OUTDIR made absolute
+};
+// `command` is empty when argv is not a resume. Changes to the folder the fit was started in
+// (relative paths). InputError for anything else next to --resume, or a checkpoint that cannot be
+// read.
+Resume resume_command_line(int argc, char** argv);
 
 }  // namespace matfit::app
