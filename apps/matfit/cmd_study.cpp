@@ -159,7 +159,7 @@ int run_study(const StudyArgs& args) {
     const std::vector<study::ConfigurationSummary> summary = study::summarise(jobs, records, args.repeats);
     std::printf("%-15s %10s %6s %20s %12s\n", "sweep", "value", "fits", "mean % error (sd)", "seconds");
     for (const auto& c : summary)
-        std::printf("%-15s %10s %6zu %12.4g (%6.3g) %12.3f\n", c.sweep.c_str(), fmt(c.value).c_str(), c.fits,
+        std::printf("%-15s %10s %6zu %12.4g (%6.3g) %12.3f\n", c.sweep.c_str(), csv_number(c.value).c_str(), c.fits,
                     c.mean_percent_error, c.mean_percent_error_sd, c.seconds_mean);
     write_text_atomic((out / "summary.csv").string(), study::summary_csv(summary));
     std::printf("wrote %s/{study.csv,summary.csv%s}\n", args.outdir.c_str(), args.target.empty() ? ",target.exr" : "");

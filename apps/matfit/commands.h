@@ -25,13 +25,6 @@ struct RenderArgs {
 };
 int run_render(const RenderArgs& args);
 
-// A number for the CSV outputs (history, trace, study): %.6g.
-inline std::string fmt(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return buf;
-}
-
 // Runs tools/SCRIPT DIR with Debian's /usr/bin/python3 (or $MATFIT_PYTHON); InputError naming
 // `flag` if it fails (the plotting tools need python3-matplotlib).
 void run_tool(const std::string& flag, const std::string& script, const std::string& dir);

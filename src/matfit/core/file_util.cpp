@@ -1,5 +1,7 @@
 #include "matfit/core/file_util.h"
 
+#include <cstdio>
+
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
@@ -43,6 +45,12 @@ bool file_exists(const std::string& path) {
 bool is_folder(const std::string& path) {
     std::error_code ec;
     return std::filesystem::is_directory(path, ec) && !ec;
+}
+
+std::string csv_number(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
 }
 
 }  // namespace matfit

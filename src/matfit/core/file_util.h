@@ -11,6 +11,8 @@ std::string temp_path_for(const std::string& path);
 // Renames `tmp` over `path`; on failure removes `tmp` and throws InputError naming `path`.
 void commit_temp_file(const std::string& tmp, const std::string& path);
 void write_text_atomic(const std::string& path, const std::string& text);
+// A number as every CSV matfit writes it (history, trace, study): %.6g.
+std::string csv_number(double v);
 
 // Whether `path` names something that exists; never throws (a name too long or unreadable counts
 // as missing: std::filesystem::exists would throw, found by fuzz_material).

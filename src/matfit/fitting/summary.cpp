@@ -2,19 +2,13 @@
 #include <cstdio>
 #include <sstream>
 
+#include "matfit/core/file_util.h"
 #include "matfit/core/parallel.h"
 #include "matfit/fitting/fit.h"
 #include "matfit/render/material_io.h"
 
 namespace matfit::fitting {
 namespace {
-
-// A number for the CSV outputs: %.6g.
-std::string csv_number(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return buf;
-}
 
 void append(std::string& s, const char* format, auto... args) {
     char buf[512];

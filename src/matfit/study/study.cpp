@@ -7,18 +7,10 @@
 #include <sstream>
 
 #include "matfit/core/error.h"
+#include "matfit/core/file_util.h"
 #include "matfit/fitting/fit.h"
 
 namespace matfit::study {
-namespace {
-
-std::string number(double v) {  // %.6g, as every CSV output of matfit
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return buf;
-}
-
-}  // namespace
 
 const std::vector<std::string>& sweepable() {
     static const std::vector<std::string> names = {"replacement",    "crossover",  "mutation",
@@ -63,7 +55,7 @@ Sweep parse_sweep(const std::string& spec, const optim::GaOptions& base) {
         if (v.empty() || *end != '\0' || !std::isfinite(x))
             throw InputError("--sweep: " + s.name + ": '" + v + "' is not a number");
         if ((s.name == "population" || s.name == "generations") && x != std::round(x))
-            throw InputError("--sweep: " + s.name + ": " + number(x) + ": expected a whole number");
+            throw InputError("--sweep: " + s.name + ": " + csv_number(x) + ": expected a whole number");
         if (const std::string err = swept(base, s.name, x).validate(); !err.empty())
             throw InputError("--sweep: " + err);
         s.values.push_back(x);
@@ -138,10 +130,10 @@ std::string csv_header(const ParameterSpace& space) {
 
 std::string csv_row(const Job& job, const Record& r) {
     std::ostringstream row;
-    row << job.sweep << "," << number(job.value) << "," << job.repeat << "," << job.seed;
-    for (const auto& p : r.percent_errors) row << "," << (p ? number(*p) : "");  // empty: a zero truth
-    row << "," << number(r.mean_percent_error) << "," << number(r.final_error) << "," << r.evaluations << ","
-        << number(r.seconds) << "\n";
+    row << job.sweep << "," << csv_number(job.value) << "," << job.repeat << "," << job.seed;
+    for (const auto& p : r.percent_errors) row << "," << (p ? csv_number(*p) : "");  // empty: a zero truth
+    row << "," << csv_number(r.mean_percent_error) << "," << csv_number(r.final_error) << "," << r.evaluations << ","
+        << csv_number(r.seconds) << "\n";
     return row.str();
 }
 
@@ -182,9 +174,9 @@ std::string summary_csv(const std::vector<ConfigurationSummary>& rows) {
     s << "sweep,value,fits,mean_percent_error,mean_percent_error_sd,final_error_mean,evaluations_mean,seconds_mean,"
          "seconds_sd\n";
     for (const auto& c : rows)
-        s << c.sweep << "," << number(c.value) << "," << c.fits << "," << number(c.mean_percent_error) << ","
-          << number(c.mean_percent_error_sd) << "," << number(c.final_error_mean) << "," << number(c.evaluations_mean)
-          << "," << number(c.seconds_mean) << "," << number(c.seconds_sd) << "\n";
+        s << c.sweep << "," << csv_number(c.value) << "," << c.fits << "," << csv_number(c.mean_percent_error) << ","
+          << csv_number(c.mean_percent_error_sd) << "," << csv_number(c.final_error_mean) << "," << csv_number(c.evaluations_mean)
+          << "," << csv_number(c.seconds_mean) << "," << csv_number(c.seconds_sd) << "\n";
     return s.str();
 }
 
