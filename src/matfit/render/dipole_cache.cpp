@@ -25,6 +25,21 @@ using namespace dipole_kernels;
 
 namespace {
 
+// The first radius bin, as a fraction of the point spacing: below it the near-field cap holds Rd
+// constant (dipole.h), so nothing nearer needs resolving.
+constexpr double kInnerRadius = 0.05;
+// A single-scattering node is kept where linear interpolation between its kept neighbours misses
+// it by more than 1% (path length, Fresnel factor: relative; phase cosine: absolute); the
+// image-level effect is in DipoleCache.MatchesTheReferenceRendererAcrossTheBounds.
+constexpr double kPruneTolerance = 1e-2;
+// Records set up together: the full single-scattering tables of a chunk exist at once (2,048
+// records x 6 eta nodes x 3 lights x 33 nodes x 4 floats: 19 MiB).
+constexpr std::size_t kChunk = 2048;
+
+}  // namespace
+
+namespace {
+
 // The chromaticity (intensity / the sum of its channels) every light of the scene shares, or none
 // when two differ (lights of zero intensity do not count; none lit: a neutral one).
 std::optional<Rgb> shared_chromaticity(const Scene& scene) {
@@ -64,9 +79,9 @@ std::uint64_t kept_single_nodes(const float* tab, std::size_t l, std::size_t J, 
             const double span = fb[0] - fa[0];
             const double u = span > 0 ? (fk[0] - fa[0]) / span : 0.0;
             auto off = [&](int f) { return std::abs(fk[f] - (fa[f] + u * (fb[f] - fa[f]))); };
-            needed = off(1) > 1e-2 * std::abs(fk[1]) + 1e-6 ||                 // s + s'_i, relative
-                     off(2) > 1e-2 ||                                          // phase cosine
-                     off(3) > 1e-2 * std::max({fa[3], fk[3], fb[3], 1e-30f});  // Fresnel x fall-off
+            needed = off(1) > kPruneTolerance * std::abs(fk[1]) + 1e-6 ||                 // s + s'_i, relative
+                     off(2) > kPruneTolerance ||                                          // phase cosine
+                     off(3) > kPruneTolerance * std::max({fa[3], fk[3], fb[3], 1e-30f});  // Fresnel x fall-off
         }
         if (needed) {
             keep |= std::uint64_t{1} << k;
@@ -347,8 +362,9 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     const IrradiancePoints pts = sample_irradiance_points(scene, rays, m_spacing_mm / mm, options.max_points);
     const IrradianceOctree tree(pts);
     const double diag_mm = std::max(scene_bounds(scene).diagonal() * mm, 1e-6);
-    m_r0_mm = 0.05 * m_spacing_mm;
-    m_log_step = std::log(std::max(diag_mm * 1.01, 10 * m_r0_mm) / m_r0_mm) / (m_bins - 1);
+    m_r0_mm = kInnerRadius * m_spacing_mm;
+    m_log_step =
+        std::log(std::max(diag_mm * 1.01, 10 * m_r0_mm) / m_r0_mm) / (m_bins - 1);  // the last bin past the diagonal
 
     // Lights of one chromaticity (the usual case) let the colour factor out of the binned
     // irradiance: a third of the table to store and to stream per candidate.
@@ -392,7 +408,6 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
 
     // Records are set up in chunks: the single-scattering tables of a chunk are built at full
     // size, pruned, then appended compacted, so the full tables never exist all at once.
-    constexpr std::size_t kChunk = 2048;
     const std::size_t full_len = J * L * K * kSingleFields;
     std::vector<float> full(std::min(nr, kChunk) * full_len);
     std::vector<std::uint64_t> chunk_keep(std::min(nr, kChunk) * L);
