@@ -64,7 +64,6 @@ fitting::FitSummary render_and_fit(const DemoArgs& args, const std::filesystem::
     write_material((out / "truth.json").string(), truth);
     const Scene scene = load_scene(scene_path);
     const RayScene rays(scene);
-    std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, truth);
     const Image target_image = render(scene, rays, truth);
     const std::string target_path = (out / "target.exr").string();
     write_image(target_path, target_image);
