@@ -28,9 +28,14 @@ matfit_test(cli_test SOURCES apps/cli_test.cpp DEPS matfit::core)
 add_dependencies(cli_test matfit)
 
 # Every fit's outputs, byte for byte, against the files recorded before the fit moved out of the
-# CLI (tools/golden_fits.py; issue 15's "must not change").
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
-add_test(NAME GoldenFits.EveryFitWritesWhatItWroteBeforeTheRefactor
-         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/golden_fits.py $<TARGET_FILE:matfit>)
+# CLI (tools/golden_fits.py; issue 15's "must not change"). Bit-identity holds for one build
+# configuration, the one `make test` uses and the goldens were recorded with (Release, no
+# sanitizers): a sanitizer build (RelWithDebInfo, -O2, instrumented) rounds differently in the last
+# bits, so the test is not registered there.
+if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT MATFIT_SANITIZE)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME GoldenFits.EveryFitWritesWhatItWroteBeforeTheRefactor
+           COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/golden_fits.py $<TARGET_FILE:matfit>)
+endif()
 matfit_test(fitting_test SOURCES fitting/fitting_test.cpp DEPS matfit::study)
 matfit_test(study_test SOURCES study/study_test.cpp DEPS matfit::study)
