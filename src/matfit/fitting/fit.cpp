@@ -12,6 +12,7 @@
 
 #include "matfit/core/error.h"
 #include "matfit/core/file_util.h"
+#include "matfit/core/format.h"
 #include "matfit/core/image.h"
 #include "matfit/core/parallel.h"
 #include "matfit/fitting/checkpoint.h"
@@ -107,13 +108,11 @@ std::unique_ptr<ShadingCache> refine(const Run& run, const RayScene& rays, std::
     const std::size_t left =
         max_evals > 0 ? (max_evals > result.evaluations ? max_evals - result.evaluations : 0) : kLocalBudget;
     if (left < 2 * n + 2) {
-        char buf[256];
-        std::snprintf(
-            buf, sizeof buf,
-            "the fitted medium wants a point spacing of %.3g mm but the fit used %.3g mm and no evaluations are "
-            "left to refine it (raise --max-evaluations or lower --max-spacing)",
-            *want_mm, run.render.dipole.max_spacing_mm);
-        run.say(Progress::Event::warning, buf, summary);
+        run.say(Progress::Event::warning,
+                format("the fitted medium wants a point spacing of %.3g mm but the fit used %.3g mm and no evaluations "
+                       "are left to refine it (raise --max-evaluations or lower --max-spacing)",
+                       *want_mm, run.render.dipole.max_spacing_mm),
+                summary);
         return nullptr;
     }
     const auto t_fine = Clock::now();
@@ -137,13 +136,13 @@ std::unique_ptr<ShadingCache> refine(const Run& run, const RayScene& rays, std::
                                     .start_error = lr.start_error,
                                     .final_error = lr.best_error,
                                     .stop_reason = lr.stop_reason};
-    if (run.progress) {
-        char buf[256];
-        std::snprintf(buf, sizeof buf,
-                      "refined: point spacing %.3g mm (%.2fs set-up), bobyqa %zu evaluations, error %.6e -> %.6e",
-                      *want_mm, fine_setup_s, lr.evaluations, lr.start_error, lr.best_error);
-        run.progress(Progress{.event = Progress::Event::stage, .stage = "refinement", .summary = buf});
-    }
+    if (run.progress)
+        run.progress(
+            Progress{.event = Progress::Event::stage,
+                     .stage = "refinement",
+                     .summary = format("refined: point spacing %.3g mm (%.2fs set-up), bobyqa %zu evaluations, "
+                                       "error %.6e -> %.6e",
+                                       *want_mm, fine_setup_s, lr.evaluations, lr.start_error, lr.best_error)});
     return fine_cache;
 }
 

@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "matfit/core/error.h"
+#include "matfit/core/format.h"
 #include "matfit/core/rng.h"
 #include "matfit/fit/phong_linear.h"
 #include "matfit/optim/evolution.h"
@@ -13,12 +14,6 @@
 
 namespace matfit::fitting {
 namespace {
-
-std::string printf_string(const char* format, auto... args) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, format, args...);
-    return buf;
-}
 
 // The objective as the methods other than the GA see it: refuses to start an evaluation once a
 // stop was asked for (optim::Interrupted, which the methods let pass), and reports each
@@ -88,8 +83,8 @@ std::string evolution_stage(const SearchPlan& plan, ReportingObjective& reportin
     result.stop_reason = er.stop_reason;
     result.seconds = er.seconds;
     out.evolution_runs = er.runs;
-    return printf_string("%s: %zu evaluations in %d run(s), error %.6e, %.2fs", name, er.evaluations, er.runs,
-                         er.best_error, er.seconds);
+    return format("%s: %zu evaluations in %d run(s), error %.6e, %.2fs", name, er.evaluations, er.runs, er.best_error,
+                  er.seconds);
 }
 
 // Variable projection (Phong): b alone is searched, kd and ks solved linearly for each b
@@ -114,8 +109,8 @@ std::string varpro_stage(const SearchPlan& plan, ReportingObjective& reporting, 
     result.evaluations = kVarproCostPerValue * (sr.evaluations + 1);
     result.stop_reason = "evaluations";
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    return printf_string("varpro: b = %.6g deg after %zu b values, error %.6e, %.2fs", sr.x, sr.evaluations,
-                         result.best_error, result.seconds);
+    return format("varpro: b = %.6g deg after %zu b values, error %.6e, %.2fs", sr.x, sr.evaluations, result.best_error,
+                  result.seconds);
 }
 
 }  // namespace
@@ -203,9 +198,9 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
                 reporting.begin_stage(name);
                 out.polish = refine_local(reporting, bounds, result.best, lo);
                 const optim::LocalResult& polish = *out.polish;
-                stage_done(name, printf_string("%s: %zu evaluations, error %.6e -> %.6e (%s), %.2fs", name,
-                                               polish.evaluations, polish.start_error, polish.best_error,
-                                               polish.stop_reason.c_str(), polish.seconds));
+                stage_done(name,
+                           format("%s: %zu evaluations, error %.6e -> %.6e (%s), %.2fs", name, polish.evaluations,
+                                  polish.start_error, polish.best_error, polish.stop_reason.c_str(), polish.seconds));
                 if (polish.best_error <= result.best_error || plan.global == Global::none) {
                     result.best = polish.best;
                     result.best_error = polish.best_error;

@@ -3,21 +3,12 @@
 #include <sstream>
 
 #include "matfit/core/file_util.h"
+#include "matfit/core/format.h"
 #include "matfit/core/parallel.h"
 #include "matfit/fitting/fit.h"
 #include "matfit/render/material_io.h"
 
 namespace matfit::fitting {
-namespace {
-
-void append(std::string& s, const char* format, auto... args) {
-    char buf[512];
-    std::snprintf(buf, sizeof buf, format, args...);
-    s += buf;
-}
-
-}  // namespace
-
 Json FitSummary::to_json() const {
     const auto& params = space.parameters();
     Json res;
@@ -120,28 +111,28 @@ Json FitSummary::to_json() const {
 std::string FitSummary::brief_report() const {
     const auto& params = space.parameters();
     std::string s;
-    append(s, "%-9s %12s", "param", "fit");
-    if (!truth.empty()) append(s, " %12s %10s", "truth", "error %");
+    s += format("%-9s %12s", "param", "fit");
+    if (!truth.empty()) s += format(" %12s %10s", "truth", "error %");
     s += "\n";
     for (std::size_t i = 0; i < params.size(); ++i) {
         if (space.is_unused(i)) {
-            append(s, "%-9s %12s\n", params[i].name.c_str(), "unused");
+            s += format("%-9s %12s\n", params[i].name.c_str(), "unused");
             continue;
         }
-        append(s, "%-9s %12.6g", params[i].name.c_str(), best[i]);
+        s += format("%-9s %12.6g", params[i].name.c_str(), best[i]);
         if (!truth.empty()) {
-            append(s, " %12.6g", truth[i]);
+            s += format(" %12.6g", truth[i]);
             if (space.is_fixed(i))
-                append(s, " %10s", "fixed");
+                s += format(" %10s", "fixed");
             else if (const auto pct = percent_error(best[i], truth[i]))
-                append(s, " %10.3f", *pct);
+                s += format(" %10.3f", *pct);
             else
-                append(s, " %10s", "n/a");
+                s += format(" %10s", "n/a");
         }
         s += "\n";
     }
-    append(s, "image error %.6e after %zu evaluations, %d generations (%s), %.2f s (+%.2f s set-up), %zu pixels\n",
-           final_error, evaluations, generations, termination_name(termination), seconds, setup_seconds, pixels);
+    s += format("image error %.6e after %zu evaluations, %d generations (%s), %.2f s (+%.2f s set-up), %zu pixels\n",
+                final_error, evaluations, generations, termination_name(termination), seconds, setup_seconds, pixels);
     std::string loose;
     for (const auto& p : uncertainty.parameters)
         if (!p.constrained) loose += (loose.empty() ? "" : ", ") + p.name;
