@@ -19,7 +19,7 @@ matfit_test(scene_test SOURCES scene/camera_test.cpp scene/scene_io_test.cpp sce
             DEPS matfit::scene)
 matfit_test(render_test SOURCES render/phong_test.cpp render/material_io_test.cpp render/bssrdf_test.cpp
             render/dipole_test.cpp render/single_scatter_test.cpp render/dipole_cache_test.cpp
-            render/normal_map_test.cpp render/fuzz_regressions_test.cpp render/microfacet_test.cpp
+            render/normal_map_test.cpp render/fuzz_regressions_test.cpp render/microfacet_test.cpp render/plastic_test.cpp
             DEPS matfit::render)
 matfit_test(optim_test SOURCES optim/ga_test.cpp optim/local_test.cpp optim/evolution_test.cpp optim/scalar_test.cpp optim/trace_test.cpp
             DEPS matfit::optim)

@@ -300,7 +300,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadRun{"fit SCENE TARGET -o DIR/out --target-encoding srgb",
                "t.exr: --target-encoding srgb: EXR, PFM and HDR images hold linear values"},
         BadRun{"fit SCENE TARGET -o DIR/out --model dipol",
-               "--model: unknown model 'dipol' (expected 'phong' or 'dipole'); did you mean 'dipole'?"},
+               "--model: unknown model 'dipol' (expected 'phong', 'dipole' or 'plastic'); did you mean 'dipole'?"},
         BadRun{"study SCENE --truth TRUTH -o DIR/st --sweep mutaton=0.1",
                "--sweep: unknown GA parameter 'mutaton' (expected replacement, crossover, mutation, mutation-range, "
                "population or generations); did you mean 'mutation'?"},

@@ -176,7 +176,8 @@ std::size_t Traits::cache_bytes(const DipoleCache& c) { return c.bytes(); }
 Traits::Prepared Traits::prepare(const DipoleCache& c, const DipoleMaterial& m) { return c.prepare(m); }
 
 void Traits::shade_block(const DipoleCache& c, const Scene&, std::span<const DipoleMaterial* const> ms,
-                         std::span<const Prepared> prepared, std::size_t begin, std::size_t count, std::span<Rgb> out) {
+                         std::span<const Prepared> prepared, std::span<const Rgb>, std::size_t begin,
+                         std::size_t count, std::span<Rgb> out) {
     constexpr std::size_t kOnStack = 64;
     const DipoleCandidate* on_stack[kOnStack];
     std::vector<const DipoleCandidate*> on_heap(ms.size() > kOnStack ? ms.size() : 0);

@@ -10,10 +10,11 @@
 
 #include "matfit/render/dipole_material.h"
 #include "matfit/render/phong_material.h"
+#include "matfit/render/plastic_material.h"
 
 namespace matfit {
 
-using Material = std::variant<PhongMaterial, DipoleMaterial>;
+using Material = std::variant<PhongMaterial, DipoleMaterial, PlasticMaterial>;
 
 // Calls f(std::type_identity<M>{}) for every model M of the list, in order.
 template <class F>
@@ -24,7 +25,7 @@ void for_each_model(F&& f) {
 }
 
 const char* model_name(const Material& m);
-// Every model's name, in the list's order ("phong", "dipole").
+// Every model's name, in the list's order ("phong", "dipole", "plastic").
 std::vector<std::string> model_names();
 // A material of the named model with its default values, or nullopt for an unknown name.
 std::optional<Material> default_material(const std::string& model);

@@ -32,10 +32,12 @@
 //                                                   const RenderOptions&);
 //   static std::size_t cache_bytes(const Cache&);
 //   static Prepared prepare(const Cache&, const M&);
-//   // radiance (before exposure) of pixels [begin, begin + count) for each material:
-//   // out[i * count + k] for material i and pixel begin + k
+//   // radiance (before exposure) of pixels [begin, begin + count) for each material, under the
+//   // ambient radiance ambient[i] (the scene's, or a fit's candidate's): out[i * count + k] for
+//   // material i and pixel begin + k
 //   static void shade_block(const Cache&, const Scene&, std::span<const M* const>, std::span<const Prepared>,
-//                           std::size_t begin, std::size_t count, std::span<Rgb> out);
+//                           std::span<const Rgb> ambient, std::size_t begin, std::size_t count,
+//                           std::span<Rgb> out);
 //   // fit: the cache settings a fit over these parameter ranges needs, and a finer point spacing
 //   // (mm) the found material asks for (models without one: nullopt)
 //   static void fit_cache_options(RenderOptions&, const std::function<std::pair<double, double>(const std::string&)>&

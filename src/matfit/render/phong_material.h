@@ -56,7 +56,8 @@ struct ModelTraits<PhongMaterial> {
     static std::size_t cache_bytes(const Cache& c);
     static Prepared prepare(const Cache& c, const M& m);
     static void shade_block(const Cache& c, const Scene& scene, std::span<const M* const> ms,
-                            std::span<const Prepared> prepared, std::size_t begin, std::size_t count,
+                            std::span<const Prepared> prepared, std::span<const Rgb> ambient, std::size_t begin,
+                            std::size_t count,
                             std::span<Rgb> out);
 
     static void fit_cache_options(RenderOptions& options, const ParameterRanges& range);

@@ -94,10 +94,11 @@ std::size_t Traits::cache_bytes(const PhongTerms&) { return 0; }  // small besid
 
 double Traits::prepare(const PhongTerms&, const PhongMaterial& m) { return phong_exponent(m.highlight_angle_deg); }
 
-void Traits::shade_block(const PhongTerms& c, const Scene& scene, std::span<const PhongMaterial* const> ms,
-                         std::span<const double> alphas, std::size_t begin, std::size_t count, std::span<Rgb> out) {
+void Traits::shade_block(const PhongTerms& c, const Scene&, std::span<const PhongMaterial* const> ms,
+                         std::span<const double> alphas, std::span<const Rgb> ambient, std::size_t begin,
+                         std::size_t count, std::span<Rgb> out) {
     for (std::size_t i = 0; i < ms.size(); ++i)
-        phong_shade_block(c, begin, out.subspan(i * count, count), *ms[i], alphas[i], scene.ambient);
+        phong_shade_block(c, begin, out.subspan(i * count, count), *ms[i], alphas[i], ambient[i]);
 }
 
 void Traits::fit_cache_options(RenderOptions&, const ParameterRanges&) {}

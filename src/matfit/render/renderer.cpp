@@ -105,27 +105,31 @@ std::size_t ShadingCache::bytes() const {
         m_cache);
 }
 
-void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& consume, bool parallel) const {
+void ShadingCache::shade_blocks(const Material& material, const BlockConsumer& consume, bool parallel,
+                                const Rgb* ambient) const {
     shade_blocks_many(
         std::span<const Material>(&material, 1),
-        [&](std::size_t, std::size_t begin, std::span<const Rgb> block) { consume(begin, block); }, parallel);
+        [&](std::size_t, std::size_t begin, std::span<const Rgb> block) { consume(begin, block); }, parallel,
+        ambient ? std::span<const Rgb>(ambient, 1) : std::span<const Rgb>());
 }
 
 void ShadingCache::shade_blocks_many(std::span<const Material> materials, const ManyBlockConsumer& consume,
-                                     bool parallel) const {
+                                     bool parallel, std::span<const Rgb> ambient) const {
     if (materials.empty()) return;
     for (const Material& m : materials)
         if (m.index() != m_cache.index())
             throw InternalError(std::string("ShadingCache: a ") + model_name(m) + " material, but the cache holds " +
                                 model() + " terms");
     std::visit(
-        [&](const auto& first) { shade_model_blocks<std::decay_t<decltype(first)>>(materials, consume, parallel); },
+        [&](const auto& first) {
+            shade_model_blocks<std::decay_t<decltype(first)>>(materials, consume, parallel, ambient);
+        },
         materials.front());
 }
 
 template <class M>
 void ShadingCache::shade_model_blocks(std::span<const Material> materials, const ManyBlockConsumer& consume,
-                                      bool parallel) const {
+                                      bool parallel, std::span<const Rgb> ambient_override) const {
     using Traits = ModelTraits<M>;
     const auto& cache = *std::get<std::shared_ptr<const typename Traits::Cache>>(m_cache);
     const std::size_t n = m_pixels.size(), blocks = (n + kBlock - 1) / kBlock, count = materials.size();
@@ -137,12 +141,16 @@ void ShadingCache::shade_model_blocks(std::span<const Material> materials, const
         ms.push_back(&std::get<M>(m));
         prepared.push_back(Traits::prepare(cache, *ms.back()));
     }
+    MATFIT_CHECK(ambient_override.empty() || ambient_override.size() == count);
+    const std::vector<Rgb> ambient =
+        ambient_override.empty() ? std::vector<Rgb>(count, m_scene->ambient)
+                                 : std::vector<Rgb>(ambient_override.begin(), ambient_override.end());
     auto one = [&](std::size_t b) {
         const std::size_t begin = b * kBlock, len = std::min(kBlock, n - begin);
         Rgb single[kBlock];  // one material (the one-at-a-time path): no allocation per block
         std::vector<Rgb> many(count > 1 ? count * len : 0);
         const std::span<Rgb> out = count > 1 ? std::span<Rgb>(many) : std::span<Rgb>(single, count * len);
-        Traits::shade_block(cache, *m_scene, ms, prepared, begin, len, out);
+        Traits::shade_block(cache, *m_scene, ms, prepared, ambient, begin, len, out);
         for (Rgb& v : out) v *= exposure;
         for (std::size_t i = 0; i < count; ++i) consume(i, begin, std::span<const Rgb>(out).subspan(i * len, len));
     };

@@ -16,6 +16,7 @@
 #include "matfit/render/dipole_cache.h"
 #include "matfit/render/material.h"
 #include "matfit/render/phong.h"
+#include "matfit/render/plastic.h"
 #include "matfit/render/ray_scene.h"
 #include "matfit/scene/scene.h"
 
@@ -25,6 +26,10 @@ struct RenderOptions {
     int samples_per_pixel = 1;        // 1: the pixel centre; more: R2 sub-pixel pattern, box filtered
     DipoleOptions dipole;             // translucent materials only
     DipoleCacheOptions dipole_cache;  // ShadingCache of a translucent material only
+    // Ambient light (plastic): occlusion rays per point for its cosine integral, and whether the
+    // ShadingCache keeps the ambient terms even when the scene has none (a fit with --fit-ambient).
+    int ambient_rays = 32;
+    bool ambient_terms = false;
 
     // "" when valid, else "name: value: what is expected", named as the CLI's flags.
     std::string validate() const;
@@ -56,13 +61,16 @@ public:
     using BlockConsumer = std::function<void(std::size_t begin, std::span<const Rgb> block)>;
     // parallel: blocks are shaded on all workers and `consume` is called concurrently (for
     // different blocks); the block boundaries are the same either way.
-    void shade_blocks(const Material& material, const BlockConsumer& consume, bool parallel = false) const;
+    void shade_blocks(const Material& material, const BlockConsumer& consume, bool parallel = false,
+                      const Rgb* ambient = nullptr) const;
     // The same blocks for several materials of the cached model at once: consume(i, begin, block)
     // for material i, with the values shade_blocks() gives it. Each block's precomputed terms are
     // read once for all of them (a generation's evaluation; translucent tables are large).
+    // `ambient`: per material, the ambient radiance to shade it under (a fit's candidates); empty:
+    // the scene's for all.
     using ManyBlockConsumer = std::function<void(std::size_t material, std::size_t begin, std::span<const Rgb> block)>;
-    void shade_blocks_many(std::span<const Material> materials, const ManyBlockConsumer& consume,
-                           bool parallel = false) const;
+    void shade_blocks_many(std::span<const Material> materials, const ManyBlockConsumer& consume, bool parallel = false,
+                           std::span<const Rgb> ambient = {}) const;
     // A full image (background 0) of `material` from the cache.
     Image image(const Material& material) const;
 
@@ -79,7 +87,8 @@ private:
         using type = std::variant<std::shared_ptr<const typename ModelTraits<M>::Cache>...>;
     };
     template <class M>
-    void shade_model_blocks(std::span<const Material> materials, const ManyBlockConsumer& consume, bool parallel) const;
+    void shade_model_blocks(std::span<const Material> materials, const ManyBlockConsumer& consume, bool parallel,
+                            std::span<const Rgb> ambient) const;
 
     const Scene* m_scene;
     std::vector<std::uint32_t> m_pixels;

@@ -1,0 +1,109 @@
+// The layered plastic model (issue 16; docs/models.md, "Plastic"), evaluated as Mitsuba 3's
+// `roughplastic` (src/bsdfs/roughplastic.cpp) so that the same parameters mean the same material
+// there. With wi towards the eye, wo towards the light, h their half vector, per unit irradiance
+// and including the cosine cos_o:
+//   specular  ks F(eta, wi.h) D(h) G1(wi, h) G1(wo, h) / (4 cos_i)          (Walter et al. 2007 eq. 20)
+//   diffuse   kd' t(cos_i) t(cos_o) cos_o / (pi eta^2),  kd' = kd / (1 - Fdr_int)  (or kd Fdr_int: nonlinear)
+// t(mu): the energy the rough coating transmits from outside at mu, tabulated at 64 cosines and
+// interpolated linearly (Mitsuba's MI_ROUGH_TRANSMITTANCE_RES, lerp_gather); Fdr_int: the
+// coating's reflectance from inside, averaged over the hemisphere as Mitsuba does.
+// Ambient light of radiance La (uniform, from every direction the object does not block):
+//   La (kd' t(cos_i) / (pi eta^2) int t(cos) V cos dw  +  ks E(cos_i) V(mirror))
+// with E(mu) the coating's directional albedo from outside; the cosine integral is kept per pixel
+// in 8 bins of the cosine (ambient occlusion from Embree rays; exact where nothing is occluded).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "matfit/render/plastic_material.h"
+#include "matfit/render/ray_scene.h"
+#include "matfit/scene/scene.h"
+
+namespace matfit {
+
+// The coating's tables for one (alpha, eta), shared by the reference renderer and the fit path.
+struct PlasticCoating {
+    static constexpr int kTable = 64;       // cosines 0, 1/63, ..., 1 (Mitsuba: max(1e-6, mu))
+    static constexpr int kAmbientBins = 8;  // cosine bins [b/8, (b+1)/8) of the ambient integral
+    double alpha = 0, eta = 0;
+    std::array<double, kTable> transmittance{};  // t(mu_j)
+    std::array<double, kTable> reflectance{};    // E(mu_j): the coating's albedo from outside
+    double internal_reflectance = 0;             // Fdr_int = 2 mean_j R_int(mu_j) mu_j (Mitsuba's estimate)
+    // Per ambient bin, int t(mu) mu dmu / int mu dmu over the bin (the piecewise-linear t, exactly).
+    std::array<double, kAmbientBins> ambient_transmittance{};
+
+    // Linear interpolation in a table at cosine mu in [0, 1] (Mitsuba's lerp_gather).
+    static double lerp(const std::array<double, kTable>& table, double mu);
+    double t(double mu) const { return lerp(transmittance, mu); }
+    double e(double mu) const { return lerp(reflectance, mu); }
+    // kd' of the base seen through the coating: kd / (1 - Fdr_int), or kd / (1 - kd Fdr_int) when nonlinear.
+    Rgb base(const PlasticMaterial& m) const;
+};
+
+// Computes the tables: the transmittance, the reflectance from outside and from inside at each
+// tabulated cosine, as integrals over the visible GGX normals (Heitz 2018's sampling, integrated by
+// Gauss-Legendre in the disk radius and the midpoint rule in its angle).
+PlasticCoating compute_plastic_coating(double alpha, double eta);
+// The same, remembered for the last few (alpha, eta) pairs (thread-safe): the GA's children often
+// inherit both from a parent.
+std::shared_ptr<const PlasticCoating> plastic_coating(double alpha, double eta);
+
+// The cosine integral of ambient light at a point, per bin: int over the bin of V(w) cos dw, and
+// the visibility of the mirror direction of the eye. Unoccluded: pi ((b+1)^2 - b^2) / 64 and 1.
+struct AmbientGeometry {
+    std::array<double, PlasticCoating::kAmbientBins> cosine{};
+    double mirror_visible = 1;
+};
+// Traces `rays` cosine-distributed occlusion rays (a fixed pattern turned by a hash of the point,
+// so the same point gives the same answer on every path); normal-map shapes cast no rays (unoccluded).
+AmbientGeometry ambient_geometry(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& to_eye,
+                                 int ray_count);
+
+// The BSDF times the cosine to the light, per unit irradiance (Mitsuba's BSDF::eval): wi towards the
+// eye, wo towards the light, n the shading normal; zero unless both are above the surface.
+Rgb plastic_eval(const Vec3& wi, const Vec3& wo, const Vec3& n, const PlasticMaterial& m, const PlasticCoating& c);
+
+// Reference shading (traces shadow and occlusion rays).
+Rgb shade_plastic(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& to_eye,
+                  const PlasticMaterial& m, const PlasticCoating& coating, int ambient_rays);
+
+// The fit path: per (sample, lit light) pair the geometry the material does not change, per sample
+// the ambient geometry (only when the scene or the fit has ambient light).
+class PlasticTerms {
+public:
+    PlasticTerms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
+                 int samples_per_pixel, bool ambient, int ambient_rays);
+    std::size_t size() const { return m_coverage.size(); }
+    std::size_t bytes() const;
+    // Radiance (before exposure) of pixels [begin, begin + out.size()) for one material.
+    void shade(std::size_t begin, std::span<Rgb> out, const PlasticMaterial& m, const PlasticCoating& c,
+               const Rgb& ambient) const;
+
+private:
+    struct Pair {
+        float weight[3];  // I_l * sample weight
+        float cos_o;      // to the light
+        float cos_i;      // to the eye
+        float sin2_h;     // sin^2 of the half vector to the normal
+        float tan2_i;     // tan^2 of the eye direction
+        float tan2_o;     // tan^2 of the light direction
+        float i_dot_h;    // eye to the half vector
+    };
+    struct AmbientSample {
+        float weight;  // the sample's weight
+        float cos_i;
+        float mirror_visible;
+        float cosine[PlasticCoating::kAmbientBins];
+    };
+    std::vector<double> m_coverage;
+    std::vector<std::uint32_t> m_pair_begin;  // CSR, size pixels + 1
+    std::vector<Pair> m_pairs;
+    std::vector<std::uint32_t> m_ambient_begin;  // CSR, empty without ambient terms
+    std::vector<AmbientSample> m_ambient;
+};
+
+}  // namespace matfit
