@@ -1,5 +1,7 @@
 // What render, fit, compare and study share: the render options' check, the warnings about geometry.
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "commands.h"
 #include "matfit/core/error.h"
@@ -18,6 +20,14 @@ void warn_normal_maps(const Scene& scene) {
                 "matfit: warning: %s: %zu pixels of the mask have normals facing away from the camera (z <= 0); "
                 "they are left out\n",
                 m->file.c_str(), m->facing_away);
+}
+
+void apply_ambient(Scene& scene, const std::vector<double>& ambient) {
+    if (ambient.empty()) return;
+    for (double v : ambient)
+        if (!(v >= 0 && std::isfinite(v)))
+            throw InputError("--ambient: " + std::to_string(v) + ": expected three radiances >= 0 (R,G,B)");
+    scene.ambient = Rgb(ambient[0], ambient[1], ambient[2]);
 }
 
 }  // namespace matfit::app

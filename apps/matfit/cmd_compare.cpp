@@ -17,7 +17,8 @@ namespace matfit::app {
 int run_compare(const CompareArgs& args) {
     ThreadLimit limit(args.threads);
     check_render_options(args.options);
-    const Scene scene = load_scene(args.scene);
+    Scene scene = load_scene(args.scene);
+    apply_ambient(scene, args.ambient);
     warn_normal_maps(scene);
     const Material material = load_material(args.material);
     const Target target = load_target(args.target, scene.camera, args.target_encoding);

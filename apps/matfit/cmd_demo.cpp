@@ -75,8 +75,10 @@ fitting::FitSummary render_and_fit(const DemoArgs& args, const std::filesystem::
     options.threads = args.threads;
     options.output_dir = (out / "fit").string();
     options.overwrite = true;  // the demo's own folder: each run replaces the last
-    // The paper's GA (then BOBYQA for the translucent Table 3).
-    options.optimizer = std::holds_alternative<DipoleMaterial>(truth) ? "ga+bobyqa" : "ga";
+    // The paper's GA (then BOBYQA for the translucent Table 3); plastic: its default (varpro+bobyqa).
+    options.optimizer = std::holds_alternative<DipoleMaterial>(truth)    ? "ga+bobyqa"
+                        : std::holds_alternative<PlasticMaterial>(truth) ? "auto"
+                                                                         : "ga";
     const fitting::FitSummary summary =
         fitting::fit({.scene = scene, .target = target, .scene_file = scene_path, .truth = truth}, options);
     std::printf("%s", summary.brief_report().c_str());
@@ -131,12 +133,25 @@ int run_dipole_demo(const DemoArgs& args, const std::filesystem::path& out) {
 }  // namespace
 
 int run_demo(const DemoArgs& args) {
-    if (args.model != "phong" && args.model != "dipole")
-        throw InputError("--model: '" + args.model + "': expected 'phong' or 'dipole' (the demo's two scenes)");
+    if (args.model != "phong" && args.model != "dipole" && args.model != "plastic")
+        throw InputError("--model: '" + args.model + "': expected 'phong', 'dipole' or 'plastic'");
     ThreadLimit limit(args.threads);
     std::filesystem::create_directories(args.outdir);
     const std::filesystem::path out(args.outdir);
     if (args.model == "dipole") return run_dipole_demo(args, out);
+    if (args.model == "plastic") {
+        const std::string scene_path = scene_or_fallback("scene.json", kSphereScene, out);
+        const PlasticMaterial truth{.kd = {0.6, 0.35, 0.2}, .alpha = 0.08, .eta = 1.5, .ks = 1};
+        std::printf(
+            "matfit demo --model plastic: scene %s, truth kd=[0.6, 0.35, 0.2] alpha=0.08 eta=1.5 ks=1, target %s\n",
+            scene_path.c_str(), (out / "target.exr").string().c_str());
+        std::printf("fitting with variable projection (kd, ks solved; alpha, eta searched), then BOBYQA...\n");
+        std::fflush(stdout);
+        render_and_fit(args, out, scene_path, truth);
+        std::printf("images: %s (target), %s/best.png (fit)\n", (out / "target.png").string().c_str(),
+                    (out / "fit").string().c_str());
+        return 0;
+    }
 
     const std::string scene_path = scene_or_fallback("scene.json", kSphereScene, out);
     const PhongMaterial truth{.kd = {0.7, 0.4, 0.2}, .ks = 0.3, .highlight_angle_deg = 15};

@@ -13,7 +13,8 @@ int run_render(const RenderArgs& args) {
     ThreadLimit limit(args.threads);
     check_render_options(args.options);
     image_format_from_path(args.output);  // reject an unwritable extension before any work
-    const Scene scene = load_scene(args.scene);
+    Scene scene = load_scene(args.scene);
+    apply_ambient(scene, args.ambient);
     warn_normal_maps(scene);
     const Material material = load_material(args.material);
     std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, material);

@@ -21,6 +21,7 @@ struct RenderArgs {
     std::string scene, material, output;
     int png_bits = 8;
     int threads = 0;
+    std::vector<double> ambient;  // --ambient R,G,B: replaces the scene's ambient radiance
     RenderOptions options;  // --spp and the translucent model's accuracy flags
 };
 int run_render(const RenderArgs& args);
@@ -78,8 +79,12 @@ struct CompareArgs {
     std::string scene, target, material, outdir, target_encoding;
     bool keep_clipped = false;
     int threads = 0;
+    std::vector<double> ambient;  // --ambient R,G,B: replaces the scene's ambient radiance
     RenderOptions options;  // the translucent model's accuracy flags
 };
+// Replaces the scene's ambient radiance by --ambient's three values (none given: unchanged);
+// InputError for negative values.
+void apply_ambient(Scene& scene, const std::vector<double>& ambient);
 // Prints the objective's error of a material against a photograph; with an outdir also the
 // render, the target and their difference.
 int run_compare(const CompareArgs& args);

@@ -60,6 +60,9 @@ int main(int argc, char** argv) {
         ->capture_default_str()
         ->check(CLI::IsMember({8, 16}));
     rc->add_option("--threads", render.threads, "worker threads (0 = all cores)")->capture_default_str();
+    rc->add_option("--ambient", render.ambient, "R,G,B: ambient radiance replacing the scene's (a fit's fitted ambient)")
+        ->delimiter(',')
+        ->expected(3);
     add_dipole_options(rc, render.options);
     rc->add_option("--single-samples", render.options.dipole.single.samples,
                    "translucent: distances per channel of the single-scattering estimate")
@@ -70,7 +73,7 @@ int main(int argc, char** argv) {
         app.add_subcommand("fit", "fit a material to a target image (the paper's GA, CMA-ES, DE, local methods)");
     fc->add_option("scene", fit.scene, "scene JSON file")->required();
     fc->add_option("target", fit.target, "target image (.png/.jpg: sRGB LDR; .exr/.pfm/.hdr: linear)")->required();
-    fc->add_option("--model", fit.model, "reflectance model: phong or dipole")->capture_default_str();
+    fc->add_option("--model", fit.model, "reflectance model: phong, dipole or plastic")->capture_default_str();
     fc->add_option("--components", fit.components,
                    "dipole: comma-separated subset of multiple,single,specular (default all three)");
     fc->add_option("--entry-transmission", fit.entry_transmission, "dipole: fresnel (default) or diffuse");
@@ -89,6 +92,8 @@ int main(int argc, char** argv) {
     fc->add_flag(
         "--fit-exposure", fo.fit_exposure,
         "also search a global scale of the render (parameter 'exposure', [0.05, 20]) for photos of unknown exposure");
+    fc->add_flag("--fit-ambient", fo.fit_ambient,
+                 "also search a uniform ambient light's RGB radiance (ambient_r, ambient_g, ambient_b; phong, plastic)");
     fc->add_flag("--keep-clipped", fo.keep_clipped,
                  "keep target pixels with a channel >= 99% of full scale in the objective (left out by default)");
     fc->add_option("--truth", fit.truth, "ground-truth material (reports percent error per parameter)");
@@ -104,8 +109,9 @@ int main(int argc, char** argv) {
     fc->add_flag("--strip", fit.strip,
                  "then lay out the paper's Figure 2: target, best every --progress-every generations, fit (strip.png)");
     fc->add_option("--optimizer", fo.optimizer,
-                   "auto (phong: varpro+bobyqa, dipole: ga+bobyqa; docs/optimizers.md), ga (the paper's), cmaes, de "
-                   "(pagmo2), varpro (phong: kd, ks solved linearly, b searched), bobyqa, nelder-mead (NLopt, local), "
+                   "auto (phong, plastic: varpro+bobyqa, dipole: ga+bobyqa; docs/optimizers.md), ga (the paper's), "
+                   "cmaes, de (pagmo2), varpro (phong: kd, ks solved linearly, b searched; plastic: kd, ks solved, "
+                   "alpha and eta searched), bobyqa, nelder-mead (NLopt, local), "
                    "or GLOBAL+LOCAL such as ga+bobyqa")
         ->capture_default_str();
     fc->add_option("--max-evaluations", fo.max_evaluations,
@@ -125,7 +131,7 @@ int main(int argc, char** argv) {
     sc->add_option("--truth", study.truth, "the material the target is rendered from (and the errors are against)")
         ->required();
     sc->add_option("--target", study.target, "a target image instead of rendering the truth");
-    sc->add_option("--model", study.model, "phong or dipole (default: the truth's)");
+    sc->add_option("--model", study.model, "phong, dipole or plastic (default: the truth's)");
     sc->add_option(
         "--sweep", study.sweeps,
         "NAME=v1,v2,...: replacement, crossover, mutation, mutation-range, population or generations (repeatable)");
@@ -146,7 +152,7 @@ int main(int argc, char** argv) {
     app::DemoArgs demo;
     auto* dc = app.add_subcommand("demo", "render the built-in bunny scene with a known material and fit it back");
     dc->add_option("-o,--outdir", demo.outdir, "output folder")->capture_default_str();
-    dc->add_option("--model", demo.model, "phong or dipole")->capture_default_str();
+    dc->add_option("--model", demo.model, "phong, dipole or plastic")->capture_default_str();
     dc->add_option("--seed", demo.seed, "random seed")->capture_default_str();
     dc->add_option("--threads", demo.threads, "worker threads (0 = all cores)")->capture_default_str();
 
@@ -169,6 +175,9 @@ int main(int argc, char** argv) {
     cc->add_flag("--keep-clipped", compare.keep_clipped, "keep the target's clipped pixels in the error");
     cc->add_option("-o,--outdir", compare.outdir, "also write render.png, target.png, diff.png and compare.json here");
     cc->add_option("--threads", compare.threads, "worker threads (0 = all cores)")->capture_default_str();
+    cc->add_option("--ambient", compare.ambient, "R,G,B: ambient radiance replacing the scene's (a fit's fitted ambient)")
+        ->delimiter(',')
+        ->expected(3);
     add_dipole_options(cc, compare.options);
 
     auto* pc = app.add_subcommand("presets", "list the measured translucent materials (Jensen et al. 2001)");

@@ -35,7 +35,7 @@ matfit_module(optim
   PRIVATE_DEPS PkgConfig::NLOPT Pagmo::pagmo)
 
 matfit_module(fit
-  SOURCES fit/objective.cpp fit/parameter_space.cpp fit/phong_linear.cpp fit/uncertainty.cpp
+  SOURCES fit/objective.cpp fit/parameter_space.cpp fit/phong_linear.cpp fit/plastic_linear.cpp fit/uncertainty.cpp
   DEPS matfit::render matfit::optim
   PRIVATE_DEPS Eigen3::Eigen)
 # The same for the objective's per-block comparison (objective.cpp, block_distances), and no FMA

@@ -81,7 +81,8 @@ double ImageObjective::error(const Material& m) const { return error(m, m_parall
 
 double ImageObjective::error_of(std::span<const double> free, bool parallel_pixels) const {
     const std::vector<double> full = m_space.expand(free);
-    return error(m_space.to_material(full), parallel_pixels, m_space.exposure(full));
+    const std::optional<Rgb> ambient = m_space.ambient(full);
+    return error(m_space.to_material(full), parallel_pixels, m_space.exposure(full), ambient ? &*ambient : nullptr);
 }
 
 namespace {
@@ -128,7 +129,7 @@ double ImageObjective::block_error(std::size_t begin, std::span<const Rgb> block
     return sum;
 }
 
-double ImageObjective::error(const Material& m, bool parallel_pixels, double scale) const {
+double ImageObjective::error(const Material& m, bool parallel_pixels, double scale, const Rgb* ambient) const {
     if (m_target.empty()) return 0;
     // Fused: each block of shaded pixels is compared while in cache; no candidate image is kept.
     // Per-block partial sums, added in block order: the same result serial or parallel.
@@ -139,7 +140,7 @@ double ImageObjective::error(const Material& m, bool parallel_pixels, double sca
         [&](std::size_t begin, std::span<const Rgb> block) {
             partial[begin / ShadingCache::kBlock] = block_error(begin, block, scale);
         },
-        parallel_pixels);
+        parallel_pixels, ambient);
     double sum = 0;
     for (double p : partial) sum += p;
     return sum / static_cast<double>(m_target.size());
@@ -151,6 +152,7 @@ std::vector<double> ImageObjective::residuals(std::span<const double> free) cons
     std::vector<double> out(3 * m_target.size());
     const std::vector<double> full = m_space.expand(free);
     const double scale = m_space.exposure(full);
+    const std::optional<Rgb> ambient = m_space.ambient(full);
     m_cache.shade_blocks(
         m_space.to_material(full),
         [&](std::size_t begin, std::span<const Rgb> block) {
@@ -162,7 +164,7 @@ std::vector<double> ImageObjective::residuals(std::span<const double> free) cons
                 r[2] = c.cr - t.cr;
             }
         },
-        true);
+        true, ambient ? &*ambient : nullptr);
     return out;
 }
 
@@ -176,10 +178,12 @@ void ImageObjective::evaluate(std::span<const std::vector<double>> xs, std::span
         // same errors bit for bit.
         std::vector<Material> ms;
         std::vector<double> scales;
+        std::vector<Rgb> ambient;
         for (const auto& x : xs) {
             const std::vector<double> full = m_space.expand(x);
             ms.push_back(m_space.to_material(full));
             scales.push_back(m_space.exposure(full));
+            if (const auto a = m_space.ambient(full)) ambient.push_back(*a);
         }
         const std::size_t blocks = (m_target.size() + ShadingCache::kBlock - 1) / ShadingCache::kBlock;
         std::vector<double> partial(xs.size() * blocks, 0.0);
@@ -188,7 +192,7 @@ void ImageObjective::evaluate(std::span<const std::vector<double>> xs, std::span
             [&](std::size_t i, std::size_t begin, std::span<const Rgb> block) {
                 partial[i * blocks + begin / ShadingCache::kBlock] = block_error(begin, block, scales[i]);
             },
-            true);
+            true, ambient);
         for (std::size_t i = 0; i < xs.size(); ++i) {
             double sum = 0;
             for (std::size_t b = 0; b < blocks; ++b) sum += partial[i * blocks + b];

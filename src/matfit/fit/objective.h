@@ -72,7 +72,7 @@ public:
     void set_parallel_pixels(bool on) { m_parallel = on; }
 
 private:
-    double error(const Material& m, bool parallel_pixels, double scale = 1.0) const;
+    double error(const Material& m, bool parallel_pixels, double scale = 1.0, const Rgb* ambient = nullptr) const;
     double block_error(std::size_t begin, std::span<const Rgb> block, double scale) const;  // sum over the block
     double error_of(std::span<const double> free, bool parallel_pixels) const;
 

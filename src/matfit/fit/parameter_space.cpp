@@ -7,6 +7,7 @@
 #include "matfit/core/error.h"
 #include "matfit/core/json_reader.h"
 #include "matfit/render/material_io.h"
+#include "matfit/render/renderer.h"
 
 namespace matfit {
 
@@ -56,6 +57,7 @@ void ParameterSpace::configure(RenderOptions& options) const {
                                                                       [&](const std::string& n) { return range(n); });
         },
         m_prototype);
+    if (m_ambient) options.ambient_terms = true;  // the candidates bring ambient light the scene may not have
 }
 
 void ParameterSpace::fix_all(const Material& m) {
@@ -70,6 +72,17 @@ void ParameterSpace::add_exposure() {
     m_params.push_back({"exposure", 0.05, 20.0, 1.0, "", true, ValueRange{0, kInfinity, true, true, "an exposure"}});
     m_fixed.push_back(std::nullopt);
     m_unused.push_back(false);
+}
+
+void ParameterSpace::add_ambient(double upper, double start) {
+    if (m_ambient) return;
+    m_ambient = m_params.size();
+    for (const char* ch : {"_r", "_g", "_b"}) {
+        m_params.push_back({std::string("ambient") + ch, 0.0, upper, start, "", false,
+                            ValueRange{0, kInfinity, false, true, "an ambient radiance"}});
+        m_fixed.push_back(std::nullopt);
+        m_unused.push_back(false);
+    }
 }
 
 std::pair<double, double> ParameterSpace::range(const std::string& name) const {
@@ -173,7 +186,7 @@ std::vector<double> ParameterSpace::expand(std::span<const double> free) const {
 }
 
 Material ParameterSpace::to_material(std::span<const double> x) const {
-    MATFIT_CHECK_EQ(x.size(), m_params.size());  // (an exposure, if any, comes last and is not the material's)
+    MATFIT_CHECK_EQ(x.size(), m_params.size());  // (an exposure or ambient, if any, come last: not the material's)
     return std::visit(
         [&](const auto& proto) -> Material {
             return ModelTraits<std::decay_t<decltype(proto)>>::from_vector(proto, x.first(m_material_size));
@@ -186,7 +199,9 @@ std::vector<double> ParameterSpace::from_material(const Material& mat) const {
         throw InputError(std::string("material is of model '") + model_name(mat) + "', expected '" + m_model + "'");
     std::vector<double> x =
         std::visit([](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::to_vector(m); }, mat);
-    if (m_exposure) x.push_back(1.0);
+    // The parameters that are not the material's: an exposure of 1, the ambient's start.
+    for (std::size_t i = m_material_size; i < m_params.size(); ++i)
+        x.push_back(m_exposure && i == *m_exposure ? 1.0 : m_params[i].paper_initial);
     return x;
 }
 

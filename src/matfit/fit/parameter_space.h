@@ -40,6 +40,16 @@ public:
     void add_exposure();
     // The candidates' radiance scale of a full vector: its exposure, or 1 without one.
     double exposure(std::span<const double> full) const { return m_exposure ? full[*m_exposure] : 1.0; }
+    // Adds the RGB radiance of a uniform ambient light, "ambient_r", "ambient_g", "ambient_b" in
+    // [0, upper] starting at `start` (--fit-ambient): it replaces the scene's ambient for the
+    // candidates. Not a material parameter either.
+    void add_ambient(double upper, double start = 0);
+    bool has_ambient() const { return m_ambient.has_value(); }
+    // The candidates' ambient radiance of a full vector, or nullopt without --fit-ambient.
+    std::optional<Rgb> ambient(std::span<const double> full) const {
+        if (!m_ambient) return std::nullopt;
+        return Rgb(full[*m_ambient], full[*m_ambient + 1], full[*m_ambient + 2]);
+    }
     const std::vector<ParameterInfo>& parameters() const { return m_params; }
     std::size_t size() const { return m_params.size(); }
 
@@ -83,6 +93,7 @@ private:
     std::vector<bool> m_unused;
     std::size_t m_material_size = 0;  // the model's parameters, before any exposure
     std::optional<std::size_t> m_exposure;
+    std::optional<std::size_t> m_ambient;  // index of ambient_r (g and b follow)
 };
 
 }  // namespace matfit

@@ -17,6 +17,7 @@
 #include "matfit/core/parallel.h"
 #include "matfit/fitting/checkpoint.h"
 #include "matfit/optim/local.h"
+#include "matfit/render/lighting.h"
 #include "matfit/render/material_io.h"
 
 namespace matfit::fitting {
@@ -46,10 +47,30 @@ Termination termination_from(const std::string& stop_reason) {
     throw InternalError("fit: unknown stop reason '" + stop_reason + "'");
 }
 
-// The parameter space the options describe: the model, its settings, the exposure, the fixes.
-ParameterSpace space_for(const FitOptions& o) {
+// The brightest light's irradiance at the middle of the scene (the upper bound of a fitted
+// ambient radiance: a sky as bright as that light; at least 1).
+double brightest_irradiance(const Scene* scene) {
+    double most = 1;
+    if (!scene) return most;
+    const Bounds3 b = scene_bounds(*scene);
+    const Vec3 centre = 0.5 * (b.lo + b.hi);
+    for (const Light& l : scene->lights) {
+        const Rgb e = incidence(l, centre).intensity;
+        most = std::max({most, e.r, e.g, e.b});
+    }
+    return most;
+}
+
+// The parameter space the options describe: the model, its settings, the exposure, the ambient
+// light, the fixes.
+ParameterSpace space_for(const FitOptions& o, const Scene* scene = nullptr) {
     ParameterSpace space = ParameterSpace::for_material(o.model);
     if (o.fit_exposure) space.add_exposure();
+    if (o.fit_ambient) {
+        if (std::holds_alternative<DipoleMaterial>(o.model))
+            throw InputError("--fit-ambient: the dipole model has no response to ambient light yet (phong and plastic do)");
+        space.add_ambient(brightest_irradiance(scene));
+    }
     for (const auto& f : o.fixes) space.fix(f);
     if (space.free_indices().empty()) throw InputError("--fix: every parameter is fixed; nothing to fit");
     return space;
@@ -85,7 +106,8 @@ struct Run {
 
 // The render of a full parameter vector as the objective sees it (times --fit-exposure's scale).
 Image image_of(const ShadingCache& cache, const ParameterSpace& space, const std::vector<double>& full) {
-    Image img = cache.image(space.to_material(full));
+    const std::optional<Rgb> ambient = space.ambient(full);
+    Image img = cache.image(space.to_material(full), ambient ? &*ambient : nullptr);
     for (float& v : img.pixels) v = static_cast<float>(v * space.exposure(full));
     return img;
 }
@@ -249,7 +271,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     const ThreadLimit limit(opt.threads);
     // Every option before any work.
     if (const std::string err = opt.validate(); !err.empty()) throw InputError("--" + err);
-    Run run{in, opt, progress, space_for(opt), {}, opt.render};
+    Run run{in, opt, progress, space_for(opt, &in.scene), {}, opt.render};
     run.plan = plan_search(opt.optimizer, run.space, opt.max_evaluations);
     FitSummary summary = start_summary(in, opt, run.space, run.plan);
     const ParameterSpace& space = run.space;

@@ -32,6 +32,7 @@ struct FitOptions {
     Material model = PhongMaterial{};  // the model, and its settings that are not parameters (the dipole's components)
     std::vector<std::string> fixes;    // "NAME=VALUE": parameters held at a value ("kd=0.5" holds kd_r, kd_g, kd_b)
     bool fit_exposure = false;         // also search a global radiance scale, parameter "exposure" in [0.05, 20]
+    bool fit_ambient = false;          // also search a uniform ambient light's RGB radiance (docs/models.md)
 
     // How it is searched.
     std::string optimizer = "auto";   // auto, ga, cmaes, de, varpro, bobyqa, nelder-mead, or GLOBAL+LOCAL (plan.h)

@@ -11,9 +11,20 @@ std::string default_optimizer(const ParameterSpace& space) {
         space.prototype());
 }
 
-// Variable projection (fit/phong_linear.h) solves Phong's kd and ks for each b: it needs exactly them free.
+// Variable projection solves Phong's kd and ks for each b (fit/phong_linear.h): it needs exactly
+// them free; plastic's kd (with ks and an ambient, free or fixed) for each alpha and eta
+// (fit/plastic_linear.h): it needs kd free and no exposure.
 bool varpro_can_search(const ParameterSpace& space) {
-    return std::holds_alternative<PhongMaterial>(space.prototype()) && space.free_indices().size() == 5;
+    if (std::holds_alternative<PhongMaterial>(space.prototype())) return space.free_indices().size() == 5;
+    if (std::holds_alternative<PlasticMaterial>(space.prototype())) {
+        if (space.index_of("exposure") >= 0) return false;
+        for (const char* kd : {"kd_r", "kd_g", "kd_b"})
+            if (space.is_fixed(static_cast<std::size_t>(space.index_of(kd)))) return false;
+        for (const char* a : {"ambient_r", "ambient_g", "ambient_b"})
+            if (const int i = space.index_of(a); i >= 0 && space.is_fixed(static_cast<std::size_t>(i))) return false;
+        return true;
+    }
+    return false;
 }
 
 }  // namespace
@@ -51,9 +62,10 @@ SearchPlan plan_search(const std::string& requested, const ParameterSpace& space
     if (plan.global == Global::varpro && !varpro_can_search(space)) {
         if (!automatic)
             throw InputError(
-                "--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with "
-                "kd, ks and b_deg all free and nothing else (not with --fit-exposure)");
-        plan.global = Global::ga;  // a Phong parameter fixed (a Lambertian fit: ks = 0) or --fit-exposure
+                "--optimizer: varpro solves the linear parameters and searches the others: it needs the phong "
+                "model with kd, ks and b_deg all free and nothing else, or the plastic model with kd free (not "
+                "with --fit-exposure)");
+        plan.global = Global::ga;  // a Phong parameter fixed (a Lambertian fit: ks = 0), a kd fixed, --fit-exposure
         plan.name = "ga+bobyqa";
     }
     return plan;

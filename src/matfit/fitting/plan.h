@@ -23,6 +23,8 @@ inline constexpr std::size_t kLocalBudget = 1000;   // a local stage without a b
 // one objective evaluation: counted as 5 evaluations; with a local stage it gets a quarter.
 inline constexpr std::size_t kVarproMinValues = 3, kVarproMaxValues = 40, kVarproGrid = 16;
 inline constexpr std::size_t kVarproCostPerValue = 5;
+// Plastic's variable projection: the (alpha, eta) grid, then at most this many BOBYQA steps.
+inline constexpr int kPlasticGridAlpha = 12, kPlasticGridEta = 8, kPlasticVarproLocal = 80;
 
 struct SearchPlan {
     std::string name;  // what runs ("auto" resolved)

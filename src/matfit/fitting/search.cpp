@@ -1,6 +1,9 @@
 #include "matfit/fitting/search.h"
 
 #include <chrono>
+#include <cmath>
+#include <functional>
+#include <tuple>
 #include <cstdio>
 #include <limits>
 #include <mutex>
@@ -9,6 +12,7 @@
 #include "matfit/core/format.h"
 #include "matfit/core/rng.h"
 #include "matfit/fit/phong_linear.h"
+#include "matfit/fit/plastic_linear.h"
 #include "matfit/optim/evolution.h"
 #include "matfit/optim/scalar.h"
 
@@ -113,6 +117,111 @@ std::string varpro_stage(const SearchPlan& plan, ReportingObjective& reporting, 
                   result.seconds);
 }
 
+// A full parameter vector's free part in search coordinates (ln of log-scale parameters).
+std::vector<double> free_part(const ParameterSpace& space, const std::vector<double>& full) {
+    std::vector<double> x;
+    for (std::size_t i : space.free_indices()) x.push_back(space.parameters()[i].log ? std::log(full[i]) : full[i]);
+    return x;
+}
+
+// A function as an optimiser's objective.
+class FunctionObjective final : public optim::Objective {
+public:
+    explicit FunctionObjective(std::function<double(std::span<const double>)> f) : m_f(std::move(f)) {}
+    double operator()(std::span<const double> x) const override { return m_f(x); }
+
+private:
+    std::function<double(std::span<const double>)> m_f;
+};
+
+// Variable projection (plastic): alpha and eta searched, kd, ks (unless fixed) and the ambient
+// (with --fit-ambient) solved linearly for each (fit/plastic_linear.h): a grid over the free ones
+// (alpha log-spaced), then BOBYQA from the grid's best; returns the stage's summary.
+std::string plastic_varpro_stage(ReportingObjective& reporting, const ParameterSpace& space, const ShadingCache& cache,
+                                 const Target& target, optim::GaResult& result) {
+    const auto t_start = std::chrono::steady_clock::now();
+    const PlasticMaterial proto = std::get<PlasticMaterial>(space.prototype());
+    const auto [a_lo, a_hi] = space.range("alpha");
+    const auto [e_lo, e_hi] = space.range("eta");
+    const auto [ks_lo, ks_hi] = space.range("ks");
+    PlasticLinearProblem problem;
+    problem.solve_ks = ks_lo < ks_hi;
+    problem.ks_lower = ks_lo;
+    problem.ks_upper = ks_hi;
+    problem.solve_ambient = space.has_ambient();
+    if (problem.solve_ambient) problem.ambient_upper = space.range("ambient_r").second;
+    auto at = [&](double alpha, double eta) {
+        PlasticMaterial m = proto;
+        m.alpha = alpha;
+        m.eta = eta;
+        m.ks = problem.solve_ks ? 1.0 : ks_lo;
+        const PlasticLinearSolution sol = solve_plastic_linear(cache, target, m, problem);
+        std::vector<double> full = space.from_material(sol.material);
+        if (problem.solve_ambient) {
+            const int i = space.index_of("ambient_r");
+            for (int c = 0; c < 3; ++c) full[static_cast<std::size_t>(i + c)] = sol.ambient[c];
+        }
+        return free_part(space, full);
+    };
+    const bool alpha_free = a_lo < a_hi, eta_free = e_lo < e_hi;
+    const int n_alpha = alpha_free ? kPlasticGridAlpha : 1, n_eta = eta_free ? kPlasticGridEta : 1;
+    reporting.begin_stage("varpro");
+    double best_error = std::numeric_limits<double>::infinity(), best_alpha = a_lo, best_eta = e_lo;
+    std::size_t values = 0;
+    for (int i = 0; i < n_alpha; ++i) {
+        const double alpha = n_alpha == 1 ? a_lo : std::exp(std::log(a_lo) + (std::log(a_hi) - std::log(a_lo)) * i / (n_alpha - 1));
+        for (int j = 0; j < n_eta; ++j) {
+            const double eta = n_eta == 1 ? e_lo : e_lo + (e_hi - e_lo) * j / (n_eta - 1);
+            const double e = reporting(at(alpha, eta));
+            ++values;
+            if (e < best_error) {
+                best_error = e;
+                best_alpha = alpha;
+                best_eta = eta;
+            }
+        }
+    }
+    // BOBYQA over (ln alpha, eta), the free ones, from the grid's best.
+    optim::BoxBounds box;
+    std::vector<double> start;
+    if (alpha_free) {
+        box.lower.push_back(std::log(a_lo));
+        box.upper.push_back(std::log(a_hi));
+        box.log_scale.push_back(true);
+        start.push_back(std::log(best_alpha));
+    }
+    if (eta_free) {
+        box.lower.push_back(e_lo);
+        box.upper.push_back(e_hi);
+        box.log_scale.push_back(false);
+        start.push_back(best_eta);
+    }
+    auto coords = [&](std::span<const double> y) {
+        const double alpha = alpha_free ? std::exp(y[0]) : a_lo;
+        const double eta = eta_free ? y[alpha_free ? 1 : 0] : e_lo;
+        return std::pair{alpha, eta};
+    };
+    if (!start.empty()) {
+        const FunctionObjective projected([&](std::span<const double> y) {
+            const auto [alpha, eta] = coords(y);
+            return reporting(at(alpha, eta));
+        });
+        optim::LocalOptions lo;
+        lo.max_evaluations = kPlasticVarproLocal;
+        lo.initial_step = 0.5 / std::max(n_alpha, n_eta);
+        const optim::LocalResult lr = refine_local(projected, box, start, lo);
+        values += lr.evaluations;
+        if (lr.best_error < best_error) std::tie(best_alpha, best_eta) = coords(lr.best);
+    }
+    result.best = at(best_alpha, best_eta);
+    result.best_error = reporting(result.best);
+    result.evaluations = kVarproCostPerValue * (values + 1);
+    result.stop_reason = "evaluations";
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    return format("varpro: alpha = %.6g, eta = %.6g after %zu (alpha, eta) values, error %.6e, %.2fs", best_alpha,
+                  best_eta, values, result.best_error, result.seconds);
+}
+
 }  // namespace
 
 SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, const optim::TracedObjective& traced,
@@ -174,7 +283,9 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
                        summary);
         } else if (plan.global == Global::varpro) {
             objective.set_parallel_pixels(true);
-            stage_done("varpro", varpro_stage(plan, reporting, space, cache, target, result));
+            stage_done("varpro", std::holds_alternative<PlasticMaterial>(space.prototype())
+                                     ? plastic_varpro_stage(reporting, space, cache, target, result)
+                                     : varpro_stage(plan, reporting, space, cache, target, result));
         } else {
             // No global stage: the local method starts from the Table 2 point or one uniform draw in the box.
             result.best = initial;

@@ -200,6 +200,9 @@ std::optional<double> Traits::refined_spacing_mm(const DipoleMaterial& found, co
 }
 
 void Traits::warn_about(const Scene& scene) {
+    if (!scene.ambient.is_black())
+        std::fprintf(stderr, "matfit: warning: the dipole model has no response to ambient light: the scene's "
+                             "\"ambient\" is ignored\n");
     for (const auto& shape : scene.shapes)
         if (const auto* m = std::get_if<TriangleMesh>(&shape); m && m->boundary_edges > 0)
             std::fprintf(stderr,

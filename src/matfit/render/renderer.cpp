@@ -159,16 +159,19 @@ void ShadingCache::shade_model_blocks(std::span<const Material> materials, const
     else
         for (std::size_t b = 0; b < blocks; ++b) one(b);
 }
-void ShadingCache::shade(const Material& material, std::span<Rgb> out) const {
+void ShadingCache::shade(const Material& material, std::span<Rgb> out, const Rgb* ambient) const {
     MATFIT_CHECK_EQ(out.size(), m_pixels.size());
-    shade_blocks(material, [&](std::size_t begin, std::span<const Rgb> block) {
-        std::copy(block.begin(), block.end(), out.begin() + static_cast<std::ptrdiff_t>(begin));
-    });
+    shade_blocks(
+        material,
+        [&](std::size_t begin, std::span<const Rgb> block) {
+            std::copy(block.begin(), block.end(), out.begin() + static_cast<std::ptrdiff_t>(begin));
+        },
+        false, ambient);
 }
 
-Image ShadingCache::image(const Material& material) const {
+Image ShadingCache::image(const Material& material, const Rgb* ambient) const {
     std::vector<Rgb> rad(m_pixels.size());
-    shade(material, rad);
+    shade(material, rad, ambient);
     Image img(m_scene->camera.width, m_scene->camera.height);
     for (std::size_t k = 0; k < m_pixels.size(); ++k) img.set(m_pixels[k], rad[k]);
     return img;

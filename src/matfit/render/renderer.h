@@ -53,7 +53,7 @@ public:
     std::span<const std::uint32_t> pixels() const { return m_pixels; }
 
     // Radiance times exposure of every cached pixel, in the order of pixels().
-    void shade(const Material& material, std::span<Rgb> out) const;
+    void shade(const Material& material, std::span<Rgb> out, const Rgb* ambient = nullptr) const;
     // The same, handed over in consecutive blocks of at most kBlock pixels (the first at index
     // `begin`), so that a caller can consume each block while it is in cache and never hold a
     // whole candidate image (the objective's fused shade-and-compare).
@@ -71,8 +71,8 @@ public:
     using ManyBlockConsumer = std::function<void(std::size_t material, std::size_t begin, std::span<const Rgb> block)>;
     void shade_blocks_many(std::span<const Material> materials, const ManyBlockConsumer& consume, bool parallel = false,
                            std::span<const Rgb> ambient = {}) const;
-    // A full image (background 0) of `material` from the cache.
-    Image image(const Material& material) const;
+    // A full image (background 0) of `material` from the cache (under `ambient` if given, else the scene's).
+    Image image(const Material& material, const Rgb* ambient = nullptr) const;
 
     // The model whose terms are cached.
     const char* model() const;

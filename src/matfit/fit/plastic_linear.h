@@ -1,0 +1,36 @@
+// The plastic model's linear parameters (render/plastic.h): for a fixed coating (alpha, eta) the
+// radiance is linear in the base seen through the coating, kd' = kd / (1 - Fdr_int) (or kd / (1 -
+// kd Fdr_int), nonlinear: one to one), and in ks; an ambient light's radiance La enters as
+// La (kd' A + ks E), bilinear. Per channel c and pixel p:
+//   I_c(p) = kd'_c (D_c(p) + La_c A_c(p)) + ks (S_c(p) + La_c E_c(p)).
+// Given La the kd' and ks that best match the target's linear radiance solve 4 x 4 normal
+// equations (as Phong's, fit/phong_linear.h); given kd' and ks each La_c is a 1 x 1 least squares;
+// with La searched the two alternate. Variable projection (Golub & Pereyra 1973) then searches
+// alpha and eta alone.
+#pragma once
+
+#include <optional>
+
+#include "matfit/fit/objective.h"
+
+namespace matfit {
+
+struct PlasticLinearProblem {
+    bool solve_ks = true;             // else ks stays at `at.ks`
+    bool solve_ambient = false;       // else the ambient is `ambient`
+    Rgb ambient;                      // the fixed ambient radiance (the scene's), or the start of the search
+    double ks_lower = 0, ks_upper = 1;
+    double ambient_upper = 1;
+};
+
+struct PlasticLinearSolution {
+    PlasticMaterial material;  // `at` with kd (and ks) solved
+    Rgb ambient;
+};
+
+// Least squares over the cache's pixels in linear radiance (Target::linear; clipped pixels left
+// out); kd clamped to [0, 1], ks and the ambient to their ranges.
+PlasticLinearSolution solve_plastic_linear(const ShadingCache& cache, const Target& target, const PlasticMaterial& at,
+                                           const PlasticLinearProblem& problem);
+
+}  // namespace matfit
