@@ -291,8 +291,16 @@ INSTANTIATE_TEST_SUITE_P(
                "--optimizer: 'lbfgs': expected ga, cmaes, de, varpro, bobyqa, nelder-mead, or ga, cmaes, de or varpro "
                "followed by +bobyqa or +nelder-mead"},
         BadRun{"fit SCENE TARGET -o DIR/out --optimizer varpro --fix ks=0.3",
-               "--optimizer: varpro solves kd and ks linearly and searches b: it needs the phong model with kd, ks and "
-               "b_deg all free"},
+               "--optimizer: varpro solves the linear parameters and searches the others: it needs the phong model "
+               "with kd, ks and b_deg all free"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model plastic --optimizer varpro --fix kd_g=0.3",
+               "or the plastic model with kd free"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --fit-ambient",
+               "--fit-ambient: the dipole model has no response to ambient light yet"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model plastic --fix alpha=0",
+               "--fix: alpha=0: expected a GGX roughness in (0, 1]"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model plastic --fix eta=3.5",
+               "--fix: eta=3.5: expected a relative index of refraction in [1, 3]"},
         BadRun{"fit SCENE TARGET -o DIR/out --pixel-noise 2",
                "--pixel-noise: 2: expected a standard deviation in [0, 1]"},
         BadRun{"fit SCENE TARGET -o DIR/out --target-encoding gamma",
@@ -536,6 +544,36 @@ TEST_F(Cli, PhongFittedToOneRealPhotoPredictsTheOthersBetterThanLambertian) {
         const double e_lambert = error_of(s, target, (dir / "lambertian/material.json").string());
         EXPECT_LT(e_phong, e_lambert) << name;
         EXPECT_LT(e_phong, 5e-4) << name;  // about 2% of the ball's mean display value, RMS
+    }
+}
+
+// The layered plastic model (issue 16), fitted to the same real photograph with its default
+// optimiser, predicts every other shipped photograph better than Phong does (docs/real-data.md).
+TEST_F(Cli, PlasticFittedToOneRealPhotoPredictsEveryOtherBetterThanPhong) {
+    const std::string folder = std::string(MATFIT_SOURCE_DIR) + "/scenes/diligent-ball";
+    auto scene_of = [&](const std::string& name) {
+        const std::string s = (dir / ("scene-" + name + ".json")).string();
+        EXPECT_EQ(run("import-diligent " + folder + " --image " + name + " -o " + s).code, 0);
+        return s;
+    };
+    const std::string train = scene_of("052"), photo = folder + "/052.png";
+    for (const char* model : {"phong", "plastic"}) {
+        const CliRun f = run("fit " + train + " " + photo + " --target-encoding linear -q --model " + model + " -o " +
+                             (dir / model).string());
+        ASSERT_EQ(f.code, 0) << f.out;
+    }
+    const Json plastic = parse_json_file((dir / "plastic/result.json").string());
+    EXPECT_EQ(plastic["optimizer"]["method"], "varpro+bobyqa");
+    auto error_of = [&](const std::string& scn, const std::string& target, const std::string& material) {
+        const CliRun r = run("compare " + scn + " " + target + " --target-encoding linear --material " + material);
+        EXPECT_EQ(r.code, 0) << r.out;
+        return std::stod(r.out.substr(r.out.find("error ") + 6));
+    };
+    for (const char* name : {"001", "019", "037", "073", "091"}) {
+        const std::string s = scene_of(name), target = folder + "/" + name + ".png";
+        EXPECT_LT(error_of(s, target, (dir / "plastic/material.json").string()),
+                  error_of(s, target, (dir / "phong/material.json").string()))
+            << name;
     }
 }
 

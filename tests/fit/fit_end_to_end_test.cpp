@@ -7,6 +7,7 @@
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
 #include "matfit/fit/phong_linear.h"
+#include "matfit/fit/plastic_linear.h"
 #include "matfit/optim/ga.h"
 #include "matfit/render/renderer.h"
 #include "test_util.h"
@@ -128,6 +129,36 @@ TEST(PhongLinear, RecoversKdAndKsGivenTheHighlightAngle) {
     const PhongLinearSolution b = solve_phong_linear(cache, Target{"t.png", ldr, true}, 12);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(b.kd[c], truth.kd[c], 5e-3);
     EXPECT_NEAR(b.ks, truth.ks, 5e-3);
+}
+
+// Plastic's linear solve at the true coating: kd (linear and nonlinear), ks and an ambient light
+// back from the fit path's render; ks held fixed when asked.
+TEST(PlasticLinear, RecoversKdKsAndTheAmbientGivenTheCoating) {
+    Scene s = three_light_sphere();
+    s.shapes.push_back(Sphere{{1.0, 0.8, 0.8}, 0.3});
+    const RayScene rays(s);
+    RenderOptions options;
+    options.ambient_terms = true;
+    for (bool nonlinear : {false, true}) {
+        const PlasticMaterial truth{.kd = {0.6, 0.3, 0.2}, .alpha = 0.15, .eta = 1.45, .ks = 0.7, .nonlinear = nonlinear};
+        const Rgb ambient(0.1, 0.05, 0.02);
+        const ShadingCache cache(s, rays, visible_pixels(s, rays), truth, options);
+        const Target hdr{"t.exr", cache.image(truth, &ambient), false};
+        PlasticLinearProblem problem;
+        problem.solve_ambient = true;
+        const PlasticLinearSolution a = solve_plastic_linear(cache, hdr, truth, problem);
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.material.kd[c], truth.kd[c], 1e-4) << nonlinear;
+        EXPECT_NEAR(a.material.ks, truth.ks, 1e-4) << nonlinear;
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.ambient[c], ambient[c], 1e-4) << nonlinear;
+        // ks fixed at a wrong value: kd absorbs what it can, ks stays.
+        problem = PlasticLinearProblem{.solve_ks = false, .solve_ambient = false, .ambient = ambient};
+        PlasticMaterial at = truth;
+        at.ks = 0.3;
+        EXPECT_EQ(solve_plastic_linear(cache, hdr, at, problem).material.ks, 0.3);
+        at.ks = truth.ks;
+        const PlasticLinearSolution b = solve_plastic_linear(cache, hdr, at, problem);
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(b.material.kd[c], truth.kd[c], 1e-9) << nonlinear;
+    }
 }
 
 // A 16-bit PNG holding linear values (raw camera data, as DiLiGenT's): read as linear with

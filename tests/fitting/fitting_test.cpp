@@ -65,7 +65,7 @@ TEST(SearchPlan, VarproFallsBackWhenAutomaticAndIsRefusedWhenAskedFor) {
     EXPECT_EQ(plan.global, Global::ga);
     EXPECT_NE(testing::message_of<InputError>([&] {
                   fitting::plan_search("varpro", lambertian, 0);
-              }).find("--optimizer: varpro solves kd and ks linearly"),
+              }).find("--optimizer: varpro solves the linear parameters"),
               std::string::npos);
     EXPECT_THROW(fitting::plan_search("varpro", ParameterSpace::dipole(), 0), InputError);
 }
@@ -205,6 +205,31 @@ TEST(Fit, ReportsEachGenerationAndEndsWithASummary) {
     EXPECT_NE(r.brief_report().find("image error"), std::string::npos);
     const std::string csv = r.history_csv();
     EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);  // the header, then generations 0 to 5
+}
+
+// Plastic's default plan, variable projection then BOBYQA, on a render of the reference renderer
+// (not the fit path's cache) under ambient light, with the ambient fitted: every parameter back
+// within 0.5%, and the ambient reported like the material's parameters.
+TEST(Fit, PlasticVarproRecoversTheMaterialAndTheAmbientLight) {
+    Scene s = small_sphere(48);
+    s.shapes.push_back(Sphere{{1.1, 0.9, 0.6}, 0.35});  // occludes part of the sky, casts a shadow
+    s.ambient = Rgb(0.08, 0.06, 0.05);
+    const RayScene rays(s);
+    const PlasticMaterial truth{.kd = {0.55, 0.3, 0.15}, .alpha = 0.12, .eta = 1.6, .ks = 0.8};
+    const Target target{"t.exr", render(s, rays, truth), false};
+    Scene dark = s;
+    dark.ambient = Rgb();  // the fit does not see the scene's ambient: it fits its own
+    FitOptions o;
+    o.model = PlasticMaterial{};
+    o.fit_ambient = true;
+    const fitting::FitSummary r = fitting::fit({.scene = dark, .target = target, .scene_file = "sphere", .truth = truth}, o);
+    EXPECT_EQ(r.plan.name, "varpro+bobyqa");
+    const std::vector<double> want = {0.55, 0.3, 0.15, 0.12, 1.6, 0.8, 0.08, 0.06, 0.05};
+    ASSERT_EQ(r.best.size(), want.size());
+    for (std::size_t i = 0; i < want.size(); ++i)
+        EXPECT_NEAR(r.best[i], want[i], 5e-3 * want[i]) << r.space.parameters()[i].name;
+    EXPECT_TRUE(r.to_json()["parameters"].contains("ambient_g"));
+    EXPECT_LT(r.final_error, 1e-8);
 }
 
 TEST(Fit, TheCallbacksFalseStopsTheFitWithTheBestSoFar) {

@@ -37,4 +37,36 @@ TEST(MaterialIo, ErrorsNameTheField) {
     EXPECT_EQ(msg, "/nonexistent/m.json: file not found");
 }
 
+// The plastic model's file: every field, ks 1 by default, the range checks named by field.
+TEST(MaterialIo, PlasticFieldsAndTheirRanges) {
+    const Material m = load_material(R"({"model": "plastic", "kd": [0.5, 0.4, 0.3], "alpha": 0.1, "eta": 1.5})");
+    const auto& p = std::get<PlasticMaterial>(m);
+    EXPECT_EQ(p.kd.b, 0.3);
+    EXPECT_EQ(p.alpha, 0.1);
+    EXPECT_EQ(p.eta, 1.5);
+    EXPECT_EQ(p.ks, 1.0);
+    EXPECT_FALSE(p.nonlinear);
+    const auto dir = testing::temp_dir();
+    PlasticMaterial q = p;
+    q.nonlinear = true;
+    q.ks = 0.25;
+    write_material((dir / "p.json").string(), q);
+    const auto back = std::get<PlasticMaterial>(load_material((dir / "p.json").string()));
+    EXPECT_TRUE(back.nonlinear);
+    EXPECT_EQ(back.ks, 0.25);
+    auto error_of = [](const std::string& json) {
+        return testing::message_of<InputError>([&] { load_material(json); });
+    };
+    EXPECT_EQ(error_of(R"({"model": "plastic", "kd": [0.5, 1.2, 0.3], "alpha": 0.1, "eta": 1.5})"),
+              "--material: kd: expected values in [0, 1]");
+    EXPECT_EQ(error_of(R"({"model": "plastic", "kd": [0.5, 0.4, 0.3], "alpha": 0, "eta": 1.5})"),
+              "--material: alpha: expected a GGX roughness in (0, 1]");
+    EXPECT_EQ(error_of(R"({"model": "plastic", "kd": [0.5, 0.4, 0.3], "alpha": 1.5, "eta": 1.5})"),
+              "--material: alpha: expected a GGX roughness in (0, 1]");
+    EXPECT_EQ(error_of(R"({"model": "plastic", "kd": [0.5, 0.4, 0.3], "alpha": 0.1, "eta": 0.9})"),
+              "--material: eta: expected a relative index of refraction in [1, 3]");
+    EXPECT_EQ(error_of(R"({"model": "plastic", "kd": [0.5, 0.4, 0.3], "alpha": 0.1})"),
+              "--material: eta: missing required field");
+}
+
 }  // namespace matfit

@@ -10,7 +10,9 @@
 namespace matfit {
 namespace {
 
-constexpr int kAlternations = 8;  // kd', ks <-> La: converged to a few 1e-4 of La on the DiLiGenT ball
+// kd', ks <-> La alternations at most (each costs nothing: inner products): the two blocks are
+// nearly collinear on a convex object (La A looks like more kd' D), so convergence is slow.
+constexpr int kAlternations = 20000;
 
 double finite_or_zero(double v) { return std::isfinite(v) ? v : 0.0; }
 
@@ -45,47 +47,61 @@ PlasticLinearSolution solve_plastic_linear(const ShadingCache& cache, const Targ
         }
     }
     const auto& pixels = cache.pixels();
-    std::vector<std::size_t> used;
-    used.reserve(n);
-    for (std::size_t p = 0; p < n; ++p)
-        if (target.clipped.empty() || !target.clipped[pixels[p]]) used.push_back(p);  // saturated: not linear
-    std::vector<Rgb> lin(n);
-    for (std::size_t p : used) lin[p] = target.linear(pixels[p]);
+    // Per channel the inner products of the bases and the target over the pixels (clipped ones
+    // left out: saturated, not linear); the alternation below then costs nothing per step.
+    enum { D, A, S, E, Y, kTerms };
+    double dot[3][kTerms][kTerms] = {};
+    for (std::size_t p = 0; p < n; ++p) {
+        if (!target.clipped.empty() && target.clipped[pixels[p]]) continue;
+        const Rgb lin = target.linear(pixels[p]);
+        for (int c = 0; c < 3; ++c) {
+            const double v[kTerms] = {d[p][c], with_ambient ? da[p][c] : 0.0, s[p][c], with_ambient ? sa[p][c] : 0.0,
+                                      lin[c]};
+            for (int i = 0; i < kTerms; ++i)
+                for (int j = 0; j < kTerms; ++j) dot[c][i][j] += v[i] * v[j];
+        }
+    }
 
     Rgb kdp, ambient = problem.ambient;
     double ks = at.ks;
-    for (int iter = 0; iter < (problem.solve_ambient ? kAlternations : 1); ++iter) {
-        // kd' and ks given La.
-        Eigen::Matrix4d a = Eigen::Matrix4d::Zero();
+    const int steps = problem.solve_ambient ? kAlternations : 1;
+    for (int iter = 0; iter < steps; ++iter) {
+        // kd' and ks given La: the bases P = D + La A and Q = S + La E, 4 x 4 normal equations.
+        Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
         Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
-        for (std::size_t p : used) {
-            for (int c = 0; c < 3; ++c) {
-                const double dc = d[p][c] + (with_ambient ? ambient[c] * da[p][c] : 0.0);
-                const double sc = s[p][c] + (with_ambient ? ambient[c] * sa[p][c] : 0.0);
-                Eigen::Vector4d row = Eigen::Vector4d::Zero();
-                row(c) = dc;
-                row(3) = sc;
-                const double y = problem.solve_ks ? lin[p][c] : lin[p][c] - ks * sc;
-                if (!problem.solve_ks) row(3) = 0;
-                a.noalias() += row * row.transpose();
-                rhs += row * y;
+        for (int c = 0; c < 3; ++c) {
+            const auto& t = dot[c];
+            const double l = with_ambient ? ambient[c] : 0.0;
+            const double pp = t[D][D] + 2 * l * t[D][A] + l * l * t[A][A];
+            const double qq = t[S][S] + 2 * l * t[S][E] + l * l * t[E][E];
+            const double pq = t[D][S] + l * (t[D][E] + t[A][S]) + l * l * t[A][E];
+            const double py = t[D][Y] + l * t[A][Y], qy = t[S][Y] + l * t[E][Y];
+            m(c, c) = pp;
+            rhs(c) = problem.solve_ks ? py : py - ks * pq;
+            if (problem.solve_ks) {
+                m(c, 3) = m(3, c) = pq;
+                m(3, 3) += qq;
+                rhs(3) += qy;
             }
         }
-        if (!problem.solve_ks) a(3, 3) = 1;  // ks is not an unknown: keep the system regular
-        const Eigen::Vector4d x = a.ldlt().solve(rhs);
+        if (!problem.solve_ks) m(3, 3) = 1;  // ks is not an unknown: keep the system regular
+        const Eigen::Vector4d x = m.ldlt().solve(rhs);
+        const Rgb before = ambient;
         for (int c = 0; c < 3; ++c) kdp[c] = std::max(0.0, finite_or_zero(x(c)));
         if (problem.solve_ks) ks = std::clamp(finite_or_zero(x(3)), problem.ks_lower, problem.ks_upper);
         if (!problem.solve_ambient) break;
-        // La given kd' and ks, per channel.
+        // La given kd' and ks, per channel: the residual Y - kd' D - ks S against G = kd' A + ks E.
         for (int c = 0; c < 3; ++c) {
-            double num = 0, den = 0;
-            for (std::size_t p : used) {
-                const double g = kdp[c] * da[p][c] + ks * sa[p][c];
-                num += g * (lin[p][c] - kdp[c] * d[p][c] - ks * s[p][c]);
-                den += g * g;
-            }
-            ambient[c] = den > 0 ? std::clamp(finite_or_zero(num / den), 0.0, problem.ambient_upper) : 0.0;
+            const auto& t = dot[c];
+            const double k = kdp[c];
+            const double gg = k * k * t[A][A] + 2 * k * ks * t[A][E] + ks * ks * t[E][E];
+            const double gr = k * t[A][Y] + ks * t[E][Y] - k * (k * t[A][D] + ks * t[E][D]) -
+                              ks * (k * t[A][S] + ks * t[E][S]);
+            ambient[c] = gg > 0 ? std::clamp(finite_or_zero(gr / gg), 0.0, problem.ambient_upper) : 0.0;
         }
+        if (std::abs(ambient.r - before.r) + std::abs(ambient.g - before.g) + std::abs(ambient.b - before.b) <
+            1e-13 * (1 + ambient.r + ambient.g + ambient.b))
+            break;
     }
     PlasticLinearSolution out{at, ambient};
     out.material.ks = ks;
