@@ -1,8 +1,9 @@
 #!/bin/sh
-# Relighting validation on real photographs (docs/real-data.md): fit Phong, and a Lambertian
-# baseline (ks = 0), to one photograph of a DiLiGenT-style folder, then predict every other
-# photograph in the folder under its own light and compare (the fit's Y'CbCr error over the mask,
-# clipped pixels left out). Writes OUT/relight.csv and, with matplotlib, OUT/relight.png.
+# Relighting validation on real photographs (docs/real-data.md): fit a Lambertian baseline (Phong
+# with ks = 0), Phong, the layered plastic model, and plastic with a fitted ambient light to one
+# photograph of a DiLiGenT-style folder, then predict every other photograph in the folder under
+# its own light and compare (the fit's Y'CbCr error over the mask, clipped pixels left out).
+# Writes OUT/relight.csv and, with matplotlib, OUT/relight.png.
 #
 #   tools/relight.sh [FOLDER [TRAIN [OUT]]]     (default scenes/diligent-ball 052 relight-out)
 #   MATFIT=path/to/matfit tools/relight.sh ...
@@ -14,18 +15,37 @@ OUT=${3:-relight-out}
 PY=${MATFIT_PYTHON:-/usr/bin/python3}
 mkdir -p "$OUT"
 "$M" import-diligent "$FOLDER" --image "$TRAIN" -o "$OUT/scene-$TRAIN.json" > /dev/null
-"$M" fit "$OUT/scene-$TRAIN.json" "$FOLDER/$TRAIN.png" --target-encoding linear --quiet --force -o "$OUT/phong" | tail -n 3
-"$M" fit "$OUT/scene-$TRAIN.json" "$FOLDER/$TRAIN.png" --target-encoding linear --quiet --force --fix ks=0 -o "$OUT/lambertian" | tail -n 3
+fit() {  # NAME FLAGS...
+    name=$1
+    shift
+    "$M" fit "$OUT/scene-$TRAIN.json" "$FOLDER/$TRAIN.png" --target-encoding linear --quiet --force "$@" -o "$OUT/$name" |
+        sed -n "s/^image error/$name: image error/p"
+}
+fit lambertian --fix ks=0
+fit phong
+fit plastic --model plastic
+fit plastic-ambient --model plastic --fit-ambient
+# The fitted ambient radiance as --ambient's R,G,B (result.json's ambient_r, ambient_g, ambient_b).
+ambient_of() {
+    "$PY" -c "import json, sys; p = json.load(open(sys.argv[1]))['parameters']; print(','.join(repr(p['ambient_' + c]) for c in 'rgb'))" "$1"
+}
+AMBIENT=$(ambient_of "$OUT/plastic-ambient/result.json")
 error() { sed -n 's/^error \([^ ]*\) .*/\1/p'; }
-echo "photograph,phong_error,lambertian_error,clipped_pixels" > "$OUT/relight.csv"
+echo "photograph,lambertian_error,phong_error,plastic_error,plastic_ambient_error,clipped_pixels" > "$OUT/relight.csv"
 for photo in "$FOLDER"/*.png; do
     name=$(basename "$photo" .png)
     grep -qx "$name.png" "$FOLDER/filenames.txt" || continue   # Normal_gt.png, mask.png
     "$M" import-diligent "$FOLDER" --image "$name" -o "$OUT/scene-$name.json" > /dev/null
-    p=$("$M" compare "$OUT/scene-$name.json" "$photo" --target-encoding linear --material "$OUT/phong/material.json" -o "$OUT/phong-$name" | head -n 1)
-    l=$("$M" compare "$OUT/scene-$name.json" "$photo" --target-encoding linear --material "$OUT/lambertian/material.json" -o "$OUT/lambertian-$name" | head -n 1)
-    clipped=$(echo "$p" | sed -n 's/.*(\([0-9]*\) clipped.*/\1/p')
-    echo "$name,$(echo "$p" | error),$(echo "$l" | error),$clipped" >> "$OUT/relight.csv"
+    line="$name"
+    for model in lambertian phong plastic plastic-ambient; do
+        extra=""
+        [ "$model" = plastic-ambient ] && extra="--ambient $AMBIENT"
+        # shellcheck disable=SC2086
+        r=$("$M" compare "$OUT/scene-$name.json" "$photo" --target-encoding linear --material "$OUT/$model/material.json" $extra -o "$OUT/$model-$name" | head -n 1)
+        line="$line,$(echo "$r" | error)"
+    done
+    clipped=$(echo "$r" | sed -n 's/.*(\([0-9]*\) clipped.*/\1/p')
+    echo "$line,$clipped" >> "$OUT/relight.csv"
 done
 cat "$OUT/relight.csv"
 if "$PY" -c "import matplotlib" 2> /dev/null; then

@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "matfit/core/error.h"
+#include "matfit/core/fast_math.h"
 #include "matfit/core/parallel.h"
 #include "matfit/core/rng.h"
 #include "matfit/render/lighting.h"
@@ -49,21 +50,6 @@ struct GaussLegendre {
     }
 };
 
-// A GGX normal visible from wi (Heitz 2018, "Sampling the GGX distribution of visible normals",
-// JCGT 7(4), listing 1) for the point (t1, t2) of the unit disk: the visible normals' density is
-// uniform over the disk, so that averaging over the disk integrates against D_wi(m) =
-// G1(wi, m) max(0, wi.m) D(m) / cos theta_i.
-Vec3 visible_normal(const Vec3& wi, double alpha, double t1, double t2) {
-    const Vec3 vh = normalize(Vec3(alpha * wi.x, alpha * wi.y, wi.z));
-    const double len2 = vh.x * vh.x + vh.y * vh.y;
-    const Vec3 b1 = len2 > 0 ? Vec3(-vh.y, vh.x, 0) / std::sqrt(len2) : Vec3(1, 0, 0);
-    const Vec3 b2 = cross(vh, b1);
-    const double s = 0.5 * (1 + vh.z);
-    t2 = (1 - s) * std::sqrt(std::max(0.0, 1 - t1 * t1)) + s * t2;
-    const Vec3 nh = t1 * b1 + t2 * b2 + std::sqrt(std::max(0.0, 1 - t1 * t1 - t2 * t2)) * vh;
-    return normalize(Vec3(alpha * nh.x, alpha * nh.y, std::max(0.0, nh.z)));
-}
-
 // Integral of the piecewise-linear table times mu over [a, b] (Simpson per table interval: exact
 // for the quadratic integrand).
 double integrate_t_mu(const std::array<double, PlasticCoating::kTable>& table, double a, double b) {
@@ -96,54 +82,100 @@ Rgb PlasticCoating::base(const PlasticMaterial& m) const {
     return out;
 }
 
+namespace {
+
+// The integrands at one cosine: the disk of normals visible from wi = (sqrt(1 - mu^2), 0, mu),
+// one radius node (r, its weight w) and every angle node, summed into t, r_out and r_in.
+// The visible normal is Heitz 2018's ("Sampling the GGX distribution of visible normals", JCGT
+// 7(4), listing 1) for the disk point (t1, t2): the visible normals' density is uniform over the
+// disk, so averaging over it integrates against D_wi(m) = G1(wi, m) max(0, wi.m) D(m) / cos_i.
+// Then, as Mitsuba's eval_reflectance / eval_transmittance: the reflection about m seen from
+// outside (Fresnel at eta) and from inside (at 1 / eta, total internal reflection beyond the
+// critical angle), masked by G1 along the reflected direction, and the refraction into the
+// coating (Snell), 1 - F, masked by G1 along the refracted direction. Branch-free (vectorised).
+struct DiskFrame {
+    double vh[3], b1[3], b2[3], s;  // the stretched view direction, a basis of its disk, Heitz's s
+};
+
+MATFIT_TARGET_CLONES
+void integrate_ring(const DiskFrame& f, double mu, double alpha, double eta, double r, double w,
+                    const float* __restrict cos_b, const float* __restrict sin_b, int n, double sums[3]) {
+    // In single precision (8 lanes in the AVX2 clone): the tables' quadrature error is 1e-4 and more.
+    const float sin_i = float(std::sqrt(std::max(0.0, 1 - mu * mu))), a2 = float(alpha * alpha), inv_eta = float(1 / eta);
+    const float mu_f = float(mu), alpha_f = float(alpha), eta_f = float(eta), r_f = float(r), w_f = float(w), fs = float(f.s);
+    const float vh0 = float(f.vh[0]), vh1 = float(f.vh[1]), vh2 = float(f.vh[2]), b10 = float(f.b1[0]), b11 = float(f.b1[1]),
+                b12 = float(f.b1[2]), b20 = float(f.b2[0]), b21 = float(f.b2[1]), b22 = float(f.b2[2]);
+    float t = 0, r_out = 0, r_in = 0;
+    for (int b = 0; b < n; ++b) {
+        const float t1 = r_f * cos_b[b];
+        const float t2 = (1 - fs) * std::sqrt(std::max(0.0f, 1 - t1 * t1)) + fs * r_f * sin_b[b];
+        const float z = std::sqrt(std::max(0.0f, 1 - t1 * t1 - t2 * t2));
+        const float nx = t1 * b10 + t2 * b20 + z * vh0;
+        const float ny = t1 * b11 + t2 * b21 + z * vh1;
+        const float nz = std::max(0.0f, t1 * b12 + t2 * b22 + z * vh2);
+        const float ex = alpha_f * nx, ey = alpha_f * ny, inv = 1 / std::sqrt(ex * ex + ey * ey + nz * nz);
+        const float mx = ex * inv, mz = nz * inv;
+        const float c = std::min(1.0f, std::max(1e-12f, sin_i * mx + mu_f * mz));  // wi.m
+        // Fresnel from outside (eta > 1: no total internal reflection).
+        const float ct = std::sqrt(std::max(0.0f, 1 - (1 - c * c) * inv_eta * inv_eta));
+        const float rs = (c - eta_f * ct) / (c + eta_f * ct), rp = (eta_f * c - ct) / (eta_f * c + ct);
+        const float f_out = 0.5f * (rs * rs + rp * rp);
+        // Fresnel from inside (index eta to 1): 1 beyond the critical angle.
+        const float sin_t_in = eta_f * std::sqrt(std::max(0.0f, 1 - c * c));
+        const float ct_in = std::sqrt(std::max(0.0f, 1 - sin_t_in * sin_t_in));
+        const float rs_in = (eta_f * c - ct_in) / (eta_f * c + ct_in), rp_in = (c - eta_f * ct_in) / (c + eta_f * ct_in);
+        const float f_in = sin_t_in >= 1 ? 1.0f : 0.5f * (rs_in * rs_in + rp_in * rp_in);
+        // Reflected direction's cosine and G1 (2 / (1 + sqrt(1 + a^2 tan^2)), microfacet.h).
+        const float wr_z = 2.0f * c * mz - mu_f, wr2 = std::max(1e-30f, wr_z * wr_z);
+        const float g_r = wr_z > 0 ? 2.0f / (1 + std::sqrt(1 + a2 * std::max(0.0f, 1 - wr2) / wr2)) : 0.0f;
+        r_out += w_f * f_out * g_r;
+        r_in += w_f * f_in * g_r;
+        // Refracted direction: wt = -wi / eta + (c / eta - cos_t) m, its cosine and G1 (wt.m = -cos_t < 0).
+        const float wt_z = -mu_f * inv_eta + (c * inv_eta - ct) * mz, wt2 = std::max(1e-30f, wt_z * wt_z);
+        const float g_t = wt_z < 0 ? 2.0f / (1 + std::sqrt(1 + a2 * std::max(0.0f, 1 - wt2) / wt2)) : 0.0f;
+        t += w_f * (1 - f_out) * g_t;
+    }
+    sums[0] += t;
+    sums[1] += r_out;
+    sums[2] += r_in;
+}
+
+}  // namespace
+
 PlasticCoating compute_plastic_coating(double alpha, double eta) {
     static const GaussLegendre gl;
     static const struct Angles {
-        std::array<double, kAngleNodes> cos{}, sin{};
+        std::array<float, kAngleNodes> cos{}, sin{};
         Angles() {
             for (int b = 0; b < kAngleNodes; ++b) {
                 const double phi = kPi * ((b + 0.5) / kAngleNodes - 0.5);  // t1 = r cos phi >= 0
-                cos[b] = std::cos(phi);
-                sin[b] = std::sin(phi);
+                cos[b] = float(std::cos(phi));
+                sin[b] = float(std::sin(phi));
             }
         }
     } angles;
     PlasticCoating c;
     c.alpha = alpha;
     c.eta = eta;
-    const double inv_eta = 1 / eta;
     double internal_sum = 0;
     for (int j = 0; j < PlasticCoating::kTable; ++j) {
         const double mu = std::max(1e-6, double(j) / (PlasticCoating::kTable - 1));
         const Vec3 wi{std::sqrt(1 - mu * mu), 0, mu};
-        double t = 0, r_out = 0, r_in = 0;
+        const Vec3 vh = normalize(Vec3(alpha * wi.x, alpha * wi.y, wi.z));
+        const double len2 = vh.x * vh.x + vh.y * vh.y;
+        const Vec3 b1 = len2 > 0 ? Vec3(-vh.y, vh.x, 0) / std::sqrt(len2) : Vec3(1, 0, 0);
+        const Vec3 b2 = cross(vh, b1);
+        const DiskFrame frame{{vh.x, vh.y, vh.z}, {b1.x, b1.y, b1.z}, {b2.x, b2.y, b2.z}, 0.5 * (1 + vh.z)};
+        double sums[3] = {0, 0, 0};  // t, r_out, r_in
         for (int a = 0; a < kRadiusNodes; ++a) {
             const double r = 1 - (1 - gl.x[a]) * (1 - gl.x[a]);
             // (1/pi) r dr dphi over the whole disk, dr = 2 (1 - s) ds, the half disk counted twice
-            const double wr = gl.w[a] * 2 * (1 - gl.x[a]) * r * 2.0 / kAngleNodes;
-            for (int b = 0; b < kAngleNodes; ++b) {
-                const Vec3 m = visible_normal(wi, alpha, r * angles.cos[b], r * angles.sin[b]);
-                const double c_im = dot(wi, m);
-                const double f_out = fresnel_fr(eta, c_im);
-                // Reflection about m, seen from outside (eta) and from inside (1 / eta, total internal
-                // reflection beyond the critical angle); masked by G1 along the reflected direction.
-                const Vec3 wr_dir = 2 * c_im * m - wi;
-                if (wr_dir.z > 0) {
-                    const double g1 = ggx_smith_g1(wr_dir.z, c_im, alpha);
-                    r_out += wr * f_out * g1;
-                    r_in += wr * fresnel_reflectance(c_im, eta, 1.0) * g1;
-                }
-                // Refraction into the coating (Snell), masked by G1 along the refracted direction.
-                const double cos_t2 = 1 - (1 - c_im * c_im) * inv_eta * inv_eta;
-                if (cos_t2 > 0) {
-                    const Vec3 wt = -inv_eta * wi + (inv_eta * c_im - std::sqrt(cos_t2)) * m;
-                    if (wt.z < 0) t += wr * (1 - f_out) * ggx_smith_g1(wt.z, dot(wt, m), alpha);
-                }
-            }
+            const double w = gl.w[a] * 2 * (1 - gl.x[a]) * r * 2.0 / kAngleNodes;
+            integrate_ring(frame, mu, alpha, eta, r, w, angles.cos.data(), angles.sin.data(), kAngleNodes, sums);
         }
-        c.transmittance[j] = t;
-        c.reflectance[j] = r_out;
-        internal_sum += r_in * mu;
+        c.transmittance[j] = sums[0];
+        c.reflectance[j] = sums[1];
+        internal_sum += sums[2] * mu;
     }
     // Mitsuba 3: m_internal_reflectance = 2 mean(eval_reflectance(distr, wi, 1 / eta) * mu) over the
     // same 64 cosines (an estimate of 2 int R_int(mu) mu dmu; docs/models.md gives its bias).
@@ -243,6 +275,54 @@ Rgb shade_plastic(const Scene& scene, const RayScene& rays, const SurfaceHit& hi
     return out;
 }
 
+namespace {
+
+// Mitsuba's lerp_gather position of a cosine in the 64-entry table: the interval and the weight.
+void table_position(double mu, std::int32_t& index, float& frac) {
+    const double x = std::clamp(mu, 0.0, 1.0) * (PlasticCoating::kTable - 1);
+    index = std::min(static_cast<std::int32_t>(x), PlasticCoating::kTable - 2);
+    frac = static_cast<float>(x - index);
+}
+
+}  // namespace
+
+void PlasticTerms::Pairs::push(const Rgb& w, double cos_i, double cos_o_, double sin2, double i_h) {
+    weight_r.push_back(float(w.r));
+    weight_g.push_back(float(w.g));
+    weight_b.push_back(float(w.b));
+    cos_o.push_back(float(cos_o_));
+    inv_4cos_i.push_back(float(1 / (4 * cos_i)));
+    sin2_h.push_back(float(sin2));
+    tan2_i.push_back(float(tan2(cos_i)));
+    tan2_o.push_back(float(tan2(cos_o_)));
+    i_dot_h.push_back(float(i_h));
+    std::int32_t k;
+    float f;
+    table_position(cos_i, k, f);
+    t_index_i.push_back(k);
+    t_frac_i.push_back(f);
+    table_position(cos_o_, k, f);
+    t_index_o.push_back(k);
+    t_frac_o.push_back(f);
+}
+
+void PlasticTerms::Pairs::append(const Pairs& o) {
+    auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
+    cat(weight_r, o.weight_r);
+    cat(weight_g, o.weight_g);
+    cat(weight_b, o.weight_b);
+    cat(cos_o, o.cos_o);
+    cat(inv_4cos_i, o.inv_4cos_i);
+    cat(sin2_h, o.sin2_h);
+    cat(tan2_i, o.tan2_i);
+    cat(tan2_o, o.tan2_o);
+    cat(i_dot_h, o.i_dot_h);
+    cat(t_index_i, o.t_index_i);
+    cat(t_index_o, o.t_index_o);
+    cat(t_frac_i, o.t_frac_i);
+    cat(t_frac_o, o.t_frac_o);
+}
+
 PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels, int spp,
                            bool ambient, int ambient_rays) {
     const int n_samples = std::max(1, spp);
@@ -251,7 +331,7 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
     const CameraFrame frame = camera_frame(scene.camera);
     struct Local {
         double coverage = 0;
-        std::vector<Pair> pairs;
+        Pairs pairs;
         std::vector<AmbientSample> ambient;
     };
     std::vector<Local> local(n);
@@ -276,14 +356,9 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
                     const double cos_o = dot(hit->normal, inc.to_light);
                     if (cos_o <= 0 || !visible(rays, *hit, inc)) continue;
                     const Vec3 h = normalize(to_eye + inc.to_light);
-                    const Rgb iw = inc.intensity * w;
-                    L.pairs.push_back({{float(iw.r), float(iw.g), float(iw.b)},
-                                       float(cos_o),
-                                       float(cos_i),
-                                       float(length_squared(cross(h, hit->normal))),  // sin^2, to full precision
-                                       float(tan2(cos_i)),
-                                       float(tan2(cos_o)),
-                                       float(dot(to_eye, h))});
+                    // sin^2 from the cross product: full precision for a half vector near the normal
+                    L.pairs.push(inc.intensity * w, cos_i, cos_o, length_squared(cross(h, hit->normal)),
+                                 dot(to_eye, h));
                 }
                 if (ambient) {
                     const AmbientGeometry g = ambient_geometry(scene, rays, *hit, to_eye, ambient_rays);
@@ -300,7 +375,7 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
     for (std::size_t k = 0; k < n; ++k) {
         m_coverage[k] = local[k].coverage;
         m_pair_begin[k] = static_cast<std::uint32_t>(m_pairs.size());
-        m_pairs.insert(m_pairs.end(), local[k].pairs.begin(), local[k].pairs.end());
+        m_pairs.append(local[k].pairs);
         if (ambient) {
             m_ambient_begin[k] = static_cast<std::uint32_t>(m_ambient.size());
             m_ambient.insert(m_ambient.end(), local[k].ambient.begin(), local[k].ambient.end());
@@ -311,37 +386,81 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
 }
 
 std::size_t PlasticTerms::bytes() const {
-    return m_pairs.size() * sizeof(Pair) + m_ambient.size() * sizeof(AmbientSample) +
+    return m_pairs.size() * (12 * sizeof(float) + 2 * sizeof(std::int32_t)) + m_ambient.size() * sizeof(AmbientSample) +
            (m_pair_begin.size() + m_ambient_begin.size()) * sizeof(std::uint32_t) + m_coverage.size() * sizeof(double);
 }
+
+namespace {
+
+// Per pair j in [j0, j1): the coating's reflection F D G1 G1 / (4 cos_i) into spec[j - j0] and
+// the base's t(cos_i) t(cos_o) cos_o into diff[j - j0], in single precision, branch-free. The
+// forms of microfacet.h and bssrdf.h's exact Fresnel: D = 1 / (pi a^2 (sin^2/a^2 + cos^2)^2),
+// G1 = 2 / (1 + sqrt(1 + a^2 tan^2)); F from cos_t = sqrt(1 - (1 - c^2) / eta^2) (no total internal
+// reflection from outside). The tables come in as pointers (GCC vectorises the gathers then).
+MATFIT_TARGET_CLONES
+void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, float alpha, float eta,
+                 const float* __restrict t_table, float* __restrict spec, float* __restrict diff) {
+    const float a2 = alpha * alpha, inv_a2 = 1 / a2, inv_pi_a2 = 1 / (3.14159265358979f * a2);
+    const float inv_eta2 = 1 / (eta * eta);
+    const float* __restrict sin2 = q.sin2_h.data();
+    const float* __restrict tan_i = q.tan2_i.data();
+    const float* __restrict tan_o = q.tan2_o.data();
+    const float* __restrict ih = q.i_dot_h.data();
+    const float* __restrict inv4 = q.inv_4cos_i.data();
+    const float* __restrict co = q.cos_o.data();
+    const std::int32_t* __restrict ki = q.t_index_i.data();
+    const std::int32_t* __restrict ko = q.t_index_o.data();
+    const float* __restrict fi = q.t_frac_i.data();
+    const float* __restrict fo = q.t_frac_o.data();
+    for (std::size_t j = j0; j < j1; ++j) {
+        const float s2 = sin2[j], dt = s2 * inv_a2 + (1 - s2);
+        const float d = inv_pi_a2 / (dt * dt);
+        const float g = 4 / ((1 + std::sqrt(1 + a2 * tan_i[j])) * (1 + std::sqrt(1 + a2 * tan_o[j])));
+        const float c = ih[j], cos_t = std::sqrt(1 - (1 - c * c) * inv_eta2);
+        const float rs = (c - eta * cos_t) / (c + eta * cos_t), rp = (eta * c - cos_t) / (eta * c + cos_t);
+        spec[j - j0] = 0.5f * (rs * rs + rp * rp) * d * g * inv4[j];
+        const float t_i = t_table[ki[j]] + fi[j] * (t_table[ki[j] + 1] - t_table[ki[j]]);
+        const float t_o = t_table[ko[j]] + fo[j] * (t_table[ko[j] + 1] - t_table[ko[j]]);
+        diff[j - j0] = t_i * t_o * co[j];
+    }
+}
+
+}  // namespace
 
 void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMaterial& m, const PlasticCoating& c,
                          const Rgb& ambient) const {
     const Rgb base = c.base(m);
-    const double diffuse_scale = 1 / (kPi * m.eta * m.eta), alpha = m.alpha;
+    const double diffuse_scale = 1 / (kPi * m.eta * m.eta);
     const bool with_ambient = !ambient.is_black();
     if (with_ambient && m_ambient_begin.empty())
         throw InternalError("PlasticTerms: ambient light, but the terms were built without it");
-    const double a2 = alpha * alpha;
+    float t_table[PlasticCoating::kTable];
+    for (int i = 0; i < PlasticCoating::kTable; ++i) t_table[i] = static_cast<float>(c.transmittance[i]);
+    const std::size_t j0 = m_pair_begin[begin], j1 = m_pair_begin[begin + out.size()];
+    thread_local std::vector<float> spec, diff;
+    spec.resize(j1 - j0);
+    diff.resize(j1 - j0);
+    shade_pairs(m_pairs, j0, j1, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_table, spec.data(),
+                diff.data());
+    const float* __restrict wr = m_pairs.weight_r.data();
+    const float* __restrict wg = m_pairs.weight_g.data();
+    const float* __restrict wb = m_pairs.weight_b.data();
+    const float* __restrict sp = spec.data() - j0;
+    const float* __restrict df = diff.data() - j0;
     for (std::size_t k = 0; k < out.size(); ++k) {
         const std::size_t p = begin + k;
-        Rgb spec, diff;
+        // A pixel's few pairs (lights x samples) summed in single precision: within 1e-7 relative.
+        float s[3] = {0, 0, 0}, d[3] = {0, 0, 0};
         for (std::uint32_t j = m_pair_begin[p]; j < m_pair_begin[p + 1]; ++j) {
-            const Pair& q = m_pairs[j];
-            // F D G1 G1 / (4 cos_i) from the pair's scalars, the forms of microfacet.h: D = 1 / (pi a^2
-            // (sin^2/a^2 + cos^2)^2), G1 = 2 / (1 + sqrt(1 + a^2 tan^2)); sines and tangents are kept
-            // (not cosines) so that a sharp lobe keeps its precision.
-            const double sin2 = q.sin2_h, dt = sin2 / a2 + (1 - sin2);
-            const double d = 1 / (kPi * a2 * dt * dt);
-            const double g = 4 / ((1 + std::sqrt(1 + a2 * q.tan2_i)) * (1 + std::sqrt(1 + a2 * q.tan2_o)));
-            const double s = fresnel_fr(m.eta, q.i_dot_h) * d * g / (4 * q.cos_i);
-            const double t = c.t(q.cos_i) * c.t(q.cos_o) * q.cos_o;
-            for (int ch = 0; ch < 3; ++ch) {
-                spec[ch] += q.weight[ch] * s;
-                diff[ch] += q.weight[ch] * t;
-            }
+            s[0] += wr[j] * sp[j];
+            s[1] += wg[j] * sp[j];
+            s[2] += wb[j] * sp[j];
+            d[0] += wr[j] * df[j];
+            d[1] += wg[j] * df[j];
+            d[2] += wb[j] * df[j];
         }
-        Rgb result = spec * m.ks + base * diff * diffuse_scale;
+        Rgb result;
+        for (int ch = 0; ch < 3; ++ch) result[ch] = s[ch] * m.ks + base[ch] * d[ch] * diffuse_scale;
         if (with_ambient) {
             double a_diff = 0, a_spec = 0;
             for (std::uint32_t j = m_ambient_begin[p]; j < m_ambient_begin[p + 1]; ++j) {

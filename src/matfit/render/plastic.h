@@ -72,7 +72,9 @@ Rgb shade_plastic(const Scene& scene, const RayScene& rays, const SurfaceHit& hi
                   const PlasticMaterial& m, const PlasticCoating& coating, int ambient_rays);
 
 // The fit path: per (sample, lit light) pair the geometry the material does not change, per sample
-// the ambient geometry (only when the scene or the fit has ambient light).
+// the ambient geometry (only when the scene or the fit has ambient light). Pairs are kept as
+// arrays of floats: a block's pairs are shaded in one branch-free loop (vectorised, with an
+// x86-64-v3 clone picked at load time), then summed per pixel in double precision.
 class PlasticTerms {
 public:
     PlasticTerms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
@@ -83,16 +85,22 @@ public:
     void shade(std::size_t begin, std::span<Rgb> out, const PlasticMaterial& m, const PlasticCoating& c,
                const Rgb& ambient) const;
 
-private:
-    struct Pair {
-        float weight[3];  // I_l * sample weight
-        float cos_o;      // to the light
-        float cos_i;      // to the eye
-        float sin2_h;     // sin^2 of the half vector to the normal
-        float tan2_i;     // tan^2 of the eye direction
-        float tan2_o;     // tan^2 of the light direction
-        float i_dot_h;    // eye to the half vector
+    // Per pair, what the kernel reads (structure of arrays).
+    struct Pairs {
+        std::vector<float> weight_r, weight_g, weight_b;  // I_l * sample weight
+        std::vector<float> cos_o;                         // to the light
+        std::vector<float> inv_4cos_i;                    // 1 / (4 cos_i), the eye
+        std::vector<float> sin2_h;                        // sin^2 of the half vector to the normal
+        std::vector<float> tan2_i, tan2_o;                // tan^2 of the eye and light directions
+        std::vector<float> i_dot_h;                       // eye to the half vector
+        std::vector<std::int32_t> t_index_i, t_index_o;   // the coating table's interval of cos_i, cos_o
+        std::vector<float> t_frac_i, t_frac_o;            // and the position in it
+        void push(const Rgb& weight, double cos_i, double cos_o, double sin2_h, double i_dot_h);
+        std::size_t size() const { return cos_o.size(); }
+        void append(const Pairs& o);
     };
+
+private:
     struct AmbientSample {
         float weight;  // the sample's weight
         float cos_i;
@@ -101,7 +109,7 @@ private:
     };
     std::vector<double> m_coverage;
     std::vector<std::uint32_t> m_pair_begin;  // CSR, size pixels + 1
-    std::vector<Pair> m_pairs;
+    Pairs m_pairs;
     std::vector<std::uint32_t> m_ambient_begin;  // CSR, empty without ambient terms
     std::vector<AmbientSample> m_ambient;
 };
