@@ -306,6 +306,10 @@ void PlasticTerms::Pairs::push(const Rgb& w, double cos_i, double cos_o_, double
     t_frac_o.push_back(f);
 }
 
+void PlasticTerms::Pairs::push_unlit() {
+    push(Rgb(), 1, 1, 0, 1);
+}
+
 void PlasticTerms::Pairs::append(const Pairs& o) {
     auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
     cat(weight_r, o.weight_r);
@@ -346,21 +350,26 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
                 pixel_sample(s, n_samples, dx, dy);
                 const Ray ray = camera_ray(scene.camera, frame, x + dx, y + dy);
                 const auto hit = rays.intersect(ray);
-                if (!hit) continue;
+                if (!hit) {
+                    for (std::size_t l = 0; l < scene.lights.size(); ++l) L.pairs.push_unlit();
+                    continue;
+                }
                 L.coverage += w;
                 const Vec3 to_eye = -ray.direction;
                 const double cos_i = dot(hit->normal, to_eye);
-                if (cos_i <= 0) continue;
                 for (const Light& light : scene.lights) {
                     const Incidence inc = incidence(light, hit->position);
                     const double cos_o = dot(hit->normal, inc.to_light);
-                    if (cos_o <= 0 || !visible(rays, *hit, inc)) continue;
+                    if (cos_i <= 0 || cos_o <= 0 || !visible(rays, *hit, inc)) {
+                        L.pairs.push_unlit();
+                        continue;
+                    }
                     const Vec3 h = normalize(to_eye + inc.to_light);
                     // sin^2 from the cross product: full precision for a half vector near the normal
                     L.pairs.push(inc.intensity * w, cos_i, cos_o, length_squared(cross(h, hit->normal)),
                                  dot(to_eye, h));
                 }
-                if (ambient) {
+                if (ambient && cos_i > 0) {
                     const AmbientGeometry g = ambient_geometry(scene, rays, *hit, to_eye, ambient_rays);
                     AmbientSample a{float(w), float(cos_i), float(g.mirror_visible), {}};
                     for (int b = 0; b < PlasticCoating::kAmbientBins; ++b) a.cosine[b] = float(g.cosine[b]);
@@ -370,24 +379,23 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
         },
         16);
     m_coverage.resize(n);
-    m_pair_begin.resize(n + 1);
+    m_slots = static_cast<std::size_t>(n_samples) * scene.lights.size();
     if (ambient) m_ambient_begin.resize(n + 1);
     for (std::size_t k = 0; k < n; ++k) {
         m_coverage[k] = local[k].coverage;
-        m_pair_begin[k] = static_cast<std::uint32_t>(m_pairs.size());
+        MATFIT_CHECK_EQ(local[k].pairs.size(), m_slots);
         m_pairs.append(local[k].pairs);
         if (ambient) {
             m_ambient_begin[k] = static_cast<std::uint32_t>(m_ambient.size());
             m_ambient.insert(m_ambient.end(), local[k].ambient.begin(), local[k].ambient.end());
         }
     }
-    m_pair_begin[n] = static_cast<std::uint32_t>(m_pairs.size());
     if (ambient) m_ambient_begin[n] = static_cast<std::uint32_t>(m_ambient.size());
 }
 
 std::size_t PlasticTerms::bytes() const {
     return m_pairs.size() * (12 * sizeof(float) + 2 * sizeof(std::int32_t)) + m_ambient.size() * sizeof(AmbientSample) +
-           (m_pair_begin.size() + m_ambient_begin.size()) * sizeof(std::uint32_t) + m_coverage.size() * sizeof(double);
+           m_ambient_begin.size() * sizeof(std::uint32_t) + m_coverage.size() * sizeof(double);
 }
 
 namespace {
@@ -425,6 +433,29 @@ void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, f
     }
 }
 
+// Per pixel k of a block, the sums over its S pairs of weight x spec and weight x diff, per channel.
+struct PixelSums {
+    float s[3], d[3];
+};
+template <int S>
+void sum_pairs(const float* __restrict wr, const float* __restrict wg, const float* __restrict wb,
+               const float* __restrict sp, const float* __restrict df, std::size_t count, int slots, PixelSums* out) {
+    const int n = S > 0 ? S : slots;
+    for (std::size_t k = 0; k < count; ++k) {
+        PixelSums p{{0, 0, 0}, {0, 0, 0}};
+        for (int l = 0; l < n; ++l) {
+            const std::size_t j = k * static_cast<std::size_t>(n) + static_cast<std::size_t>(l);
+            p.s[0] += wr[j] * sp[j];
+            p.s[1] += wg[j] * sp[j];
+            p.s[2] += wb[j] * sp[j];
+            p.d[0] += wr[j] * df[j];
+            p.d[1] += wg[j] * df[j];
+            p.d[2] += wb[j] * df[j];
+        }
+        out[k] = p;
+    }
+}
+
 }  // namespace
 
 void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMaterial& m, const PlasticCoating& c,
@@ -436,29 +467,29 @@ void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMat
         throw InternalError("PlasticTerms: ambient light, but the terms were built without it");
     float t_table[PlasticCoating::kTable];
     for (int i = 0; i < PlasticCoating::kTable; ++i) t_table[i] = static_cast<float>(c.transmittance[i]);
-    const std::size_t j0 = m_pair_begin[begin], j1 = m_pair_begin[begin + out.size()];
+    const std::size_t j0 = begin * m_slots, j1 = (begin + out.size()) * m_slots;
     thread_local std::vector<float> spec, diff;
+    thread_local std::vector<PixelSums> sums;
     spec.resize(j1 - j0);
     diff.resize(j1 - j0);
+    sums.resize(out.size());
     shade_pairs(m_pairs, j0, j1, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_table, spec.data(),
                 diff.data());
-    const float* __restrict wr = m_pairs.weight_r.data();
-    const float* __restrict wg = m_pairs.weight_g.data();
-    const float* __restrict wb = m_pairs.weight_b.data();
-    const float* __restrict sp = spec.data() - j0;
-    const float* __restrict df = diff.data() - j0;
+    // Single precision sums over a pixel's few pairs (lights x samples): within 1e-7 relative.
+    const float *wr = m_pairs.weight_r.data() + j0, *wg = m_pairs.weight_g.data() + j0,
+                *wb = m_pairs.weight_b.data() + j0;
+    const int slots = static_cast<int>(m_slots);
+    switch (slots) {
+        case 1: sum_pairs<1>(wr, wg, wb, spec.data(), diff.data(), out.size(), slots, sums.data()); break;
+        case 2: sum_pairs<2>(wr, wg, wb, spec.data(), diff.data(), out.size(), slots, sums.data()); break;
+        case 3: sum_pairs<3>(wr, wg, wb, spec.data(), diff.data(), out.size(), slots, sums.data()); break;
+        case 4: sum_pairs<4>(wr, wg, wb, spec.data(), diff.data(), out.size(), slots, sums.data()); break;
+        default: sum_pairs<0>(wr, wg, wb, spec.data(), diff.data(), out.size(), slots, sums.data()); break;
+    }
     for (std::size_t k = 0; k < out.size(); ++k) {
         const std::size_t p = begin + k;
-        // A pixel's few pairs (lights x samples) summed in single precision: within 1e-7 relative.
-        float s[3] = {0, 0, 0}, d[3] = {0, 0, 0};
-        for (std::uint32_t j = m_pair_begin[p]; j < m_pair_begin[p + 1]; ++j) {
-            s[0] += wr[j] * sp[j];
-            s[1] += wg[j] * sp[j];
-            s[2] += wb[j] * sp[j];
-            d[0] += wr[j] * df[j];
-            d[1] += wg[j] * df[j];
-            d[2] += wb[j] * df[j];
-        }
+        const float* s = sums[k].s;
+        const float* d = sums[k].d;
         Rgb result;
         for (int ch = 0; ch < 3; ++ch) result[ch] = s[ch] * m.ks + base[ch] * d[ch] * diffuse_scale;
         if (with_ambient) {

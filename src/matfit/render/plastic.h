@@ -71,10 +71,11 @@ Rgb plastic_eval(const Vec3& wi, const Vec3& wo, const Vec3& n, const PlasticMat
 Rgb shade_plastic(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& to_eye,
                   const PlasticMaterial& m, const PlasticCoating& coating, int ambient_rays);
 
-// The fit path: per (sample, lit light) pair the geometry the material does not change, per sample
-// the ambient geometry (only when the scene or the fit has ambient light). Pairs are kept as
-// arrays of floats: a block's pairs are shaded in one branch-free loop (vectorised, with an
-// x86-64-v3 clone picked at load time), then summed per pixel in double precision.
+// The fit path: per (sample, light) pair the geometry the material does not change, per sample the
+// ambient geometry (only when the scene or the fit has ambient light). Every pixel has the same
+// number of pairs (samples x lights; an unlit one weighs 0), kept as arrays of floats: a block's
+// pairs are shaded in one branch-free loop (vectorised, with an x86-64-v3 clone picked at load
+// time), then summed per pixel with the pair count known to the compiler.
 class PlasticTerms {
 public:
     PlasticTerms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
@@ -96,6 +97,7 @@ public:
         std::vector<std::int32_t> t_index_i, t_index_o;   // the coating table's interval of cos_i, cos_o
         std::vector<float> t_frac_i, t_frac_o;            // and the position in it
         void push(const Rgb& weight, double cos_i, double cos_o, double sin2_h, double i_dot_h);
+        void push_unlit();  // weight 0, finite geometry
         std::size_t size() const { return cos_o.size(); }
         void append(const Pairs& o);
     };
@@ -108,7 +110,7 @@ private:
         float cosine[PlasticCoating::kAmbientBins];
     };
     std::vector<double> m_coverage;
-    std::vector<std::uint32_t> m_pair_begin;  // CSR, size pixels + 1
+    std::size_t m_slots = 0;  // pairs per pixel: samples x lights
     Pairs m_pairs;
     std::vector<std::uint32_t> m_ambient_begin;  // CSR, empty without ambient terms
     std::vector<AmbientSample> m_ambient;
