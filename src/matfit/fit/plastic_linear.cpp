@@ -18,49 +18,86 @@ double finite_or_zero(double v) { return std::isfinite(v) ? v : 0.0; }
 
 }  // namespace
 
+PlasticLinearSolver::PlasticLinearSolver(const ShadingCache& cache, const Target& target) : m_cache(cache) {
+    const auto& pixels = cache.pixels();
+    for (std::size_t p = 0; p < pixels.size(); ++p) {
+        if (!target.clipped.empty() && target.clipped[pixels[p]]) continue;  // saturated: not linear
+        m_used.push_back(static_cast<std::uint32_t>(p));
+        m_linear.push_back(target.linear(pixels[p]));
+    }
+    for (auto& b : m_basis) b.resize(cache.size());
+}
+
 PlasticLinearSolution solve_plastic_linear(const ShadingCache& cache, const Target& target, const PlasticMaterial& at,
                                            const PlasticLinearProblem& problem) {
+    return PlasticLinearSolver(cache, target).solve(at, problem);
+}
+
+PlasticLinearSolution PlasticLinearSolver::solve(const PlasticMaterial& at, const PlasticLinearProblem& problem) {
     const PlasticCoating& coating = *plastic_coating(at.alpha, at.eta);
     const double fdr = coating.internal_reflectance;
     const bool with_ambient = problem.solve_ambient || !problem.ambient.is_black();
     // The bases through the same cache, in the linear mode (kd' = kd / (1 - Fdr)): kd = 1 - Fdr
     // gives kd' = 1. Exposure is part of both the cache's radiance and Target::linear.
-    const std::size_t n = cache.size();
-    auto basis = [&](double kd_prime, double ks, double ambient) {
+    auto shade = [&](std::vector<Rgb>& out, double kd_prime, double ks, double ambient) {
         PlasticMaterial m = at;
         m.nonlinear = false;
         m.kd = Rgb(1, 1, 1) * (kd_prime * (1 - fdr));
         m.ks = ks;
-        std::vector<Rgb> out(n);
         const Rgb a(ambient, ambient, ambient);
-        cache.shade(m, out, &a);
-        return out;
+        m_cache.shade_blocks(
+            m,
+            [&](std::size_t begin, std::span<const Rgb> block) {
+                std::copy(block.begin(), block.end(), out.begin() + static_cast<std::ptrdiff_t>(begin));
+            },
+            true, &a);
     };
-    const std::vector<Rgb> d = basis(1, 0, 0), s = basis(0, 1, 0);
-    std::vector<Rgb> da, sa;  // the ambient parts per unit La
-    if (with_ambient) {
-        da = basis(1, 0, 1);
-        sa = basis(0, 1, 1);
-        for (std::size_t p = 0; p < n; ++p) {
+    auto& d = m_basis[0];
+    auto& s = m_basis[1];
+    auto& da = m_basis[2];
+    auto& sa = m_basis[3];
+    shade(d, 1, 0, 0);
+    shade(s, 0, 1, 0);
+    if (with_ambient) {  // the ambient parts per unit La
+        shade(da, 1, 0, 1);
+        shade(sa, 0, 1, 1);
+        for (std::size_t p = 0; p < d.size(); ++p) {
             da[p] += d[p] * -1.0;
             sa[p] += s[p] * -1.0;
         }
     }
-    const auto& pixels = cache.pixels();
-    // Per channel the inner products of the bases and the target over the pixels (clipped ones
-    // left out: saturated, not linear); the alternation below then costs nothing per step.
+    // Per channel the inner products of the bases and the target over the pixels that count; the
+    // alternation below then costs nothing per step.
     enum { D, A, S, E, Y, kTerms };
     double dot[3][kTerms][kTerms] = {};
-    for (std::size_t p = 0; p < n; ++p) {
-        if (!target.clipped.empty() && target.clipped[pixels[p]]) continue;
-        const Rgb lin = target.linear(pixels[p]);
+    const int terms = with_ambient ? kTerms : 0;
+    for (std::size_t u = 0; u < m_used.size(); ++u) {
+        const std::size_t p = m_used[u];
         for (int c = 0; c < 3; ++c) {
-            const double v[kTerms] = {d[p][c], with_ambient ? da[p][c] : 0.0, s[p][c], with_ambient ? sa[p][c] : 0.0,
-                                      lin[c]};
-            for (int i = 0; i < kTerms; ++i)
-                for (int j = 0; j < kTerms; ++j) dot[c][i][j] += v[i] * v[j];
+            const double vd = d[p][c], vs = s[p][c], vy = m_linear[u][c];
+            auto& t = dot[c];
+            t[D][D] += vd * vd;
+            t[D][S] += vd * vs;
+            t[S][S] += vs * vs;
+            t[D][Y] += vd * vy;
+            t[S][Y] += vs * vy;
+            if (terms) {
+                const double va = da[p][c], ve = sa[p][c];
+                t[A][A] += va * va;
+                t[A][E] += va * ve;
+                t[E][E] += ve * ve;
+                t[D][A] += vd * va;
+                t[D][E] += vd * ve;
+                t[A][S] += va * vs;
+                t[S][E] += vs * ve;
+                t[A][Y] += va * vy;
+                t[E][Y] += ve * vy;
+            }
         }
     }
+    for (auto& t : dot)  // the products used below in either order
+        for (int i = 0; i < kTerms; ++i)
+            for (int j = 0; j < i; ++j) t[i][j] = t[j][i] = t[j][i] + t[i][j];
 
     Rgb kdp, ambient = problem.ambient;
     double ks = at.ks;

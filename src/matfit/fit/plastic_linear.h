@@ -29,7 +29,22 @@ struct PlasticLinearSolution {
 };
 
 // Least squares over the cache's pixels in linear radiance (Target::linear; clipped pixels left
-// out); kd clamped to [0, 1], ks and the ambient to their ranges.
+// out); kd clamped to [0, 1], ks and the ambient to their ranges. The solver keeps the target's
+// linear values and its buffers between solves (a search calls it for every alpha, eta): one
+// solve at a time (each spreads its renders over the workers).
+class PlasticLinearSolver {
+public:
+    PlasticLinearSolver(const ShadingCache& cache, const Target& target);
+    PlasticLinearSolution solve(const PlasticMaterial& at, const PlasticLinearProblem& problem);
+
+private:
+    const ShadingCache& m_cache;
+    std::vector<std::uint32_t> m_used;  // cache indices of the pixels that count (not clipped)
+    std::vector<Rgb> m_linear;          // the target's linear value at each of them
+    std::vector<Rgb> m_basis[4];        // D, S, and the ambient's A, E (per unit kd', ks, La)
+};
+
+// One solve (a solver made for it).
 PlasticLinearSolution solve_plastic_linear(const ShadingCache& cache, const Target& target, const PlasticMaterial& at,
                                            const PlasticLinearProblem& problem);
 

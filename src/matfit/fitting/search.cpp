@@ -150,12 +150,13 @@ std::string plastic_varpro_stage(ReportingObjective& reporting, const ParameterS
     problem.ks_upper = ks_hi;
     problem.solve_ambient = space.has_ambient();
     if (problem.solve_ambient) problem.ambient_upper = space.range("ambient_r").second;
+    PlasticLinearSolver solver(cache, target);  // one (alpha, eta) at a time: the methods below are serial
     auto at = [&](double alpha, double eta) {
         PlasticMaterial m = proto;
         m.alpha = alpha;
         m.eta = eta;
         m.ks = problem.solve_ks ? 1.0 : ks_lo;
-        const PlasticLinearSolution sol = solve_plastic_linear(cache, target, m, problem);
+        const PlasticLinearSolution sol = solver.solve(m, problem);
         std::vector<double> full = space.from_material(sol.material);
         if (problem.solve_ambient) {
             const int i = space.index_of("ambient_r");

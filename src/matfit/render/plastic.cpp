@@ -286,46 +286,29 @@ void table_position(double mu, std::int32_t& index, float& frac) {
 
 }  // namespace
 
-void PlasticTerms::Pairs::push(const Rgb& w, double cos_i, double cos_o_, double sin2, double i_h) {
-    weight_r.push_back(float(w.r));
-    weight_g.push_back(float(w.g));
-    weight_b.push_back(float(w.b));
-    cos_o.push_back(float(cos_o_));
-    inv_4cos_i.push_back(float(1 / (4 * cos_i)));
-    sin2_h.push_back(float(sin2));
-    tan2_i.push_back(float(tan2(cos_i)));
-    tan2_o.push_back(float(tan2(cos_o_)));
-    i_dot_h.push_back(float(i_h));
-    std::int32_t k;
-    float f;
-    table_position(cos_i, k, f);
-    t_index_i.push_back(k);
-    t_frac_i.push_back(f);
-    table_position(cos_o_, k, f);
-    t_index_o.push_back(k);
-    t_frac_o.push_back(f);
+void PlasticTerms::Pairs::resize(std::size_t n) {
+    for (auto* v : {&weight_r, &weight_g, &weight_b, &cos_o, &inv_4cos_i, &sin2_h, &tan2_i, &tan2_o, &i_dot_h, &t_frac_i,
+                    &t_frac_o})
+        v->resize(n);
+    t_index_i.resize(n);
+    t_index_o.resize(n);
 }
 
-void PlasticTerms::Pairs::push_unlit() {
-    push(Rgb(), 1, 1, 0, 1);
+void PlasticTerms::Pairs::set(std::size_t j, const Rgb& w, double cos_i, double cos_o_, double sin2, double i_h) {
+    weight_r[j] = float(w.r);
+    weight_g[j] = float(w.g);
+    weight_b[j] = float(w.b);
+    cos_o[j] = float(cos_o_);
+    inv_4cos_i[j] = float(1 / (4 * cos_i));
+    sin2_h[j] = float(sin2);
+    tan2_i[j] = float(tan2(cos_i));
+    tan2_o[j] = float(tan2(cos_o_));
+    i_dot_h[j] = float(i_h);
+    table_position(cos_i, t_index_i[j], t_frac_i[j]);
+    table_position(cos_o_, t_index_o[j], t_frac_o[j]);
 }
 
-void PlasticTerms::Pairs::append(const Pairs& o) {
-    auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
-    cat(weight_r, o.weight_r);
-    cat(weight_g, o.weight_g);
-    cat(weight_b, o.weight_b);
-    cat(cos_o, o.cos_o);
-    cat(inv_4cos_i, o.inv_4cos_i);
-    cat(sin2_h, o.sin2_h);
-    cat(tan2_i, o.tan2_i);
-    cat(tan2_o, o.tan2_o);
-    cat(i_dot_h, o.i_dot_h);
-    cat(t_index_i, o.t_index_i);
-    cat(t_index_o, o.t_index_o);
-    cat(t_frac_i, o.t_frac_i);
-    cat(t_frac_o, o.t_frac_o);
-}
+void PlasticTerms::Pairs::set_unlit(std::size_t j) { set(j, Rgb(), 1, 1, 0, 1); }
 
 PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels, int spp,
                            bool ambient, int ambient_rays) {
@@ -333,62 +316,53 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
     const double w = 1.0 / n_samples;
     const std::size_t n = pixels.size();
     const CameraFrame frame = camera_frame(scene.camera);
-    struct Local {
-        double coverage = 0;
-        Pairs pairs;
-        std::vector<AmbientSample> ambient;
-    };
-    std::vector<Local> local(n);
+    m_slots = static_cast<std::size_t>(n_samples) * scene.lights.size();
+    m_pairs.resize(n * m_slots);  // pixel k's pairs at k * slots + sample * lights + light
+    m_coverage.assign(n, 0.0);
+    std::vector<std::vector<AmbientSample>> local_ambient(ambient ? n : 0);
     parallel_for(
         n,
         [&](std::size_t k) {
             const std::uint32_t idx = pixels[k];
             const int x = static_cast<int>(idx % scene.camera.width), y = static_cast<int>(idx / scene.camera.width);
-            Local& L = local[k];
+            std::size_t j = k * m_slots;
             for (int s = 0; s < n_samples; ++s) {
                 double dx, dy;
                 pixel_sample(s, n_samples, dx, dy);
                 const Ray ray = camera_ray(scene.camera, frame, x + dx, y + dy);
                 const auto hit = rays.intersect(ray);
                 if (!hit) {
-                    for (std::size_t l = 0; l < scene.lights.size(); ++l) L.pairs.push_unlit();
+                    for (std::size_t l = 0; l < scene.lights.size(); ++l) m_pairs.set_unlit(j++);
                     continue;
                 }
-                L.coverage += w;
+                m_coverage[k] += w;
                 const Vec3 to_eye = -ray.direction;
                 const double cos_i = dot(hit->normal, to_eye);
                 for (const Light& light : scene.lights) {
                     const Incidence inc = incidence(light, hit->position);
                     const double cos_o = dot(hit->normal, inc.to_light);
                     if (cos_i <= 0 || cos_o <= 0 || !visible(rays, *hit, inc)) {
-                        L.pairs.push_unlit();
+                        m_pairs.set_unlit(j++);
                         continue;
                     }
                     const Vec3 h = normalize(to_eye + inc.to_light);
                     // sin^2 from the cross product: full precision for a half vector near the normal
-                    L.pairs.push(inc.intensity * w, cos_i, cos_o, length_squared(cross(h, hit->normal)),
-                                 dot(to_eye, h));
+                    m_pairs.set(j++, inc.intensity * w, cos_i, cos_o, length_squared(cross(h, hit->normal)),
+                                dot(to_eye, h));
                 }
                 if (ambient && cos_i > 0) {
                     const AmbientGeometry g = ambient_geometry(scene, rays, *hit, to_eye, ambient_rays);
                     AmbientSample a{float(w), float(cos_i), float(g.mirror_visible), {}};
                     for (int b = 0; b < PlasticCoating::kAmbientBins; ++b) a.cosine[b] = float(g.cosine[b]);
-                    L.ambient.push_back(a);
+                    local_ambient[k].push_back(a);
                 }
             }
         },
         16);
-    m_coverage.resize(n);
-    m_slots = static_cast<std::size_t>(n_samples) * scene.lights.size();
     if (ambient) m_ambient_begin.resize(n + 1);
-    for (std::size_t k = 0; k < n; ++k) {
-        m_coverage[k] = local[k].coverage;
-        MATFIT_CHECK_EQ(local[k].pairs.size(), m_slots);
-        m_pairs.append(local[k].pairs);
-        if (ambient) {
-            m_ambient_begin[k] = static_cast<std::uint32_t>(m_ambient.size());
-            m_ambient.insert(m_ambient.end(), local[k].ambient.begin(), local[k].ambient.end());
-        }
+    for (std::size_t k = 0; k < local_ambient.size(); ++k) {
+        m_ambient_begin[k] = static_cast<std::uint32_t>(m_ambient.size());
+        m_ambient.insert(m_ambient.end(), local_ambient[k].begin(), local_ambient[k].end());
     }
     if (ambient) m_ambient_begin[n] = static_cast<std::uint32_t>(m_ambient.size());
 }
@@ -438,7 +412,7 @@ struct PixelSums {
     float s[3], d[3];
 };
 template <int S>
-void sum_pairs(const float* __restrict wr, const float* __restrict wg, const float* __restrict wb,
+[[gnu::always_inline]] inline void sum_pairs(const float* __restrict wr, const float* __restrict wg, const float* __restrict wb,
                const float* __restrict sp, const float* __restrict df, std::size_t count, int slots, PixelSums* out) {
     const int n = S > 0 ? S : slots;
     for (std::size_t k = 0; k < count; ++k) {
@@ -453,6 +427,20 @@ void sum_pairs(const float* __restrict wr, const float* __restrict wg, const flo
             p.d[2] += wb[j] * df[j];
         }
         out[k] = p;
+    }
+}
+
+// The sums for every pixel of a block, the pair count a constant for the usual ones (inlined into
+// each clone of this function).
+MATFIT_TARGET_CLONES
+void sum_block(const float* wr, const float* wg, const float* wb, const float* sp, const float* df, std::size_t count,
+               int slots, PixelSums* out) {
+    switch (slots) {
+        case 1: sum_pairs<1>(wr, wg, wb, sp, df, count, slots, out); break;
+        case 2: sum_pairs<2>(wr, wg, wb, sp, df, count, slots, out); break;
+        case 3: sum_pairs<3>(wr, wg, wb, sp, df, count, slots, out); break;
+        case 4: sum_pairs<4>(wr, wg, wb, sp, df, count, slots, out); break;
+        default: sum_pairs<0>(wr, wg, wb, sp, df, count, slots, out); break;
     }
 }
 
@@ -478,14 +466,7 @@ void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMat
     // Single precision sums over a pixel's few pairs (lights x samples): within 1e-7 relative.
     const float *wr = m_pairs.weight_r.data() + j0, *wg = m_pairs.weight_g.data() + j0,
                 *wb = m_pairs.weight_b.data() + j0;
-    const int slots = static_cast<int>(m_slots);
-    switch (slots) {
-        case 1: sum_pairs<1>(wr, wg, wb, spec.data(), diff.data(), out.size(), slots, sums.data()); break;
-        case 2: sum_pairs<2>(wr, wg, wb, spec.data(), diff.data(), out.size(), slots, sums.data()); break;
-        case 3: sum_pairs<3>(wr, wg, wb, spec.data(), diff.data(), out.size(), slots, sums.data()); break;
-        case 4: sum_pairs<4>(wr, wg, wb, spec.data(), diff.data(), out.size(), slots, sums.data()); break;
-        default: sum_pairs<0>(wr, wg, wb, spec.data(), diff.data(), out.size(), slots, sums.data()); break;
-    }
+    sum_block(wr, wg, wb, spec.data(), diff.data(), out.size(), static_cast<int>(m_slots), sums.data());
     for (std::size_t k = 0; k < out.size(); ++k) {
         const std::size_t p = begin + k;
         const float* s = sums[k].s;

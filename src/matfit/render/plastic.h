@@ -96,10 +96,10 @@ public:
         std::vector<float> i_dot_h;                       // eye to the half vector
         std::vector<std::int32_t> t_index_i, t_index_o;   // the coating table's interval of cos_i, cos_o
         std::vector<float> t_frac_i, t_frac_o;            // and the position in it
-        void push(const Rgb& weight, double cos_i, double cos_o, double sin2_h, double i_dot_h);
-        void push_unlit();  // weight 0, finite geometry
+        void resize(std::size_t n);
+        void set(std::size_t j, const Rgb& weight, double cos_i, double cos_o, double sin2_h, double i_dot_h);
+        void set_unlit(std::size_t j);  // weight 0, finite geometry
         std::size_t size() const { return cos_o.size(); }
-        void append(const Pairs& o);
     };
 
 private:
