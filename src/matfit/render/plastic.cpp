@@ -407,40 +407,40 @@ void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, f
     }
 }
 
-// Per pixel k of a block, the sums over its S pairs of weight x spec and weight x diff, per channel.
-struct PixelSums {
-    float s[3], d[3];
-};
+// Per pixel k of a block, the sums over its S pairs of weight x spec and weight x diff, per
+// channel (single precision: a pixel's few pairs, within 1e-7 relative), combined into its
+// radiance ks spec + kd' diff / (pi eta^2) (`scale` = kd' / (pi eta^2) per channel).
 template <int S>
-[[gnu::always_inline]] inline void sum_pairs(const float* __restrict wr, const float* __restrict wg, const float* __restrict wb,
-               const float* __restrict sp, const float* __restrict df, std::size_t count, int slots, PixelSums* out) {
+[[gnu::always_inline]] inline void sum_pairs(const float* __restrict wr, const float* __restrict wg,
+                                             const float* __restrict wb, const float* __restrict sp,
+                                             const float* __restrict df, std::size_t count, int slots, double ks,
+                                             const double* scale, Rgb* __restrict out) {
     const int n = S > 0 ? S : slots;
     for (std::size_t k = 0; k < count; ++k) {
-        PixelSums p{{0, 0, 0}, {0, 0, 0}};
+        float s[3] = {0, 0, 0}, d[3] = {0, 0, 0};
         for (int l = 0; l < n; ++l) {
             const std::size_t j = k * static_cast<std::size_t>(n) + static_cast<std::size_t>(l);
-            p.s[0] += wr[j] * sp[j];
-            p.s[1] += wg[j] * sp[j];
-            p.s[2] += wb[j] * sp[j];
-            p.d[0] += wr[j] * df[j];
-            p.d[1] += wg[j] * df[j];
-            p.d[2] += wb[j] * df[j];
+            s[0] += wr[j] * sp[j];
+            s[1] += wg[j] * sp[j];
+            s[2] += wb[j] * sp[j];
+            d[0] += wr[j] * df[j];
+            d[1] += wg[j] * df[j];
+            d[2] += wb[j] * df[j];
         }
-        out[k] = p;
+        out[k] = Rgb(s[0] * ks + scale[0] * d[0], s[1] * ks + scale[1] * d[1], s[2] * ks + scale[2] * d[2]);
     }
 }
 
-// The sums for every pixel of a block, the pair count a constant for the usual ones (inlined into
-// each clone of this function).
+// Every pixel of a block, the pair count a constant for the usual ones (inlined into each clone).
 MATFIT_TARGET_CLONES
 void sum_block(const float* wr, const float* wg, const float* wb, const float* sp, const float* df, std::size_t count,
-               int slots, PixelSums* out) {
+               int slots, double ks, const double* scale, Rgb* out) {
     switch (slots) {
-        case 1: sum_pairs<1>(wr, wg, wb, sp, df, count, slots, out); break;
-        case 2: sum_pairs<2>(wr, wg, wb, sp, df, count, slots, out); break;
-        case 3: sum_pairs<3>(wr, wg, wb, sp, df, count, slots, out); break;
-        case 4: sum_pairs<4>(wr, wg, wb, sp, df, count, slots, out); break;
-        default: sum_pairs<0>(wr, wg, wb, sp, df, count, slots, out); break;
+        case 1: sum_pairs<1>(wr, wg, wb, sp, df, count, slots, ks, scale, out); break;
+        case 2: sum_pairs<2>(wr, wg, wb, sp, df, count, slots, ks, scale, out); break;
+        case 3: sum_pairs<3>(wr, wg, wb, sp, df, count, slots, ks, scale, out); break;
+        case 4: sum_pairs<4>(wr, wg, wb, sp, df, count, slots, ks, scale, out); break;
+        default: sum_pairs<0>(wr, wg, wb, sp, df, count, slots, ks, scale, out); break;
     }
 }
 
@@ -457,34 +457,26 @@ void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMat
     for (int i = 0; i < PlasticCoating::kTable; ++i) t_table[i] = static_cast<float>(c.transmittance[i]);
     const std::size_t j0 = begin * m_slots, j1 = (begin + out.size()) * m_slots;
     thread_local std::vector<float> spec, diff;
-    thread_local std::vector<PixelSums> sums;
     spec.resize(j1 - j0);
     diff.resize(j1 - j0);
-    sums.resize(out.size());
     shade_pairs(m_pairs, j0, j1, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_table, spec.data(),
                 diff.data());
-    // Single precision sums over a pixel's few pairs (lights x samples): within 1e-7 relative.
     const float *wr = m_pairs.weight_r.data() + j0, *wg = m_pairs.weight_g.data() + j0,
                 *wb = m_pairs.weight_b.data() + j0;
-    sum_block(wr, wg, wb, spec.data(), diff.data(), out.size(), static_cast<int>(m_slots), sums.data());
+    const double scale[3] = {base.r * diffuse_scale, base.g * diffuse_scale, base.b * diffuse_scale};
+    sum_block(wr, wg, wb, spec.data(), diff.data(), out.size(), static_cast<int>(m_slots), m.ks, scale, out.data());
+    if (!with_ambient) return;
     for (std::size_t k = 0; k < out.size(); ++k) {
         const std::size_t p = begin + k;
-        const float* s = sums[k].s;
-        const float* d = sums[k].d;
-        Rgb result;
-        for (int ch = 0; ch < 3; ++ch) result[ch] = s[ch] * m.ks + base[ch] * d[ch] * diffuse_scale;
-        if (with_ambient) {
-            double a_diff = 0, a_spec = 0;
-            for (std::uint32_t j = m_ambient_begin[p]; j < m_ambient_begin[p + 1]; ++j) {
-                const AmbientSample& a = m_ambient[j];
-                double cosine = 0;
-                for (int b = 0; b < PlasticCoating::kAmbientBins; ++b) cosine += a.cosine[b] * c.ambient_transmittance[b];
-                a_diff += a.weight * c.t(a.cos_i) * cosine;
-                a_spec += a.weight * c.e(a.cos_i) * a.mirror_visible;
-            }
-            result += ambient * (base * (a_diff * diffuse_scale) + Rgb(1, 1, 1) * (a_spec * m.ks));
+        double a_diff = 0, a_spec = 0;
+        for (std::uint32_t j = m_ambient_begin[p]; j < m_ambient_begin[p + 1]; ++j) {
+            const AmbientSample& a = m_ambient[j];
+            double cosine = 0;
+            for (int b = 0; b < PlasticCoating::kAmbientBins; ++b) cosine += a.cosine[b] * c.ambient_transmittance[b];
+            a_diff += a.weight * c.t(a.cos_i) * cosine;
+            a_spec += a.weight * c.e(a.cos_i) * a.mirror_visible;
         }
-        out[k] = result;
+        out[k] += ambient * (base * (a_diff * diffuse_scale) + Rgb(1, 1, 1) * (a_spec * m.ks));
     }
 }
 
