@@ -231,6 +231,29 @@ TEST_F(Cli, SameSeedSameResultWhateverTheThreadCount) {
     EXPECT_EQ(materials[0], materials[1]);
 }
 
+// The plastic model's default plan (variable projection, whose bases and objective spread over
+// the workers, then BOBYQA), with a fitted ambient: the same files on one thread and on two.
+TEST_F(Cli, PlasticSameResultWhateverTheThreadCount) {
+    const std::string target = (dir / "p.png").string();
+    ASSERT_EQ(run("render " + scene +
+                  " --ambient 0.02,0.02,0.03 --material '{\"model\":\"plastic\",\"kd\":[0.5,0.3,0.2],\"alpha\":0.1,"
+                  "\"eta\":1.4}' -o " + target)
+                  .code,
+              0);
+    std::string materials[2], results[2];
+    for (int t = 1; t <= 2; ++t) {
+        const auto out = dir / ("plastic" + std::to_string(t));
+        const CliRun r = run("fit " + scene + " " + target + " --model plastic --fit-ambient -o " + out.string() +
+                             " --max-evaluations 400 -q --threads " + std::to_string(t));
+        ASSERT_EQ(r.code, 0) << r.out;
+        materials[t - 1] = read(out / "material.json");
+        Json j = parse_json_file((out / "result.json").string());
+        results[t - 1] = j["parameters"].dump();
+    }
+    EXPECT_EQ(materials[0], materials[1]);
+    EXPECT_EQ(results[0], results[1]);
+}
+
 struct BadRun {
     std::string args, expected;
 };
