@@ -57,6 +57,19 @@ protected:
         scene = testing::write_file(dir / "scene.json", kScene);
         truth = testing::write_file(dir / "truth.json", kTruth);
     }
+    // The shipped DiLiGenT ball (docs/real-data.md): a scene of photograph `name`, and the
+    // compare error of a material on a photograph.
+    const std::string diligent = std::string(MATFIT_SOURCE_DIR) + "/scenes/diligent-ball";
+    std::string diligent_scene(const std::string& name) const {
+        const std::string s = (dir / ("scene-" + name + ".json")).string();
+        EXPECT_EQ(run("import-diligent " + diligent + " --image " + name + " -o " + s).code, 0);
+        return s;
+    }
+    double compare_error(const std::string& scn, const std::string& photo, const std::string& material) const {
+        const CliRun r = run("compare " + scn + " " + photo + " --target-encoding linear --material " + material);
+        EXPECT_EQ(r.code, 0) << r.out;
+        return std::stod(r.out.substr(r.out.find("error ") + 6));
+    }
     std::filesystem::path dir;
     std::string scene, truth;
 };
@@ -539,13 +552,7 @@ TEST_F(Cli, ImportDiligentWritesTheRowsLight) {
 // predicts the five others (their own lights, never seen by the fit) better than a Lambertian
 // fit (ks = 0) does, photograph by photograph (docs/real-data.md; tools/relight.sh).
 TEST_F(Cli, PhongFittedToOneRealPhotoPredictsTheOthersBetterThanLambertian) {
-    const std::string folder = std::string(MATFIT_SOURCE_DIR) + "/scenes/diligent-ball";
-    auto scene_of = [&](const std::string& name) {
-        const std::string s = (dir / ("scene-" + name + ".json")).string();
-        EXPECT_EQ(run("import-diligent " + folder + " --image " + name + " -o " + s).code, 0);
-        return s;
-    };
-    const std::string train = scene_of("052"), photo = folder + "/052.png";
+    const std::string train = diligent_scene("052"), photo = diligent + "/052.png";
     const CliRun p = run("fit " + train + " " + photo + " --target-encoding linear -q -o " + (dir / "phong").string());
     ASSERT_EQ(p.code, 0) << p.out;
     const CliRun l = run("fit " + train + " " + photo + " --target-encoding linear -q --fix ks=0 -o " +
@@ -556,15 +563,10 @@ TEST_F(Cli, PhongFittedToOneRealPhotoPredictsTheOthersBetterThanLambertian) {
     EXPECT_GT(phong["material"]["ks"].get<double>(), 0.05);
     const Json lambertian = parse_json_file((dir / "lambertian/result.json").string());
     EXPECT_EQ(lambertian["unused"][0], "b_deg");
-    auto error_of = [&](const std::string& scn, const std::string& target, const std::string& material) {
-        const CliRun r = run("compare " + scn + " " + target + " --target-encoding linear --material " + material);
-        EXPECT_EQ(r.code, 0) << r.out;
-        return std::stod(r.out.substr(r.out.find("error ") + 6));
-    };
     for (const char* name : {"001", "019", "037", "073", "091"}) {
-        const std::string s = scene_of(name), target = folder + "/" + name + ".png";
-        const double e_phong = error_of(s, target, (dir / "phong/material.json").string());
-        const double e_lambert = error_of(s, target, (dir / "lambertian/material.json").string());
+        const std::string s = diligent_scene(name), target = diligent + "/" + name + ".png";
+        const double e_phong = compare_error(s, target, (dir / "phong/material.json").string());
+        const double e_lambert = compare_error(s, target, (dir / "lambertian/material.json").string());
         EXPECT_LT(e_phong, e_lambert) << name;
         EXPECT_LT(e_phong, 5e-4) << name;  // about 2% of the ball's mean display value, RMS
     }
@@ -573,13 +575,7 @@ TEST_F(Cli, PhongFittedToOneRealPhotoPredictsTheOthersBetterThanLambertian) {
 // The layered plastic model (issue 16), fitted to the same real photograph with its default
 // optimiser, predicts every other shipped photograph better than Phong does (docs/real-data.md).
 TEST_F(Cli, PlasticFittedToOneRealPhotoPredictsEveryOtherBetterThanPhong) {
-    const std::string folder = std::string(MATFIT_SOURCE_DIR) + "/scenes/diligent-ball";
-    auto scene_of = [&](const std::string& name) {
-        const std::string s = (dir / ("scene-" + name + ".json")).string();
-        EXPECT_EQ(run("import-diligent " + folder + " --image " + name + " -o " + s).code, 0);
-        return s;
-    };
-    const std::string train = scene_of("052"), photo = folder + "/052.png";
+    const std::string train = diligent_scene("052"), photo = diligent + "/052.png";
     for (const char* model : {"phong", "plastic"}) {
         const CliRun f = run("fit " + train + " " + photo + " --target-encoding linear -q --model " + model + " -o " +
                              (dir / model).string());
@@ -587,15 +583,10 @@ TEST_F(Cli, PlasticFittedToOneRealPhotoPredictsEveryOtherBetterThanPhong) {
     }
     const Json plastic = parse_json_file((dir / "plastic/result.json").string());
     EXPECT_EQ(plastic["optimizer"]["method"], "varpro+bobyqa");
-    auto error_of = [&](const std::string& scn, const std::string& target, const std::string& material) {
-        const CliRun r = run("compare " + scn + " " + target + " --target-encoding linear --material " + material);
-        EXPECT_EQ(r.code, 0) << r.out;
-        return std::stod(r.out.substr(r.out.find("error ") + 6));
-    };
     for (const char* name : {"001", "019", "037", "073", "091"}) {
-        const std::string s = scene_of(name), target = folder + "/" + name + ".png";
-        EXPECT_LT(error_of(s, target, (dir / "plastic/material.json").string()),
-                  error_of(s, target, (dir / "phong/material.json").string()))
+        const std::string s = diligent_scene(name), target = diligent + "/" + name + ".png";
+        EXPECT_LT(compare_error(s, target, (dir / "plastic/material.json").string()),
+                  compare_error(s, target, (dir / "phong/material.json").string()))
             << name;
     }
 }

@@ -51,6 +51,18 @@ Brute brute_force(double mu, double alpha, double eta, int n_theta = 1200, int n
 
 double node(int j) { return std::max(1e-6, double(j) / (PlasticCoating::kTable - 1)); }
 
+// A unit sphere at the origin seen from +z by a w x w orthographic camera.
+Scene sphere_scene(int w) {
+    Scene s;
+    s.camera.type = Camera::Type::orthographic;
+    s.camera.eye = {0, 0, 5};
+    s.camera.look_at = {0, 0, 0};
+    s.camera.view_height = 2.5;
+    s.camera.width = s.camera.height = w;
+    s.shapes.push_back(Sphere{{0, 0, 0}, 1.0});
+    return s;
+}
+
 }  // namespace
 
 // The quadrature of compute_plastic_coating (24 x 24 nodes over the visible normals) against the
@@ -169,13 +181,7 @@ TEST(Plastic, IsReciprocal) {
 // The fit path against the reference renderer, with shadows, two lights, ambient light and
 // several samples per pixel, at random materials across the bounds (as Phong's, 1e-5).
 TEST(Plastic, ShadingCacheMatchesTheReferenceRendererAtRandomMaterials) {
-    Scene s;
-    s.camera.type = Camera::Type::orthographic;
-    s.camera.eye = {0, 0, 5};
-    s.camera.look_at = {0, 0, 0};
-    s.camera.view_height = 2.5;
-    s.camera.width = s.camera.height = 40;
-    s.shapes.push_back(Sphere{{0, 0, 0}, 1.0});
+    Scene s = sphere_scene(40);
     s.shapes.push_back(Sphere{{0.9, 0.6, 0.9}, 0.3});  // casts a shadow and occludes ambient light
     s.lights.push_back(PointLight{{3, 3, 4}, Rgb(20, 18, 15)});
     s.lights.push_back(DirectionalLight{{1, 0.2, -1}, Rgb(0.3, 0.4, 0.5)});
@@ -209,13 +215,7 @@ TEST(Plastic, ShadingCacheMatchesTheReferenceRendererAtRandomMaterials) {
 // Ambient light on an unoccluded convex object: the cosine integral is exact, kd' t(cos_i) / (pi
 // eta^2) 2 pi int t mu dmu + ks E(cos_i), by hand from the tables.
 TEST(Plastic, AmbientLightOnAnUnoccludedSphere) {
-    Scene s;
-    s.camera.type = Camera::Type::orthographic;
-    s.camera.eye = {0, 0, 5};
-    s.camera.look_at = {0, 0, 0};
-    s.camera.view_height = 2.5;
-    s.camera.width = s.camera.height = 9;
-    s.shapes.push_back(Sphere{{0, 0, 0}, 1.0});
+    Scene s = sphere_scene(9);
     s.ambient = Rgb(0.5, 0.5, 0.5);
     const RayScene rays(s);
     const PlasticMaterial m{.kd = {0.4, 0.4, 0.4}, .alpha = 0.2, .eta = 1.4, .ks = 1};
