@@ -137,8 +137,8 @@ private:
 // Variable projection (plastic): alpha and eta searched, kd, ks (unless fixed) and the ambient
 // (with --fit-ambient) solved linearly for each (fit/plastic_linear.h): a grid over the free ones
 // (alpha log-spaced), then BOBYQA from the grid's best; returns the stage's summary.
-std::string plastic_varpro_stage(ReportingObjective& reporting, const ParameterSpace& space, const ShadingCache& cache,
-                                 const Target& target, optim::GaResult& result) {
+std::string plastic_varpro_stage(const SearchPlan& plan, ReportingObjective& reporting, const ParameterSpace& space,
+                                 const ShadingCache& cache, const Target& target, optim::GaResult& result) {
     const auto t_start = std::chrono::steady_clock::now();
     const PlasticMaterial proto = std::get<PlasticMaterial>(space.prototype());
     const auto [a_lo, a_hi] = space.range("alpha");
@@ -165,7 +165,19 @@ std::string plastic_varpro_stage(ReportingObjective& reporting, const ParameterS
         return free_part(space, full);
     };
     const bool alpha_free = a_lo < a_hi, eta_free = e_lo < e_hi;
-    const int n_alpha = alpha_free ? kPlasticGridAlpha : 1, n_eta = eta_free ? kPlasticGridEta : 1;
+    // The stage's share of the budget (three quarters of it with a local stage after: the polish
+    // of a varpro result takes few steps), in (alpha, eta) values: the full grid and BOBYQA steps
+    // when it allows, else a grid shrunk evenly in both with 60% of the values.
+    const std::size_t budget = plan.max_evaluations > 0 ? plan.max_evaluations : kGlobalBudget;
+    const int values_allowed =
+        std::max(8, static_cast<int>((plan.local ? budget * 3 / 4 : budget) / kVarproCostPerValue) - 1);
+    int n_alpha = alpha_free ? kPlasticGridAlpha : 1, n_eta = eta_free ? kPlasticGridEta : 1;
+    if (n_alpha * n_eta > values_allowed * 3 / 5) {
+        const double g = values_allowed * 0.6;
+        if (eta_free) n_eta = std::clamp(static_cast<int>(std::lround(std::sqrt(g / 1.5))), 2, kPlasticGridEta);
+        if (alpha_free) n_alpha = std::clamp(static_cast<int>(g / n_eta), 3, kPlasticGridAlpha);
+    }
+    const int local_steps = std::min(kPlasticVarproLocal, std::max(0, values_allowed - n_alpha * n_eta));
     reporting.begin_stage("varpro");
     double best_error = std::numeric_limits<double>::infinity(), best_alpha = a_lo, best_eta = e_lo;
     std::size_t values = 0;
@@ -202,13 +214,13 @@ std::string plastic_varpro_stage(ReportingObjective& reporting, const ParameterS
         const double eta = eta_free ? y[alpha_free ? 1 : 0] : e_lo;
         return std::pair{alpha, eta};
     };
-    if (!start.empty()) {
+    if (!start.empty() && local_steps >= 2 * static_cast<int>(start.size()) + 2) {  // BOBYQA's least
         const FunctionObjective projected([&](std::span<const double> y) {
             const auto [alpha, eta] = coords(y);
             return reporting(at(alpha, eta));
         });
         optim::LocalOptions lo;
-        lo.max_evaluations = kPlasticVarproLocal;
+        lo.max_evaluations = static_cast<std::size_t>(local_steps);
         lo.initial_step = 0.5 / std::max(n_alpha, n_eta);
         const optim::LocalResult lr = refine_local(projected, box, start, lo);
         values += lr.evaluations;
@@ -285,7 +297,7 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
         } else if (plan.global == Global::varpro) {
             objective.set_parallel_pixels(true);
             stage_done("varpro", std::holds_alternative<PlasticMaterial>(space.prototype())
-                                     ? plastic_varpro_stage(reporting, space, cache, target, result)
+                                     ? plastic_varpro_stage(plan, reporting, space, cache, target, result)
                                      : varpro_stage(plan, reporting, space, cache, target, result));
         } else {
             // No global stage: the local method starts from the Table 2 point or one uniform draw in the box.
