@@ -206,7 +206,8 @@ TEST(Plastic, ShadingCacheMatchesTheReferenceRendererAtRandomMaterials) {
                 for (std::uint32_t p : px)
                     for (int c = 0; c < 3; ++c)
                         ASSERT_NEAR(fast.at(p)[c], ref.at(p)[c], 1e-5 * std::max(1e-3, ref.at(p)[c]))
-                            << p << " alpha " << m.alpha << " eta " << m.eta;
+                            << p << " alpha " << m.alpha << " eta " << m.eta << " ambient " << ambient << " spp "
+                            << spp;
             }
         }
     }
