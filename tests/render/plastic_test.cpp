@@ -184,7 +184,7 @@ TEST(Plastic, ShadingCacheMatchesTheReferenceRendererAtRandomMaterials) {
     Scene s = sphere_scene(40);
     s.shapes.push_back(Sphere{{0.9, 0.6, 0.9}, 0.3});  // casts a shadow and occludes ambient light
     s.lights.push_back(PointLight{{3, 3, 4}, Rgb(20, 18, 15)});
-    s.lights.push_back(DirectionalLight{{1, 0.2, -1}, Rgb(0.3, 0.4, 0.5)});
+    s.lights.push_back(DirectionalLight{normalize(Vec3{1, 0.2, -1}), Rgb(0.3, 0.4, 0.5)});  // unit, as scene files give it
     s.exposure = 0.7;
     const RayScene rays(s);
     const auto px = visible_pixels(s, rays);

@@ -64,7 +64,6 @@ double integrate_t_mu(const std::array<double, PlasticCoating::kTable>& table, d
     return sum;
 }
 
-double tan2(double cos_t) { return std::max(0.0, 1 - cos_t * cos_t) / (cos_t * cos_t); }
 
 }  // namespace
 
@@ -275,40 +274,33 @@ Rgb shade_plastic(const Scene& scene, const RayScene& rays, const SurfaceHit& hi
     return out;
 }
 
+void PlasticTerms::Pairs::resize(std::size_t n) {
+    for (auto* v : {&weight, &cos_i, &cos_o, &sin2_h, &i_dot_h}) v->resize(n);
+}
+
+void PlasticTerms::Pairs::set(std::size_t j, double w, double ci, double co, double sin2, double i_h) {
+    weight[j] = float(w);
+    cos_i[j] = float(ci);
+    cos_o[j] = float(co);
+    sin2_h[j] = float(sin2);
+    i_dot_h[j] = float(i_h);
+}
+
+void PlasticTerms::Pairs::set_unlit(std::size_t j) { set(j, 0, 1, 1, 0, 1); }
+
 namespace {
 
-// Mitsuba's lerp_gather position of a cosine in the 64-entry table: the interval and the weight.
-void table_position(double mu, std::int32_t& index, float& frac) {
-    const double x = std::clamp(mu, 0.0, 1.0) * (PlasticCoating::kTable - 1);
-    index = std::min(static_cast<std::int32_t>(x), PlasticCoating::kTable - 2);
-    frac = static_cast<float>(x - index);
+// A light's RGB (point: intensity; directional: irradiance) and the falloff its incident
+// intensity at a point carries on top of it, I_l = colour * falloff (lighting.h's incidence).
+Rgb light_colour(const Light& light) {
+    if (const auto* pl = std::get_if<PointLight>(&light)) return pl->intensity;
+    return std::get<DirectionalLight>(light).irradiance;
+}
+double light_falloff(const Light& light, const Incidence& inc) {
+    return std::holds_alternative<PointLight>(light) ? 1.0 / (inc.distance * inc.distance) : 1.0;
 }
 
 }  // namespace
-
-void PlasticTerms::Pairs::resize(std::size_t n) {
-    for (auto* v : {&weight_r, &weight_g, &weight_b, &cos_o, &inv_4cos_i, &sin2_h, &tan2_i, &tan2_o, &i_dot_h, &t_frac_i,
-                    &t_frac_o})
-        v->resize(n);
-    t_index_i.resize(n);
-    t_index_o.resize(n);
-}
-
-void PlasticTerms::Pairs::set(std::size_t j, const Rgb& w, double cos_i, double cos_o_, double sin2, double i_h) {
-    weight_r[j] = float(w.r);
-    weight_g[j] = float(w.g);
-    weight_b[j] = float(w.b);
-    cos_o[j] = float(cos_o_);
-    inv_4cos_i[j] = float(1 / (4 * cos_i));
-    sin2_h[j] = float(sin2);
-    tan2_i[j] = float(tan2(cos_i));
-    tan2_o[j] = float(tan2(cos_o_));
-    i_dot_h[j] = float(i_h);
-    table_position(cos_i, t_index_i[j], t_frac_i[j]);
-    table_position(cos_o_, t_index_o[j], t_frac_o[j]);
-}
-
-void PlasticTerms::Pairs::set_unlit(std::size_t j) { set(j, Rgb(), 1, 1, 0, 1); }
 
 PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels, int spp,
                            bool ambient, int ambient_rays) {
@@ -318,6 +310,10 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
     const CameraFrame frame = camera_frame(scene.camera);
     m_slots = static_cast<std::size_t>(n_samples) * scene.lights.size();
     m_pairs.resize(n * m_slots);  // pixel k's pairs at k * slots + sample * lights + light
+    for (std::size_t slot = 0; slot < m_slots; ++slot) {
+        const Rgb c = light_colour(scene.lights[slot % scene.lights.size()]);
+        m_slot_colour.insert(m_slot_colour.end(), {float(c.r), float(c.g), float(c.b)});
+    }
     m_coverage.assign(n, 0.0);
     std::vector<std::vector<AmbientSample>> local_ambient(ambient ? n : 0);
     parallel_for(
@@ -347,8 +343,8 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
                     }
                     const Vec3 h = normalize(to_eye + inc.to_light);
                     // sin^2 from the cross product: full precision for a half vector near the normal
-                    m_pairs.set(j++, inc.intensity * w, cos_i, cos_o, length_squared(cross(h, hit->normal)),
-                                dot(to_eye, h));
+                    m_pairs.set(j++, w * light_falloff(light, inc), cos_i, cos_o,
+                                length_squared(cross(h, hit->normal)), dot(to_eye, h));
                 }
                 if (ambient && cos_i > 0) {
                     const AmbientGeometry g = ambient_geometry(scene, rays, *hit, to_eye, ambient_rays);
@@ -368,7 +364,7 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
 }
 
 std::size_t PlasticTerms::bytes() const {
-    return m_pairs.size() * (12 * sizeof(float) + 2 * sizeof(std::int32_t)) + m_ambient.size() * sizeof(AmbientSample) +
+    return m_pairs.size() * 5 * sizeof(float) + m_ambient.size() * sizeof(AmbientSample) +
            m_ambient_begin.size() * sizeof(std::uint32_t) + m_coverage.size() * sizeof(double);
 }
 
@@ -378,54 +374,55 @@ namespace {
 // the base's t(cos_i) t(cos_o) cos_o into diff[j - j0], in single precision, branch-free. The
 // forms of microfacet.h and bssrdf.h's exact Fresnel: D = 1 / (pi a^2 (sin^2/a^2 + cos^2)^2),
 // G1 = 2 / (1 + sqrt(1 + a^2 tan^2)); F from cos_t = sqrt(1 - (1 - c^2) / eta^2) (no total internal
-// reflection from outside). The tables come in as pointers (GCC vectorises the gathers then).
+// reflection from outside); t at cos as PlasticCoating::lerp. The table comes in as a pointer
+// (GCC vectorises the gathers then).
 MATFIT_TARGET_CLONES
 void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, float alpha, float eta,
                  const float* __restrict t_table, float* __restrict spec, float* __restrict diff) {
     const float a2 = alpha * alpha, inv_a2 = 1 / a2, inv_pi_a2 = 1 / (3.14159265358979f * a2);
-    const float inv_eta2 = 1 / (eta * eta);
+    const float inv_eta2 = 1 / (eta * eta), last = float(PlasticCoating::kTable - 1);
     const float* __restrict sin2 = q.sin2_h.data();
-    const float* __restrict tan_i = q.tan2_i.data();
-    const float* __restrict tan_o = q.tan2_o.data();
-    const float* __restrict ih = q.i_dot_h.data();
-    const float* __restrict inv4 = q.inv_4cos_i.data();
+    const float* __restrict ci = q.cos_i.data();
     const float* __restrict co = q.cos_o.data();
-    const std::int32_t* __restrict ki = q.t_index_i.data();
-    const std::int32_t* __restrict ko = q.t_index_o.data();
-    const float* __restrict fi = q.t_frac_i.data();
-    const float* __restrict fo = q.t_frac_o.data();
+    const float* __restrict ih = q.i_dot_h.data();
+    auto t_of = [&](float c) {
+        const float x = c * last;
+        const int k = std::min(static_cast<int>(x), PlasticCoating::kTable - 2);
+        return t_table[k] + (x - static_cast<float>(k)) * (t_table[k + 1] - t_table[k]);
+    };
     for (std::size_t j = j0; j < j1; ++j) {
         const float s2 = sin2[j], dt = s2 * inv_a2 + (1 - s2);
         const float d = inv_pi_a2 / (dt * dt);
-        const float g = 4 / ((1 + std::sqrt(1 + a2 * tan_i[j])) * (1 + std::sqrt(1 + a2 * tan_o[j])));
+        const float c_i = ci[j], c_o = co[j];
+        // tan^2 = sin^2 / cos^2, the sine from the cosine (0 at and above 1, as microfacet.h's G1)
+        const float tan2_i = std::max(0.0f, 1 - c_i * c_i) / (c_i * c_i);
+        const float tan2_o = std::max(0.0f, 1 - c_o * c_o) / (c_o * c_o);
+        const float g = 4 / ((1 + std::sqrt(1 + a2 * tan2_i)) * (1 + std::sqrt(1 + a2 * tan2_o)));
         const float c = ih[j], cos_t = std::sqrt(1 - (1 - c * c) * inv_eta2);
         const float rs = (c - eta * cos_t) / (c + eta * cos_t), rp = (eta * c - cos_t) / (eta * c + cos_t);
-        spec[j - j0] = 0.5f * (rs * rs + rp * rp) * d * g * inv4[j];
-        const float t_i = t_table[ki[j]] + fi[j] * (t_table[ki[j] + 1] - t_table[ki[j]]);
-        const float t_o = t_table[ko[j]] + fo[j] * (t_table[ko[j] + 1] - t_table[ko[j]]);
-        diff[j - j0] = t_i * t_o * co[j];
+        spec[j - j0] = 0.5f * (rs * rs + rp * rp) * d * g * (0.25f / c_i);
+        diff[j - j0] = t_of(c_i) * t_of(c_o) * c_o;
     }
 }
 
 // Per pixel k of a block, the sums over its S pairs of weight x spec and weight x diff, per
-// channel (single precision: a pixel's few pairs, within 1e-7 relative), combined into its
-// radiance ks spec + kd' diff / (pi eta^2) (`scale` = kd' / (pi eta^2) per channel).
+// channel with the slot's light colour (single precision: a pixel's few pairs, within 1e-7
+// relative), combined into its radiance ks spec + kd' diff / (pi eta^2) (`scale` = kd' / (pi
+// eta^2) per channel).
 template <int S>
-[[gnu::always_inline]] inline void sum_pairs(const float* __restrict wr, const float* __restrict wg,
-                                             const float* __restrict wb, const float* __restrict sp,
-                                             const float* __restrict df, std::size_t count, int slots, double ks,
-                                             const double* scale, Rgb* __restrict out) {
+[[gnu::always_inline]] inline void sum_pairs(const float* __restrict w, const float* __restrict colour,
+                                             const float* __restrict sp, const float* __restrict df, std::size_t count,
+                                             int slots, double ks, const double* scale, Rgb* __restrict out) {
     const int n = S > 0 ? S : slots;
     for (std::size_t k = 0; k < count; ++k) {
         float s[3] = {0, 0, 0}, d[3] = {0, 0, 0};
         for (int l = 0; l < n; ++l) {
             const std::size_t j = k * static_cast<std::size_t>(n) + static_cast<std::size_t>(l);
-            s[0] += wr[j] * sp[j];
-            s[1] += wg[j] * sp[j];
-            s[2] += wb[j] * sp[j];
-            d[0] += wr[j] * df[j];
-            d[1] += wg[j] * df[j];
-            d[2] += wb[j] * df[j];
+            const float ws = w[j] * sp[j], wd = w[j] * df[j];
+            for (int c = 0; c < 3; ++c) {
+                s[c] += colour[3 * l + c] * ws;
+                d[c] += colour[3 * l + c] * wd;
+            }
         }
         out[k] = Rgb(s[0] * ks + scale[0] * d[0], s[1] * ks + scale[1] * d[1], s[2] * ks + scale[2] * d[2]);
     }
@@ -433,14 +430,14 @@ template <int S>
 
 // Every pixel of a block, the pair count a constant for the usual ones (inlined into each clone).
 MATFIT_TARGET_CLONES
-void sum_block(const float* wr, const float* wg, const float* wb, const float* sp, const float* df, std::size_t count,
-               int slots, double ks, const double* scale, Rgb* out) {
+void sum_block(const float* w, const float* colour, const float* sp, const float* df, std::size_t count, int slots,
+               double ks, const double* scale, Rgb* out) {
     switch (slots) {
-        case 1: sum_pairs<1>(wr, wg, wb, sp, df, count, slots, ks, scale, out); break;
-        case 2: sum_pairs<2>(wr, wg, wb, sp, df, count, slots, ks, scale, out); break;
-        case 3: sum_pairs<3>(wr, wg, wb, sp, df, count, slots, ks, scale, out); break;
-        case 4: sum_pairs<4>(wr, wg, wb, sp, df, count, slots, ks, scale, out); break;
-        default: sum_pairs<0>(wr, wg, wb, sp, df, count, slots, ks, scale, out); break;
+        case 1: sum_pairs<1>(w, colour, sp, df, count, slots, ks, scale, out); break;
+        case 2: sum_pairs<2>(w, colour, sp, df, count, slots, ks, scale, out); break;
+        case 3: sum_pairs<3>(w, colour, sp, df, count, slots, ks, scale, out); break;
+        case 4: sum_pairs<4>(w, colour, sp, df, count, slots, ks, scale, out); break;
+        default: sum_pairs<0>(w, colour, sp, df, count, slots, ks, scale, out); break;
     }
 }
 
@@ -461,10 +458,9 @@ void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMat
     diff.resize(j1 - j0);
     shade_pairs(m_pairs, j0, j1, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_table, spec.data(),
                 diff.data());
-    const float *wr = m_pairs.weight_r.data() + j0, *wg = m_pairs.weight_g.data() + j0,
-                *wb = m_pairs.weight_b.data() + j0;
     const double scale[3] = {base.r * diffuse_scale, base.g * diffuse_scale, base.b * diffuse_scale};
-    sum_block(wr, wg, wb, spec.data(), diff.data(), out.size(), static_cast<int>(m_slots), m.ks, scale, out.data());
+    sum_block(m_pairs.weight.data() + j0, m_slot_colour.data(), spec.data(), diff.data(), out.size(),
+              static_cast<int>(m_slots), m.ks, scale, out.data());
     if (!with_ambient) return;
     for (std::size_t k = 0; k < out.size(); ++k) {
         const std::size_t p = begin + k;

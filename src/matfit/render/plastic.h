@@ -86,18 +86,15 @@ public:
     void shade(std::size_t begin, std::span<Rgb> out, const PlasticMaterial& m, const PlasticCoating& c,
                const Rgb& ambient) const;
 
-    // Per pair, what the kernel reads (structure of arrays).
+    // Per pair, what the kernel reads (structure of arrays, 20 bytes a pair).
     struct Pairs {
-        std::vector<float> weight_r, weight_g, weight_b;  // I_l * sample weight
-        std::vector<float> cos_o;                         // to the light
-        std::vector<float> inv_4cos_i;                    // 1 / (4 cos_i), the eye
-        std::vector<float> sin2_h;                        // sin^2 of the half vector to the normal
-        std::vector<float> tan2_i, tan2_o;                // tan^2 of the eye and light directions
-        std::vector<float> i_dot_h;                       // eye to the half vector
-        std::vector<std::int32_t> t_index_i, t_index_o;   // the coating table's interval of cos_i, cos_o
-        std::vector<float> t_frac_i, t_frac_o;            // and the position in it
+        std::vector<float> weight;  // sample weight x the light's falloff (1 / d^2 for a point light)
+        std::vector<float> cos_i;   // to the eye
+        std::vector<float> cos_o;   // to the light
+        std::vector<float> sin2_h;  // sin^2 of the half vector to the normal
+        std::vector<float> i_dot_h; // eye to the half vector
         void resize(std::size_t n);
-        void set(std::size_t j, const Rgb& weight, double cos_i, double cos_o, double sin2_h, double i_dot_h);
+        void set(std::size_t j, double weight, double cos_i, double cos_o, double sin2_h, double i_dot_h);
         void set_unlit(std::size_t j);  // weight 0, finite geometry
         std::size_t size() const { return cos_o.size(); }
     };
@@ -110,7 +107,8 @@ private:
         float cosine[PlasticCoating::kAmbientBins];
     };
     std::vector<double> m_coverage;
-    std::size_t m_slots = 0;  // pairs per pixel: samples x lights
+    std::size_t m_slots = 0;          // pairs per pixel: samples x lights
+    std::vector<float> m_slot_colour;  // per slot, its light's RGB
     Pairs m_pairs;
     std::vector<std::uint32_t> m_ambient_begin;  // CSR, empty without ambient terms
     std::vector<AmbientSample> m_ambient;
