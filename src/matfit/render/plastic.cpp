@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <cstring>
 #include <deque>
 #include <mutex>
 
@@ -217,11 +216,8 @@ AmbientGeometry ambient_geometry(const Scene& scene, const RayScene& rays, const
     const double sign = std::copysign(1.0, n.z), a = -1 / (sign + n.z), bxy = n.x * n.y * a;
     const Vec3 t1{1 + sign * n.x * n.x * a, sign * bxy, -sign * n.x}, t2{bxy, sign + n.y * n.y * a, -n.y};
     // The R2 pattern (lighting.h's pixel_sample) turned by a hash of the point.
-    std::uint64_t bits[3];
-    std::memcpy(&bits[0], &hit.position.x, 8);
-    std::memcpy(&bits[1], &hit.position.y, 8);
-    std::memcpy(&bits[2], &hit.position.z, 8);
-    Rng rng(bits[0], bits[1], bits[2], 0xa3b1);
+    Rng rng(std::bit_cast<std::uint64_t>(hit.position.x), std::bit_cast<std::uint64_t>(hit.position.y),
+            std::bit_cast<std::uint64_t>(hit.position.z), 0xa3b1);
     const double u0 = rng.uniform(0, 1), v0 = rng.uniform(0, 1);
     const double share = kPi / ray_count;
     for (int k = 0; k < ray_count; ++k) {

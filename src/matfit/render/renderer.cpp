@@ -142,9 +142,9 @@ void ShadingCache::shade_model_blocks(std::span<const Material> materials, const
         prepared.push_back(Traits::prepare(cache, *ms.back()));
     }
     MATFIT_CHECK(ambient_override.empty() || ambient_override.size() == count);
-    const std::vector<Rgb> ambient =
-        ambient_override.empty() ? std::vector<Rgb>(count, m_scene->ambient)
-                                 : std::vector<Rgb>(ambient_override.begin(), ambient_override.end());
+    std::vector<Rgb> scene_ambient;  // only when no candidate brings its own (no copy of theirs)
+    if (ambient_override.empty()) scene_ambient.assign(count, m_scene->ambient);
+    const std::span<const Rgb> ambient = ambient_override.empty() ? std::span<const Rgb>(scene_ambient) : ambient_override;
     auto one = [&](std::size_t b) {
         const std::size_t begin = b * kBlock, len = std::min(kBlock, n - begin);
         Rgb single[kBlock];  // one material (the one-at-a-time path): no allocation per block
