@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
         "--fit-exposure", fo.fit_exposure,
         "also search a global scale of the render (parameter 'exposure', [0.05, 20]) for photos of unknown exposure");
     fc->add_flag("--fit-ambient", fo.fit_ambient,
-                 "also search a uniform ambient light's RGB radiance (ambient_r, ambient_g, ambient_b; phong, plastic)");
+                 "also search a uniform ambient light's RGB radiance (ambient_r, ambient_g, ambient_b; every model)");
     fc->add_flag("--keep-clipped", fo.keep_clipped,
                  "keep target pixels with a channel >= 99% of full scale in the objective (left out by default)");
     fc->add_option("--truth", fit.truth, "ground-truth material (reports percent error per parameter)");

@@ -19,7 +19,7 @@ matfit_module(scene
   PRIVATE_DEPS assimp::assimp)
 
 matfit_module(render
-  SOURCES render/dipole.cpp render/dipole_cache.cpp render/dipole_kernels.cpp render/dipole_model.cpp render/fresnel_basis.cpp render/irradiance.cpp render/material_io.cpp
+  SOURCES render/ambient.cpp render/dipole.cpp render/dipole_cache.cpp render/dipole_kernels.cpp render/dipole_model.cpp render/fresnel_basis.cpp render/irradiance.cpp render/material_io.cpp
           render/parameters.cpp render/phong.cpp render/phong_model.cpp render/plastic.cpp render/plastic_model.cpp render/presets.cpp
           render/ray_scene.cpp render/renderer.cpp render/single_scatter.cpp
   DEPS matfit::scene

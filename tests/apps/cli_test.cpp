@@ -331,8 +331,9 @@ INSTANTIATE_TEST_SUITE_P(
                "with kd, ks and b_deg all free"},
         BadRun{"fit SCENE TARGET -o DIR/out --model plastic --optimizer varpro --fix kd_g=0.3",
                "or the plastic model with kd free"},
-        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --fit-ambient",
-               "--fit-ambient: the dipole model has no response to ambient light yet"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model dipole --components specular --fit-ambient",
+               "--fit-ambient: ambient light reaches the translucent model's multiple scattering only; add 'multiple' "
+               "to --components"},
         BadRun{"fit SCENE TARGET -o DIR/out --model plastic --fix alpha=0",
                "--fix: alpha=0: expected a GGX roughness in (0, 1]"},
         BadRun{"fit SCENE TARGET -o DIR/out --model plastic --fix eta=3.5",

@@ -232,6 +232,43 @@ TEST(Fit, PlasticVarproRecoversTheMaterialAndTheAmbientLight) {
     EXPECT_LT(r.final_error, 1e-8);
 }
 
+// The translucent model under ambient light: the absorption and the ambient radiance from a render
+// of a sphere in a room that also lights its far side (eta, g and the scattering fixed: one image
+// does not pin the medium's scale, issue 17).
+TEST(Fit, DipoleRecoversTheAbsorptionAndTheAmbientLight) {
+    Scene s;
+    s.camera.eye = {0, 0, 80};
+    s.camera.fov_y_deg = 35;
+    s.camera.width = s.camera.height = 32;
+    s.shapes.push_back(Sphere{{0, 0, 0}, 20});
+    s.lights.push_back(PointLight{{60, 40, 60}, Rgb(6000, 6000, 6000)});
+    s.ambient = Rgb(0.12, 0.08, 0.05);
+    const RayScene rays(s);
+    DipoleMaterial truth;
+    truth.eta = 1.3;
+    truth.sigma_s = Rgb(2, 1.5, 1);
+    truth.sigma_a = Rgb(0.01, 0.02, 0.05);
+    truth.single = truth.specular = false;
+    RenderOptions ro;
+    ro.dipole.spacing_mm = 2.0;
+    const Target target{"t.exr", render(s, rays, truth, ro), false};
+    Scene dark = s;
+    dark.ambient = Rgb();
+    FitOptions o;
+    o.model = truth;
+    o.render.dipole.spacing_mm = 2.0;
+    o.fit_ambient = true;
+    o.fixes = {"eta=1.3", "g=0", "sigma_s_r=2", "sigma_s_g=1.5", "sigma_s_b=1"};
+    const fitting::FitSummary r = fitting::fit({.scene = dark, .target = target, .scene_file = "sphere", .truth = truth}, o);
+    std::printf("%s: %zu evaluations, error %g\n", r.plan.name.c_str(), r.evaluations, r.final_error);
+    const std::vector<double> want = {0.01, 0.02, 0.05, 0.12, 0.08, 0.05};
+    const std::vector<std::string> names = {"sigma_a_r", "sigma_a_g", "sigma_a_b", "ambient_r", "ambient_g", "ambient_b"};
+    for (std::size_t i = 0; i < want.size(); ++i) {
+        const double got = r.best[static_cast<std::size_t>(r.space.index_of(names[i]))];
+        EXPECT_NEAR(got, want[i], 1e-3 * want[i]) << names[i];  // the target is the reference renderer's
+    }
+}
+
 TEST(Fit, TheCallbacksFalseStopsTheFitWithTheBestSoFar) {
     const Scene s = small_sphere();
     const RayScene rays(s);

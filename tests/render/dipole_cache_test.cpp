@@ -121,6 +121,44 @@ TEST(DipoleCache, MatchesTheReferenceRendererAcrossTheBounds) {
     }
 }
 
+// Ambient light on the fit path against the reference renderer: the same bound as multiple
+// scattering (the only component it reaches), with the lights and alone, on the sphere (nothing
+// occluded) and the bunny (its folds occlude), at random materials; and a candidate's own ambient
+// radiance (a fit's) against a scene that holds it.
+TEST(DipoleCache, MatchesTheReferenceRendererUnderAmbientLight) {
+    for (const auto& [name, lit_scene] : {CacheCase{"sphere", sphere_scene()}, CacheCase{"bunny", small_bunny()}}) {
+        for (bool lights : {true, false}) {
+            Scene scene = lit_scene;
+            if (!lights) scene.lights.clear();
+            const Rgb la = lights ? Rgb(0.02, 0.015, 0.01) : Rgb(0.3, 0.2, 0.1);
+            scene.ambient = la;
+            const RayScene rays(scene);
+            const auto pixels = visible_pixels(scene, rays);
+            RenderOptions opt;
+            opt.dipole.spacing_mm = 1.0;
+            opt.dipole.single.samples = 128;
+            const ShadingCache cache(scene, rays, pixels, DipoleMaterial{}, opt);
+            Scene dark = scene;  // a cache built for a fit (--fit-ambient) of a scene without ambient
+            dark.ambient = Rgb();
+            RenderOptions fit_opt = opt;
+            fit_opt.ambient_terms = true;
+            const ShadingCache fit_cache(dark, rays, pixels, DipoleMaterial{}, fit_opt);
+            Rng rng(11, 0, 0, 0);
+            for (int trial = 0; trial < 4; ++trial) {
+                DipoleMaterial m = random_material(rng);
+                m.single = m.specular = false;
+                m.diffuse_entry = trial == 3;
+                const Image want = render(scene, rays, m, opt);
+                const double err = rms_relative(cache.image(m), want, pixels);
+                EXPECT_LT(err, 0.005) << name << (lights ? " lit" : " ambient only") << " trial " << trial;
+                EXPECT_LT(rms_relative(fit_cache.image(m, &la), want, pixels), 0.005) << name << " fit cache";
+                std::printf("%s, %s, trial %d: RMS relative error %.4f\n", name, lights ? "lit" : "ambient only", trial,
+                            err);
+            }
+        }
+    }
+}
+
 // Determinism: the set-up's parallel parts (cut binning, single-scattering tables, their
 // compaction) give bit for bit the same tables at 1 and 2 threads, so the same images; on the
 // sphere (lights of two colours: per-light tables) and the bunny (one chromaticity: lights together).

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "matfit/core/error.h"
+#include "matfit/render/ambient.h"
 #include "matfit/render/dipole.h"
 #include "matfit/render/material_io.h"
 #include "matfit/render/presets.h"
@@ -144,6 +145,73 @@ TEST(DipoleHierarchy, TheFitsFixedSpacingHoldsAcrossTheSearchBounds) {
         auto shade_all = [&](double spacing) { return shade_probes(s, rays, m, spacing, o, 10, 80); };
         EXPECT_LT(rms_relative(shade_all(1.0), shade_all(0.25)), 0.01)
             << "sigma_s " << med.sigma_s.r << " sigma_a " << med.sigma_a.r;
+    }
+}
+
+// Ambient light on a convex object (nothing occludes): every point's irradiance is the same,
+// La 2 pi int_0^1 Ft(eta, mu) mu dmu, so the radiance is Ft(eta, cos_o) / pi Rd_total times it
+// (eq. 5 with a constant E). The integral here by Simpson's rule on 20,000 intervals, not by the
+// renderer's bins; both entry conventions, a lit and an unlit scene (the lights add on top).
+TEST(DipoleRenderer, AmbientLightOnAConvexObjectMatchesTheClosedForm) {
+    for (bool diffuse_entry : {false, true}) {
+        Scene s = lit_sphere(10);
+        s.lights.clear();
+        s.ambient = Rgb(0.3, 0.2, 0.1);
+        const RayScene rays(s);
+        DipoleMaterial m = marble();
+        m.diffuse_entry = diffuse_entry;
+        const int n = 20000;
+        double integral = 0;  // int_0^1 Ft mu dmu
+        for (int k = 0; k <= n; ++k) {
+            const double mu = double(k) / n, w = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
+            integral += w * (diffuse_entry ? 1.0 : fresnel_ft(m.eta, mu)) * mu / (3.0 * n);
+        }
+        DipoleOptions o;
+        DipoleRenderer r(s, rays, 0.5, o);
+        r.set_material(m);
+        for (const auto& hit : probes(rays, 10, 20)) {
+            const Vec3 to_eye = normalize(s.camera.eye - hit.position);
+            const Rgb got = r.shade(hit, to_eye);
+            double scale = fresnel_ft(m.eta, dot(hit.normal, to_eye)) / kPi;
+            if (diffuse_entry) scale *= 1 - diffuse_fresnel_reflectance(m.eta);
+            for (int c = 0; c < 3; ++c) {
+                const RadialProfile p(m.sigma_s[c], m.sigma_a[c], m.g, m.eta);
+                const double want = scale * p.rd_total() * s.ambient[c] * 2 * kPi * integral;
+                EXPECT_NEAR(got[c], want, 1e-6 * want) << "channel " << c << " diffuse entry " << diffuse_entry;
+            }
+        }
+    }
+}
+
+// Ambient light where the object occludes itself: a concave fold (the bunny's) receives less, and
+// the renderer's answer is the sum over points of what each receives. Against that sum computed
+// here from the points' own occlusion, with no renderer code: every point's binned integral is at
+// most the unoccluded pi, some are below it, and the brute-force sum (no hierarchy) matches.
+TEST(DipoleRenderer, AmbientOcclusionDarkensAConcaveObject) {
+    Scene s = load_scene(std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json");
+    const RayScene rays(s);
+    const IrradiancePoints pts = sample_irradiance_points(s, rays, 2.0 / s.unit_mm, 1'000'000, 32);
+    ASSERT_EQ(pts.ambient.size(), pts.size());
+    std::size_t occluded = 0;
+    for (const auto& bins : pts.ambient) {
+        double total = 0;
+        for (int b = 0; b < kAmbientBins; ++b) {
+            EXPECT_GE(bins[b], -1e-6);
+            total += bins[b];
+        }
+        EXPECT_LE(total, kPi * (1 + 1e-6));
+        if (total < 0.9 * kPi) ++occluded;
+    }
+    EXPECT_GT(occluded, pts.size() / 50) << "the bunny's folds should hide some of the sky from some points";
+    EXPECT_LT(occluded, pts.size() / 2);
+    // point_irradiance: the lights' part plus La times the transmitted ambient integral.
+    const Rgb la(0.5, 0.5, 0.5);
+    const auto with = point_irradiance(pts, 1.4, false, la), without = point_irradiance(pts, 1.4, false);
+    const auto mean = ambient_bin_means([](double mu) { return fresnel_ft(1.4, mu); });
+    for (std::size_t i = 0; i < pts.size(); i += 97) {
+        double want = 0;
+        for (int b = 0; b < kAmbientBins; ++b) want += pts.ambient[i][b] * mean[b];
+        EXPECT_NEAR(with[i].g - without[i].g, 0.5 * want, 1e-12);
     }
 }
 

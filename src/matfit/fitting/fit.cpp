@@ -67,8 +67,9 @@ ParameterSpace space_for(const FitOptions& o, const Scene* scene = nullptr) {
     ParameterSpace space = ParameterSpace::for_material(o.model);
     if (o.fit_exposure) space.add_exposure();
     if (o.fit_ambient) {
-        if (std::holds_alternative<DipoleMaterial>(o.model))
-            throw InputError("--fit-ambient: the dipole model has no response to ambient light yet (phong and plastic do)");
+        if (const auto* d = std::get_if<DipoleMaterial>(&o.model); d && !d->multiple)
+            throw InputError("--fit-ambient: ambient light reaches the translucent model's multiple scattering only; "
+                             "add 'multiple' to --components");
         space.add_ambient(brightest_irradiance(scene));
     }
     for (const auto& f : o.fixes) space.fix(f);

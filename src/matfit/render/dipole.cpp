@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "matfit/render/ambient.h"
 #include "matfit/render/lighting.h"
 
 namespace matfit {
@@ -15,12 +16,15 @@ double dipole_spacing(const DipoleMaterial& m, double unit_mm, const DipoleOptio
     return mm / unit_mm;
 }
 
-DipoleRenderer::DipoleRenderer(const Scene& scene, const RayScene& rays, double spacing, const DipoleOptions& options)
+DipoleRenderer::DipoleRenderer(const Scene& scene, const RayScene& rays, double spacing, const DipoleOptions& options,
+                               int ambient_rays)
     : m_scene(&scene),
       m_rays(&rays),
       m_options(options),
-      m_points(sample_irradiance_points(scene, rays, spacing, options.max_points)),
-      m_tree(std::make_unique<IrradianceOctree>(m_points)) {}
+      m_points(sample_irradiance_points(scene, rays, spacing, options.max_points,
+                                        scene.ambient.is_black() ? 0 : ambient_rays)),
+      m_tree(std::make_unique<IrradianceOctree>(m_points)),
+      m_ambient_rays(scene.ambient.is_black() ? 0 : ambient_rays) {}
 
 void DipoleRenderer::set_material(const DipoleMaterial& m) {
     m_material = m;
@@ -28,7 +32,8 @@ void DipoleRenderer::set_material(const DipoleMaterial& m) {
     const double spacing_mm = m_points.spacing * m_scene->unit_mm;
     for (int c = 0; c < 3; ++c) m_rd_cap[c] = near_field_rd_cap(m_channel[c], spacing_mm);
     m_alpha = phong_exponent(m.highlight_angle_deg);
-    if (m.multiple) m_tree->set_irradiance(point_irradiance(m_points, m.eta, m.diffuse_entry));
+    if (m.multiple) m_tree->set_irradiance(point_irradiance(m_points, m.eta, m.diffuse_entry,
+                                                                m_ambient_rays > 0 ? m_scene->ambient : Rgb()));
 }
 
 Rgb DipoleRenderer::shade(const SurfaceHit& hit, const Vec3& to_eye) const {
@@ -44,6 +49,12 @@ Rgb DipoleRenderer::shade(const SurfaceHit& hit, const Vec3& to_eye) const {
             const double r_dot_v = dot(reflect(inc.to_light, hit.normal), to_eye);
             if (r_dot_v > 0) out += inc.intensity * (fresnel_fr(m.eta, n_dot_l) * std::pow(r_dot_v, m_alpha));
         }
+    }
+    if (m.multiple && m_ambient_rays > 0) {
+        const AmbientGeometry g = ambient_geometry(*m_scene, *m_rays, hit, to_eye, m_ambient_rays);
+        std::array<float, kAmbientBins> bins;
+        for (int b = 0; b < kAmbientBins; ++b) bins[b] = static_cast<float>(g.cosine[b]);
+        e_here += m_scene->ambient * ambient_transmitted(bins, m.eta, m.diffuse_entry);
     }
     if (m.multiple) {
         // Control variate: sum Rd E dA = E(x_o) int_plane Rd dA + sum Rd (E_i - E(x_o)) dA. The

@@ -3,6 +3,8 @@
 // Fresnel-weighted highlight.
 //   L_d = (1/pi) Ft(eta, cos theta_o) sum_i Rd(|x_o - x_i|) E_i dA_i
 //   L_s = sum_lights v Fr(eta, N.L) I_l max(0, R.V)^alpha
+// Ambient light La (the scene's) enters E_i and E(x_o) as La int V Ft cos dw (render/ambient.h);
+// the highlight and single scattering see the lights only.
 // The sum uses E(x_o) as a control variate: the constant part E(x_o) is integrated over the
 // tangent plane in closed form (Jensen 2001 eq. 15), the points carry only E_i - E(x_o), so the
 // sum stays accurate where Rd peaks within a spacing of x_o (1/sigma'_t far below the spacing).
@@ -38,7 +40,9 @@ inline double near_field_rd_cap(const RadialProfile& ch, double spacing_mm) {
 
 class DipoleRenderer {
 public:
-    DipoleRenderer(const Scene& scene, const RayScene& rays, double spacing, const DipoleOptions& options);
+    // ambient_rays: occlusion rays per point for the scene's ambient light (none: the scene has none).
+    DipoleRenderer(const Scene& scene, const RayScene& rays, double spacing, const DipoleOptions& options,
+                   int ambient_rays = 32);
 
     // Prepares the per-material state (point irradiance, node aggregates, channel constants).
     void set_material(const DipoleMaterial& m);
@@ -56,6 +60,7 @@ private:
     RadialProfile m_channel[3]{{1, 1, 0, 1.3}, {1, 1, 0, 1.3}, {1, 1, 0, 1.3}};
     Rgb m_rd_cap;  // per channel, per mm^2
     double m_alpha = 1;
+    int m_ambient_rays = 0;
 };
 
 }  // namespace matfit

@@ -92,22 +92,27 @@ std::uint64_t kept_single_nodes(const float* tab, std::size_t l, std::size_t J, 
 }
 
 // What a cut entry (a point or an octree node) contributes to the binned tables, one row of
-// `stride` floats each: dA I_l c V_m(c) (M values per colour), dA (mm^2), zeros (a cut reads one
-// row per entry: whole vectors). Points in leaf order; a node's row is the sum of its children's.
+// `stride` floats each: dA I_l c V_m(c) (M values per colour), dA (mm^2), with ambient light dA A_m
+// (M values), zeros (a cut reads one row per entry: whole vectors). Points in leaf order; a node's
+// row is the sum of its children's.
 struct CutRows {
     std::size_t stride = 8;
     std::vector<float> point, node;
 };
 
+// ambient_basis: empty, or [kAmbientBins][M] mean_b(V_m) (then the points carry their ambient bins).
 CutRows make_cut_rows(const IrradiancePoints& pts, const IrradianceOctree& tree, const FresnelBasis& fresnel,
-                      std::size_t colours, double mm2) {
+                      std::size_t colours, double mm2, const std::vector<double>& ambient_basis) {
     auto colour = [&](const Rgb& i, std::size_t ch) {
         return colours == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b;
     };
     const auto& order = tree.order();
+    const bool ambient = !ambient_basis.empty();
     const std::size_t np = order.size(), row_len = kFresnelTerms * colours;
+    const std::size_t used = row_len + 1 + (ambient ? kFresnelTerms : 0);
     CutRows rows;
-    const std::size_t S = rows.stride = row_len + 1 <= 8 ? 8 : 16;
+    const std::size_t S = rows.stride = used <= 8 ? 8 : used <= 16 ? 16 : 24;
+    MATFIT_CHECK_LE(used, S);
     std::vector<float>& point_q = rows.point;
     point_q.assign(np * S, 0.f);
     for (std::size_t k = 0; k < np; ++k) {
@@ -124,21 +129,27 @@ CutRows make_cut_rows(const IrradiancePoints& pts, const IrradianceOctree& tree,
         }
         for (std::size_t j = 0; j < row_len; ++j) point_q[k * S + j] = static_cast<float>(q[j]);
         point_q[k * S + row_len] = static_cast<float>(pts.area[i] * mm2);
+        if (ambient)
+            for (int m = 0; m < kFresnelTerms; ++m) {
+                double a = 0;
+                for (int b = 0; b < kAmbientBins; ++b) a += pts.ambient[i][b] * ambient_basis[b * kFresnelTerms + m];
+                point_q[k * S + row_len + 1 + m] = static_cast<float>(a * pts.area[i] * mm2);
+            }
     }
     const auto& tree_nodes = tree.nodes();
     std::vector<float>& node_q = rows.node;
     node_q.assign(tree_nodes.size() * S, 0.f);
     for (std::size_t n = tree_nodes.size(); n-- > 0;) {  // children come after their parent
         const auto& node = tree_nodes[n];
-        std::vector<double> sum(row_len, 0.0);
+        std::vector<double> sum(used, 0.0);
         if (node.child_count == 0) {
             for (std::uint32_t k = node.first_point; k < node.first_point + node.point_count; ++k)
-                for (std::size_t j = 0; j < row_len; ++j) sum[j] += point_q[k * S + j];
+                for (std::size_t j = 0; j < used; ++j) sum[j] += point_q[k * S + j];
         } else {
             for (std::uint32_t c = node.first_child; c < node.first_child + node.child_count; ++c)
-                for (std::size_t j = 0; j < row_len; ++j) sum[j] += node_q[c * S + j];
+                for (std::size_t j = 0; j < used; ++j) sum[j] += node_q[c * S + j];
         }
-        for (std::size_t j = 0; j < row_len; ++j) node_q[n * S + j] = static_cast<float>(sum[j]);
+        for (std::size_t j = 0; j < used; ++j) node_q[n * S + j] = static_cast<float>(sum[j]);
         node_q[n * S + row_len] = static_cast<float>(node.area * mm2);
     }
     return rows;
@@ -227,8 +238,10 @@ std::vector<CameraSample> camera_samples(const Scene& scene, const RayScene& ray
 
 // The tables' size before pruning (an upper bound), refused with the figure before allocating.
 void check_table_size(const Scene& scene, const DipoleCacheOptions& opt, std::size_t nr, std::size_t B,
-                      std::size_t row_len, std::size_t L, std::size_t J, std::size_t K) {
-    const std::size_t per_record = sizeof(float) * (1 + B + B * row_len + row_len + J) + sizeof(float) * 5 * L +
+                      std::size_t row_len, std::size_t L, std::size_t J, std::size_t K, bool ambient) {
+    const std::size_t ambient_len = ambient ? (B + 1) * kFresnelTerms : 0;
+    const std::size_t per_record = sizeof(float) * (1 + B + B * row_len + row_len + J + ambient_len) +
+                                   sizeof(float) * 5 * L +
                                    sizeof(std::uint16_t) + sizeof(std::uint32_t) * L +
                                    sizeof(float) * J * L * K * kSingleFields;
     if (const double mib = static_cast<double>(nr) * per_record / (1 << 20); mib > opt.max_mib) {
@@ -308,6 +321,19 @@ void DipoleCache::store_binned_cut(std::size_t r, const std::vector<double>& acc
             for (int m = 0; m < kFresnelTerms; ++m)
                 w_e[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = static_cast<float>(acc[b * S + m]);
     }
+    if (m_binned_ambient.empty()) return;
+    float* w_a = &m_binned_ambient[r * B * kFresnelTerms];
+    for (std::size_t b = 0; b < B; ++b)
+        for (int m = 0; m < kFresnelTerms; ++m)
+            w_a[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = static_cast<float>(acc[b * S + row_len + 1 + m]);
+}
+
+void DipoleCache::store_ambient(std::size_t r, const AmbientGeometry& g) {
+    for (int m = 0; m < kFresnelTerms; ++m) {
+        double a = 0;
+        for (int b = 0; b < kAmbientBins; ++b) a += g.cosine[b] * m_ambient_basis[b * kFresnelTerms + m];
+        m_ambient_here[r * kFresnelTerms + m] = static_cast<float>(a);
+    }
 }
 
 void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std::vector<float>& full,
@@ -347,7 +373,8 @@ void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std:
 }
 
 DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
-                         int samples_per_pixel, const DipoleOptions& options, const DipoleCacheOptions& opt)
+                         int samples_per_pixel, const DipoleOptions& options, const DipoleCacheOptions& opt,
+                         int ambient_rays)
     : m_opt(opt), m_fresnel(opt.eta_min, opt.eta_max) {
     MATFIT_CHECK(opt.eta_min >= 1.0 && opt.eta_max >= opt.eta_min);
     MATFIT_CHECK(opt.radius_bins >= 8 && opt.radius_bins % 8 == 0 && opt.distance_nodes >= 1 && opt.eta_nodes >= 1);
@@ -359,7 +386,20 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     // One point set for every candidate: the spacing cannot follow the material, so it is the
     // maximum; the near-field cap and the control variate keep opaque media accurate (docs/models.md).
     m_spacing_mm = options.spacing_mm > 0 ? options.spacing_mm : options.max_spacing_mm;
-    const IrradiancePoints pts = sample_irradiance_points(scene, rays, m_spacing_mm / mm, options.max_points);
+    const bool ambient = ambient_rays > 0;
+    const IrradiancePoints pts =
+        sample_irradiance_points(scene, rays, m_spacing_mm / mm, options.max_points, ambient ? ambient_rays : 0);
+    if (ambient) {  // mean_b(V_m): the basis functions' mean over each cosine bin, weighted by the cosine
+        m_ambient_basis.assign(kAmbientBins * kFresnelTerms, 0.0);
+        for (int m = 0; m < kFresnelTerms; ++m) {
+            const auto mean = ambient_bin_means([&](double mu) {
+                double h[kFresnelTerms] = {};
+                m_fresnel.add(mu, 1.0, h);
+                return h[m];
+            });
+            for (int b = 0; b < kAmbientBins; ++b) m_ambient_basis[b * kFresnelTerms + m] = mean[b];
+        }
+    }
     const IrradianceOctree tree(pts);
     const double diag_mm = std::max(scene_bounds(scene).diagonal() * mm, 1e-6);
     m_r0_mm = kInnerRadius * m_spacing_mm;
@@ -372,7 +412,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_colours = chroma ? 1 : 3;
     m_chroma = chroma ? *chroma : Rgb(1.0 / 3, 1.0 / 3, 1.0 / 3);
     const std::size_t colours = static_cast<std::size_t>(m_colours), row_len = kFresnelTerms * colours;
-    const CutRows rows = make_cut_rows(pts, tree, m_fresnel, colours, mm2);
+    const CutRows rows = make_cut_rows(pts, tree, m_fresnel, colours, mm2, m_ambient_basis);
     const std::size_t S = rows.stride;
     const std::vector<float>& point_q = rows.point;
     const std::vector<float>& node_q = rows.node;
@@ -395,12 +435,16 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     }
     const std::size_t nr = records.size(), B = m_bins, L = m_lights;
     const std::size_t J = m_eta_nodes, K = m_dist_nodes;
-    check_table_size(scene, opt, nr, B, row_len, L, J, K);
+    check_table_size(scene, opt, nr, B, row_len, L, J, K, ambient);
     m_cos_o.assign(nr, 0.f);
     m_binned_area.assign(nr * B, 0.f);
     m_first_bin.assign(nr, 0);
     m_binned_irradiance.assign(nr * B * row_len, 0.f);
     m_irradiance_here.assign(nr * row_len, 0.f);
+    if (ambient) {
+        m_binned_ambient.assign(nr * B * kFresnelTerms, 0.f);
+        m_ambient_here.assign(nr * kFresnelTerms, 0.f);
+    }
     m_light.assign(nr * L, LightRecord{});
     m_single_exit.assign(nr * J, 0.f);
     m_single_begin.assign(nr * L + 1, 0);
@@ -435,9 +479,11 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 std::vector<double> acc(B * S, 0.0);  // per bin: W_bm (row_len values), then the binned dA
                 std::vector<float> cut_t;
                 std::vector<const float*> cut_rows;
-                (S == 8 ? bin_cut<8> : bin_cut<16>)(tree, hit.position, options.max_solid_angle, point_q.data(),
-                                                    node_q.data(), binning, cut_t, cut_rows, acc.data());
+                (S == 8 ? bin_cut<8> : S == 16 ? bin_cut<16> : bin_cut<24>)(
+                    tree, hit.position, options.max_solid_angle, point_q.data(), node_q.data(), binning, cut_t,
+                    cut_rows, acc.data());
                 store_binned_cut(r, acc, S);
+                if (ambient) store_ambient(r, ambient_geometry(scene, rays, hit, to_eye, ambient_rays));
 
                 // Single scattering: the refracted view ray and the light paths, per eta node.
                 if (cos_o <= 0) return;
@@ -457,7 +503,9 @@ std::size_t DipoleCache::bytes() const {
     std::size_t single = 0;
     for (const auto& t : m_single) single += t.size();
     return sizeof(float) * (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() +
-                            m_irradiance_here.size() + single + m_single_exit.size()) +
+                            m_irradiance_here.size() + single + m_single_exit.size() + m_binned_ambient.size() +
+                            m_ambient_here.size()) +
+           sizeof(double) * m_ambient_basis.size() +
            sizeof(LightRecord) * m_light.size() +
            sizeof(std::uint32_t) * (m_single_begin.size() + m_pixel_begin.size()) +
            sizeof(std::uint16_t) * m_first_bin.size();
@@ -465,7 +513,8 @@ std::size_t DipoleCache::bytes() const {
 
 // The vectorised, runtime-dispatched kernels it calls are above (single_nodes, single_integrals,
 // multiple_mono).
-inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const {
+inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc,
+                                      const Rgb& ambient, Rgb& out) const {
     const std::size_t B = m_bins, L = m_lights, J = m_eta_nodes, row_len = kFresnelTerms * m_colours;
     const double cos_o = m_cos_o[r];
     if (m.multiple) {
@@ -496,6 +545,19 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
             for (int c = 0; c < 3; ++c) {
                 s_e[c] *= m_chroma[c];
                 e_here[c] = m_chroma[c] * e;
+            }
+        }
+        if (!ambient.is_black()) {
+            // The ambient table is scalar (the radiance is the candidate's): E and the binned sum
+            // per channel times La, in the same kernel as one chromaticity.
+            const float* q = &m_ambient_here[r * kFresnelTerms];
+            double e = 0, s_amb[3], unused[3];
+            for (int mi = 0; mi < kFresnelTerms; ++mi) e += pc.fresnel[mi] * q[mi];
+            multiple_mono(&m_binned_ambient[r * B * kFresnelTerms], wa, pc.fresnel_f32.data(), pc.rd_bins.data(), first,
+                          B, s_amb, unused);
+            for (int c = 0; c < 3; ++c) {
+                e_here[c] += ambient[c] * e;
+                s_e[c] += ambient[c] * s_amb[c];
             }
         }
         const double scale = fresnel_ft(m.eta, cos_o) * pc.exit_scale;
@@ -602,24 +664,31 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
     return pc_ptr;
 }
 
-void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const {
+void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out,
+                        const Rgb& ambient) const {
     const DipoleMaterial* ms[1] = {&m};
     const PerCandidate* pcs[1] = {&pc};
-    shade_many(ms, pcs, begin, out.size(), out);
+    const Rgb as[1] = {ambient};
+    shade_many(ms, pcs, begin, out.size(), out, as);
 }
 
 void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
-                             std::size_t begin, std::size_t count, std::span<Rgb> out) const {
+                             std::size_t begin, std::size_t count, std::span<Rgb> out,
+                             std::span<const Rgb> ambient) const {
     MATFIT_CHECK_EQ(ms.size(), pcs.size());
     MATFIT_CHECK_EQ(out.size(), ms.size() * count);
     MATFIT_CHECK_LE(begin + count, pixel_count());
+    MATFIT_CHECK(ambient.empty() || ambient.size() == ms.size());
+    for (std::size_t c = 0; c < ambient.size(); ++c)
+        if (!ambient[c].is_black() && !has_ambient_terms())
+            throw InternalError("DipoleCache: ambient light, but the tables were built without it");
     for (std::size_t k = 0; k < count; ++k) {
         const std::size_t p = begin + k;
         for (std::size_t c = 0; c < ms.size(); ++c) {  // the same sums as shade(), candidate by candidate
             Rgb sum;
             for (std::uint32_t r = m_pixel_begin[p]; r < m_pixel_begin[p + 1]; ++r) {
                 Rgb v;
-                shade_record(r, *ms[c], *pcs[c], v);
+                shade_record(r, *ms[c], *pcs[c], ambient.empty() ? Rgb() : ambient[c], v);
                 sum += v;
             }
             out[c * count + k] = sum * m_sample_weight;

@@ -17,6 +17,12 @@
 // on a flat slab), and the result is interpolated linearly in eta between the two nearest nodes.
 //
 // Highlight: per light, v I_l, N.L and R.V.
+//
+// Ambient light (when asked for): each point's ambient irradiance La int V Ft(eta, cos) cos dw is
+// linear in the same Fresnel basis, La sum_m a_m(eta) A_m with A_m = sum_b g_b mean_b(V_m) (g_b the
+// binned cosine integral of render/ambient.h), so it is binned alongside the lights' as one more
+// scalar table (the radiance La is the candidate's); the highlight and single scattering see the
+// lights only, as in the reference renderer.
 #pragma once
 
 #include <array>
@@ -25,6 +31,7 @@
 #include <span>
 #include <vector>
 
+#include "matfit/render/ambient.h"
 #include "matfit/render/dipole.h"
 #include "matfit/render/fresnel_basis.h"
 #include "matfit/render/ray_scene.h"
@@ -46,19 +53,25 @@ struct DipoleCacheOptions {
 class DipoleCache {
 public:
     // `pixels`: image indices (centre ray hits the object); samples_per_pixel as in RenderOptions.
+    // ambient_rays > 0: the tables for ambient light too, from that many occlusion rays per point.
     DipoleCache(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels, int samples_per_pixel,
-                const DipoleOptions& options, const DipoleCacheOptions& cache_options);
+                const DipoleOptions& options, const DipoleCacheOptions& cache_options, int ambient_rays = 0);
 
     // Per-candidate constants (Rd at the bin radii, Fresnel at the interpolation nodes, ...).
     using PerCandidate = DipoleCandidate;
     std::shared_ptr<const PerCandidate> prepare(const DipoleMaterial& m) const;
-    // Radiance (before exposure) of pixels [begin, begin + out.size()), in the constructor's order.
-    void shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out) const;
+    // Radiance (before exposure) of pixels [begin, begin + out.size()), in the constructor's order,
+    // under ambient radiance `ambient` (non-zero needs the ambient tables).
+    void shade(const DipoleMaterial& m, const PerCandidate& pc, std::size_t begin, std::span<Rgb> out,
+               const Rgb& ambient = {}) const;
     // The same for several candidates at once, out[c * count + k] for candidate c and pixel
     // begin + k (values bit for bit those of shade()): each record's tables are read once for all
-    // of them, which is what bounds a generation's evaluation (memory traffic).
+    // of them, which is what bounds a generation's evaluation (memory traffic). `ambient`: one
+    // radiance per candidate, or empty (none).
     void shade_many(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
-                    std::size_t begin, std::size_t count, std::span<Rgb> out) const;
+                    std::size_t begin, std::size_t count, std::span<Rgb> out,
+                    std::span<const Rgb> ambient = {}) const;
+    bool has_ambient_terms() const { return !m_ambient_here.empty(); }
 
     std::size_t pixel_count() const { return m_pixel_begin.size() - 1; }
     std::size_t bytes() const;  // memory held by the tables
@@ -67,9 +80,11 @@ private:
     void store_lights(const Scene& scene, const RayScene& rays, std::size_t r, const SurfaceHit& hit,
                       const Vec3& to_eye, std::vector<bool>& lit, std::vector<Rgb>& i_here, float* scale);
     void store_binned_cut(std::size_t r, const std::vector<double>& acc, std::size_t stride);
+    void store_ambient(std::size_t r, const AmbientGeometry& g);
     void append_single_nodes(std::size_t r0, std::size_t r1, const std::vector<float>& full,
                              const std::vector<std::uint64_t>& chunk_keep, const std::vector<float>& chunk_scale);
-    void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, Rgb& out) const;
+    void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, const Rgb& ambient,
+                      Rgb& out) const;
 
     DipoleCacheOptions m_opt;
     double m_spacing_mm = 0;
@@ -92,6 +107,12 @@ private:
     // [B][M][3].
     std::vector<float> m_binned_irradiance;
     std::vector<float> m_irradiance_here;  // per record, M x colours: the shading point's own I_l c V_m(c)
+    // Ambient light (empty without it): per bin and basis function, mean_b(V_m) (row b: M values);
+    // per record the binned dA A_m, laid out [B / 8][M][8] like the one-chromaticity table, and
+    // the shading point's own A_m (M values).
+    std::vector<double> m_ambient_basis;
+    std::vector<float> m_binned_ambient;
+    std::vector<float> m_ambient_here;
     // What the highlight and single scattering need of a light at a shading point.
     struct LightRecord {
         float intensity[3];  // I_l(x_o), RGB

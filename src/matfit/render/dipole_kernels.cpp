@@ -135,6 +135,10 @@ MATFIT_TARGET_CLONES
 void add_cut_rows_16(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
     add_cut_rows<16>(t, rows, n, bins, acc);
 }
+MATFIT_TARGET_CLONES
+void add_cut_rows_24(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+    add_cut_rows<24>(t, rows, n, bins, acc);
+}
 
 // One shading point's fixed cut binned onto the radii: each entry's row (S floats: dA I_l c V_m(c),
 // then dA, then zeros) is added to bins i - 1, i, i + 1 (i the nearest bin, kept inside [1, B - 2])
@@ -163,13 +167,17 @@ void bin_cut(const IrradianceOctree& tree, const Vec3& x, double max_solid_angle
     cut_bin_positions(t.data(), t.size(), bin);
     if constexpr (S == 8)
         add_cut_rows_8(t.data(), rows.data(), t.size(), bin.bins, acc);
-    else
+    else if constexpr (S == 16)
         add_cut_rows_16(t.data(), rows.data(), t.size(), bin.bins, acc);
+    else
+        add_cut_rows_24(t.data(), rows.data(), t.size(), bin.bins, acc);
 }
 
 template void bin_cut<8>(const IrradianceOctree&, const Vec3&, double, const float*, const float*, const CutBinning&,
                          std::vector<float>&, std::vector<const float*>&, double*);
 template void bin_cut<16>(const IrradianceOctree&, const Vec3&, double, const float*, const float*, const CutBinning&,
+                          std::vector<float>&, std::vector<const float*>&, double*);
+template void bin_cut<24>(const IrradianceOctree&, const Vec3&, double, const float*, const float*, const CutBinning&,
                           std::vector<float>&, std::vector<const float*>&, double*);
 
 }  // namespace matfit::dipole_kernels

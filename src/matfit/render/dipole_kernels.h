@@ -64,8 +64,8 @@ struct CutBinning {
 // vectorised and cloned like the other kernels.
 void cut_bin_positions(float* d2, std::size_t n, const CutBinning& bin);
 
-// One shading point's fixed cut binned onto the radii: each entry's row (S floats: dA I_l c V_m(c),
-// then dA, then zeros) is added to bins i - 1, i, i + 1 (i the nearest bin, kept inside [1, B - 2])
+// One shading point's fixed cut binned onto the radii: each entry's row (S = 8, 16 or 24 floats:
+// dA I_l c V_m(c), then dA, then with ambient light dA A_m, then zeros) is added to bins i - 1, i, i + 1 (i the nearest bin, kept inside [1, B - 2])
 // with quadratic Lagrange weights in t, so sum_k w_k f(r_k) ~ sum_b W_b f(r_b) to third order in the
 // bin width. acc: B x S, zeroed by the caller. In three passes: the descent collects the entries,
 // then their bin positions are computed together, then added (the descent's branches would

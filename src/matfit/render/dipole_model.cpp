@@ -25,8 +25,9 @@ constexpr double kRefineBelow = 0.67;
 
 class DipoleShader final : public ReferenceShader {
 public:
-    DipoleShader(const Scene& scene, const RayScene& rays, const DipoleMaterial& m, const DipoleOptions& o)
-        : m_renderer(scene, rays, dipole_spacing(m, scene.unit_mm, o), o) {
+    DipoleShader(const Scene& scene, const RayScene& rays, const DipoleMaterial& m, const DipoleOptions& o,
+                 int ambient_rays)
+        : m_renderer(scene, rays, dipole_spacing(m, scene.unit_mm, o), o, ambient_rays) {
         m_renderer.set_material(m);
     }
     Rgb shade(const SurfaceHit& hit, const Vec3& to_eye) const override { return m_renderer.shade(hit, to_eye); }
@@ -161,14 +162,15 @@ std::string Traits::unused_reason(const DipoleMaterial&, const std::string& para
 
 std::unique_ptr<const ReferenceShader> Traits::reference(const Scene& scene, const RayScene& rays,
                                                          const DipoleMaterial& m, const RenderOptions& options) {
-    return std::make_unique<DipoleShader>(scene, rays, m, options.dipole);
+    return std::make_unique<DipoleShader>(scene, rays, m, options.dipole, options.ambient_rays);
 }
 
 std::shared_ptr<const DipoleCache> Traits::build_cache(const Scene& scene, const RayScene& rays,
                                                        std::span<const std::uint32_t> pixels,
                                                        const RenderOptions& options) {
+    const bool ambient = options.ambient_terms || !scene.ambient.is_black();
     return std::make_shared<const DipoleCache>(scene, rays, pixels, options.samples_per_pixel, options.dipole,
-                                               options.dipole_cache);
+                                               options.dipole_cache, ambient ? options.ambient_rays : 0);
 }
 
 std::size_t Traits::cache_bytes(const DipoleCache& c) { return c.bytes(); }
@@ -176,14 +178,14 @@ std::size_t Traits::cache_bytes(const DipoleCache& c) { return c.bytes(); }
 Traits::Prepared Traits::prepare(const DipoleCache& c, const DipoleMaterial& m) { return c.prepare(m); }
 
 void Traits::shade_block(const DipoleCache& c, const Scene&, std::span<const DipoleMaterial* const> ms,
-                         std::span<const Prepared> prepared, std::span<const Rgb>, std::size_t begin,
+                         std::span<const Prepared> prepared, std::span<const Rgb> ambient, std::size_t begin,
                          std::size_t count, std::span<Rgb> out) {
     constexpr std::size_t kOnStack = 64;
     const DipoleCandidate* on_stack[kOnStack];
     std::vector<const DipoleCandidate*> on_heap(ms.size() > kOnStack ? ms.size() : 0);
     const DipoleCandidate** pcs = ms.size() > kOnStack ? on_heap.data() : on_stack;
     for (std::size_t i = 0; i < ms.size(); ++i) pcs[i] = prepared[i].get();
-    c.shade_many(ms, std::span<const DipoleCandidate* const>(pcs, ms.size()), begin, count, out);
+    c.shade_many(ms, std::span<const DipoleCandidate* const>(pcs, ms.size()), begin, count, out, ambient);
 }
 
 void Traits::fit_cache_options(RenderOptions& options, const ParameterRanges& range) {
@@ -200,9 +202,6 @@ std::optional<double> Traits::refined_spacing_mm(const DipoleMaterial& found, co
 }
 
 void Traits::warn_about(const Scene& scene) {
-    if (!scene.ambient.is_black())
-        std::fprintf(stderr, "matfit: warning: the dipole model has no response to ambient light: the scene's "
-                             "\"ambient\" is ignored\n");
     for (const auto& shape : scene.shapes)
         if (const auto* m = std::get_if<TriangleMesh>(&shape); m && m->boundary_edges > 0)
             std::fprintf(stderr,

@@ -79,7 +79,7 @@ std::size_t estimate_points(const Scene& scene, double spacing) {
 }  // namespace
 
 IrradiancePoints sample_irradiance_points(const Scene& scene, const RayScene& rays, double spacing,
-                                          std::size_t max_points) {
+                                          std::size_t max_points, int ambient_rays) {
     MATFIT_CHECK(spacing > 0);
     if (const std::size_t n = estimate_points(scene, spacing); n > max_points) {
         std::ostringstream os;
@@ -99,6 +99,7 @@ IrradiancePoints sample_irradiance_points(const Scene& scene, const RayScene& ra
     pts.lights = scene.lights.size();
     pts.cos_light.assign(pts.size() * pts.lights, 0.0);
     pts.incident.assign(pts.size() * pts.lights, Rgb());
+    if (ambient_rays > 0) pts.ambient.assign(pts.size(), {});
     parallel_for(
         pts.size(),
         [&](std::size_t i) {
@@ -111,13 +112,33 @@ IrradiancePoints sample_irradiance_points(const Scene& scene, const RayScene& ra
                 pts.incident[i * pts.lights + l] = inc.intensity;
                 if (c > 0 && visible(rays, h, inc)) pts.cos_light[i * pts.lights + l] = c;
             }
+            if (ambient_rays > 0) {
+                const AmbientGeometry g = ambient_geometry(scene, rays, h, h.normal, ambient_rays);
+                for (int b = 0; b < kAmbientBins; ++b) pts.ambient[i][b] = static_cast<float>(g.cosine[b]);
+            }
         },
         256);
     return pts;
 }
 
-std::vector<Rgb> point_irradiance(const IrradiancePoints& pts, double eta, bool diffuse_entry) {
+double ambient_transmitted(const std::array<float, kAmbientBins>& bins, double eta, bool diffuse_entry) {
+    // Cached for the last eta (the reference renderer asks for one eta per material, point after point).
+    thread_local double last_eta = -1;
+    thread_local std::array<double, kAmbientBins> mean{};
+    if (eta != last_eta) {
+        mean = ambient_bin_means([eta](double mu) { return fresnel_ft(eta, mu); });
+        last_eta = eta;
+    }
+    double sum = 0;
+    for (int b = 0; b < kAmbientBins; ++b) sum += bins[b] * (diffuse_entry ? 1.0 : mean[b]);
+    return sum;
+}
+
+std::vector<Rgb> point_irradiance(const IrradiancePoints& pts, double eta, bool diffuse_entry, const Rgb& ambient) {
+    MATFIT_CHECK(ambient.is_black() || pts.ambient.size() == pts.size());
     std::vector<Rgb> e(pts.size());
+    if (!ambient.is_black())
+        for (std::size_t i = 0; i < pts.size(); ++i) e[i] = ambient * ambient_transmitted(pts.ambient[i], eta, diffuse_entry);
     for (std::size_t i = 0; i < pts.size(); ++i)
         for (std::size_t l = 0; l < pts.lights; ++l) {
             const double c = pts.cos_light[i * pts.lights + l];

@@ -6,10 +6,12 @@
 // millimetres enter through `unit_mm` in the evaluation.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include "matfit/core/error.h"
+#include "matfit/render/ambient.h"
 #include "matfit/render/bssrdf.h"
 #include "matfit/render/profile.h"
 #include "matfit/render/ray_scene.h"
@@ -25,19 +27,27 @@ struct IrradiancePoints {
     std::vector<double> cos_light;  // max(0, n_i . w_l), 0 where the shadow ray is blocked
     std::vector<Rgb> incident;      // I_l at the point
     std::size_t lights = 0;
+    // Per point, the ambient light's cosine integral in bins (render/ambient.h); empty unless asked for.
+    std::vector<std::array<float, kAmbientBins>> ambient;
 
     std::size_t size() const { return position.size(); }
 };
 
 // About one point per spacing^2 of surface: area-stratified over triangles (systematic sampling of
 // the cumulative area, R2 sequence inside each triangle) and a Fibonacci lattice on spheres.
-// Throws InputError if more than `max_points` would be needed.
+// Throws InputError if more than `max_points` would be needed. ambient_rays > 0: also the ambient
+// light's binned cosine integral per point, from that many occlusion rays.
 IrradiancePoints sample_irradiance_points(const Scene& scene, const RayScene& rays, double spacing,
-                                          std::size_t max_points);
+                                          std::size_t max_points, int ambient_rays = 0);
 
 // E_i per point (paper eq. 4's E): sum over lights of v Ft(eta, cos theta_i) cos theta_i I_l, or
-// without the angular Fresnel factor for the "diffuse" entry convention.
-std::vector<Rgb> point_irradiance(const IrradiancePoints& pts, double eta, bool diffuse_entry);
+// without the angular Fresnel factor for the "diffuse" entry convention; plus, for an ambient
+// radiance La (the points need their ambient bins), La int V Ft(eta, cos) cos dw.
+std::vector<Rgb> point_irradiance(const IrradiancePoints& pts, double eta, bool diffuse_entry, const Rgb& ambient = {});
+
+// The binned ambient cosine integral with the entry transmittance: sum_b bins[b] mean_b(Ft(eta, mu)),
+// the mean over each bin weighted by mu (render/ambient.h); Ft = 1 with diffuse entry.
+double ambient_transmitted(const std::array<float, kAmbientBins>& bins, double eta, bool diffuse_entry);
 
 class IrradianceOctree {
 public:

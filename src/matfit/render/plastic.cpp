@@ -9,6 +9,7 @@
 #include "matfit/core/error.h"
 #include "matfit/core/fast_math.h"
 #include "matfit/core/parallel.h"
+#include "matfit/core/quadrature.h"
 #include "matfit/core/rng.h"
 #include "matfit/render/lighting.h"
 #include "matfit/render/microfacet.h"
@@ -24,31 +25,6 @@ namespace {
 constexpr int kRadiusNodes = 24;
 constexpr int kAngleNodes = 24;
 
-// Gauss-Legendre nodes and weights on [0, 1] (Newton on the Legendre recurrence).
-struct GaussLegendre {
-    std::array<double, kRadiusNodes> x{}, w{};
-    GaussLegendre() {
-        const int n = kRadiusNodes;
-        for (int i = 0; i < n; ++i) {
-            double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 1;
-            for (int it = 0; it < 100; ++it) {
-                double p0 = 1, p1 = z;
-                for (int k = 2; k <= n; ++k) {
-                    const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                dp = n * (z * p1 - p0) / (z * z - 1);
-                const double dz = p1 / dp;
-                z -= dz;
-                if (std::fabs(dz) < 1e-15) break;
-            }
-            x[i] = 0.5 * (1 - z);
-            w[i] = 1 / ((1 - z * z) * dp * dp);  // 2 / ((1 - z^2) P'^2), halved for [0, 1]
-        }
-    }
-};
-
 // Integral of the piecewise-linear table times mu over [a, b] (Simpson per table interval: exact
 // for the quadratic integrand).
 double integrate_t_mu(const std::array<double, PlasticCoating::kTable>& table, double a, double b) {
@@ -62,7 +38,6 @@ double integrate_t_mu(const std::array<double, PlasticCoating::kTable>& table, d
     }
     return sum;
 }
-
 
 }  // namespace
 
@@ -141,7 +116,7 @@ void integrate_ring(const DiskFrame& f, double mu, double alpha, double eta, dou
 }  // namespace
 
 PlasticCoating compute_plastic_coating(double alpha, double eta) {
-    static const GaussLegendre gl;
+    static const GaussLegendre<kRadiusNodes> gl;
     static const struct Angles {
         std::array<float, kAngleNodes> cos{}, sin{};
         Angles() {
@@ -199,42 +174,6 @@ std::shared_ptr<const PlasticCoating> plastic_coating(double alpha, double eta) 
     recent.push_front(c);
     if (recent.size() > kRemembered) recent.pop_back();
     return c;
-}
-
-AmbientGeometry ambient_geometry(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& to_eye,
-                                 int ray_count) {
-    constexpr int kBins = PlasticCoating::kAmbientBins;
-    AmbientGeometry g;
-    for (int b = 0; b < kBins; ++b) g.cosine[b] = kPi * double((b + 1) * (b + 1) - b * b) / (kBins * kBins);
-    if (hit.shape >= 0 && std::holds_alternative<NormalMap>(scene.shapes[static_cast<std::size_t>(hit.shape)]))
-        return g;  // a normal map has no geometry to occlude with
-    const Vec3& n = hit.normal;
-    const Vec3 mirror = reflect(to_eye, n);
-    g.mirror_visible = dot(mirror, hit.geometric_normal) > 0 &&
-                       !rays.occluded(rays.offset_origin(hit, mirror), mirror, std::numeric_limits<double>::infinity());
-    // A frame about the shading normal (Duff et al. 2017's branchless basis).
-    const double sign = std::copysign(1.0, n.z), a = -1 / (sign + n.z), bxy = n.x * n.y * a;
-    const Vec3 t1{1 + sign * n.x * n.x * a, sign * bxy, -sign * n.x}, t2{bxy, sign + n.y * n.y * a, -n.y};
-    // The R2 pattern (lighting.h's pixel_sample) turned by a hash of the point.
-    Rng rng(std::bit_cast<std::uint64_t>(hit.position.x), std::bit_cast<std::uint64_t>(hit.position.y),
-            std::bit_cast<std::uint64_t>(hit.position.z), 0xa3b1);
-    const double u0 = rng.uniform(0, 1), v0 = rng.uniform(0, 1);
-    const double share = kPi / ray_count;
-    for (int k = 0; k < ray_count; ++k) {
-        double u, v;
-        pixel_sample(k, std::max(2, ray_count), u, v);
-        u = std::fmod(u + u0, 1.0);
-        v = std::fmod(v + v0, 1.0);
-        // Cosine-distributed (Malley): cos = sqrt(1 - u); each ray stands for pi / N of int cos dw.
-        const double cos_t = std::sqrt(1 - u), sin_t = std::sqrt(u), phi = 2 * kPi * v;
-        const Vec3 dir = normalize(sin_t * std::cos(phi) * t1 + sin_t * std::sin(phi) * t2 + cos_t * n);
-        if (dot(dir, hit.geometric_normal) > 0 &&
-            !rays.occluded(rays.offset_origin(hit, dir), dir, std::numeric_limits<double>::infinity()))
-            continue;
-        // Occluded: remove its share from its bin (the exact unoccluded value stays where nothing is blocked).
-        g.cosine[std::min(kBins - 1, static_cast<int>(cos_t * kBins))] -= share;
-    }
-    return g;
 }
 
 Rgb plastic_eval(const Vec3& wi, const Vec3& wo, const Vec3& n, const PlasticMaterial& m, const PlasticCoating& c) {

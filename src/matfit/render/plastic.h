@@ -19,6 +19,7 @@
 #include <span>
 #include <vector>
 
+#include "matfit/render/ambient.h"
 #include "matfit/render/plastic_material.h"
 #include "matfit/render/ray_scene.h"
 #include "matfit/scene/scene.h"
@@ -28,7 +29,7 @@ namespace matfit {
 // The coating's tables for one (alpha, eta), shared by the reference renderer and the fit path.
 struct PlasticCoating {
     static constexpr int kTable = 64;       // cosines 0, 1/63, ..., 1 (Mitsuba: max(1e-6, mu))
-    static constexpr int kAmbientBins = 8;  // cosine bins [b/8, (b+1)/8) of the ambient integral
+    static constexpr int kAmbientBins = matfit::kAmbientBins;  // render/ambient.h
     double alpha = 0, eta = 0;
     std::array<double, kTable> transmittance{};  // t(mu_j)
     std::array<double, kTable> reflectance{};    // E(mu_j): the coating's albedo from outside
@@ -51,17 +52,6 @@ PlasticCoating compute_plastic_coating(double alpha, double eta);
 // The same, remembered for the last few (alpha, eta) pairs (thread-safe): the GA's children often
 // inherit both from a parent.
 std::shared_ptr<const PlasticCoating> plastic_coating(double alpha, double eta);
-
-// The cosine integral of ambient light at a point, per bin: int over the bin of V(w) cos dw, and
-// the visibility of the mirror direction of the eye. Unoccluded: pi ((b+1)^2 - b^2) / 64 and 1.
-struct AmbientGeometry {
-    std::array<double, PlasticCoating::kAmbientBins> cosine{};
-    double mirror_visible = 1;
-};
-// Traces `rays` cosine-distributed occlusion rays (a fixed pattern turned by a hash of the point,
-// so the same point gives the same answer on every path); normal-map shapes cast no rays (unoccluded).
-AmbientGeometry ambient_geometry(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& to_eye,
-                                 int ray_count);
 
 // The BSDF times the cosine to the light, per unit irradiance (Mitsuba's BSDF::eval): wi towards the
 // eye, wo towards the light, n the shading normal; zero unless both are above the surface.
