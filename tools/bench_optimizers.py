@@ -9,8 +9,9 @@ WORK/results.json.
     tools/bench_optimizers.py [--seeds N] [--budgets 500,2000,8000] [--cases a,b] [--methods a,b]
                               [--work DIR]
 
-Cases: phong-bunny, phong-sphere, marble-bunny, skin1-buddha. Methods: ga, cmaes, de, bobyqa,
-nelder-mead, ga+bobyqa, cmaes+bobyqa, de+bobyqa, and for Phong varpro, varpro+bobyqa. The GA runs
+Cases: phong-bunny, phong-sphere, plastic-bunny, marble-bunny, skin1-buddha. Methods: ga, cmaes, de,
+bobyqa, nelder-mead, ga+bobyqa, cmaes+bobyqa, de+bobyqa, and for Phong and plastic varpro,
+varpro+bobyqa. The GA runs
 as many generations as the budget allows (--generations is raised); the local methods start from
 the paper's Table 2 point, so their result does not depend on the seed. Runs build/matfit (or
 $MATFIT)."""
@@ -23,6 +24,9 @@ CASES = {
     "phong-bunny": ("phong", "scenes/bunny/scene.json", {"model": "phong", "kd": [0.7, 0.4, 0.2], "ks": 0.3, "b_deg": 15}),
     "phong-sphere": ("phong", "scenes/sphere/three_lights.json",
                      {"model": "phong", "kd": [0.6, 0.3, 0.2], "ks": 0.4, "b_deg": 12}),
+    # A glossy red plastic (issue 16), ks searched.
+    "plastic-bunny": ("plastic", "scenes/bunny/scene.json",
+                      {"model": "plastic", "kd": [0.55, 0.3, 0.15], "alpha": 0.12, "eta": 1.6, "ks": 0.8}),
     # The paper's Table 3 marble.
     "marble-bunny": ("dipole", "scenes/bunny/translucent.json",
                      {"model": "dipole", "eta": 1.5, "g": 0.5, "sigma_s": [2.19, 2.62, 3.0],
@@ -32,7 +36,7 @@ CASES = {
                      {"model": "dipole", "preset": "skin1", "eta": 1.4, "g": 0.3, "b_deg": 15}),
 }
 GLOBAL = ["ga", "cmaes", "de", "bobyqa", "nelder-mead", "ga+bobyqa", "cmaes+bobyqa", "de+bobyqa"]
-PHONG_ONLY = ["varpro", "varpro+bobyqa"]
+VARPRO = ["varpro", "varpro+bobyqa"]
 
 
 def main():
@@ -40,7 +44,7 @@ def main():
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--budgets", default="500,2000,8000")
     ap.add_argument("--cases", default=",".join(CASES))
-    ap.add_argument("--methods", default=",".join(GLOBAL + PHONG_ONLY))
+    ap.add_argument("--methods", default=",".join(GLOBAL + VARPRO))
     ap.add_argument("--work", default="/tmp/matfit_bench_optimizers")
     a = ap.parse_args()
     budgets = [int(b) for b in a.budgets.split(",")]
@@ -57,7 +61,7 @@ def main():
         if not os.path.exists(target):
             subprocess.run([exe, "render", scene, "--material", truth_path, "-o", target], check=True, capture_output=True)
         for method in a.methods.split(","):
-            if method in PHONG_ONLY and model != "phong":
+            if method in VARPRO and model not in ("phong", "plastic"):
                 continue
             local_only = method in ("bobyqa", "nelder-mead")
             for budget in budgets:
