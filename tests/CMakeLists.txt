@@ -37,5 +37,5 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT MATFIT_SANITIZE)
   add_test(NAME GoldenFits.EveryFitWritesWhatItWroteBeforeTheRefactor
            COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/golden_fits.py $<TARGET_FILE:matfit>)
 endif()
-matfit_test(fitting_test SOURCES fitting/fitting_test.cpp DEPS matfit::study)
+matfit_test(fitting_test SOURCES fitting/fitting_test.cpp fitting/intervals_test.cpp DEPS matfit::study)
 matfit_test(study_test SOURCES study/study_test.cpp DEPS matfit::study)

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include "matfit/scene/scene.h"
+
 namespace matfit::testing {
 
 // A fresh folder under the system temp dir, named after the running test.
@@ -51,6 +53,21 @@ inline std::string case_name(std::size_t index, const std::string& text) {
         gap = !word;
     }
     return out;
+}
+
+// A sphere 20 mm across (unit_mm 10) under two point lights, seen from 4 units: small enough for
+// the translucent model's set-up; the fitting tests' scene.
+inline Scene two_light_sphere(int size = 40) {
+    Scene s;
+    s.camera.eye = {0, 0, 4};
+    s.camera.look_at = {0, 0, 0};
+    s.camera.fov_y_deg = 35;
+    s.camera.width = s.camera.height = size;
+    s.shapes.push_back(Sphere{{0, 0, 0}, 1});
+    s.lights.push_back(PointLight{{3, 3, 4}, Rgb(14, 14, 14)});
+    s.lights.push_back(PointLight{{-4, 1, 2}, Rgb(6, 6, 6)});
+    s.unit_mm = 10;
+    return s;
 }
 
 }  // namespace matfit::testing

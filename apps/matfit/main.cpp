@@ -82,6 +82,12 @@ int main(int argc, char** argv) {
     fc->add_option("--pixel-noise", fo.pixel_noise,
                    "uncertainty: smallest pixel noise to assume, per display channel in [0, 1] (default: 8-bit "
                    "quantisation, 1/(255 sqrt 12))");
+    fc->add_option("--model-error", fo.model_error,
+                   "intervals: the relative difference between the model and the data to allow for (renderer, "
+                   "calibration), in [0, 0.5]")
+        ->capture_default_str();
+    fc->add_flag("!--no-profile", fo.profile,
+                 "skip the profile-likelihood intervals (result.json then has the noise-only uncertainty alone)");
     fc->add_option("--max-cache-mib", fo.render.dipole_cache.max_mib,
                    "translucent: refuse a fit whose precomputed tables could exceed this, MiB")
         ->capture_default_str();

@@ -30,12 +30,12 @@ matfit_module(render
 target_compile_options(matfit_render PRIVATE -fno-math-errno -fno-trapping-math)
 
 matfit_module(optim
-  SOURCES optim/evolution.cpp optim/ga.cpp optim/local.cpp optim/objective.cpp optim/scalar.cpp optim/trace.cpp
+  SOURCES optim/evolution.cpp optim/ga.cpp optim/local.cpp optim/objective.cpp optim/profile.cpp optim/scalar.cpp optim/trace.cpp
   DEPS matfit::core
   PRIVATE_DEPS PkgConfig::NLOPT Pagmo::pagmo)
 
 matfit_module(fit
-  SOURCES fit/objective.cpp fit/parameter_space.cpp fit/phong_linear.cpp fit/plastic_linear.cpp fit/uncertainty.cpp
+  SOURCES fit/intervals.cpp fit/objective.cpp fit/parameter_space.cpp fit/phong_linear.cpp fit/plastic_linear.cpp fit/uncertainty.cpp
   DEPS matfit::render matfit::optim
   PRIVATE_DEPS Eigen3::Eigen)
 # The same for the objective's per-block comparison (objective.cpp, block_distances), and no FMA

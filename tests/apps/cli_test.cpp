@@ -340,6 +340,8 @@ INSTANTIATE_TEST_SUITE_P(
                "--fix: eta=3.5: expected a relative index of refraction in [1, 3]"},
         BadRun{"fit SCENE TARGET -o DIR/out --pixel-noise 2",
                "--pixel-noise: 2: expected a standard deviation in [0, 1]"},
+        BadRun{"fit SCENE TARGET -o DIR/out --model-error 0.7",
+               "--model-error: 0.7: expected a relative model-data difference in [0, 0.5]"},
         BadRun{"fit SCENE TARGET -o DIR/out --target-encoding gamma",
                "--target-encoding: 'gamma': expected 'srgb' or 'linear'"},
         BadRun{"fit SCENE TARGET -o DIR/out --target-encoding srgb",
@@ -461,6 +463,40 @@ static Json fit_shipped(const std::string& scene_file, const std::string& truth_
 
 constexpr const char* kBunnyPhong = R"({"model": "phong", "kd": [0.7, 0.4, 0.2], "ks": 0.3, "b_deg": 15})";
 
+// The profile intervals as a user sees them (issue 17): result.json's interval per parameter
+// around the fit, the parameters wider than 10% named in the table, the noise-only uncertainty
+// named so, and --no-profile leaving the intervals out.
+TEST(CliIntervals, ReportedPerParameterAndNamedWhenWide) {
+    const Json res = fit_shipped("bunny/scene.json", kBunnyPhong, "--model-error 0.02");
+    ASSERT_TRUE(res.contains("interval")) << res.dump(1);
+    const Json& iv = res["interval"];
+    EXPECT_EQ(iv["model_error"].get<double>(), 0.02);
+    EXPECT_GT(iv["evaluations"].get<int>(), 0);
+    for (const char* p : {"kd_r", "kd_g", "kd_b", "ks", "b_deg"}) {
+        const double v = res["parameters"][p].get<double>();
+        const Json& q = iv["parameters"][p];
+        ASSERT_TRUE(q["low"].is_number() && q["high"].is_number()) << p << q.dump();
+        EXPECT_LT(q["low"].get<double>(), v) << p;
+        EXPECT_GT(q["high"].get<double>(), v) << p;
+    }
+    // ks trades with kd along the highlight: at 2% model error its interval is far wider than 10%.
+    EXPECT_NE(std::find(iv["wide"].begin(), iv["wide"].end(), Json("ks")), iv["wide"].end()) << iv.dump(1);
+    EXPECT_EQ(res["uncertainty"]["noise_model"].get<std::string>().rfind("noise only", 0), 0u);
+
+    const auto dir = testing::temp_dir();
+    const std::string scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json";
+    const std::string truth = testing::write_file(dir / "truth.json", kBunnyPhong);
+    EXPECT_EQ(run("render " + scene + " --material " + truth + " -o " + (dir / "t.exr").string()).code, 0);
+    const CliRun r = run("fit " + scene + " " + (dir / "t.exr").string() + " -o " + (dir / "fit").string());
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("interval wider than 10% of the value: "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("low"), std::string::npos) << r.out;
+    const CliRun quick =
+        run("fit " + scene + " " + (dir / "t.exr").string() + " -o " + (dir / "quick").string() + " --no-profile");
+    EXPECT_EQ(quick.code, 0) << quick.out;
+    EXPECT_FALSE(Json::parse(read(dir / "quick" / "result.json")).contains("interval"));
+}
+
 // Issue 5's acceptance cases for the default optimiser (no --optimizer): on noise-free renders,
 // every Phong parameter within 0.5% and every dipole parameter within 5%, in at most 2,000
 // evaluations.
@@ -476,7 +512,7 @@ TEST(CliDefault, DipoleMarbleBunnyEveryParameterWithinFivePercent) {
     const Json res =
         fit_shipped("bunny/translucent.json", R"({"model": "dipole", "eta": 1.5, "g": 0.5, "sigma_s": [2.19, 2.62, 3.0],
                                                               "sigma_a": [0.0021, 0.0041, 0.0071], "b_deg": 20})",
-                    "--model dipole");
+                    "--model dipole --no-profile");  // the search is tested here, not the intervals
     EXPECT_EQ(res["optimizer"]["method"], "ga+bobyqa");
     EXPECT_LE(res["evaluations"].get<int>(), 2000);
     for (const auto& [name, pct] : res["percent_error"].items()) EXPECT_LT(pct.get<double>(), 5.0) << name;
@@ -502,7 +538,8 @@ TEST(CliExposure, PhongExposureIsFlaggedUntilKsIsKnown) {
 TEST(CliDefault, DipoleRefinesThePointSpacingForAShortDiffusionLength) {
     const Json res =
         fit_shipped("buddha/translucent.json",
-                    R"({"model": "dipole", "preset": "skin1", "eta": 1.4, "g": 0.3, "b_deg": 15})", "--model dipole");
+                    R"({"model": "dipole", "preset": "skin1", "eta": 1.4, "g": 0.3, "b_deg": 15})",
+                    "--model dipole --no-profile");
     ASSERT_TRUE(res["optimizer"].contains("refinement")) << res.dump(1);
     const Json& r = res["optimizer"]["refinement"];
     EXPECT_NEAR(r["spacing_mm"].get<double>(), 0.35, 0.03);
@@ -630,6 +667,7 @@ Json comparable(const std::filesystem::path& outdir) {
     Json r = Json::parse(read(outdir / "result.json"));
     for (const char* k : {"seconds", "setup_seconds", "peak_rss_mib"}) r.erase(k);
     r["optimizer"].erase("local");  // holds seconds; its other fields are checked below
+    if (r.contains("interval")) r["interval"].erase("seconds");
     return r;
 }
 

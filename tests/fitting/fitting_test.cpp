@@ -20,19 +20,7 @@ namespace {
 using fitting::FitOptions;
 using fitting::Global;
 
-// A sphere 20 mm across under two point lights, small enough for the translucent model's set-up.
-Scene small_sphere(int size = 40) {
-    Scene s;
-    s.camera.eye = {0, 0, 4};
-    s.camera.look_at = {0, 0, 0};
-    s.camera.fov_y_deg = 35;
-    s.camera.width = s.camera.height = size;
-    s.shapes.push_back(Sphere{{0, 0, 0}, 1});
-    s.lights.push_back(PointLight{{3, 3, 4}, Rgb(14, 14, 14)});
-    s.lights.push_back(PointLight{{-4, 1, 2}, Rgb(6, 6, 6)});
-    s.unit_mm = 10;
-    return s;
-}
+Scene small_sphere(int size = 40) { return testing::two_light_sphere(size); }
 
 const PhongMaterial kPhongTruth{.kd = {0.6, 0.3, 0.2}, .ks = 0.4, .highlight_angle_deg = 12};
 

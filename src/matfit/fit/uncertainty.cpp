@@ -71,6 +71,10 @@ UncertaintyReport estimate_uncertainty(const ImageObjective& objective, const Pa
         }
     }
     const Eigen::MatrixXd cov = sigma2 * a_inv * mm * a_inv;
+    report.pixels = pixels;
+    for (std::size_t j = 0; j < n; ++j)
+        report.inverse_curvature.push_back(degenerate[j] ? 0.0
+                                                         : a_inv(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j)));
 
     const auto free = space.free_indices();
     const std::vector<double> full = space.expand(best);

@@ -36,6 +36,11 @@ struct UncertaintyReport {
     double residual_sigma = 0;  // what the residuals alone give
     std::size_t evaluations = 0;
     std::vector<ParameterUncertainty> parameters;  // the free ones, in the space's order
+    // Per free parameter, (A^-1)_jj in search coordinates (0 where unconstrained), and the pixel
+    // count N: the objective's quadratic model rises by d^2 / (N (A^-1)_jj) along parameter j's
+    // profile at distance d (fit/intervals.h takes its first steps from it).
+    std::vector<double> inverse_curvature;
+    std::size_t pixels = 0;
 };
 
 // `best`: the optimum in search coordinates (free parameters). `sigma_floor`: the smallest noise

@@ -253,6 +253,8 @@ std::string FitOptions::validate() const {
     std::ostringstream os;
     if (!(pixel_noise < 0 || (pixel_noise <= 1 && std::isfinite(pixel_noise))))
         os << "pixel-noise: " << pixel_noise << ": expected a standard deviation in [0, 1] (display units)";
+    else if (!(model_error >= 0 && model_error <= 0.5))
+        os << "model-error: " << model_error << ": expected a relative model-data difference in [0, 0.5]";
     else if (progress_every < 0)
         os << "progress-every: " << progress_every << ": expected >= 0 (0 = never)";
     else if (threads < 0)
@@ -351,6 +353,22 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     // How sure: the linearised covariance at the optimum (fit/uncertainty.h).
     summary.uncertainty = estimate_uncertainty(final_objective, space, result.best,
                                                opt.pixel_noise < 0 ? kEightBitNoise : opt.pixel_noise);
+    // Intervals that hold under a stated model error: the profile likelihood (fit/intervals.h).
+    if (opt.profile && !summary.interrupted()) {
+        summary.intervals = estimate_intervals(final_objective, space, in.target, final_cache.pixels(), result.best,
+                                               result.best_error, summary.uncertainty, opt.model_error);
+        const IntervalReport& iv = *summary.intervals;
+        run.say(Progress::Event::note,
+                format("profile intervals (model error %.3g): %zu evaluations, %.2f s", iv.model_error, iv.evaluations,
+                       iv.seconds),
+                summary);
+        if (iv.lowest_error < result.best_error * (1 - 1e-3))
+            run.say(Progress::Event::warning,
+                    format("the profiles met an error of %.6e, below the fit's %.6e: the search stopped short of the "
+                           "minimum (raise --max-evaluations)",
+                           iv.lowest_error, result.best_error),
+                    summary);
+    }
 
     summary.space = space;
     summary.best = space.expand(result.best);

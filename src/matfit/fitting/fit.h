@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "matfit/fit/intervals.h"
 #include "matfit/fit/objective.h"
 #include "matfit/fit/parameter_space.h"
 #include "matfit/fit/uncertainty.h"
@@ -48,6 +49,8 @@ struct FitOptions {
     // The uncertainty.
     double pixel_noise =
         -1;  // the smallest pixel noise to assume, per display channel in [0, 1]; < 0: 8-bit quantisation
+    bool profile = true;        // profile-likelihood intervals (fit/intervals.h) after the search
+    double model_error = 0.02;  // the relative model-data difference the intervals assume, [0, 0.5]
 
     // The output folder (all optional).
     std::string output_dir;   // empty: nothing is written
@@ -98,7 +101,8 @@ struct FitSummary {
     int evolution_runs = 0;  // CMA-ES / DE runs (restarts + 1)
     std::optional<optim::LocalResult> polish;
     std::optional<Refinement> refinement;
-    UncertaintyReport uncertainty;
+    UncertaintyReport uncertainty;               // noise only (linearised)
+    std::optional<IntervalReport> intervals;     // profile likelihood (options.profile)
     std::vector<optim::GaGeneration> history;          // the GA's generations (best: free vector)
     std::vector<optim::TracedObjective::Entry> trace;  // every improvement (x: free vector)
     std::vector<double> truth;                         // with a truth: every parameter

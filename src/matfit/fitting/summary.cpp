@@ -69,7 +69,9 @@ Json FitSummary::to_json() const {
                                      {"seconds", polish->seconds}};
     {
         Json& u = res["uncertainty"];
-        u["noise_model"] = "independent Gaussian noise per display channel (R'G'B'), linearised least squares";
+        u["noise_model"] =
+            "noise only: independent Gaussian noise per display channel (R'G'B'), linearised least squares; it does "
+            "not see a model-data difference (see interval)";
         u["pixel_sigma"] = uncertainty.pixel_sigma;
         u["residual_sigma"] = uncertainty.residual_sigma;
         u["evaluations"] = uncertainty.evaluations;
@@ -84,6 +86,22 @@ Json FitSummary::to_json() const {
                 q["correlation"] = p.correlation;
             }
             if (!p.constrained) u["unconstrained"].push_back(p.name);
+        }
+    }
+    if (intervals) {
+        Json& iv = res["interval"];
+        iv["method"] = "profile likelihood (Raue et al. 2009): f_min + threshold";
+        iv["model_error"] = intervals->model_error;
+        iv["threshold"] = intervals->threshold;
+        iv["model_threshold"] = intervals->model_threshold;
+        iv["noise_threshold"] = intervals->noise_threshold;
+        iv["evaluations"] = intervals->evaluations;
+        iv["seconds"] = intervals->seconds;
+        iv["wide"] = Json::array();
+        for (const auto& p : intervals->parameters) {
+            iv["parameters"][p.name] = {{"low", p.low ? Json(*p.low) : Json("unbounded")},
+                                        {"high", p.high ? Json(*p.high) : Json("unbounded")}};
+            if (p.wide) iv["wide"].push_back(p.name);
         }
     }
     if (!truth.empty()) {
@@ -110,8 +128,17 @@ Json FitSummary::to_json() const {
 
 std::string FitSummary::brief_report() const {
     const auto& params = space.parameters();
+    // The profile interval of parameter i, if one was computed.
+    auto interval_of = [&](std::size_t i) -> const ParameterInterval* {
+        if (!intervals) return nullptr;
+        for (const auto& p : intervals->parameters)
+            if (p.name == params[i].name) return &p;
+        return nullptr;
+    };
+    auto side = [](const std::optional<double>& v) { return v ? format("%12.6g", *v) : format("%12s", "unbounded"); };
     std::string s;
     s += format("%-9s %12s", "param", "fit");
+    if (intervals) s += format(" %12s %12s", "low", "high");
     if (!truth.empty()) s += format(" %12s %10s", "truth", "error %");
     s += "\n";
     for (std::size_t i = 0; i < params.size(); ++i) {
@@ -120,6 +147,12 @@ std::string FitSummary::brief_report() const {
             continue;
         }
         s += format("%-9s %12.6g", params[i].name.c_str(), best[i]);
+        if (intervals) {
+            if (const ParameterInterval* iv = interval_of(i))
+                s += " " + side(iv->low) + " " + side(iv->high);
+            else
+                s += format(" %12s %12s", "", "");
+        }
         if (!truth.empty()) {
             s += format(" %12.6g", truth[i]);
             if (space.is_fixed(i))
@@ -133,10 +166,19 @@ std::string FitSummary::brief_report() const {
     }
     s += format("image error %.6e after %zu evaluations, %d generations (%s), %.2f s (+%.2f s set-up), %zu pixels\n",
                 final_error, evaluations, generations, termination_name(termination), seconds, setup_seconds, pixels);
+    if (intervals) {
+        std::string wide;
+        for (const auto& p : intervals->parameters)
+            if (p.wide) wide += (wide.empty() ? "" : ", ") + p.name;
+        s += format("intervals: profile likelihood at a model error of %.3g (%zu evaluations, %.2f s)\n",
+                    intervals->model_error, intervals->evaluations, intervals->seconds);
+        if (!wide.empty()) s += "interval wider than 10% of the value: " + wide + "\n";
+    }
     std::string loose;
     for (const auto& p : uncertainty.parameters)
         if (!p.constrained) loose += (loose.empty() ? "" : ", ") + p.name;
-    if (!loose.empty()) s += "barely constrained by this image (see uncertainty in result.json): " + loose + "\n";
+    if (!loose.empty())
+        s += "barely constrained even by the noise alone (see uncertainty in result.json): " + loose + "\n";
     return s;
 }
 

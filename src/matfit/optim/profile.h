@@ -1,0 +1,46 @@
+// Profile-likelihood intervals (Raue et al. 2009, "Structural and practical identifiability
+// analysis of partially observed dynamical models by exploiting the profile likelihood",
+// Bioinformatics 25(15)): for coordinate j the profile PL_j(c) = min over the other coordinates of
+// f(x) with x_j = c, and the interval {c : PL_j(c) <= f_min + threshold}. Unlike a linearised
+// covariance it follows the objective's real shape (valleys, bounds, non-identifiable directions).
+// The caller states the threshold; nothing here knows what the objective measures.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "matfit/optim/objective.h"
+
+namespace matfit::optim {
+
+struct ProfileOptions {
+    double threshold = 0;  // the rise of the objective above f_min that ends an interval (> 0)
+    std::vector<double> extra_thresholds;  // optional, per coordinate: added to `threshold` for that one
+    // Per coordinate, the first step away from the optimum (search coordinates): where the profile
+    // is expected to cross (the caller's quadratic model); <= 0 or missing: 5% of the box width.
+    std::vector<double> first_steps;
+    int max_expansions = 8;               // step doublings per side before the box bound is taken
+    int bisections = 3;                   // halvings of the bracket around the crossing
+    std::size_t refit_evaluations = 100;  // BOBYQA evaluations per profile point (the others refitted)
+};
+
+struct ProfileInterval {
+    // The crossings in search coordinates; none where the profile stays below the threshold up to
+    // the box's bound on that side (unbounded there).
+    std::optional<double> low, high;
+    std::size_t evaluations = 0;
+    // The lowest profile value met: below f_min when the refits found a better point than the
+    // optimum given (then the optimum was not the minimum; the interval is still relative to f_min).
+    double lowest = 0;
+    std::vector<double> lowest_x;
+};
+
+// One interval per coordinate of `best` (an optimum of `objective` inside `bounds`, of error
+// `best_error`). The profiles of the coordinates' two sides run in parallel, each a sequence of
+// local refits from its previous point: the result does not depend on the thread count.
+// Throws InvalidArgument for a threshold <= 0 or sizes that do not match.
+std::vector<ProfileInterval> profile_intervals(const Objective& objective, const BoxBounds& bounds,
+                                               const std::vector<double>& best, double best_error,
+                                               const ProfileOptions& options);
+
+}  // namespace matfit::optim

@@ -1,0 +1,174 @@
+// The profile-likelihood intervals (fit/intervals.h, optim/profile.h): coverage on targets the fit
+// path did not make, narrowness on its own exact renders, and the closed forms they rest on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "matfit/core/rng.h"
+#include "matfit/fitting/fit.h"
+#include "matfit/optim/profile.h"
+#include "test_util.h"
+
+namespace matfit {
+namespace {
+
+// A quadratic bowl f = sum_j (x_j - c_j)^2 / s_j^2 with one valley direction coupled: the profile
+// of x_0 is (x_0 - c_0)^2 / (s_0^2 + s_1^2) when x_1 can trade with it, so the interval at a
+// threshold t is c_0 +- sqrt(t (s_0^2 + s_1^2)), by hand.
+class Bowl final : public optim::Objective {
+public:
+    double operator()(std::span<const double> x) const override {
+        const double u = x[0] - 1 + (x[1] - 2);  // x_0 and x_1 trade one for one (a valley)
+        const double v = x[1] - 2;
+        return u * u / 0.04 + v * v / 0.09 + (x[2] - 3) * (x[2] - 3) / 0.01;
+    }
+};
+
+TEST(ProfileIntervals, MatchTheClosedFormOfAQuadraticValley) {
+    const Bowl f;
+    optim::BoxBounds b{{-10, -10, -10}, {10, 10, 10}, {}};
+    optim::ProfileOptions o;
+    o.threshold = 1.0;
+    o.bisections = 12;
+    const auto iv = optim::profile_intervals(f, b, {1, 2, 3}, 0.0, o);
+    // x_0 = 1 + (u - v): its profile minimises u^2/0.04 + v^2/0.09 with u - v = d, = d^2 / 0.13.
+    // x_2 alone: 0.1. x_1 = 2 + v with u free: v^2 / 0.09, 0.3.
+    const double w[3] = {std::sqrt(0.13), 0.3, 0.1}, c[3] = {1, 2, 3};
+    for (int j = 0; j < 3; ++j) {
+        ASSERT_TRUE(iv[j].low && iv[j].high) << j;
+        EXPECT_NEAR(*iv[j].low, c[j] - w[j], 2e-3 * w[j]) << j;
+        EXPECT_NEAR(*iv[j].high, c[j] + w[j], 2e-3 * w[j]) << j;
+    }
+    // A bound inside the interval: unbounded on that side.
+    b.upper[2] = 3.05;
+    const auto cut = optim::profile_intervals(f, b, {1, 2, 3}, 0.0, o);
+    EXPECT_FALSE(cut[2].high);
+    EXPECT_TRUE(cut[2].low);
+    o.threshold = 0;
+    EXPECT_THROW(optim::profile_intervals(f, b, {1, 2, 3}, 0.0, o), optim::InvalidArgument);
+}
+
+Scene sphere(int size) { return testing::two_light_sphere(size); }
+
+// A smooth relative perturbation of an image, of amplitude `a` (the kind another renderer's or a
+// calibration's difference has): 1 + a sin(2 pi (k x / W) + p) cos(2 pi (l y / H) + q), one per channel.
+Image perturbed(const Image& img, double a, Rng& rng) {
+    Image out = img;
+    for (int c = 0; c < 3; ++c) {
+        const double k = rng.uniform(0.5, 2), l = rng.uniform(0.5, 2), p = rng.uniform(0, 6.28), q = rng.uniform(0, 6.28);
+        for (int y = 0; y < img.height; ++y)
+            for (int x = 0; x < img.width; ++x) {
+                const double f = 1 + a * std::sin(2 * kPi * k * x / img.width + p) *
+                                         std::cos(2 * kPi * l * y / img.height + q);
+                float& v = out.pixels[(static_cast<std::size_t>(y) * img.width + x) * 3 + c];
+                v = static_cast<float>(v * f);
+            }
+    }
+    return out;
+}
+
+struct Coverage {
+    int profile = 0, noise = 0, total = 0;
+};
+
+// Fits `truth` from the reference renderer's image under a perturbation of 1-2%, at a model error
+// of 2%, and counts the parameters whose interval holds the truth (profile and noise-only 95%).
+void count(const Scene& s, const Material& truth, Rng& rng, Coverage& cov) {
+    const RayScene rays(s);
+    RenderOptions ro;
+    ro.samples_per_pixel = 4;  // the reference renderer with more samples than the fit's tables
+    const Image exact = render(s, rays, truth, ro);
+    const Target target{"t.exr", perturbed(exact, rng.uniform(0.01, 0.02), rng), false};
+    fitting::FitOptions o;
+    o.model = truth;
+    o.model_error = 0.02;
+    const fitting::FitSummary r = fitting::fit({.scene = s, .target = target, .scene_file = "sphere", .truth = truth}, o);
+    ASSERT_TRUE(r.intervals);
+    const std::vector<double> want = r.space.from_material(truth);
+    for (std::size_t k = 0; k < r.intervals->parameters.size(); ++k) {
+        const ParameterInterval& iv = r.intervals->parameters[k];
+        const double t = want[static_cast<std::size_t>(r.space.index_of(iv.name))];
+        const bool in = (!iv.low || *iv.low <= t) && (!iv.high || t <= *iv.high);
+        const ParameterUncertainty& u = r.uncertainty.parameters[k];
+        const bool in_noise = u.sigma && std::abs(t - u.value) <= 1.96 * *u.sigma;
+        cov.profile += in;
+        cov.noise += in_noise;
+        ++cov.total;
+        if (!in)
+            std::printf("  outside: %s truth %g, interval [%g, %g]\n", iv.name.c_str(), t, iv.low ? *iv.low : -1.0,
+                        iv.high ? *iv.high : -1.0);
+    }
+}
+
+// The coverage test: over Phong and plastic materials fitted from perturbed reference
+// renders, the profile intervals at the matching model error hold the truth for >= 90% of the
+// parameters; the noise-only sigma (the linearised covariance, +-1.96 sigma) does not (this is
+// the check that the test fails when the interval is replaced by it).
+TEST(Intervals, HoldTheTruthOnPerturbedIndependentRenders) {
+    const Scene s = sphere(40);
+    Rng rng(2026, 12, 15, 0);
+    Coverage cov;
+    for (int trial = 0; trial < 4; ++trial) {
+        const PhongMaterial phong{.kd = {rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.8)},
+                                  .ks = rng.uniform(0.1, 0.6),
+                                  .highlight_angle_deg = rng.uniform(6, 25)};
+        count(s, phong, rng, cov);
+        const PlasticMaterial plastic{.kd = {rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.8)},
+                                      .alpha = rng.uniform(0.05, 0.3),
+                                      .eta = rng.uniform(1.3, 1.8),
+                                      .ks = rng.uniform(0.5, 1)};
+        count(s, plastic, rng, cov);
+    }
+    const double profile = double(cov.profile) / cov.total, noise = double(cov.noise) / cov.total;
+    std::printf("coverage over %d parameters: profile %.0f%%, noise-only sigma %.0f%%\n", cov.total, 100 * profile,
+                100 * noise);
+    EXPECT_GE(profile, 0.9);
+    EXPECT_LT(noise, 0.9);
+}
+
+// On the fit path's own exact render the intervals stay narrow: with no model error to allow for,
+// under 2% of the value for every parameter the noise-only covariance finds constrained to 1% (on
+// this small sphere plastic's eta and ks, which trade along the coating's reflection ks F(eta),
+// are not: 2-9%). And with a small model error (0.2%: large against the objective's own
+// arithmetic, the sRGB table's 2e-5, small against the curvature) the objective is quadratic, so
+// each interval's width is the quadratic model's, 2 sqrt(threshold_j N (A^-1)_jj) with A from the
+// noise-only analysis's central differences (an independent computation), within 25%.
+TEST(Intervals, NarrowOnTheFitPathsOwnRenderAndQuadraticWhereTheObjectiveIs) {
+    const Scene s = sphere(48);
+    const RayScene rays(s);
+    for (const Material& truth :
+         {Material(PhongMaterial{.kd = {0.6, 0.3, 0.2}, .ks = 0.4, .highlight_angle_deg = 12}),
+          Material(PlasticMaterial{.kd = {0.55, 0.3, 0.15}, .alpha = 0.12, .eta = 1.6, .ks = 0.8})}) {
+        const ShadingCache cache(s, rays, visible_pixels(s, rays), truth, RenderOptions{});
+        const Target target{"t.exr", cache.image(truth), false};
+        for (double model_error : {0.0, 0.002}) {
+            fitting::FitOptions o;
+            o.model = truth;
+            o.model_error = model_error;
+            const fitting::FitSummary r = fitting::fit({.scene = s, .target = target, .scene_file = "sphere"}, o);
+            ASSERT_TRUE(r.intervals);
+            const auto free = r.space.free_indices();
+            for (std::size_t k = 0; k < r.intervals->parameters.size(); ++k) {
+                const auto& iv = r.intervals->parameters[k];
+                const auto& u = r.uncertainty.parameters[k];
+                ASSERT_TRUE(iv.low && iv.high && u.sigma) << iv.name;
+                EXPECT_LE(*iv.low, iv.value) << iv.name;
+                EXPECT_GE(*iv.high, iv.value) << iv.name;
+                const double width = *iv.high - *iv.low;
+                if (model_error == 0) {
+                    if (3.92 * *u.sigma < 0.01 * std::abs(iv.value))
+                        EXPECT_LT(width, 0.02 * std::abs(iv.value)) << iv.name;
+                    continue;
+                }
+                const double thr = r.intervals->model_threshold + iv.noise_threshold;
+                double quadratic = 2 * std::sqrt(thr * r.uncertainty.pixels * r.uncertainty.inverse_curvature[k]);
+                if (r.space.parameters()[free[k]].log) quadratic *= iv.value;  // ln coordinates, to first order
+                EXPECT_NEAR(width, quadratic, 0.25 * quadratic) << iv.name;
+            }
+        }
+    }
+}
+
+}  // namespace
+}  // namespace matfit
