@@ -28,9 +28,16 @@ double discrepancy_error(const Target& target, std::span<const std::uint32_t> pi
     return sum / static_cast<double>(pixels.size());
 }
 
-IntervalReport estimate_intervals(const ImageObjective& objective, const ParameterSpace& space, const Target& target,
-                                  std::span<const std::uint32_t> pixels, const std::vector<double>& best,
-                                  double best_error, const UncertaintyReport& uncertainty, double model_error) {
+double discrepancy_error(std::span<const FitView> views, double relative) {
+    if (views.size() == 1) return discrepancy_error(*views[0].target, views[0].cache->pixels(), relative);
+    double sum = 0;
+    for (const FitView& v : views) sum += v.weight * discrepancy_error(*v.target, v.cache->pixels(), relative);
+    return sum;
+}
+
+IntervalReport estimate_intervals(const ResidualObjective& objective, const ParameterSpace& space,
+                                  std::span<const FitView> views, const std::vector<double>& best, double best_error,
+                                  const UncertaintyReport& uncertainty, double model_error) {
     if (!(model_error >= 0 && model_error <= 0.5)) {
         std::ostringstream os;
         os << "--model-error: " << model_error << ": expected a relative model-data difference in [0, 0.5]";
@@ -39,11 +46,12 @@ IntervalReport estimate_intervals(const ImageObjective& objective, const Paramet
     const auto t0 = std::chrono::steady_clock::now();
     IntervalReport report;
     report.model_error = model_error;
-    report.model_threshold = discrepancy_error(target, pixels, model_error);
+    report.model_threshold = discrepancy_error(views, model_error);
     double trace = 0;  // tr(T T^T)
     for (const auto& row : bt601::kMatrix)
         for (double v : row) trace += v * v;
-    const double sigma = uncertainty.pixel_sigma, n_pixels = static_cast<double>(std::max<std::size_t>(1, pixels.size()));
+    const double sigma = uncertainty.pixel_sigma,
+                 n_pixels = static_cast<double>(std::max<std::size_t>(1, objective.pixel_count()));
     report.noise_threshold = 3.84 * sigma * sigma * trace / (3 * n_pixels);
     report.threshold = report.model_threshold + report.noise_threshold;
 

@@ -29,8 +29,9 @@
 
 namespace matfit {
 
-// D(E) above, over `pixels` of `target`.
+// D(E) above, over `pixels` of `target`; over several views, sum_v w_v D_v(E) (the objective's weights).
 double discrepancy_error(const Target& target, std::span<const std::uint32_t> pixels, double relative);
+double discrepancy_error(std::span<const FitView> views, double relative);
 
 struct ParameterInterval {
     std::string name;
@@ -53,8 +54,9 @@ struct IntervalReport {
 
 // `best`: the optimum in search coordinates, of error `best_error`; `uncertainty` (at best) gives
 // the noise and the first steps (its curvature). Throws InputError for a model error outside [0, 0.5].
-IntervalReport estimate_intervals(const ImageObjective& objective, const ParameterSpace& space, const Target& target,
-                                  std::span<const std::uint32_t> pixels, const std::vector<double>& best,
-                                  double best_error, const UncertaintyReport& uncertainty, double model_error);
+// `views`: the objective's (their caches' pixels, targets and weights).
+IntervalReport estimate_intervals(const ResidualObjective& objective, const ParameterSpace& space,
+                                  std::span<const FitView> views, const std::vector<double>& best, double best_error,
+                                  const UncertaintyReport& uncertainty, double model_error);
 
 }  // namespace matfit

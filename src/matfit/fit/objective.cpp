@@ -203,4 +203,63 @@ void ImageObjective::evaluate(std::span<const std::vector<double>> xs, std::span
     }
 }
 
+double ImageObjective::signal() const {
+    double sum = 0;
+    for (const YCbCr& t : m_target) sum += t.y * t.y + t.cb * t.cb + t.cr * t.cr;
+    return m_target.empty() ? 0.0 : sum / static_cast<double>(m_target.size());
+}
+
+MultiViewObjective::MultiViewObjective(std::span<const ShadingCache* const> caches,
+                                       std::span<const Target* const> targets, const ParameterSpace& space) {
+    MATFIT_CHECK_EQ(caches.size(), targets.size());
+    MATFIT_CHECK(!caches.empty());
+    std::vector<double> signal;
+    for (std::size_t v = 0; v < caches.size(); ++v) {
+        m_objectives.push_back(std::make_unique<ImageObjective>(*caches[v], space, *targets[v]));
+        m_views.push_back(FitView{caches[v], targets[v], 1.0});
+        signal.push_back(m_objectives.back()->signal());
+        m_pixels += m_objectives.back()->pixel_count();
+    }
+    if (m_views.size() > 1) {
+        double mean = 0;
+        for (double s : signal) mean += s / static_cast<double>(signal.size());
+        for (std::size_t v = 0; v < m_views.size(); ++v)
+            m_views[v].weight = signal[v] > 0 ? mean / (static_cast<double>(m_views.size()) * signal[v]) : 0.0;
+    }
+}
+
+double MultiViewObjective::operator()(std::span<const double> free) const {
+    if (m_views.size() == 1) return (*m_objectives[0])(free);
+    double sum = 0;
+    for (std::size_t v = 0; v < m_views.size(); ++v) sum += m_views[v].weight * (*m_objectives[v])(free);
+    return sum;
+}
+
+void MultiViewObjective::evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const {
+    m_objectives[0]->evaluate(xs, out);
+    if (m_views.size() == 1) return;
+    for (double& e : out) e *= m_views[0].weight;
+    std::vector<double> part(xs.size());
+    for (std::size_t v = 1; v < m_views.size(); ++v) {
+        m_objectives[v]->evaluate(xs, part);
+        for (std::size_t i = 0; i < xs.size(); ++i) out[i] += m_views[v].weight * part[i];
+    }
+}
+
+std::vector<double> MultiViewObjective::residuals(std::span<const double> free) const {
+    if (m_views.size() == 1) return m_objectives[0]->residuals(free);
+    std::vector<double> out;
+    out.reserve(3 * m_pixels);
+    for (std::size_t v = 0; v < m_views.size(); ++v) {
+        const double n_v = static_cast<double>(std::max<std::size_t>(1, m_objectives[v]->pixel_count()));
+        const double scale = std::sqrt(m_views[v].weight * static_cast<double>(m_pixels) / n_v);
+        for (double r : m_objectives[v]->residuals(free)) out.push_back(r * scale);
+    }
+    return out;
+}
+
+void MultiViewObjective::set_parallel_pixels(bool on) {
+    for (auto& o : m_objectives) o->set_parallel_pixels(on);
+}
+
 }  // namespace matfit

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -48,7 +49,19 @@ inline EncodedRgb encode_for_comparison(const Rgb& linear, bool ldr) {
     return srgb_encode_fast(ldr ? clamp01(linear) : linear);
 }
 
-class ImageObjective final : public optim::Objective {
+// What the uncertainty analysis and the intervals need of an objective besides its value: the
+// residuals whose mean squared norm per pixel it is, and the pixel count.
+class ResidualObjective : public optim::Objective {
+public:
+    // Per pixel 3 values (Y'CbCr differences), weighted so that their mean squared norm over
+    // pixel_count() pixels is the objective.
+    virtual std::vector<double> residuals(std::span<const double> free) const = 0;
+    virtual std::size_t pixel_count() const = 0;
+    // Spread each evaluation's pixels over the workers (optimisers that evaluate one at a time).
+    virtual void set_parallel_pixels(bool on) = 0;
+};
+
+class ImageObjective final : public ResidualObjective {
 public:
     // `cache` must hold exactly the objective's pixels; the objective keeps references to it and `space`.
     ImageObjective(const ShadingCache& cache, const ParameterSpace& space, const Target& target);
@@ -63,13 +76,14 @@ public:
     // Error of a material.
     double error(const Material& m) const;
 
-    std::size_t pixel_count() const { return m_target.size(); }
+    std::size_t pixel_count() const override { return m_target.size(); }
     // Per pixel the candidate's Y'CbCr minus the target's (3 values a pixel, pixels in order):
     // error() is their mean squared norm. Pixels run in parallel; the result is deterministic.
-    std::vector<double> residuals(std::span<const double> free) const;
-    // Spread each evaluation's pixels over the workers: for optimisers that evaluate one candidate
-    // at a time. Sums are reduced in block order, so the error does not depend on the thread count.
-    void set_parallel_pixels(bool on) { m_parallel = on; }
+    std::vector<double> residuals(std::span<const double> free) const override;
+    // Sums are reduced in block order, so the error does not depend on the thread count.
+    void set_parallel_pixels(bool on) override { m_parallel = on; }
+    // The mean over the pixels of the target's |Y'CbCr|^2 (a view's signal, for its weight).
+    double signal() const;
 
 private:
     double error(const Material& m, bool parallel_pixels, double scale = 1.0, const Rgb* ambient = nullptr) const;
@@ -81,6 +95,40 @@ private:
     std::vector<YCbCr> m_target;
     bool m_ldr;
     bool m_parallel = false;
+};
+
+// One view of a fit (issue 17): the cache of its pixels, its target and its weight in the combined
+// objective.
+struct FitView {
+    const ShadingCache* cache = nullptr;
+    const Target* target = nullptr;
+    double weight = 1;
+};
+
+// Several views of one material: f = sum_v w_v f_v, each f_v the view's mean squared Y'CbCr error,
+// with w_v = s / (V s_v), s_v the view's mean |Y'CbCr target|^2 and s their mean: each view counts
+// as much as the others relative to its own signal (a dark back-lit view still counts), and one
+// view is exactly its ImageObjective (w = 1).
+class MultiViewObjective final : public ResidualObjective {
+public:
+    // `caches` and `targets` pair up; every reference is kept.
+    MultiViewObjective(std::span<const ShadingCache* const> caches, std::span<const Target* const> targets,
+                       const ParameterSpace& space);
+    double operator()(std::span<const double> free) const override;
+    void evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const override;
+    // Each view's residuals times sqrt(w_v N / N_v), one after another (N the pixels of all views).
+    std::vector<double> residuals(std::span<const double> free) const override;
+    std::size_t pixel_count() const override { return m_pixels; }
+    void set_parallel_pixels(bool on) override;
+
+    std::size_t view_count() const { return m_views.size(); }
+    const ImageObjective& view_objective(std::size_t v) const { return *m_objectives[v]; }
+    const std::vector<FitView>& views() const { return m_views; }
+
+private:
+    std::vector<FitView> m_views;
+    std::vector<std::unique_ptr<ImageObjective>> m_objectives;
+    std::size_t m_pixels = 0;
 };
 
 }  // namespace matfit

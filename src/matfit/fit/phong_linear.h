@@ -18,5 +18,12 @@ struct PhongLinearSolution {
 // Least squares over the cache's pixels in linear radiance (Target::linear; clipped pixels left
 // out), kd and ks clamped to [0, 1].
 PhongLinearSolution solve_phong_linear(const ShadingCache& cache, const Target& target, double highlight_angle_deg);
+// Over several views (fit/objective.h): each view's normal equations divided by its pixel count
+// and mean squared linear target, so each counts as much as the others (as in the objective).
+PhongLinearSolution solve_phong_linear(std::span<const FitView> views, double highlight_angle_deg);
+
+// The weight of a view's normal equations among several: 1 / (N_v mean_p |t_p|^2) over the view's
+// unclipped pixels in linear radiance; 1 for a single view.
+double linear_view_weight(const FitView& view, std::size_t views);
 
 }  // namespace matfit

@@ -1,8 +1,10 @@
 #include "matfit/fit/plastic_linear.h"
+#include "matfit/fit/phong_linear.h"
 
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "matfit/render/plastic.h"
@@ -18,14 +20,23 @@ double finite_or_zero(double v) { return std::isfinite(v) ? v : 0.0; }
 
 }  // namespace
 
-PlasticLinearSolver::PlasticLinearSolver(const ShadingCache& cache, const Target& target) : m_cache(cache) {
-    const auto& pixels = cache.pixels();
-    for (std::size_t p = 0; p < pixels.size(); ++p) {
-        if (!target.clipped.empty() && target.clipped[pixels[p]]) continue;  // saturated: not linear
-        m_used.push_back(static_cast<std::uint32_t>(p));
-        m_linear.push_back(target.linear(pixels[p]));
+PlasticLinearSolver::PlasticLinearSolver(const ShadingCache& cache, const Target& target)
+    : PlasticLinearSolver(std::span<const FitView>(std::array<FitView, 1>{FitView{&cache, &target, 1.0}})) {}
+
+PlasticLinearSolver::PlasticLinearSolver(std::span<const FitView> views) {
+    for (const FitView& fv : views) {
+        View v;
+        v.cache = fv.cache;
+        v.weight = linear_view_weight(fv, views.size());
+        const auto& pixels = fv.cache->pixels();
+        for (std::size_t p = 0; p < pixels.size(); ++p) {
+            if (!fv.target->clipped.empty() && fv.target->clipped[pixels[p]]) continue;  // saturated: not linear
+            v.used.push_back(static_cast<std::uint32_t>(p));
+            v.linear.push_back(fv.target->linear(pixels[p]));
+        }
+        for (auto& b : v.basis) b.resize(fv.cache->size());
+        m_views.push_back(std::move(v));
     }
-    for (auto& b : m_basis) b.resize(cache.size());
 }
 
 PlasticLinearSolution solve_plastic_linear(const ShadingCache& cache, const Target& target, const PlasticMaterial& at,
@@ -39,61 +50,68 @@ PlasticLinearSolution PlasticLinearSolver::solve(const PlasticMaterial& at, cons
     const bool with_ambient = problem.solve_ambient || !problem.ambient.is_black();
     // The bases through the same cache, in the linear mode (kd' = kd / (1 - Fdr)): kd = 1 - Fdr
     // gives kd' = 1. Exposure is part of both the cache's radiance and Target::linear.
-    auto shade = [&](std::vector<Rgb>& out, double kd_prime, double ks, double ambient) {
+    auto shade = [&](const ShadingCache& cache, std::vector<Rgb>& out, double kd_prime, double ks, double ambient) {
         PlasticMaterial m = at;
         m.nonlinear = false;
         m.kd = Rgb(1, 1, 1) * (kd_prime * (1 - fdr));
         m.ks = ks;
         const Rgb a(ambient, ambient, ambient);
-        m_cache.shade_blocks(
+        cache.shade_blocks(
             m,
             [&](std::size_t begin, std::span<const Rgb> block) {
                 std::copy(block.begin(), block.end(), out.begin() + static_cast<std::ptrdiff_t>(begin));
             },
             true, &a);
     };
-    auto& d = m_basis[0];
-    auto& s = m_basis[1];
-    auto& da = m_basis[2];
-    auto& sa = m_basis[3];
-    shade(d, 1, 0, 0);
-    shade(s, 0, 1, 0);
-    if (with_ambient) {  // the ambient parts per unit La
-        shade(da, 1, 0, 1);
-        shade(sa, 0, 1, 1);
-        for (std::size_t p = 0; p < d.size(); ++p) {
-            da[p] += d[p] * -1.0;
-            sa[p] += s[p] * -1.0;
-        }
-    }
     // Per channel the inner products of the bases and the target over the pixels that count; the
     // alternation below then costs nothing per step.
     enum { D, A, S, E, Y, kTerms };
     double dot[3][kTerms][kTerms] = {};
     const int terms = with_ambient ? kTerms : 0;
-    for (std::size_t u = 0; u < m_used.size(); ++u) {
-        const std::size_t p = m_used[u];
-        for (int c = 0; c < 3; ++c) {
-            const double vd = d[p][c], vs = s[p][c], vy = m_linear[u][c];
-            auto& t = dot[c];
-            t[D][D] += vd * vd;
-            t[D][S] += vd * vs;
-            t[S][S] += vs * vs;
-            t[D][Y] += vd * vy;
-            t[S][Y] += vs * vy;
-            if (terms) {
-                const double va = da[p][c], ve = sa[p][c];
-                t[A][A] += va * va;
-                t[A][E] += va * ve;
-                t[E][E] += ve * ve;
-                t[D][A] += vd * va;
-                t[D][E] += vd * ve;
-                t[A][S] += va * vs;
-                t[S][E] += vs * ve;
-                t[A][Y] += va * vy;
-                t[E][Y] += ve * vy;
+    for (View& view : m_views) {
+        auto& d = view.basis[0];
+        auto& s = view.basis[1];
+        auto& da = view.basis[2];
+        auto& sa = view.basis[3];
+        shade(*view.cache, d, 1, 0, 0);
+        shade(*view.cache, s, 0, 1, 0);
+        if (with_ambient) {  // the ambient parts per unit La
+            shade(*view.cache, da, 1, 0, 1);
+            shade(*view.cache, sa, 0, 1, 1);
+            for (std::size_t p = 0; p < d.size(); ++p) {
+                da[p] += d[p] * -1.0;
+                sa[p] += s[p] * -1.0;
             }
         }
+        double vdot[3][kTerms][kTerms] = {};
+        for (std::size_t u = 0; u < view.used.size(); ++u) {
+            const std::size_t p = view.used[u];
+            for (int c = 0; c < 3; ++c) {
+                const double vd = d[p][c], vs = s[p][c], vy = view.linear[u][c];
+                auto& t = vdot[c];
+                t[D][D] += vd * vd;
+                t[D][S] += vd * vs;
+                t[S][S] += vs * vs;
+                t[D][Y] += vd * vy;
+                t[S][Y] += vs * vy;
+                if (terms) {
+                    const double va = da[p][c], ve = sa[p][c];
+                    t[A][A] += va * va;
+                    t[A][E] += va * ve;
+                    t[E][E] += ve * ve;
+                    t[D][A] += vd * va;
+                    t[D][E] += vd * ve;
+                    t[A][S] += va * vs;
+                    t[S][E] += vs * ve;
+                    t[A][Y] += va * vy;
+                    t[E][Y] += ve * vy;
+                }
+            }
+        }
+        for (int c = 0; c < 3; ++c)
+            for (int i = 0; i < kTerms; ++i)
+                for (int j = 0; j < kTerms; ++j)
+                    dot[c][i][j] = m_views.size() == 1 ? vdot[c][i][j] : dot[c][i][j] + view.weight * vdot[c][i][j];
     }
     for (auto& t : dot)  // the products used below in either order
         for (int i = 0; i < kTerms; ++i)

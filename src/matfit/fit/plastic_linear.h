@@ -35,13 +35,20 @@ struct PlasticLinearSolution {
 class PlasticLinearSolver {
 public:
     PlasticLinearSolver(const ShadingCache& cache, const Target& target);
+    // Over several views (fit/objective.h): the inner products summed over them, each view's
+    // weighted by linear_view_weight (fit/phong_linear.h); the ambient is one for all.
+    explicit PlasticLinearSolver(std::span<const FitView> views);
     PlasticLinearSolution solve(const PlasticMaterial& at, const PlasticLinearProblem& problem);
 
 private:
-    const ShadingCache& m_cache;
-    std::vector<std::uint32_t> m_used;  // cache indices of the pixels that count (not clipped)
-    std::vector<Rgb> m_linear;          // the target's linear value at each of them
-    std::vector<Rgb> m_basis[4];        // D, S, and the ambient's A, E (per unit kd', ks, La)
+    struct View {
+        const ShadingCache* cache;
+        double weight = 1;
+        std::vector<std::uint32_t> used;  // cache indices of the pixels that count (not clipped)
+        std::vector<Rgb> linear;          // the target's linear value at each of them
+        std::vector<Rgb> basis[4];        // D, S, and the ambient's A, E (per unit kd', ks, La)
+    };
+    std::vector<View> m_views;
 };
 
 // One solve (a solver made for it).

@@ -9,7 +9,7 @@
 
 namespace matfit {
 
-UncertaintyReport estimate_uncertainty(const ImageObjective& objective, const ParameterSpace& space,
+UncertaintyReport estimate_uncertainty(const ResidualObjective& objective, const ParameterSpace& space,
                                        const std::vector<double>& best, double sigma_floor) {
     const optim::BoxBounds bounds = space.free_bounds();
     const std::size_t n = best.size();

@@ -45,7 +45,7 @@ struct UncertaintyReport {
 
 // `best`: the optimum in search coordinates (free parameters). `sigma_floor`: the smallest noise
 // to assume (0 allowed: then the residuals alone set it).
-UncertaintyReport estimate_uncertainty(const ImageObjective& objective, const ParameterSpace& space,
+UncertaintyReport estimate_uncertainty(const ResidualObjective& objective, const ParameterSpace& space,
                                        const std::vector<double>& best, double sigma_floor);
 
 // 1 / (255 sqrt 12): the standard deviation of rounding to 8 bits.

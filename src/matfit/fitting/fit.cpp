@@ -113,20 +113,61 @@ Image image_of(const ShadingCache& cache, const ParameterSpace& space, const std
     return img;
 }
 
+// One strip per view, top to bottom (a multi-view fit's best.png and progress images).
+Image views_image(std::span<const ShadingCache* const> caches, const ParameterSpace& space,
+                  const std::vector<double>& full) {
+    if (caches.size() == 1) return image_of(*caches[0], space, full);
+    std::vector<Image> strips;
+    int width = 0, height = 0;
+    for (const ShadingCache* c : caches) {
+        strips.push_back(image_of(*c, space, full));
+        width = std::max(width, strips.back().width);
+        height += strips.back().height;
+    }
+    Image out(width, height);
+    int y0 = 0;
+    for (const Image& st : strips) {
+        for (int y = 0; y < st.height; ++y)
+            for (int x = 0; x < st.width; ++x)
+                out.set(static_cast<std::size_t>(y0 + y) * width + x, st.at(static_cast<std::size_t>(y) * st.width + x));
+        y0 += st.height;
+    }
+    return out;
+}
+
+// One view while the fit runs: its inputs, rays, objective pixels and tables.
+struct ViewState {
+    const Scene* scene = nullptr;
+    const Target* target = nullptr;
+    std::string scene_file, mask_file;
+    std::span<const std::uint8_t> mask;
+    std::unique_ptr<RayScene> rays;
+    std::vector<std::uint32_t> pixels;
+    std::unique_ptr<ShadingCache> cache;
+    std::size_t clipped = 0;
+};
+
+std::vector<const ShadingCache*> caches_of(const std::vector<ViewState>& views) {
+    std::vector<const ShadingCache*> out;
+    for (const auto& v : views) out.push_back(v.cache.get());
+    return out;
+}
+
 // One point spacing serves every candidate (the translucent model's max spacing, 1 mm): a medium
 // whose diffusion length is shorter needs finer points (docs/models.md). When the result asks for
 // a spacing well below the one used, the tables are rebuilt at that spacing and BOBYQA polishes the
 // result on them with what is left of the budget (plans with a local stage only: --optimizer ga
 // stays the paper's GA exactly).
-std::unique_ptr<ShadingCache> refine(const Run& run, const RayScene& rays, std::span<const std::uint32_t> pixels,
-                                     const Material& model_tag, optim::GaResult& result, FitSummary& summary,
-                                     std::unique_ptr<ImageObjective>& fine_objective) {
-    if (!run.plan.local) return nullptr;
+std::vector<std::unique_ptr<ShadingCache>> refine(const Run& run, const std::vector<ViewState>& views,
+                                                  const Material& model_tag, optim::GaResult& result,
+                                                  FitSummary& summary,
+                                                  std::unique_ptr<MultiViewObjective>& fine_objective) {
+    if (!run.plan.local) return {};
     const Material found = run.space.to_material(run.space.expand(result.best));
     const std::optional<double> want_mm = std::visit(
         [&](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::refined_spacing_mm(m, run.render); },
         found);
-    if (!want_mm) return nullptr;
+    if (!want_mm) return {};
     const std::size_t n = result.best.size(), max_evals = run.plan.max_evaluations;
     const std::size_t left =
         max_evals > 0 ? (max_evals > result.evaluations ? max_evals - result.evaluations : 0) : kLocalBudget;
@@ -136,13 +177,20 @@ std::unique_ptr<ShadingCache> refine(const Run& run, const RayScene& rays, std::
                        "are left to refine it (raise --max-evaluations or lower --max-spacing)",
                        *want_mm, run.render.dipole.max_spacing_mm),
                 summary);
-        return nullptr;
+        return {};
     }
     const auto t_fine = Clock::now();
     RenderOptions fine = run.render;
     fine.dipole.spacing_mm = *want_mm;
-    auto fine_cache = std::make_unique<ShadingCache>(run.in.scene, rays, pixels, model_tag, fine);
-    fine_objective = std::make_unique<ImageObjective>(*fine_cache, run.space, run.in.target);
+    std::vector<std::unique_ptr<ShadingCache>> fine_caches;
+    std::vector<const ShadingCache*> caches;
+    std::vector<const Target*> targets;
+    for (const ViewState& v : views) {
+        fine_caches.push_back(std::make_unique<ShadingCache>(*v.scene, *v.rays, v.pixels, model_tag, fine));
+        caches.push_back(fine_caches.back().get());
+        targets.push_back(v.target);
+    }
+    fine_objective = std::make_unique<MultiViewObjective>(caches, targets, run.space);
     fine_objective->set_parallel_pixels(true);
     const double fine_setup_s = seconds_since(t_fine);
     optim::LocalOptions lo;
@@ -166,7 +214,7 @@ std::unique_ptr<ShadingCache> refine(const Run& run, const RayScene& rays, std::
                      .summary = format("refined: point spacing %.3g mm (%.2fs set-up), bobyqa %zu evaluations, "
                                        "error %.6e -> %.6e",
                                        *want_mm, fine_setup_s, lr.evaluations, lr.start_error, lr.best_error)});
-    return fine_cache;
+    return fine_caches;
 }
 
 // The summary's record of what the fit was given.
@@ -186,33 +234,30 @@ FitSummary start_summary(const FitInputs& in, const FitOptions& opt, const Param
 
 // The objective's pixels: visible, inside the mask, and (unless asked) not clipped by the target:
 // clipped pixels (integer images at >= 99% of full scale) say nothing about the material beyond
-// "bright". Counts the object's clipped pixels into the summary.
-std::vector<std::uint32_t> fit_pixels(const FitInputs& in, const FitOptions& opt,
-                                      const std::vector<std::uint32_t>& visible, FitSummary& summary) {
-    const std::vector<std::uint32_t> pixels = objective_pixels(
-        visible, in.mask,
-        opt.keep_clipped ? std::span<const std::uint8_t>{} : std::span<const std::uint8_t>(in.target.clipped));
-    for (std::uint32_t p : visible)
-        summary.clipped_pixels += !in.target.clipped.empty() && in.target.clipped[p] && (in.mask.empty() || in.mask[p]);
-    if (pixels.empty())
-        throw InputError(in.scene_file + ": the object covers no pixel of the camera" +
-                         std::string(in.mask.empty() ? "" : " inside the mask"));
-    summary.pixels = pixels.size();
-    return pixels;
+// "bright". Counts the object's clipped pixels into the view. `label`: how messages name the view.
+void fit_pixels(ViewState& v, const FitOptions& opt, const std::string& label) {
+    const std::vector<std::uint32_t> visible = visible_pixels(*v.scene, *v.rays);
+    const Target& t = *v.target;
+    v.pixels = objective_pixels(
+        visible, v.mask, opt.keep_clipped ? std::span<const std::uint8_t>{} : std::span<const std::uint8_t>(t.clipped));
+    for (std::uint32_t p : visible) v.clipped += !t.clipped.empty() && t.clipped[p] && (v.mask.empty() || v.mask[p]);
+    if (v.pixels.empty())
+        throw InputError(label + v.scene_file + ": the object covers no pixel of the camera" +
+                         std::string(v.mask.empty() ? "" : " inside the mask"));
 }
 
 // The output folder: material.json, best.png (on the final tables), the last generation's image
 // if the progress images missed it, history.csv, trace.csv, result.json, and the checkpoint
 // marked finished (unless the fit was interrupted: then it stays resumable).
-void write_outputs(const FitSummary& summary, const ShadingCache& cache, const ShadingCache& final_cache,
-                   const FitOptions& opt, Checkpoint& checkpoint) {
+void write_outputs(const FitSummary& summary, std::span<const ShadingCache* const> caches,
+                   std::span<const ShadingCache* const> final_caches, const FitOptions& opt, Checkpoint& checkpoint) {
     const std::filesystem::path out(opt.output_dir);
     const ParameterSpace& space = summary.space;
     write_material((out / "material.json").string(), summary.material);
-    write_image((out / "best.png").string(), image_of(final_cache, space, summary.best));
+    write_image((out / "best.png").string(), views_image(final_caches, space, summary.best));
     if (opt.progress_every > 0 && !summary.history.empty() && summary.generations % opt.progress_every != 0)
         write_image((out / progress_name(summary.history.back().generation)).string(),
-                    image_of(cache, space, space.expand(summary.history.back().best)));
+                    views_image(caches, space, space.expand(summary.history.back().best)));
     write_text_atomic((out / "history.csv").string(), summary.history_csv());
     write_text_atomic((out / "trace.csv").string(), summary.trace_csv());
     write_text_atomic((out / "result.json").string(), summary.to_json().dump(2) + "\n");
@@ -292,15 +337,44 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
             write_checkpoint(opt.output_dir, checkpoint);  // resumable from the start (methods without generations)
     }
 
-    const Scene& scene = in.scene;
+    // The views: the first from scene/target, then the others.
+    std::vector<ViewState> views(1 + in.more_views.size());
+    views[0].scene = &in.scene;
+    views[0].target = &in.target;
+    views[0].scene_file = in.scene_file;
+    views[0].mask = in.mask;
+    views[0].mask_file = in.mask_file;
+    for (std::size_t v = 0; v < in.more_views.size(); ++v) {
+        const FitViewInput& mv = in.more_views[v];
+        MATFIT_CHECK(mv.scene && mv.target);
+        views[v + 1].scene = mv.scene;
+        views[v + 1].target = mv.target;
+        views[v + 1].scene_file = mv.scene_file;
+        views[v + 1].mask = mv.mask;
+        views[v + 1].mask_file = mv.mask_file;
+    }
+    const bool several = views.size() > 1;
+    if (several && opt.fit_exposure)
+        throw InputError("--fit-exposure: one exposure per view is not supported yet; fit views of one exposure "
+                         "(or scale the targets)");
+    auto label = [&](std::size_t v) { return several ? "view " + std::to_string(v + 1) + ": " : std::string(); };
+
     run.t0 = Clock::now();
-    const RayScene rays(scene);
-    const std::vector<std::uint32_t> pixels = fit_pixels(in, opt, visible_pixels(scene, rays), summary);
     const Material model_tag = space.to_material(space.expand(space.free_paper_initial()));
-    std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, model_tag);
     space.configure(run.render);
-    const ShadingCache cache(scene, rays, pixels, model_tag, run.render);
-    ImageObjective objective(cache, space, in.target);
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        ViewState& vs = views[v];
+        vs.rays = std::make_unique<RayScene>(*vs.scene);
+        fit_pixels(vs, opt, label(v));
+        std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(*vs.scene); }, model_tag);
+        vs.cache = std::make_unique<ShadingCache>(*vs.scene, *vs.rays, vs.pixels, model_tag, run.render);
+        summary.pixels += vs.pixels.size();
+        summary.clipped_pixels += vs.clipped;
+    }
+    const std::vector<const ShadingCache*> caches = caches_of(views);
+    std::vector<const Target*> targets;
+    for (const auto& vs : views) targets.push_back(vs.target);
+    MultiViewObjective objective(caches, targets, space);
     summary.setup_seconds = seconds_since(run.t0);
 
     optim::TracedObjective traced(objective);  // every optimiser evaluates through it (trace.csv)
@@ -317,7 +391,8 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
         const bool go = !progress || progress(p);
         if (write && p.event == Progress::Event::generation && opt.progress_every > 0 &&
             p.generation % opt.progress_every == 0)
-            write_image((out / progress_name(p.generation)).string(), image_of(cache, space, space.expand(p.ga->best)));
+            write_image((out / progress_name(p.generation)).string(),
+                        views_image(caches, space, space.expand(p.ga->best)));
         return go;
     };
     hooks.resume = resumed && resumed->ga ? &*resumed->ga : nullptr;
@@ -332,7 +407,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
         };
     SearchOutcome so = [&] {
         try {
-            return run_search(run.plan, objective, traced, space, cache, in.target, opt.ga, opt.init, hooks);
+            return run_search(run.plan, objective, traced, space, objective.views(), opt.ga, opt.init, hooks);
         } catch (const optim::InvalidArgument& e) {
             // What a method refused: the settings (--max-evaluations too small for CMA-ES's
             // generations, say), or a resumed state that belongs to another run.
@@ -344,18 +419,19 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     optim::GaResult& result = so.result;
     summary.termination = termination_from(result.stop_reason);
 
-    std::unique_ptr<ImageObjective> fine_objective;
-    std::unique_ptr<ShadingCache> fine_cache;
-    if (!summary.interrupted()) fine_cache = refine(run, rays, pixels, model_tag, result, summary, fine_objective);
-    const ShadingCache& final_cache = fine_cache ? *fine_cache : cache;
-    const ImageObjective& final_objective = fine_objective ? *fine_objective : objective;
+    std::unique_ptr<MultiViewObjective> fine_objective;
+    std::vector<std::unique_ptr<ShadingCache>> fine_caches;
+    if (!summary.interrupted()) fine_caches = refine(run, views, model_tag, result, summary, fine_objective);
+    std::vector<const ShadingCache*> final_caches = caches;
+    for (std::size_t v = 0; v < fine_caches.size(); ++v) final_caches[v] = fine_caches[v].get();
+    const MultiViewObjective& final_objective = fine_objective ? *fine_objective : objective;
 
-    // How sure: the linearised covariance at the optimum (fit/uncertainty.h).
+    // How sure: the linearised covariance at the optimum (fit/uncertainty.h), noise only.
     summary.uncertainty = estimate_uncertainty(final_objective, space, result.best,
                                                opt.pixel_noise < 0 ? kEightBitNoise : opt.pixel_noise);
     // Intervals that hold under a stated model error: the profile likelihood (fit/intervals.h).
     if (opt.profile && !summary.interrupted()) {
-        summary.intervals = estimate_intervals(final_objective, space, in.target, final_cache.pixels(), result.best,
+        summary.intervals = estimate_intervals(final_objective, space, final_objective.views(), result.best,
                                                result.best_error, summary.uncertainty, opt.model_error);
         const IntervalReport& iv = *summary.intervals;
         run.say(Progress::Event::note,
@@ -377,14 +453,25 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     summary.evaluations = result.evaluations;
     summary.generations = result.generations;
     summary.seconds = result.seconds;
-    summary.cache_bytes = std::max(cache.bytes(), final_cache.bytes());
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        const ViewState& vs = views[v];
+        summary.cache_bytes = std::max({summary.cache_bytes, caches[v]->bytes(), final_caches[v]->bytes()});
+        summary.views.push_back(ViewSummary{.scene_file = vs.scene_file,
+                                            .target_file = vs.target->file,
+                                            .mask_file = vs.mask_file,
+                                            .pixels = vs.pixels.size(),
+                                            .clipped_pixels = vs.clipped,
+                                            .weight = final_objective.views()[v].weight,
+                                            .error = final_objective.view_objective(v)(result.best),
+                                            .cache_bytes = std::max(caches[v]->bytes(), final_caches[v]->bytes())});
+    }
     summary.peak_rss_mib = peak_rss_mib();
     summary.evolution_runs = so.evolution_runs;
     summary.polish = so.polish;
     summary.history = result.history;
     summary.trace = traced.improvements();
 
-    if (write) write_outputs(summary, cache, final_cache, opt, checkpoint);
+    if (write) write_outputs(summary, caches, final_caches, opt, checkpoint);
     return summary;
 }
 

@@ -85,6 +85,15 @@ struct Refinement {
     std::string stop_reason;
 };
 
+// What a fit reports per view (result.json "views").
+struct ViewSummary {
+    std::string scene_file, target_file, mask_file;
+    std::size_t pixels = 0, clipped_pixels = 0;
+    double weight = 1;        // in the combined objective
+    double error = 0;         // the view's own error at the result
+    std::size_t cache_bytes = 0;  // its fit tables (memory per view)
+};
+
 struct FitSummary {
     ParameterSpace space = ParameterSpace::phong();  // the model's parameters, fixed and unused ones marked
     std::vector<double> best;                        // every parameter, physical units
@@ -108,6 +117,8 @@ struct FitSummary {
     std::vector<double> truth;                         // with a truth: every parameter
     std::vector<std::string> warnings;                 // also reported as they happen (Progress::Event::warning)
 
+    std::vector<ViewSummary> views;  // one per view (a single view too)
+
     // What the run was given, for result.json.
     FitOptions options;
     std::string scene_file, target_file, mask_file;
@@ -124,6 +135,16 @@ struct FitSummary {
     std::string trace_csv() const;
 };
 
+// A view of a multi-view fit besides the first (issue 17): another scene (camera, lights) and its
+// target, of the same material.
+struct FitViewInput {
+    const Scene* scene = nullptr;
+    const Target* target = nullptr;
+    std::string scene_file;
+    std::vector<std::uint8_t> mask;
+    std::string mask_file;
+};
+
 struct FitInputs {
     const Scene& scene;
     const Target& target;
@@ -131,7 +152,11 @@ struct FitInputs {
     std::vector<std::uint8_t> mask;  // empty, or the camera's size: nonzero pixels are in the objective
     std::string mask_file;
     std::optional<Material> truth;  // then percent errors per parameter
+    // More views of the same material: the objective combines them (MultiViewObjective,
+    // fit/objective.h); the first view is scene/target above.
+    std::vector<FitViewInput> more_views;
 };
+
 
 // Runs the fit. Throws InputError for invalid options or inputs (before any rendering where it
 // can) and for an output_dir that holds a fit without resume or overwrite. `progress` returning

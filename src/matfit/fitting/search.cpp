@@ -94,14 +94,14 @@ std::string evolution_stage(const SearchPlan& plan, ReportingObjective& reportin
 // Variable projection (Phong): b alone is searched, kd and ks solved linearly for each b
 // (fit/phong_linear.h); returns the stage's summary.
 std::string varpro_stage(const SearchPlan& plan, ReportingObjective& reporting, const ParameterSpace& space,
-                         const ShadingCache& cache, const Target& target, optim::GaResult& result) {
+                         std::span<const FitView> views, optim::GaResult& result) {
     const auto t_start = std::chrono::steady_clock::now();
     const std::size_t budget = plan.max_evaluations > 0 ? plan.max_evaluations : kGlobalBudget;
     const std::size_t b_evals = std::max<std::size_t>(
         kVarproMinValues,
         std::min<std::size_t>(kVarproMaxValues, (plan.local ? budget / 4 : budget) / kVarproCostPerValue));
     auto at_b = [&](double b) {
-        const PhongLinearSolution lin = solve_phong_linear(cache, target, b);
+        const PhongLinearSolution lin = solve_phong_linear(views, b);
         return std::vector<double>{lin.kd.r, lin.kd.g, lin.kd.b, lin.ks, b};
     };
     const auto [b_lo, b_hi] = space.range("b_deg");
@@ -138,7 +138,7 @@ private:
 // (with --fit-ambient) solved linearly for each (fit/plastic_linear.h): a grid over the free ones
 // (alpha log-spaced), then BOBYQA from the grid's best; returns the stage's summary.
 std::string plastic_varpro_stage(const SearchPlan& plan, ReportingObjective& reporting, const ParameterSpace& space,
-                                 const ShadingCache& cache, const Target& target, optim::GaResult& result) {
+                                 std::span<const FitView> views, optim::GaResult& result) {
     const auto t_start = std::chrono::steady_clock::now();
     const PlasticMaterial proto = std::get<PlasticMaterial>(space.prototype());
     const auto [a_lo, a_hi] = space.range("alpha");
@@ -150,7 +150,7 @@ std::string plastic_varpro_stage(const SearchPlan& plan, ReportingObjective& rep
     problem.ks_upper = ks_hi;
     problem.solve_ambient = space.has_ambient();
     if (problem.solve_ambient) problem.ambient_upper = space.range("ambient_r").second;
-    PlasticLinearSolver solver(cache, target);  // one (alpha, eta) at a time: the methods below are serial
+    PlasticLinearSolver solver(views);  // one (alpha, eta) at a time: the methods below are serial
     auto at = [&](double alpha, double eta) {
         PlasticMaterial m = proto;
         m.alpha = alpha;
@@ -237,8 +237,8 @@ std::string plastic_varpro_stage(const SearchPlan& plan, ReportingObjective& rep
 
 }  // namespace
 
-SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, const optim::TracedObjective& traced,
-                         const ParameterSpace& space, const ShadingCache& cache, const Target& target,
+SearchOutcome run_search(const SearchPlan& plan, ResidualObjective& objective, const optim::TracedObjective& traced,
+                         const ParameterSpace& space, std::span<const FitView> views,
                          const optim::GaOptions& ga_options, Init init, const SearchHooks& hooks) {
     const std::vector<double> initial = init == Init::paper ? space.free_paper_initial() : std::vector<double>{};
     const optim::BoxBounds bounds = space.free_bounds();
@@ -297,8 +297,8 @@ SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, cons
         } else if (plan.global == Global::varpro) {
             objective.set_parallel_pixels(true);
             stage_done("varpro", std::holds_alternative<PlasticMaterial>(space.prototype())
-                                     ? plastic_varpro_stage(plan, reporting, space, cache, target, result)
-                                     : varpro_stage(plan, reporting, space, cache, target, result));
+                                     ? plastic_varpro_stage(plan, reporting, space, views, result)
+                                     : varpro_stage(plan, reporting, space, views, result));
         } else {
             // No global stage: the local method starts from the Table 2 point or one uniform draw in the box.
             result.best = initial;

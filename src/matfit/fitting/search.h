@@ -57,9 +57,10 @@ struct SearchHooks {
 
 enum class Init { paper, random };  // the paper's Table 2 start, or uniform in the box
 
-// Runs the plan; `traced` wraps `objective` (every stage evaluates through it).
-SearchOutcome run_search(const SearchPlan& plan, ImageObjective& objective, const optim::TracedObjective& traced,
-                         const ParameterSpace& space, const ShadingCache& cache, const Target& target,
+// Runs the plan; `traced` wraps `objective` (every stage evaluates through it); `views` are the
+// objective's (variable projection solves its linear parameters over them).
+SearchOutcome run_search(const SearchPlan& plan, ResidualObjective& objective, const optim::TracedObjective& traced,
+                         const ParameterSpace& space, std::span<const FitView> views,
                          const optim::GaOptions& ga_options, Init init, const SearchHooks& hooks = {});
 
 }  // namespace matfit::fitting

@@ -38,6 +38,16 @@ Json FitSummary::to_json() const {
     res["clipped_pixels"] = clipped_pixels;  // object pixels of the target at >= 99% of full scale
     res["clipped_pixels_used"] = options.keep_clipped;
     if (!mask_file.empty()) res["mask"] = mask_file;
+    if (views.size() > 1) {  // a multi-view fit: the first view is also scene/target above
+        res["views"] = Json::array();
+        for (const ViewSummary& v : views) {
+            Json j{{"scene", v.scene_file}, {"target", v.target_file}, {"pixels", v.pixels},
+                   {"clipped_pixels", v.clipped_pixels}, {"weight", v.weight}, {"error", v.error},
+                   {"cache_mib", static_cast<double>(v.cache_bytes) / (1 << 20)}};
+            if (!v.mask_file.empty()) j["mask"] = v.mask_file;
+            res["views"].push_back(j);
+        }
+    }
     res["samples_per_pixel"] = options.render.samples_per_pixel;
     res["threads"] = options.threads > 0 ? options.threads : hardware_threads();
     const optim::GaOptions& ga = options.ga;
@@ -135,7 +145,7 @@ std::string FitSummary::brief_report() const {
             if (p.name == params[i].name) return &p;
         return nullptr;
     };
-    auto side = [](const std::optional<double>& v) { return v ? format("%12.6g", *v) : format("%12s", "unbounded"); };
+    auto side = [](const std::optional<double>& v) { return v ? format(" %12.6g", *v) : format(" %12s", "unbounded"); };
     std::string s;
     s += format("%-9s %12s", "param", "fit");
     if (intervals) s += format(" %12s %12s", "low", "high");
@@ -149,7 +159,7 @@ std::string FitSummary::brief_report() const {
         s += format("%-9s %12.6g", params[i].name.c_str(), best[i]);
         if (intervals) {
             if (const ParameterInterval* iv = interval_of(i))
-                s += " " + side(iv->low) + " " + side(iv->high);
+                s += side(iv->low) + side(iv->high);
             else
                 s += format(" %12s %12s", "", "");
         }
@@ -166,6 +176,10 @@ std::string FitSummary::brief_report() const {
     }
     s += format("image error %.6e after %zu evaluations, %d generations (%s), %.2f s (+%.2f s set-up), %zu pixels\n",
                 final_error, evaluations, generations, termination_name(termination), seconds, setup_seconds, pixels);
+    if (views.size() > 1)
+        for (std::size_t v = 0; v < views.size(); ++v)
+            s += format("  view %zu: %s, %zu pixels, weight %.3g, error %.6e\n", v + 1, views[v].target_file.c_str(),
+                        views[v].pixels, views[v].weight, views[v].error);
     if (intervals) {
         std::string wide;
         for (const auto& p : intervals->parameters)
