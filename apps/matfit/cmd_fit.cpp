@@ -1,6 +1,7 @@
 // matfit fit: the flags into fitting::FitOptions, the scene and the target loaded, the library's
 // fit run (fitting/fit.h), its progress and summary printed.
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <sstream>
 
@@ -9,6 +10,7 @@
 #include "matfit/core/error.h"
 #include "matfit/core/image.h"
 #include "matfit/fit/objective.h"
+#include "matfit/fitting/capture.h"
 #include "matfit/render/material_io.h"
 #include "matfit/scene/scene_io.h"
 
@@ -50,12 +52,51 @@ int run_fit(const FitArgs& args, fitting::FitSummary* summary_out) {
     std::optional<Material> truth;
     if (!args.truth.empty()) truth = load_material(args.truth);
 
-    const Scene scene = load_scene(args.scene);
-    warn_normal_maps(scene);
-    const Target target = load_target(args.target, scene.camera, args.target_encoding);
-    fitting::FitInputs inputs{
-        .scene = scene, .target = target, .scene_file = args.scene, .mask_file = args.mask, .truth = truth};
-    if (!args.mask.empty()) inputs.mask = read_mask(args.mask, scene.camera.width, scene.camera.height);
+    // The views: the positional SCENE TARGET, then each --view, then the capture file's.
+    std::vector<fitting::CaptureView> list;
+    if (args.scene.empty() != args.target.empty())
+        throw InputError("fit: give SCENE and TARGET together (or the views with --view SCENE TARGET / --capture)");
+    if (!args.scene.empty()) list.push_back({args.scene, args.target, "", args.mask, std::nullopt});
+    for (const auto& [scene, target] : args.views) list.push_back({scene, target, "", args.mask, std::nullopt});
+    if (!args.capture.empty())
+        for (auto v : fitting::read_capture(args.capture).views) {
+            if (v.mask.empty()) v.mask = args.mask;
+            list.push_back(v);
+        }
+    if (list.empty()) throw InputError("fit: no view: give SCENE TARGET, --view SCENE TARGET or --capture FILE");
+    std::deque<Scene> scenes;  // stable addresses for the views
+    std::deque<Target> targets;
+    std::vector<std::vector<std::uint8_t>> masks;
+    for (std::size_t v = 0; v < list.size(); ++v) {
+        const fitting::CaptureView& cv = list[v];
+        scenes.push_back(load_scene(cv.scene));
+        warn_normal_maps(scenes.back());
+        const std::string encoding = cv.target_encoding.empty() ? args.target_encoding : cv.target_encoding;
+        try {
+            targets.push_back(load_target(cv.target, scenes.back().camera, encoding));
+        } catch (const InputError& e) {
+            if (list.size() == 1) throw;
+            throw InputError("view " + std::to_string(v + 1) + " (" + cv.scene + "): " + e.what());
+        }
+        const Camera& cam = scenes.back().camera;
+        masks.push_back(cv.mask.empty() ? std::vector<std::uint8_t>() : read_mask(cv.mask, cam.width, cam.height));
+    }
+    const Scene& scene = scenes.front();
+    const Target& target = targets.front();
+    fitting::FitInputs inputs{.scene = scene,
+                              .target = target,
+                              .scene_file = list[0].scene,
+                              .mask = masks[0],
+                              .mask_file = list[0].mask,
+                              .truth = truth,
+                              .keep_clipped = list[0].keep_clipped};
+    for (std::size_t v = 1; v < list.size(); ++v)
+        inputs.more_views.push_back({.scene = &scenes[v],
+                                     .target = &targets[v],
+                                     .scene_file = list[v].scene,
+                                     .mask = masks[v],
+                                     .mask_file = list[v].mask,
+                                     .keep_clipped = list[v].keep_clipped});
 
     const int generations = options.ga.generations;
     auto progress = [&](const fitting::Progress& p) {

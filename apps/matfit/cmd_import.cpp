@@ -2,35 +2,73 @@
 #include <cstdio>
 #include <filesystem>
 #include <iterator>
+#include <sstream>
+#include <vector>
 
 #include "commands.h"
 #include "matfit/core/error.h"
 #include "matfit/core/file_util.h"
+#include "matfit/fitting/capture.h"
 #include "matfit/scene/diligent.h"
 #include "matfit/scene/scene_io.h"
 
 namespace matfit::app {
 
-int run_import_diligent(const ImportArgs& args) {
-    const std::filesystem::path out(args.output);
-    if (out.extension() != ".json") throw InputError("-o " + args.output + ": expected a .json scene file");
-    const std::string out_dir = out.parent_path().empty() ? "." : out.parent_path().string();
-    if (!std::filesystem::is_directory(out_dir)) throw InputError("-o " + args.output + ": no folder " + out_dir);
-    const DiligentImport imp = import_diligent(args.folder, args.image, out_dir);
+namespace {
+
+// One photograph's scene, written to `path` (it must load: the normal map and mask included).
+DiligentImport write_diligent_scene(const std::string& folder, const std::string& image, const std::string& path,
+                                    const std::string& out_dir) {
+    const DiligentImport imp = import_diligent(folder, image, out_dir);
     std::string text = "{\n";  // one line per section: easy to read and to edit
     for (auto it = imp.scene.begin(); it != imp.scene.end(); ++it)
         text += "  \"" + it.key() + "\": " + it.value().dump() + (std::next(it) == imp.scene.end() ? "\n" : ",\n");
     text += "}\n";
-    parse_scene(text, args.output, out_dir);  // what is written must load (the normal map and mask included)
-    write_text_atomic(args.output, text);
-    const auto& light = imp.scene["lights"][0];
-    std::printf(
-        "wrote %s: %dx%d orthographic camera, normal map and mask of %s, one directional light from row %d\n"
-        "  direction %s (the way the light travels), irradiance %s\n"
-        "fit it:  matfit fit %s %s --target-encoding linear -o fit-%s\n",
-        args.output.c_str(), imp.width, imp.height, args.folder.c_str(), imp.row, light["direction"].dump().c_str(),
-        light["irradiance"].dump().c_str(), args.output.c_str(), imp.photo.c_str(),
-        std::filesystem::path(imp.photo).stem().c_str());
+    parse_scene(text, path, out_dir);
+    write_text_atomic(path, text);
+    return imp;
+}
+
+}  // namespace
+
+int run_import_diligent(const ImportArgs& args) {
+    const std::filesystem::path out(args.output);
+    if (out.extension() != ".json") throw InputError("-o " + args.output + ": expected a .json file");
+    const std::string out_dir = out.parent_path().empty() ? "." : out.parent_path().string();
+    if (!std::filesystem::is_directory(out_dir)) throw InputError("-o " + args.output + ": no folder " + out_dir);
+    std::vector<std::string> images;
+    std::stringstream list(args.image);
+    for (std::string item; std::getline(list, item, ',');)
+        if (!item.empty()) images.push_back(item);
+    if (images.empty()) throw InputError("--image: '" + args.image + "': expected a photograph's name (052) or a list");
+    if (images.size() == 1) {
+        const DiligentImport imp = write_diligent_scene(args.folder, images[0], args.output, out_dir);
+        const auto& light = imp.scene["lights"][0];
+        std::printf(
+            "wrote %s: %dx%d orthographic camera, normal map and mask of %s, one directional light from row %d\n"
+            "  direction %s (the way the light travels), irradiance %s\n"
+            "fit it:  matfit fit %s %s --target-encoding linear -o fit-%s\n",
+            args.output.c_str(), imp.width, imp.height, args.folder.c_str(), imp.row,
+            light["direction"].dump().c_str(), light["irradiance"].dump().c_str(), args.output.c_str(),
+            imp.photo.c_str(), std::filesystem::path(imp.photo).stem().c_str());
+        return 0;
+    }
+    // Several photographs: a scene per photograph beside the capture file (NAME.IMAGE.json), and
+    // the capture listing them (paths relative to its folder).
+    fitting::Capture capture;
+    const std::filesystem::path dir = std::filesystem::absolute(out_dir);
+    for (const std::string& image : images) {
+        const std::string stem = std::filesystem::path(image).stem().string();
+        const std::filesystem::path scene = dir / (out.stem().string() + "." + stem + ".json");
+        const DiligentImport imp = write_diligent_scene(args.folder, image, scene.string(), out_dir);
+        capture.views.push_back({.scene = scene.filename().string(),
+                                 .target = std::filesystem::absolute(imp.photo).lexically_relative(dir).string(),
+                                 .target_encoding = "linear"});
+        std::printf("wrote %s (row %d)\n", scene.string().c_str(), imp.row);
+    }
+    fitting::write_capture(args.output, capture);
+    std::printf("wrote %s: %zu views\nfit them together:  matfit fit --capture %s -o fit-%s\n", args.output.c_str(),
+                capture.views.size(), args.output.c_str(), out.stem().c_str());
     return 0;
 }
 

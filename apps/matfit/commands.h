@@ -33,6 +33,8 @@ void run_tool(const std::string& flag, const std::string& script, const std::str
 // `matfit fit`: the flags, bound straight to the library's options where they are the same.
 struct FitArgs {
     std::string scene, target, truth, mask;
+    std::vector<std::pair<std::string, std::string>> views;  // --view SCENE TARGET, after the positional view
+    std::string capture;                                      // --capture FILE: more views
     std::string model = "phong";
     std::string init = "paper";      // paper (Table 2) or random
     std::string components;          // dipole: comma-separated subset of multiple,single,specular

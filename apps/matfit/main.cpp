@@ -71,8 +71,12 @@ int main(int argc, char** argv) {
     app::FitArgs fit;
     auto* fc =
         app.add_subcommand("fit", "fit a material to a target image (the paper's GA, CMA-ES, DE, local methods)");
-    fc->add_option("scene", fit.scene, "scene JSON file")->required();
-    fc->add_option("target", fit.target, "target image (.png/.jpg: sRGB LDR; .exr/.pfm/.hdr: linear)")->required();
+    fc->add_option("scene", fit.scene, "scene JSON file (or give the views with --view / --capture)");
+    fc->add_option("target", fit.target, "target image (.png/.jpg: sRGB LDR; .exr/.pfm/.hdr: linear)");
+    fc->add_option("--view", fit.views,
+                   "SCENE TARGET: one more view of the same material (repeatable; the flags apply to every view)");
+    fc->add_option("--capture", fit.capture,
+                   "capture file listing views with per-view settings (docs/cli.md; import-diligent --image writes one)");
     fc->add_option("--model", fit.model, "reflectance model: phong, dipole or plastic")->capture_default_str();
     fc->add_option("--components", fit.components,
                    "dipole: comma-separated subset of multiple,single,specular (default all three)");
@@ -168,7 +172,10 @@ int main(int argc, char** argv) {
     ic->add_option("folder", import.folder,
                    "folder with filenames.txt, light_directions.txt, light_intensities.txt, Normal_gt.png, mask.png")
         ->required();
-    ic->add_option("--image", import.image, "the photograph, as named in filenames.txt (052 or 052.png)")->required();
+    ic->add_option("--image", import.image,
+                   "the photograph, as named in filenames.txt (052 or 052.png), or a comma-separated list (019,052,091): "
+                   "then -o is a capture file, with a scene per photograph beside it")
+        ->required();
     ic->add_option("-o,--output", import.output, "scene JSON to write")->required();
 
     app::CompareArgs compare;

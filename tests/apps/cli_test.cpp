@@ -629,6 +629,90 @@ TEST_F(Cli, PlasticFittedToOneRealPhotoPredictsEveryOtherBetterThanPhong) {
     }
 }
 
+// Several views (issue 17): the ball jointly from three photographs (019, 052, 091: a capture from
+// import-diligent) predicts each shipped photograph it did not see (001, 037, 073) better than
+// plastic fitted to 052 alone (docs/real-data.md has the table).
+TEST_F(Cli, JointFitOfThreeRealPhotosPredictsTheUnseenOnesBetterThanOne) {
+    const std::string capture = (dir / "joint.json").string();
+    const CliRun imp = run("import-diligent " + diligent + " --image 019,052,091 -o " + capture);
+    ASSERT_EQ(imp.code, 0) << imp.out;
+    const Json cap = parse_json_file(capture);
+    ASSERT_EQ(cap["views"].size(), 3u);
+    EXPECT_EQ(cap["views"][1]["target_encoding"], "linear");
+    const CliRun joint = run("fit --capture " + capture + " --model plastic -q -o " + (dir / "joint").string());
+    ASSERT_EQ(joint.code, 0) << joint.out;
+    EXPECT_NE(joint.out.find("view 3: "), std::string::npos) << joint.out;
+    const Json res = parse_json_file((dir / "joint/result.json").string());
+    ASSERT_EQ(res["views"].size(), 3u);
+    EXPECT_EQ(res["optimizer"]["method"], "varpro+bobyqa");
+    EXPECT_GT(res["views"][2]["cache_mib"].get<double>(), 0);
+    const std::string train = diligent_scene("052");
+    const CliRun one = run("fit " + train + " " + diligent + "/052.png --target-encoding linear -q --model plastic -o " +
+                           (dir / "one").string());
+    ASSERT_EQ(one.code, 0) << one.out;
+    for (const char* name : {"001", "037", "073"}) {
+        const std::string s = diligent_scene(name), target = diligent + "/" + name + ".png";
+        EXPECT_LT(compare_error(s, target, (dir / "joint/material.json").string()),
+                  compare_error(s, target, (dir / "one/material.json").string()))
+            << name;
+    }
+}
+
+// --view SCENE TARGET: two renders of one Phong material under different lights recover it, the
+// result does not depend on the thread count, and a view's bad input names the view.
+TEST_F(Cli, ViewsOfOneMaterialUnderTwoLightsRecoverIt) {
+    const std::string lit = (dir / "t1.exr").string(), other = (dir / "t2.exr").string();
+    const std::string scene2 = testing::write_file(dir / "scene2.json", R"({
+  "camera": {"type": "perspective", "eye": [0, 0, 4], "look_at": [0, 0, 0], "fov_y_deg": 35, "width": 48, "height": 40},
+  "lights": [{"type": "point", "position": [-4, 1, 2], "intensity": [10, 10, 10]}],
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]
+})");
+    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + lit).code, 0);
+    ASSERT_EQ(run("render " + scene2 + " --material " + truth + " -o " + other).code, 0);
+    std::string results[2];
+    for (int threads : {1, 2}) {
+        const std::string out = (dir / ("fit" + std::to_string(threads))).string();
+        const CliRun r = run("fit " + scene + " " + lit + " --view " + scene2 + " " + other + " --optimizer ga+bobyqa " +
+                             "--generations 20 --no-profile -q --truth " + truth + " --threads " +
+                             std::to_string(threads) + " -o " + out);
+        ASSERT_EQ(r.code, 0) << r.out;
+        const Json res = parse_json_file(out + "/result.json");
+        ASSERT_EQ(res["views"].size(), 2u);
+        for (const auto& [name, pct] : res["percent_error"].items()) EXPECT_LT(pct.get<double>(), 0.5) << name;
+        results[threads - 1] = res["parameters"].dump();
+    }
+    EXPECT_EQ(results[0], results[1]);
+    // A view whose target is not its camera's size, a view without the object, a capture with an
+    // unknown field, SCENE without TARGET: one line, exit 2.
+    const std::string small = testing::write_file(dir / "small.json", R"({
+  "camera": {"type": "perspective", "eye": [0, 0, 4], "look_at": [0, 0, 0], "fov_y_deg": 35, "width": 16, "height": 16},
+  "lights": [{"type": "point", "position": [3, 3, 4], "intensity": [14, 14, 14]}],
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]
+})");
+    const std::string away = testing::write_file(dir / "away.json", R"({
+  "camera": {"type": "perspective", "eye": [0, 0, 4], "look_at": [0, 0, 8], "fov_y_deg": 35, "width": 48, "height": 40},
+  "lights": [{"type": "point", "position": [3, 3, 4], "intensity": [14, 14, 14]}],
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]
+})");
+    const std::string bad_capture = testing::write_file(
+        dir / "bad.json", R"({"views": [{"scene": "scene.json", "target": "t1.exr", "exposure": 2}]})");
+    const std::string o = " -o " + (dir / "bad").string();
+    const std::pair<std::string, std::string> cases[] = {
+        {"fit " + scene + " " + lit + " --view " + small + " " + other + o,
+         "view 2 (" + small + "): " + other + ": target is 48x40 but the camera is 16x16"},
+        {"fit " + scene + " " + lit + " --view " + away + " " + other + o,
+         "view 2: " + away + ": the object covers no pixel of the camera"},
+        {"fit --capture " + bad_capture + o, "exposure"},
+        {"fit " + scene + o, "fit: give SCENE and TARGET together"},
+    };
+    for (const auto& [args, want] : cases) {
+        const CliRun r = run(args);
+        EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+        EXPECT_NE(r.out.find(want), std::string::npos) << args << "\n" << r.out;
+        EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+    }
+}
+
 // --- Interruption and resumption (docs/reliability.md) ---
 
 // Starts `matfit ARGS` in the background (output to `log`); returns its pid.

@@ -145,6 +145,7 @@ struct ViewState {
     std::vector<std::uint32_t> pixels;
     std::unique_ptr<ShadingCache> cache;
     std::size_t clipped = 0;
+    bool keep_clipped = false;
 };
 
 std::vector<const ShadingCache*> caches_of(const std::vector<ViewState>& views) {
@@ -235,11 +236,11 @@ FitSummary start_summary(const FitInputs& in, const FitOptions& opt, const Param
 // The objective's pixels: visible, inside the mask, and (unless asked) not clipped by the target:
 // clipped pixels (integer images at >= 99% of full scale) say nothing about the material beyond
 // "bright". Counts the object's clipped pixels into the view. `label`: how messages name the view.
-void fit_pixels(ViewState& v, const FitOptions& opt, const std::string& label) {
+void fit_pixels(ViewState& v, const std::string& label) {
     const std::vector<std::uint32_t> visible = visible_pixels(*v.scene, *v.rays);
     const Target& t = *v.target;
     v.pixels = objective_pixels(
-        visible, v.mask, opt.keep_clipped ? std::span<const std::uint8_t>{} : std::span<const std::uint8_t>(t.clipped));
+        visible, v.mask, v.keep_clipped ? std::span<const std::uint8_t>{} : std::span<const std::uint8_t>(t.clipped));
     for (std::uint32_t p : visible) v.clipped += !t.clipped.empty() && t.clipped[p] && (v.mask.empty() || v.mask[p]);
     if (v.pixels.empty())
         throw InputError(label + v.scene_file + ": the object covers no pixel of the camera" +
@@ -344,6 +345,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     views[0].scene_file = in.scene_file;
     views[0].mask = in.mask;
     views[0].mask_file = in.mask_file;
+    views[0].keep_clipped = in.keep_clipped.value_or(opt.keep_clipped);
     for (std::size_t v = 0; v < in.more_views.size(); ++v) {
         const FitViewInput& mv = in.more_views[v];
         MATFIT_CHECK(mv.scene && mv.target);
@@ -352,6 +354,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
         views[v + 1].scene_file = mv.scene_file;
         views[v + 1].mask = mv.mask;
         views[v + 1].mask_file = mv.mask_file;
+        views[v + 1].keep_clipped = mv.keep_clipped.value_or(opt.keep_clipped);
     }
     const bool several = views.size() > 1;
     if (several && opt.fit_exposure)
@@ -365,7 +368,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     for (std::size_t v = 0; v < views.size(); ++v) {
         ViewState& vs = views[v];
         vs.rays = std::make_unique<RayScene>(*vs.scene);
-        fit_pixels(vs, opt, label(v));
+        fit_pixels(vs, label(v));
         std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(*vs.scene); }, model_tag);
         vs.cache = std::make_unique<ShadingCache>(*vs.scene, *vs.rays, vs.pixels, model_tag, run.render);
         summary.pixels += vs.pixels.size();

@@ -143,6 +143,7 @@ struct FitViewInput {
     std::string scene_file;
     std::vector<std::uint8_t> mask;
     std::string mask_file;
+    std::optional<bool> keep_clipped;  // else FitOptions::keep_clipped
 };
 
 struct FitInputs {
@@ -152,6 +153,7 @@ struct FitInputs {
     std::vector<std::uint8_t> mask;  // empty, or the camera's size: nonzero pixels are in the objective
     std::string mask_file;
     std::optional<Material> truth;  // then percent errors per parameter
+    std::optional<bool> keep_clipped;  // the first view's, else FitOptions::keep_clipped
     // More views of the same material: the objective combines them (MultiViewObjective,
     // fit/objective.h); the first view is scene/target above.
     std::vector<FitViewInput> more_views;
