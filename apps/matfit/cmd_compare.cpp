@@ -9,19 +9,27 @@
 #include "matfit/core/image.h"
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
+#include "matfit/fitting/capture.h"
 #include "matfit/render/material_io.h"
 #include "matfit/scene/scene_io.h"
 
 namespace matfit::app {
 
-int run_compare(const CompareArgs& args) {
-    ThreadLimit limit(args.threads);
-    check_render_options(args.options);
-    Scene scene = load_scene(args.scene);
+namespace {
+
+struct ViewResult {
+    double error = 0, signal = 0;
+};
+
+// One view: prints its error line; with `outdir` writes render.png, target.png, diff.png and
+// compare.json there.
+ViewResult compare_view(const CompareArgs& args, const Material& material, const fitting::CaptureView& view,
+                        bool keep_clipped, const std::string& outdir, const std::string& label) {
+    Scene scene = load_scene(view.scene);
     apply_ambient(scene, args.ambient);
     warn_normal_maps(scene);
-    const Material material = load_material(args.material);
-    const Target target = load_target(args.target, scene.camera, args.target_encoding);
+    const std::string encoding = view.target_encoding.empty() ? args.target_encoding : view.target_encoding;
+    const Target target = load_target(view.target, scene.camera, encoding);
     std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, material);
     // The space of this one material: every parameter fixed at its value (the cache needs no range).
     ParameterSpace space = ParameterSpace::for_material(material);
@@ -30,19 +38,22 @@ int run_compare(const CompareArgs& args) {
     space.configure(options);
     const RayScene rays(scene);
     const std::vector<std::uint32_t> visible = visible_pixels(scene, rays);
+    const std::vector<std::uint8_t> mask =
+        view.mask.empty() ? std::vector<std::uint8_t>()
+                          : read_mask(view.mask, scene.camera.width, scene.camera.height);
     const std::vector<std::uint32_t> pixels =
-        objective_pixels(visible, {}, args.keep_clipped ? std::span<const std::uint8_t>{} : target.clipped);
+        objective_pixels(visible, mask, keep_clipped ? std::span<const std::uint8_t>{} : target.clipped);
     if (pixels.empty())
-        throw InputError(args.scene + ": the object covers no pixel of the camera (outside clipped pixels)");
+        throw InputError(label + view.scene + ": the object covers no pixel of the camera (outside clipped pixels)");
     const std::size_t clipped = visible.size() - pixels.size();
     const ShadingCache cache(scene, rays, pixels, material, options);
     const ImageObjective objective(cache, space, target);
-    const double error = objective.error(material);
-    std::printf("error %.6e over %zu object pixels (%zu clipped left out)  %s vs %s\n", error, pixels.size(), clipped,
-                args.material.c_str(), args.target.c_str());
+    const ViewResult result{objective.error(material), objective.signal()};
+    std::printf("%serror %.6e over %zu object pixels (%zu clipped left out)  %s vs %s\n", label.c_str(), result.error,
+                pixels.size(), clipped, args.material.c_str(), view.target.c_str());
 
-    if (args.outdir.empty()) return 0;
-    const std::filesystem::path out(args.outdir);
+    if (outdir.empty()) return result;
+    const std::filesystem::path out(outdir);
     std::filesystem::create_directories(out);
     // The render (the reference renderer), the target as linear radiance, and their difference in
     // display values times 4 (clipped pixels left out of the error in magenta).
@@ -66,15 +77,53 @@ int run_compare(const CompareArgs& args) {
     write_image((out / "target.png").string(), tgt);
     write_image((out / "diff.png").string(), diff);
     Json res;
-    res["error"] = error;
+    res["error"] = result.error;
     res["pixels"] = pixels.size();
     res["clipped_pixels"] = clipped;
-    res["scene"] = args.scene;
+    res["scene"] = view.scene;
     res["material"] = args.material;
-    res["target"] = args.target;
+    res["target"] = view.target;
     res["target_encoding"] = target.raw || !target.ldr ? "linear" : "srgb";
     write_text_atomic((out / "compare.json").string(), res.dump(2) + "\n");
-    std::printf("wrote %s/{render.png,target.png,diff.png,compare.json}\n", args.outdir.c_str());
+    std::printf("%swrote %s/{render.png,target.png,diff.png,compare.json}\n", label.c_str(), outdir.c_str());
+    return result;
+}
+
+}  // namespace
+
+int run_compare(const CompareArgs& args) {
+    ThreadLimit limit(args.threads);
+    check_render_options(args.options);
+    const Material material = load_material(args.material);
+    // The views: the positional SCENE TARGET, each --view, the capture file's.
+    std::vector<fitting::CaptureView> views;
+    if (args.scene.empty() != args.target.empty())
+        throw InputError("compare: give SCENE and TARGET together (or the views with --view SCENE TARGET / --capture)");
+    if (!args.scene.empty()) views.push_back({args.scene, args.target, "", "", std::nullopt});
+    for (const auto& [scene, target] : args.views) views.push_back({scene, target, "", "", std::nullopt});
+    if (!args.capture.empty())
+        for (const auto& v : fitting::read_capture(args.capture).views) views.push_back(v);
+    if (views.empty()) throw InputError("compare: no view: give SCENE TARGET, --view SCENE TARGET or --capture FILE");
+    if (views.size() == 1) {
+        compare_view(args, material, views[0], views[0].keep_clipped.value_or(args.keep_clipped), args.outdir, "");
+        return 0;
+    }
+    // Several: each view's error, then the combined one with the fit's weights (fit/objective.h,
+    // MultiViewObjective): w_v = mean_u(s_u) / (V s_v).
+    std::vector<ViewResult> results;
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        const std::string label = "view " + std::to_string(v + 1) + ": ";
+        const std::string dir =
+            args.outdir.empty() ? "" : (std::filesystem::path(args.outdir) / ("view_" + std::to_string(v + 1))).string();
+        results.push_back(compare_view(args, material, views[v], views[v].keep_clipped.value_or(args.keep_clipped), dir,
+                                       label));
+    }
+    double mean_signal = 0, combined = 0;
+    for (const auto& r : results) mean_signal += r.signal / static_cast<double>(results.size());
+    for (const auto& r : results)
+        combined += r.signal > 0 ? mean_signal / (static_cast<double>(results.size()) * r.signal) * r.error : 0.0;
+    std::printf("combined error %.6e over %zu views (each weighted by its signal, as a fit's)\n", combined,
+                results.size());
     return 0;
 }
 

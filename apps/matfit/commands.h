@@ -79,6 +79,8 @@ int run_import_diligent(const ImportArgs& args);
 
 struct CompareArgs {
     std::string scene, target, material, outdir, target_encoding;
+    std::vector<std::pair<std::string, std::string>> views;  // --view SCENE TARGET
+    std::string capture;                                      // --capture FILE
     bool keep_clipped = false;
     int threads = 0;
     std::vector<double> ambient;  // --ambient R,G,B: replaces the scene's ambient radiance

@@ -181,8 +181,10 @@ int main(int argc, char** argv) {
     app::CompareArgs compare;
     auto* cc = app.add_subcommand(
         "compare", "the fit's error of a material against a photograph (relighting checks), and difference images");
-    cc->add_option("scene", compare.scene, "scene JSON file")->required();
-    cc->add_option("target", compare.target, "photograph or render to compare with")->required();
+    cc->add_option("scene", compare.scene, "scene JSON file (or give the views with --view / --capture)");
+    cc->add_option("target", compare.target, "photograph or render to compare with");
+    cc->add_option("--view", compare.views, "SCENE TARGET: one more view (repeatable): each view's error, then the combined");
+    cc->add_option("--capture", compare.capture, "capture file listing views (as fit --capture)");
     cc->add_option("--material", compare.material, "material JSON file, or inline JSON")->required();
     cc->add_option("--target-encoding", compare.target_encoding, "PNG/JPEG targets: srgb (default) or linear");
     cc->add_flag("--keep-clipped", compare.keep_clipped, "keep the target's clipped pixels in the error");

@@ -646,6 +646,15 @@ TEST_F(Cli, JointFitOfThreeRealPhotosPredictsTheUnseenOnesBetterThanOne) {
     ASSERT_EQ(res["views"].size(), 3u);
     EXPECT_EQ(res["optimizer"]["method"], "varpro+bobyqa");
     EXPECT_GT(res["views"][2]["cache_mib"].get<double>(), 0);
+    // compare over the same capture: each view's error and the combined one, the fit's final error.
+    const CliRun cmp = run("compare --capture " + capture + " --material " + (dir / "joint/material.json").string());
+    ASSERT_EQ(cmp.code, 0) << cmp.out;
+    const std::size_t at = cmp.out.find("combined error ");
+    ASSERT_NE(at, std::string::npos) << cmp.out;
+    EXPECT_NEAR(std::stod(cmp.out.substr(at + 15)), res["final_error"].get<double>(),
+                1e-6 * res["final_error"].get<double>());
+    EXPECT_NEAR(std::stod(cmp.out.substr(cmp.out.find("view 2: error ") + 14)), res["views"][1]["error"].get<double>(),
+                1e-6 * res["views"][1]["error"].get<double>());
     const std::string train = diligent_scene("052");
     const CliRun one = run("fit " + train + " " + diligent + "/052.png --target-encoding linear -q --model plastic -o " +
                            (dir / "one").string());

@@ -13,7 +13,7 @@ Capture read_capture(const std::string& path) {
     JsonObject root(json, path, "");
     const std::filesystem::path base = std::filesystem::path(path).parent_path();
     auto resolve = [&](const std::string& f) {
-        return std::filesystem::path(f).is_relative() ? (base / f).string() : f;
+        return std::filesystem::path(f).is_relative() ? (base / f).lexically_normal().string() : f;
     };
     Capture c;
     c.file = path;
