@@ -26,6 +26,7 @@ bench: build
 	$(BUILD)/bench/phong_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 	$(BUILD)/bench/dipole_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 	$(BUILD)/bench/plastic_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+	$(BUILD)/bench/views_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 
 # The paper's Table 3, Figure 1 and Figure 2 (docs/reproduction.md), into reproduce-out/.
 reproduce: build

@@ -1,4 +1,4 @@
-foreach(name phong_benchmark dipole_benchmark plastic_benchmark)
+foreach(name phong_benchmark dipole_benchmark plastic_benchmark views_benchmark)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE matfit::fitting benchmark::benchmark matfit_warnings)
   target_compile_definitions(${name} PRIVATE MATFIT_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
