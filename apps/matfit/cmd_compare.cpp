@@ -95,15 +95,8 @@ int run_compare(const CompareArgs& args) {
     ThreadLimit limit(args.threads);
     check_render_options(args.options);
     const Material material = load_material(args.material);
-    // The views: the positional SCENE TARGET, each --view, the capture file's.
-    std::vector<fitting::CaptureView> views;
-    if (args.scene.empty() != args.target.empty())
-        throw InputError("compare: give SCENE and TARGET together (or the views with --view SCENE TARGET / --capture)");
-    if (!args.scene.empty()) views.push_back({args.scene, args.target, "", "", std::nullopt});
-    for (const auto& [scene, target] : args.views) views.push_back({scene, target, "", "", std::nullopt});
-    if (!args.capture.empty())
-        for (const auto& v : fitting::read_capture(args.capture).views) views.push_back(v);
-    if (views.empty()) throw InputError("compare: no view: give SCENE TARGET, --view SCENE TARGET or --capture FILE");
+    const std::vector<fitting::CaptureView> views =
+        collect_views("compare", args.scene, args.target, args.views, args.capture, "");
     if (views.size() == 1) {
         compare_view(args, material, views[0], views[0].keep_clipped.value_or(args.keep_clipped), args.outdir, "");
         return 0;

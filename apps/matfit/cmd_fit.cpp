@@ -38,6 +38,25 @@ Material fit_model(const std::string& model, const std::string& components, cons
     return *m;
 }
 
+std::vector<fitting::CaptureView> collect_views(const std::string& command, const std::string& scene,
+                                                const std::string& target,
+                                                const std::vector<std::pair<std::string, std::string>>& views,
+                                                const std::string& capture, const std::string& mask) {
+    std::vector<fitting::CaptureView> list;
+    if (scene.empty() != target.empty())
+        throw InputError(command + ": give SCENE and TARGET together (or the views with --view SCENE TARGET / --capture)");
+    if (!scene.empty()) list.push_back({scene, target, "", mask, std::nullopt});
+    for (const auto& [s, t] : views) list.push_back({s, t, "", mask, std::nullopt});
+    if (!capture.empty())
+        for (auto v : fitting::read_capture(capture).views) {
+            if (v.mask.empty()) v.mask = mask;
+            list.push_back(v);
+        }
+    if (list.empty())
+        throw InputError(command + ": no view: give SCENE TARGET, --view SCENE TARGET or --capture FILE");
+    return list;
+}
+
 fitting::Init parse_init(const std::string& init) {
     if (init == "paper") return fitting::Init::paper;
     if (init == "random") return fitting::Init::random;
@@ -52,18 +71,8 @@ int run_fit(const FitArgs& args, fitting::FitSummary* summary_out) {
     std::optional<Material> truth;
     if (!args.truth.empty()) truth = load_material(args.truth);
 
-    // The views: the positional SCENE TARGET, then each --view, then the capture file's.
-    std::vector<fitting::CaptureView> list;
-    if (args.scene.empty() != args.target.empty())
-        throw InputError("fit: give SCENE and TARGET together (or the views with --view SCENE TARGET / --capture)");
-    if (!args.scene.empty()) list.push_back({args.scene, args.target, "", args.mask, std::nullopt});
-    for (const auto& [scene, target] : args.views) list.push_back({scene, target, "", args.mask, std::nullopt});
-    if (!args.capture.empty())
-        for (auto v : fitting::read_capture(args.capture).views) {
-            if (v.mask.empty()) v.mask = args.mask;
-            list.push_back(v);
-        }
-    if (list.empty()) throw InputError("fit: no view: give SCENE TARGET, --view SCENE TARGET or --capture FILE");
+    const std::vector<fitting::CaptureView> list =
+        collect_views("fit", args.scene, args.target, args.views, args.capture, args.mask);
     std::deque<Scene> scenes;  // stable addresses for the views
     std::deque<Target> targets;
     std::vector<std::vector<std::uint8_t>> masks;

@@ -33,14 +33,16 @@ DiligentImport write_diligent_scene(const std::string& folder, const std::string
 
 int run_import_diligent(const ImportArgs& args) {
     const std::filesystem::path out(args.output);
-    if (out.extension() != ".json") throw InputError("-o " + args.output + ": expected a .json file");
-    const std::string out_dir = out.parent_path().empty() ? "." : out.parent_path().string();
-    if (!std::filesystem::is_directory(out_dir)) throw InputError("-o " + args.output + ": no folder " + out_dir);
     std::vector<std::string> images;
     std::stringstream list(args.image);
     for (std::string item; std::getline(list, item, ',');)
         if (!item.empty()) images.push_back(item);
     if (images.empty()) throw InputError("--image: '" + args.image + "': expected a photograph's name (052) or a list");
+    if (out.extension() != ".json")
+        throw InputError("-o " + args.output + ": expected a .json " + (images.size() == 1 ? "scene" : "capture") +
+                         " file");
+    const std::string out_dir = out.parent_path().empty() ? "." : out.parent_path().string();
+    if (!std::filesystem::is_directory(out_dir)) throw InputError("-o " + args.output + ": no folder " + out_dir);
     if (images.size() == 1) {
         const DiligentImport imp = write_diligent_scene(args.folder, images[0], args.output, out_dir);
         const auto& light = imp.scene["lights"][0];
