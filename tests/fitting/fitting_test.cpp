@@ -257,6 +257,45 @@ TEST(Fit, DipoleRecoversTheAbsorptionAndTheAmbientLight) {
     }
 }
 
+// Several views with --fit-exposure: one exposure per view ("exposure", "exposure_2"), recovered
+// with the material from two renders of one Phong sphere under different lights and exposures
+// (ks known: with it unknown kd, ks and the exposures trade, docs/models.md); result.json's views
+// and the objective's weights as fit/objective.h states them.
+TEST(Fit, SeveralViewsOneExposureEach) {
+    const Scene a = small_sphere(40);
+    Scene b = a;
+    b.lights = {PointLight{{-3, 2, 3}, Rgb(12, 12, 12)}};
+    const RayScene ra(a), rb(b);
+    Image ia = render(a, ra, kPhongTruth), ib = render(b, rb, kPhongTruth);
+    for (float& v : ib.pixels) v *= 1.7f;
+    const Target ta{"a.exr", ia, false}, tb{"b.exr", ib, false};
+    FitOptions o;
+    o.fit_exposure = true;
+    o.fixes = {"ks=0.4"};
+    o.profile = false;
+    fitting::FitInputs in{.scene = a, .target = ta, .scene_file = "a"};
+    in.more_views.push_back({.scene = &b, .target = &tb, .scene_file = "b"});
+    const fitting::FitSummary r = fitting::fit(in, o);
+    ASSERT_EQ(r.views.size(), 2u);
+    const std::vector<std::pair<std::string, double>> want = {
+        {"kd_r", 0.6}, {"kd_g", 0.3}, {"kd_b", 0.2}, {"b_deg", 12}, {"exposure", 1.0}, {"exposure_2", 1.7}};
+    for (const auto& [name, value] : want) {
+        const int i = r.space.index_of(name);
+        ASSERT_GE(i, 0) << name;
+        EXPECT_NEAR(r.best[static_cast<std::size_t>(i)], value, 0.01 * value) << name;
+    }
+    // The weights: w_v = mean(s) / (V s_v), so w_a s_a = w_b s_b and sum_v w_v s_v = mean(s).
+    const ShadingCache ca(a, ra, visible_pixels(a, ra), PhongMaterial{}), cb(b, rb, visible_pixels(b, rb), PhongMaterial{});
+    const double sa = ImageObjective(ca, r.space, ta).signal(), sb = ImageObjective(cb, r.space, tb).signal();
+    EXPECT_NEAR(r.views[0].weight, 0.5 * (sa + sb) / (2 * sa), 1e-12);
+    EXPECT_NEAR(r.views[1].weight, 0.5 * (sa + sb) / (2 * sb), 1e-12);
+    EXPECT_NEAR(r.final_error, r.views[0].weight * r.views[0].error + r.views[1].weight * r.views[1].error,
+                1e-12 + 1e-9 * r.final_error);
+    const Json j = r.to_json();
+    ASSERT_EQ(j["views"].size(), 2u);
+    EXPECT_EQ(j["views"][1]["scene"], "b");
+}
+
 TEST(Fit, TheCallbacksFalseStopsTheFitWithTheBestSoFar) {
     const Scene s = small_sphere();
     const RayScene rays(s);

@@ -65,8 +65,9 @@ std::vector<std::uint32_t> objective_pixels(std::span<const std::uint32_t> visib
     return out;
 }
 
-ImageObjective::ImageObjective(const ShadingCache& cache, const ParameterSpace& space, const Target& target)
-    : m_cache(cache), m_space(space), m_ldr(target.ldr) {
+ImageObjective::ImageObjective(const ShadingCache& cache, const ParameterSpace& space, const Target& target,
+                               std::size_t view)
+    : m_cache(cache), m_space(space), m_ldr(target.ldr), m_view(view) {
     // Compared in display space: encoded targets as stored, linear ones through the same encoding
     // (and, for integer images, the same clamp) as the candidates.
     m_target.reserve(cache.size());
@@ -82,7 +83,7 @@ double ImageObjective::error(const Material& m) const { return error(m, m_parall
 double ImageObjective::error_of(std::span<const double> free, bool parallel_pixels) const {
     const std::vector<double> full = m_space.expand(free);
     const std::optional<Rgb> ambient = m_space.ambient(full);
-    return error(m_space.to_material(full), parallel_pixels, m_space.exposure(full), ambient ? &*ambient : nullptr);
+    return error(m_space.to_material(full), parallel_pixels, m_space.exposure(full, m_view), ambient ? &*ambient : nullptr);
 }
 
 namespace {
@@ -151,7 +152,7 @@ double ImageObjective::operator()(std::span<const double> free) const { return e
 std::vector<double> ImageObjective::residuals(std::span<const double> free) const {
     std::vector<double> out(3 * m_target.size());
     const std::vector<double> full = m_space.expand(free);
-    const double scale = m_space.exposure(full);
+    const double scale = m_space.exposure(full, m_view);
     const std::optional<Rgb> ambient = m_space.ambient(full);
     m_cache.shade_blocks(
         m_space.to_material(full),
@@ -182,7 +183,7 @@ void ImageObjective::evaluate(std::span<const std::vector<double>> xs, std::span
         for (const auto& x : xs) {
             const std::vector<double> full = m_space.expand(x);
             ms.push_back(m_space.to_material(full));
-            scales.push_back(m_space.exposure(full));
+            scales.push_back(m_space.exposure(full, m_view));
             if (const auto a = m_space.ambient(full)) ambient.push_back(*a);
         }
         const std::size_t blocks = (m_target.size() + ShadingCache::kBlock - 1) / ShadingCache::kBlock;
@@ -215,7 +216,7 @@ MultiViewObjective::MultiViewObjective(std::span<const ShadingCache* const> cach
     MATFIT_CHECK(!caches.empty());
     std::vector<double> signal;
     for (std::size_t v = 0; v < caches.size(); ++v) {
-        m_objectives.push_back(std::make_unique<ImageObjective>(*caches[v], space, *targets[v]));
+        m_objectives.push_back(std::make_unique<ImageObjective>(*caches[v], space, *targets[v], v));
         m_views.push_back(FitView{caches[v], targets[v], 1.0});
         signal.push_back(m_objectives.back()->signal());
         m_pixels += m_objectives.back()->pixel_count();

@@ -64,7 +64,8 @@ public:
 class ImageObjective final : public ResidualObjective {
 public:
     // `cache` must hold exactly the objective's pixels; the objective keeps references to it and `space`.
-    ImageObjective(const ShadingCache& cache, const ParameterSpace& space, const Target& target);
+    // `view`: which of the space's exposures applies (a multi-view fit's view index).
+    ImageObjective(const ShadingCache& cache, const ParameterSpace& space, const Target& target, std::size_t view = 0);
 
     // Error of the free parameter vector (the optimiser's view).
     double operator()(std::span<const double> free) const override;
@@ -95,6 +96,7 @@ private:
     std::vector<YCbCr> m_target;
     bool m_ldr;
     bool m_parallel = false;
+    std::size_t m_view = 0;
 };
 
 // One view of a fit (issue 17): the cache of its pixels, its target and its weight in the combined

@@ -66,12 +66,17 @@ void ParameterSpace::fix_all(const Material& m) {
         if (!m_unused[i]) m_fixed[i] = x[i];
 }
 
-void ParameterSpace::add_exposure() {
+void ParameterSpace::add_exposure(std::size_t views) {
     if (m_exposure) return;
+    MATFIT_CHECK_LE(1u, views);
     m_exposure = m_params.size();
-    m_params.push_back({"exposure", 0.05, 20.0, 1.0, "", true, ValueRange{0, kInfinity, true, true, "an exposure"}});
-    m_fixed.push_back(std::nullopt);
-    m_unused.push_back(false);
+    m_exposures = views;
+    for (std::size_t v = 0; v < views; ++v) {
+        const std::string name = v == 0 ? "exposure" : "exposure_" + std::to_string(v + 1);
+        m_params.push_back({name, 0.05, 20.0, 1.0, "", true, ValueRange{0, kInfinity, true, true, "an exposure"}});
+        m_fixed.push_back(std::nullopt);
+        m_unused.push_back(false);
+    }
 }
 
 void ParameterSpace::add_ambient(double upper, double start) {
@@ -201,7 +206,7 @@ std::vector<double> ParameterSpace::from_material(const Material& mat) const {
         std::visit([](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::to_vector(m); }, mat);
     // The parameters that are not the material's: an exposure of 1, the ambient's start.
     for (std::size_t i = m_material_size; i < m_params.size(); ++i)
-        x.push_back(m_exposure && i == *m_exposure ? 1.0 : m_params[i].paper_initial);
+        x.push_back(m_exposure && i >= *m_exposure && i < *m_exposure + m_exposures ? 1.0 : m_params[i].paper_initial);
     return x;
 }
 

@@ -35,11 +35,14 @@ public:
     // A material of the model with the space's settings (its parameters at their defaults).
     const Material& prototype() const { return m_prototype; }
     // Adds a global scale of the candidates' radiance, "exposure" in [0.05, 20] (searched as its
-    // logarithm, starting at 1), for photographs of unknown exposure (--fit-exposure). It is not a
-    // material parameter: to_material ignores it, from_material gives 1.
-    void add_exposure();
-    // The candidates' radiance scale of a full vector: its exposure, or 1 without one.
-    double exposure(std::span<const double> full) const { return m_exposure ? full[*m_exposure] : 1.0; }
+    // logarithm, starting at 1), for photographs of unknown exposure (--fit-exposure); with several
+    // views one per view, "exposure", "exposure_2", ... It is not a material parameter:
+    // to_material ignores it, from_material gives 1.
+    void add_exposure(std::size_t views = 1);
+    // The candidates' radiance scale of a full vector in view `view`: its exposure, or 1 without one.
+    double exposure(std::span<const double> full, std::size_t view = 0) const {
+        return m_exposure ? full[*m_exposure + std::min(view, m_exposures - 1)] : 1.0;
+    }
     // Adds the RGB radiance of a uniform ambient light, "ambient_r", "ambient_g", "ambient_b" in
     // [0, upper] starting at `start` (--fit-ambient): it replaces the scene's ambient for the
     // candidates. Not a material parameter either.
@@ -92,7 +95,8 @@ private:
     std::vector<std::optional<double>> m_fixed;
     std::vector<bool> m_unused;
     std::size_t m_material_size = 0;  // the model's parameters, before any exposure
-    std::optional<std::size_t> m_exposure;
+    std::optional<std::size_t> m_exposure;  // index of the first view's exposure (the others follow)
+    std::size_t m_exposures = 0;
     std::optional<std::size_t> m_ambient;  // index of ambient_r (g and b follow)
 };
 

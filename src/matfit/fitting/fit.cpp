@@ -63,9 +63,9 @@ double brightest_irradiance(const Scene* scene) {
 
 // The parameter space the options describe: the model, its settings, the exposure, the ambient
 // light, the fixes.
-ParameterSpace space_for(const FitOptions& o, const Scene* scene = nullptr) {
+ParameterSpace space_for(const FitOptions& o, const Scene* scene = nullptr, std::size_t views = 1) {
     ParameterSpace space = ParameterSpace::for_material(o.model);
-    if (o.fit_exposure) space.add_exposure();
+    if (o.fit_exposure) space.add_exposure(views);
     if (o.fit_ambient) {
         if (const auto* d = std::get_if<DipoleMaterial>(&o.model); d && !d->multiple)
             throw InputError("--fit-ambient: ambient light reaches the translucent model's multiple scattering only; "
@@ -106,10 +106,12 @@ struct Run {
 };
 
 // The render of a full parameter vector as the objective sees it (times --fit-exposure's scale).
-Image image_of(const ShadingCache& cache, const ParameterSpace& space, const std::vector<double>& full) {
+Image image_of(const ShadingCache& cache, const ParameterSpace& space, const std::vector<double>& full,
+               std::size_t view = 0) {
     const std::optional<Rgb> ambient = space.ambient(full);
     Image img = cache.image(space.to_material(full), ambient ? &*ambient : nullptr);
-    for (float& v : img.pixels) v = static_cast<float>(v * space.exposure(full));
+    const double scale = space.exposure(full, view);
+    for (float& v : img.pixels) v = static_cast<float>(v * scale);
     return img;
 }
 
@@ -119,8 +121,9 @@ Image views_image(std::span<const ShadingCache* const> caches, const ParameterSp
     if (caches.size() == 1) return image_of(*caches[0], space, full);
     std::vector<Image> strips;
     int width = 0, height = 0;
-    for (const ShadingCache* c : caches) {
-        strips.push_back(image_of(*c, space, full));
+    for (std::size_t v = 0; v < caches.size(); ++v) {
+        const ShadingCache* c = caches[v];
+        strips.push_back(image_of(*c, space, full, v));
         width = std::max(width, strips.back().width);
         height += strips.back().height;
     }
@@ -320,7 +323,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     const ThreadLimit limit(opt.threads);
     // Every option before any work.
     if (const std::string err = opt.validate(); !err.empty()) throw InputError("--" + err);
-    Run run{in, opt, progress, space_for(opt, &in.scene), {}, opt.render};
+    Run run{in, opt, progress, space_for(opt, &in.scene, 1 + in.more_views.size()), {}, opt.render};
     run.plan = plan_search(opt.optimizer, run.space, opt.max_evaluations);
     FitSummary summary = start_summary(in, opt, run.space, run.plan);
     const ParameterSpace& space = run.space;
@@ -357,9 +360,6 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
         views[v + 1].keep_clipped = mv.keep_clipped.value_or(opt.keep_clipped);
     }
     const bool several = views.size() > 1;
-    if (several && opt.fit_exposure)
-        throw InputError("--fit-exposure: one exposure per view is not supported yet; fit views of one exposure "
-                         "(or scale the targets)");
     auto label = [&](std::size_t v) { return several ? "view " + std::to_string(v + 1) + ": " : std::string(); };
 
     run.t0 = Clock::now();
