@@ -1,6 +1,7 @@
 // matfit study: the flags into a study (study/study.h), its jobs spread over MPI ranks
 // (distribute.h), a checkpoint after every fit, study.csv and summary.csv.
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -93,26 +94,47 @@ int run_study(const StudyArgs& args) {
             args.outdir +
             ": holds a study already; add --resume to continue it (same settings) or --force to start over");
 
-    const Scene scene = load_scene(args.scene);
-    const RayScene rays(scene);
+    if (!args.target.empty() && !args.views.empty())
+        throw InputError("--view: the views' targets are rendered from the truth; --target gives one view's only");
+    // The views: the positional scene, then each --view (targets rendered from the truth, or --target).
+    std::vector<std::string> scene_files{args.scene};
+    scene_files.insert(scene_files.end(), args.views.begin(), args.views.end());
+    std::deque<Scene> scenes;
+    std::deque<RayScene> rays;
+    std::deque<Target> targets;
+    std::vector<std::unique_ptr<ShadingCache>> caches;
     std::filesystem::create_directories(args.outdir);
     RenderOptions render_options = args.render;
-    if (dist.rank() == 0)
-        std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, truth_m);
-    Target target;
-    if (args.target.empty()) {  // every rank renders it (deterministic); rank 0 writes it
-        target = Target{(out / "target.exr").string(), render(scene, rays, truth_m, render_options), false};
-        if (dist.rank() == 0) write_image(target.file, target.image);
-    } else {
-        target = load_target(args.target, scene.camera);
-    }
-    const std::vector<std::uint32_t> pixels = objective_pixels(visible_pixels(scene, rays), {}, target.clipped);
-    if (pixels.empty()) throw InputError(args.scene + ": the object covers no pixel of the camera");
     space.configure(render_options);
-    const ShadingCache cache(scene, rays, pixels, space.to_material(space.expand(space.free_paper_initial())),
-                             render_options);
-    ImageObjective objective(cache, space, target);
-    const study::Problem problem{plan, objective, space, cache, target, args.ga, init, truth};
+    const Material model_tag = space.to_material(space.expand(space.free_paper_initial()));
+    for (std::size_t v = 0; v < scene_files.size(); ++v) {
+        const std::string label = scene_files.size() > 1 ? "view " + std::to_string(v + 1) + ": " : "";
+        scenes.push_back(load_scene(scene_files[v]));
+        const Scene& scene = scenes.back();
+        rays.emplace_back(scene);
+        if (dist.rank() == 0)
+            std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(scene); }, truth_m);
+        if (args.target.empty()) {  // every rank renders it (deterministic); rank 0 writes it
+            const std::string name = v == 0 ? "target.exr" : "target_" + std::to_string(v + 1) + ".exr";
+            targets.push_back(Target{(out / name).string(), render(scene, rays.back(), truth_m, args.render), false});
+            if (dist.rank() == 0) write_image(targets.back().file, targets.back().image);
+        } else {
+            targets.push_back(load_target(args.target, scene.camera));
+        }
+        const std::vector<std::uint32_t> pixels =
+            objective_pixels(visible_pixels(scene, rays.back()), {}, targets.back().clipped);
+        if (pixels.empty())
+            throw InputError(label + scene_files[v] + ": the object covers no pixel of the camera");
+        caches.push_back(std::make_unique<ShadingCache>(scene, rays.back(), pixels, model_tag, render_options));
+    }
+    std::vector<const ShadingCache*> cache_list;
+    std::vector<const Target*> target_list;
+    for (std::size_t v = 0; v < caches.size(); ++v) {
+        cache_list.push_back(caches[v].get());
+        target_list.push_back(&targets[v]);
+    }
+    MultiViewObjective objective(cache_list, target_list, space);
+    const study::Problem problem{plan, objective, space, objective.views(), args.ga, init, truth};
 
     const std::string header = study::csv_header(space);
     auto write_csv = [&](const std::map<std::size_t, study::Record>& records) {

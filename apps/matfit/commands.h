@@ -61,6 +61,7 @@ fitting::Init parse_init(const std::string& init);
 
 struct StudyArgs {
     std::string scene, truth, target, model, outdir;
+    std::vector<std::string> views;  // --view SCENE: more views, their targets rendered from the truth
     std::vector<std::string> sweeps;  // NAME=v1,v2,...
     int repeats = 3;
     std::vector<std::string> fixes;

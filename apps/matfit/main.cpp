@@ -141,6 +141,9 @@ int main(int argc, char** argv) {
     sc->add_option("--truth", study.truth, "the material the target is rendered from (and the errors are against)")
         ->required();
     sc->add_option("--target", study.target, "a target image instead of rendering the truth");
+    sc->add_option("--view", study.views,
+                   "SCENE: one more view of the truth (repeatable), its target rendered from the truth; every fit "
+                   "uses all the views");
     sc->add_option("--model", study.model, "phong, dipole or plastic (default: the truth's)");
     sc->add_option(
         "--sweep", study.sweeps,

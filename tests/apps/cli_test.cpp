@@ -219,6 +219,26 @@ TEST_F(Cli, FitStripWritesFigureTwo) {
 }
 
 // --plot draws Figure 1 through tools/plot_study.py (Debian's matplotlib).
+// A study over several views (issue 17): each view's target rendered from the truth, every fit on
+// all of them; --target cannot stand for several views.
+TEST_F(Cli, StudyOverSeveralViewsFitsThemTogether) {
+    const std::string scene2 = testing::write_file(dir / "scene2.json", R"({
+  "camera": {"type": "perspective", "eye": [0, 0, 4], "look_at": [0, 0, 0], "fov_y_deg": 35, "width": 48, "height": 40},
+  "lights": [{"type": "point", "position": [-4, 1, 2], "intensity": [10, 10, 10]}],
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]
+})");
+    const CliRun r = run("study " + scene + " --view " + scene2 + " --truth " + truth +
+                         " --optimizer varpro --repeats 1 -o " + (dir / "study").string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_TRUE(std::filesystem::exists(dir / "study" / "target_2.exr"));
+    const std::string csv = read(dir / "study" / "study.csv");
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2) << csv;  // the header and one fit
+    const CliRun bad = run("study " + scene + " --view " + scene2 + " --truth " + truth + " --target " +
+                           (dir / "study" / "target.exr").string() + " -o " + (dir / "bad").string());
+    EXPECT_EQ(bad.code, 2) << bad.out;
+    EXPECT_NE(bad.out.find("--view: the views' targets are rendered from the truth"), std::string::npos) << bad.out;
+}
+
 TEST_F(Cli, StudyPlotsTheFigure) {
     const auto out = dir / "study";
     const CliRun r = run("study " + scene + " --truth " + truth +

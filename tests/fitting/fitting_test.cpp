@@ -393,8 +393,10 @@ TEST(Models, EveryModelWalksThroughRenderFitCompareStudyAndPresets) {
         // A study job.
         const fitting::SearchPlan plan = fitting::plan_search("ga", space, 0);
         ImageObjective study_objective(cache, space, target);
-        const study::Record rec = study::run_job(
-            {plan, study_objective, space, cache, target, o.ga, fitting::Init::paper, x}, {"none", 0, 0, 1});
+        const FitView view{&cache, &target, 1.0};
+        const study::Record rec = study::run_job({plan, study_objective, space, std::span<const FitView>(&view, 1), o.ga,
+                                                  fitting::Init::paper, x},
+                                                 {"none", 0, 0, 1});
         EXPECT_EQ(rec.percent_errors.size(), space.free_indices().size());
         // Presets: a model that has them parses each one.
         if constexpr (Traits::has_presets) {

@@ -1,7 +1,6 @@
 #include "matfit/study/study.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -104,8 +103,7 @@ Record run_job(const Problem& p, const Job& job) {
     ga.seed = job.seed;
     const optim::TracedObjective traced(p.objective);
     const fitting::SearchOutcome so =
-        fitting::run_search(p.plan, p.objective, traced, p.space, std::array<FitView, 1>{FitView{&p.cache, &p.target, 1.0}},
-                            ga, p.init);
+        fitting::run_search(p.plan, p.objective, traced, p.space, p.views, ga, p.init);
     const std::vector<double> best = p.space.expand(so.result.best);
     Record r;
     double sum = 0;

@@ -6,6 +6,8 @@
 // where they are written is the caller's.
 #pragma once
 
+#include <span>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -49,13 +51,12 @@ struct Record {
     static Record from_json(const Json& j, const std::string& file);  // InputError naming the file
 };
 
-// The fitting problem every job of a study shares.
+// The fitting problem every job of a study shares: the objective and its views (one or several).
 struct Problem {
     const fitting::SearchPlan& plan;
-    ImageObjective& objective;
+    ResidualObjective& objective;
     const ParameterSpace& space;
-    const ShadingCache& cache;
-    const Target& target;
+    std::span<const FitView> views;
     const optim::GaOptions& ga;  // the base settings
     fitting::Init init;
     const std::vector<double>& truth;  // every parameter
