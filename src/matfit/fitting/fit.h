@@ -1,12 +1,13 @@
-// Running one fit (Ceres' Solver::Solve, in our terms): a scene, a target photograph and options
-// in; a FitSummary out, and optionally the output folder (material.json, result.json,
+// Running one fit (Ceres' Solver::Solve, in our terms): a scene and a target photograph (or
+// several views, each a scene and a target, of one material) and options in; a FitSummary out, and optionally the output folder (material.json, result.json,
 // history.csv, trace.csv, best.png, gen_NNN.png, checkpoint.json; docs/cli.md). The CLI, the demo,
 // the study and the tests call this; the CLI only parses flags into FitOptions and prints.
 //
-// One fit's path: the objective's pixels (visible, inside the mask, not clipped), the shading
-// cache of the model (render/), the image objective (fit/), the search plan (plan.h, search.h),
-// for the translucent model a polish on finer tables when the found medium asks for them, the
-// uncertainty at the optimum (fit/uncertainty.h), the outputs.
+// One fit's path: per view the objective's pixels (visible, inside the mask, not clipped) and the
+// shading cache of the model (render/); the views' combined image objective (fit/objective.h), the
+// search plan (plan.h, search.h), for the translucent model a polish on finer tables when the
+// found medium asks for them, the noise-only uncertainty at the optimum (fit/uncertainty.h), the
+// profile intervals (fit/intervals.h), the outputs.
 #pragma once
 
 #include <atomic>
