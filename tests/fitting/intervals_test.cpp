@@ -157,8 +157,9 @@ TEST(Intervals, NarrowOnTheFitPathsOwnRenderAndQuadraticWhereTheObjectiveIs) {
                 EXPECT_GE(*iv.high, iv.value) << iv.name;
                 const double width = *iv.high - *iv.low;
                 if (model_error == 0) {
-                    if (3.92 * *u.sigma < 0.01 * std::abs(iv.value))
+                    if (3.92 * *u.sigma < 0.01 * std::abs(iv.value)) {
                         EXPECT_LT(width, 0.02 * std::abs(iv.value)) << iv.name;
+                    }
                     continue;
                 }
                 const double thr = r.intervals->model_threshold + iv.noise_threshold;
