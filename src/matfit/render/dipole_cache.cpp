@@ -464,7 +464,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             r1 - r0,
             [&](std::size_t rc) {
                 const std::size_t r = r0 + rc;
-                float* tab = &full[rc * full_len];
+                float* tab = full.data() + rc * full_len;  // empty without lights (ambient light alone)
                 const SurfaceHit& hit = *records[r]->hit;
                 const Vec3& to_eye = records[r]->to_eye;
                 const double cos_o = dot(hit.normal, to_eye);
@@ -473,7 +473,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 // Lights at the shading point (highlight, control variate, single-scattering ratios).
                 std::vector<bool> lit(L);
                 std::vector<Rgb> i_here(L);
-                store_lights(scene, rays, r, hit, to_eye, lit, i_here, &chunk_scale[rc * L]);
+                store_lights(scene, rays, r, hit, to_eye, lit, i_here, chunk_scale.data() + rc * L);
 
                 // Multiple scattering: the fixed cut, binned onto the radii.
                 std::vector<double> acc(B * S, 0.0);  // per bin: W_bm (row_len values), then the binned dA
