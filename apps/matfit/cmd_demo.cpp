@@ -75,6 +75,7 @@ fitting::FitSummary render_and_fit(const DemoArgs& args, const std::filesystem::
     options.threads = args.threads;
     options.output_dir = (out / "fit").string();
     options.overwrite = true;  // the demo's own folder: each run replaces the last
+    options.profile = args.profile;
     // The paper's GA (then BOBYQA for the translucent Table 3); plastic: its default (varpro+bobyqa).
     options.optimizer = std::holds_alternative<DipoleMaterial>(truth)    ? "ga+bobyqa"
                         : std::holds_alternative<PlasticMaterial>(truth) ? "auto"

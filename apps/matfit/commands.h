@@ -106,6 +106,7 @@ struct DemoArgs {
     std::string model = "phong";
     std::uint64_t seed = 1;
     int threads = 0;
+    bool profile = true;  // the fit's profile intervals (--no-profile skips them)
 };
 int run_demo(const DemoArgs& args);
 

@@ -168,6 +168,7 @@ int main(int argc, char** argv) {
     dc->add_option("--model", demo.model, "phong, dipole or plastic")->capture_default_str();
     dc->add_option("--seed", demo.seed, "random seed")->capture_default_str();
     dc->add_option("--threads", demo.threads, "worker threads (0 = all cores)")->capture_default_str();
+    dc->add_flag("!--no-profile", demo.profile, "skip the fit's profile-likelihood intervals");
 
     app::ImportArgs import;
     auto* ic = app.add_subcommand("import-diligent",

@@ -443,7 +443,8 @@ TEST_F(Cli, TargetOfTheWrongSizeIsRefused) {
 // 10%, sigma_a within 20%. docs/models.md gives what the GA alone reaches.
 TEST(CliDemo, DipoleMarbleOnTheBunnyWithinTheIssuesBounds) {
     const auto dir = testing::temp_dir();
-    const CliRun r = run("demo --model dipole -o " + (dir / "demo").string());
+    // The Table 3 reproduction is tested here, not the intervals (which would triple its time).
+    const CliRun r = run("demo --model dipole --no-profile -o " + (dir / "demo").string());
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("Table 3"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("gen 50"), std::string::npos) << r.out;
