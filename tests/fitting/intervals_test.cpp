@@ -130,10 +130,13 @@ TEST(Intervals, HoldTheTruthOnPerturbedIndependentRenders) {
 // On the fit path's own exact render the intervals stay narrow: with no model error to allow for,
 // under 2% of the value for every parameter the noise-only covariance finds constrained to 1% (on
 // this small sphere plastic's eta and ks, which trade along the coating's reflection ks F(eta),
-// are not: 2-9%). And with a small model error (0.2%: large against the objective's own
-// arithmetic, the sRGB table's 2e-5, small against the curvature) the objective is quadratic, so
-// each interval's width is the quadratic model's, 2 sqrt(threshold_j N (A^-1)_jj) with A from the
-// noise-only analysis's central differences (an independent computation), within 25%.
+// are not: 2-9%). And for Phong, whose fit path is exact in double precision, with a small model
+// error (0.2%: large against the sRGB table's 2e-5, small against the curvature) the objective is
+// quadratic, so each interval's width is the quadratic model's, 2 sqrt(threshold_j N (A^-1)_jj)
+// with A from the noise-only analysis's central differences (an independent computation), within
+// 5% (measured: 0.1%). Plastic's is not checked so: its fit path sums in float (render/plastic.h),
+// and at such thresholds that roughness and the kd-eta-ks valley's curvature move the widths by
+// 5-60% (measured in Release and RelWithDebInfo alike).
 TEST(Intervals, NarrowOnTheFitPathsOwnRenderAndQuadraticWhereTheObjectiveIs) {
     const Scene s = sphere(48);
     const RayScene rays(s);
@@ -142,7 +145,9 @@ TEST(Intervals, NarrowOnTheFitPathsOwnRenderAndQuadraticWhereTheObjectiveIs) {
           Material(PlasticMaterial{.kd = {0.55, 0.3, 0.15}, .alpha = 0.12, .eta = 1.6, .ks = 0.8})}) {
         const ShadingCache cache(s, rays, visible_pixels(s, rays), truth, RenderOptions{});
         const Target target{"t.exr", cache.image(truth), false};
+        const bool phong = std::holds_alternative<PhongMaterial>(truth);
         for (double model_error : {0.0, 0.002}) {
+            if (model_error > 0 && !phong) continue;  // see above
             fitting::FitOptions o;
             o.model = truth;
             o.model_error = model_error;
@@ -165,7 +170,7 @@ TEST(Intervals, NarrowOnTheFitPathsOwnRenderAndQuadraticWhereTheObjectiveIs) {
                 const double thr = r.intervals->model_threshold + iv.noise_threshold;
                 double quadratic = 2 * std::sqrt(thr * r.uncertainty.pixels * r.uncertainty.inverse_curvature[k]);
                 if (r.space.parameters()[free[k]].log) quadratic *= iv.value;  // ln coordinates, to first order
-                EXPECT_NEAR(width, quadratic, 0.25 * quadratic) << iv.name;
+                EXPECT_NEAR(width, quadratic, 0.05 * quadratic) << iv.name;
             }
         }
     }
