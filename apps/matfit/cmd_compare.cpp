@@ -111,10 +111,11 @@ int run_compare(const CompareArgs& args) {
         results.push_back(compare_view(args, material, views[v], views[v].keep_clipped.value_or(args.keep_clipped), dir,
                                        label));
     }
-    double mean_signal = 0, combined = 0;
-    for (const auto& r : results) mean_signal += r.signal / static_cast<double>(results.size());
-    for (const auto& r : results)
-        combined += r.signal > 0 ? mean_signal / (static_cast<double>(results.size()) * r.signal) * r.error : 0.0;
+    std::vector<double> signals;
+    for (const auto& r : results) signals.push_back(r.signal);
+    const std::vector<double> weights = view_weights(signals);
+    double combined = 0;
+    for (std::size_t v = 0; v < results.size(); ++v) combined += weights[v] * results[v].error;
     std::printf("combined error %.6e over %zu views (each weighted by its signal, as a fit's)\n", combined,
                 results.size());
     return 0;

@@ -210,6 +210,15 @@ double ImageObjective::signal() const {
     return m_target.empty() ? 0.0 : sum / static_cast<double>(m_target.size());
 }
 
+std::vector<double> view_weights(std::span<const double> signals) {
+    if (signals.size() == 1) return {1.0};
+    double mean = 0;
+    for (double s : signals) mean += s / static_cast<double>(signals.size());
+    std::vector<double> w;
+    for (double s : signals) w.push_back(s > 0 ? mean / (static_cast<double>(signals.size()) * s) : 0.0);
+    return w;
+}
+
 MultiViewObjective::MultiViewObjective(std::span<const ShadingCache* const> caches,
                                        std::span<const Target* const> targets, const ParameterSpace& space) {
     MATFIT_CHECK_EQ(caches.size(), targets.size());
@@ -221,12 +230,8 @@ MultiViewObjective::MultiViewObjective(std::span<const ShadingCache* const> cach
         signal.push_back(m_objectives.back()->signal());
         m_pixels += m_objectives.back()->pixel_count();
     }
-    if (m_views.size() > 1) {
-        double mean = 0;
-        for (double s : signal) mean += s / static_cast<double>(signal.size());
-        for (std::size_t v = 0; v < m_views.size(); ++v)
-            m_views[v].weight = signal[v] > 0 ? mean / (static_cast<double>(m_views.size()) * signal[v]) : 0.0;
-    }
+    const std::vector<double> w = view_weights(signal);
+    for (std::size_t v = 0; v < m_views.size(); ++v) m_views[v].weight = w[v];
 }
 
 double MultiViewObjective::operator()(std::span<const double> free) const {

@@ -107,6 +107,9 @@ struct FitView {
     double weight = 1;
 };
 
+// The views' weights from their signals s_v: w_v = mean(s) / (V s_v) (0 for a zero signal); 1 for one view.
+std::vector<double> view_weights(std::span<const double> signals);
+
 // Several views of one material: f = sum_v w_v f_v, each f_v the view's mean squared Y'CbCr error,
 // with w_v = s / (V s_v), s_v the view's mean |Y'CbCr target|^2 and s their mean: each view counts
 // as much as the others relative to its own signal (a dark back-lit view still counts), and one
