@@ -1,5 +1,6 @@
 // matfit compare: how well a material predicts a photograph (the fit's error, without fitting):
 // for relighting checks, a fitted material against photographs it was not fitted to.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -49,8 +50,20 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
     const ShadingCache cache(scene, rays, pixels, material, options);
     const ImageObjective objective(cache, space, target);
     const ViewResult result{objective.error(material), objective.signal()};
-    std::printf("%serror %.6e over %zu object pixels (%zu clipped left out)  %s vs %s\n", label.c_str(), result.error,
-                pixels.size(), clipped, args.material.c_str(), view.target.c_str());
+    // The relative RMS difference of the linear radiance over the object (another renderer's image
+    // against matfit's: docs/export.md): sqrt(sum |render - target|^2 / sum |target|^2), RGB.
+    std::vector<Rgb> shaded(pixels.size());
+    cache.shade(material, shaded);
+    double diff2 = 0, target2 = 0;
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+        const Rgb t = target.linear(pixels[i]), d = shaded[i] - t;
+        diff2 += d.r * d.r + d.g * d.g + d.b * d.b;
+        target2 += t.r * t.r + t.g * t.g + t.b * t.b;
+    }
+    const double relative_rms = target2 > 0 ? std::sqrt(diff2 / target2) : 0;
+    std::printf("%serror %.6e over %zu object pixels (%zu clipped left out), relative RMS %.3f%%  %s vs %s\n",
+                label.c_str(), result.error, pixels.size(), clipped, 100 * relative_rms, args.material.c_str(),
+                view.target.c_str());
 
     if (outdir.empty()) return result;
     const std::filesystem::path out(outdir);
@@ -78,6 +91,7 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
     write_image((out / "diff.png").string(), diff);
     Json res;
     res["error"] = result.error;
+    res["relative_rms"] = relative_rms;
     res["pixels"] = pixels.size();
     res["clipped_pixels"] = clipped;
     res["scene"] = view.scene;

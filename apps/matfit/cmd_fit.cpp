@@ -67,6 +67,7 @@ int run_fit(const FitArgs& args, fitting::FitSummary* summary_out) {
     fitting::FitOptions options = args.options;
     options.model = fit_model(args.model, args.components, args.entry_transmission);
     options.init = parse_init(args.init);
+    for (const std::string& name : args.exports) parse_export_format("--export", name);  // before any work
     fitting::check_options(options);  // every flag before any work
     std::optional<Material> truth;
     if (!args.truth.empty()) truth = load_material(args.truth);
@@ -135,6 +136,16 @@ int run_fit(const FitArgs& args, fitting::FitSummary* summary_out) {
     std::printf("wrote %s/{material.json,result.json,history.csv,trace.csv,best.png%s}\n", options.output_dir.c_str(),
                 args.strip ? ",target.png,strip.png" : "");
     if (summary_out) *summary_out = summary;
+    if (!summary.interrupted()) {
+        // The fitted material under the first view's scene, with the fitted ambient and exposure.
+        for (const std::string& name : args.exports) {
+            Scene export_scene = scene;
+            if (const auto ambient = summary.space.ambient(summary.best)) export_scene.ambient = *ambient;
+            export_scene.exposure *= summary.space.exposure(summary.best);
+            export_and_report(summary.material, parse_export_format("--export", name), &export_scene,
+                              (std::filesystem::path(options.output_dir) / name).string(), {.overwrite = true});
+        }
+    }
     if (summary.interrupted()) {
         std::fprintf(stderr,
                      "matfit: interrupted (signal %d): wrote the best so far; matfit fit --resume %s continues\n",

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "matfit/export/export.h"
 #include "matfit/fitting/capture.h"
 #include "matfit/fitting/fit.h"
 #include "matfit/optim/ga.h"
@@ -43,6 +44,7 @@ struct FitArgs {
     std::string target_encoding;     // integer targets: srgb (default) or linear
     bool quiet = false;              // no per-generation progress on stderr
     bool strip = false;              // then tools/strip.py: strip.png (the paper's Figure 2)
+    std::vector<std::string> exports;  // --export FORMAT: the fitted material and first scene, OUTDIR/FORMAT/
     fitting::FitOptions options;     // everything else (fitting/fit.h)
 };
 
@@ -100,6 +102,18 @@ void apply_ambient(Scene& scene, const std::vector<double>& ambient);
 // Prints the objective's error of a material against a photograph; with an outdir also the
 // render, the target and their difference.
 int run_compare(const CompareArgs& args);
+
+struct ExportArgs {
+    std::string material, format, scene, outdir;
+    int samples = 256;
+    bool force = false;
+};
+// --to's value as a format (InputError naming `flag` otherwise).
+exporting::Format parse_export_format(const std::string& flag, const std::string& name);
+// Exports and prints the warnings (stderr) and the files written (stdout).
+void export_and_report(const Material& material, exporting::Format format, const Scene* scene,
+                       const std::string& outdir, const exporting::ExportOptions& options);
+int run_export(const ExportArgs& args);
 
 struct DemoArgs {
     std::string outdir = "demo-out";

@@ -2,6 +2,7 @@
 // line and turns errors into one line and an exit code: 2 for bad input, 1 for internal errors.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -116,6 +117,9 @@ int main(int argc, char** argv) {
     fc->add_option("--progress-every", fo.progress_every, "write gen_NNN.png every N generations (0 = never)")
         ->capture_default_str();
     fc->add_flag("-q,--quiet", fit.quiet, "no per-generation progress on stderr");
+    fc->add_option("--export", fit.exports,
+                   "then export the fitted material and the (first) scene: blender, pbrt-v4, mitsuba3 or mitsuba0.6, "
+                   "into OUTDIR/FORMAT (repeatable; docs/export.md)");
     fc->add_flag("--strip", fit.strip,
                  "then lay out the paper's Figure 2: target, best every --progress-every generations, fit (strip.png)");
     fc->add_option("--optimizer", fo.optimizer,
@@ -133,6 +137,19 @@ int main(int argc, char** argv) {
     std::string resume_dir;  // only for --help: main() turns `fit --resume OUTDIR` into the saved command line
     fc->add_option("--resume", resume_dir,
                    "continue the interrupted fit in this OUTDIR: matfit fit --resume OUTDIR [-q]");
+
+    app::ExportArgs exporting;
+    auto* ec = app.add_subcommand(
+        "export", "write a material (and its scene) for Blender, pbrt-v4, Mitsuba 3 or Mitsuba 0.6 (docs/export.md)");
+    ec->add_option("material", exporting.material, "material JSON file (a fit's material.json), or inline JSON")
+        ->required();
+    ec->add_option("--to", exporting.format, "blender, pbrt-v4, mitsuba3 or mitsuba0.6")->required();
+    ec->add_option("--scene", exporting.scene, "also the scene: camera, lights, meshes, render settings");
+    ec->add_option("-o,--outdir", exporting.outdir, "output folder")->required();
+    ec->add_option("--samples", exporting.samples, "samples per pixel of the exported render settings")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 1 << 20));
+    ec->add_flag("--force", exporting.force, "write into an OUTDIR that is not empty");
 
     app::StudyArgs study;
     auto* sc = app.add_subcommand(
@@ -197,18 +214,23 @@ int main(int argc, char** argv) {
     cc->add_option("--ambient", compare.ambient, "R,G,B: ambient radiance replacing the scene's (a fit's fitted ambient)")
         ->delimiter(',')
         ->expected(3);
+    cc->add_option("--spp", compare.options.samples_per_pixel,
+                   "samples per pixel of the render (an area average, as another renderer's pixel)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 4096));
     add_dipole_options(cc, compare.options);
 
     auto* pc = app.add_subcommand("presets", "list the measured translucent materials (Jensen et al. 2001)");
 
     const std::string first = argc > 1 ? argv[1] : "";
-    if (!first.empty() && first[0] != '-' && first != "render" && first != "fit" && first != "study" &&
-        first != "demo" && first != "presets" && first != "import-diligent" && first != "compare") {
-        std::fprintf(
-            stderr,
-            "matfit: error: unknown command '%s' (expected render, fit, study, compare, import-diligent, demo or "
-            "presets; see --help)\n",
-            argv[1]);
+    const auto subcommands = app.get_subcommands([](const CLI::App*) { return true; });
+    const bool known = std::any_of(subcommands.begin(), subcommands.end(),
+                                   [&](const CLI::App* c) { return c->get_name() == first; });
+    if (!first.empty() && first[0] != '-' && !known) {
+        std::string names;
+        for (std::size_t i = 0; i < subcommands.size(); ++i)
+            names += (i == 0 ? "" : i + 1 == subcommands.size() ? " or " : ", ") + subcommands[i]->get_name();
+        std::fprintf(stderr, "matfit: error: unknown command '%s' (expected %s; see --help)\n", argv[1], names.c_str());
         return 2;
     }
     // `fit --resume OUTDIR` runs the command line its checkpoint saved.
@@ -260,6 +282,7 @@ int main(int argc, char** argv) {
         if (*sc) return app::run_study(study);
         if (*ic) return app::run_import_diligent(import);
         if (*cc) return app::run_compare(compare);
+        if (*ec) return app::run_export(exporting);
     } catch (const InputError& e) {
         std::fprintf(stderr, "matfit: error: %s\n", e.what());
         return 2;

@@ -49,6 +49,11 @@ matfit_module(fitting
   SOURCES fitting/capture.cpp fitting/checkpoint.cpp fitting/fit.cpp fitting/plan.cpp fitting/search.cpp fitting/summary.cpp
   DEPS matfit::fit)
 
+# Export of materials and scenes to Blender, pbrt-v4, Mitsuba 3 and Mitsuba 0.6 (docs/export.md).
+matfit_module(export
+  SOURCES export/blender.cpp export/conversions.cpp export/export.cpp export/mitsuba.cpp export/pbrt.cpp
+  DEPS matfit::render)
+
 # The paper's GA study: jobs, their records and statistics (the CLI spreads them over MPI ranks).
 matfit_module(study
   SOURCES study/study.cpp
