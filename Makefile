@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench bench-optimizers plots reproduce real-data clean
+.PHONY: all deps configure build test demo bench bench-optimizers plots reproduce real-data export-roundtrip clean
 
 all: build
 
@@ -39,6 +39,12 @@ plots:
 # Relighting validation on the real DiLiGenT photographs (docs/real-data.md), into relight-out/.
 real-data: build
 	MATFIT=$(BUILD)/matfit tools/relight.sh scenes/diligent-ball 052 relight-out
+
+# The export's round trip through Blender's Cycles (docs/export.md), into export-out/: needs
+# blender (scripts/install-deps.sh --with-blender) and python3-matplotlib for the figure.
+export-roundtrip: build
+	tools/blender_roundtrip.sh $(BUILD)/matfit export-out 1024
+	/usr/bin/python3 tools/plot_roundtrip.py export-out
 
 # The optimisers head to head (docs/optimizers.md); the whole matrix takes hours on 2 cores:
 # narrow it with ARGS, e.g. make bench-optimizers ARGS="--seeds 3 --cases marble-bunny".

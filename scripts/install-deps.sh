@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages matfit builds against, only those that are missing.
-# Usage: scripts/install-deps.sh        (run as root, or with sudo available)
+# Usage: scripts/install-deps.sh [--with-blender]   (run as root, or with sudo available)
+#   --with-blender: also Debian's blender (Cycles), for the export's round-trip test
+#   (docs/export.md; .ci/run uses it). The quick start does not need it.
 set -euo pipefail
 
 packages=(
@@ -22,6 +24,13 @@ packages=(
   libopenmpi-dev openmpi-bin  # OpenMPI: mpirun -np N matfit study spreads the fits over ranks
   clang libclang-rt-14-dev    # libFuzzer targets (scripts/fuzz.sh, .ci/run; docs/reliability.md)
 )
+
+for arg in "$@"; do
+  case "$arg" in
+    --with-blender) packages+=(blender) ;;  # renders the exported scenes (tests/export, make export-roundtrip)
+    *) echo "install-deps: unknown option '$arg' (expected --with-blender)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

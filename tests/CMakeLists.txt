@@ -24,6 +24,18 @@ matfit_test(render_test SOURCES render/phong_test.cpp render/material_io_test.cp
 matfit_test(optim_test SOURCES optim/ga_test.cpp optim/local_test.cpp optim/evolution_test.cpp optim/scalar_test.cpp optim/trace_test.cpp
             DEPS matfit::optim)
 matfit_test(fit_test SOURCES fit/parameter_space_test.cpp fit/fit_end_to_end_test.cpp fit/uncertainty_test.cpp DEPS matfit::fit)
+matfit_test(export_test SOURCES export/conversions_test.cpp DEPS matfit::export)
+# The exported pbrt-v4 and Mitsuba files: syntax, documented names, conversions by hand (Python's
+# standard library only); then the round trip through Blender's Cycles where blender is installed
+# (scripts/install-deps.sh --with-blender; skipped otherwise, as the quick start has no Blender).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Export.FilesAreWellFormedWithHandComputedConversions
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/export/check_export_files.py $<TARGET_FILE:matfit>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/export/roundtrip.json)
+add_test(NAME Export.BlenderRoundTripWithinTwoPercentLambertianThreePercentPlastic
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/blender_roundtrip.sh $<TARGET_FILE:matfit>
+                 ${CMAKE_CURRENT_BINARY_DIR}/export-roundtrip 512 --assert)
+set_tests_properties(Export.BlenderRoundTripWithinTwoPercentLambertianThreePercentPlastic PROPERTIES SKIP_RETURN_CODE 77)
 matfit_test(cli_test SOURCES apps/cli_test.cpp DEPS matfit::core)
 add_dependencies(cli_test matfit)
 
@@ -33,7 +45,6 @@ add_dependencies(cli_test matfit)
 # sanitizers): a sanitizer build (RelWithDebInfo, -O2, instrumented) rounds differently in the last
 # bits, so the test is not registered there.
 if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT MATFIT_SANITIZE)
-  find_package(Python3 REQUIRED COMPONENTS Interpreter)
   add_test(NAME GoldenFits.EveryFitWritesWhatItWroteBeforeTheRefactor
            COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/golden_fits.py $<TARGET_FILE:matfit>)
 endif()

@@ -1052,4 +1052,72 @@ TEST(CliBadInput, EveryKindOfBadInputGetsOneLineAndExitTwo) {
     }
 }
 
+// matfit export (docs/export.md): bad input is one line and exit 2, an OUTDIR with files is kept
+// unless --force, approximations are named, fit --export writes into the fit's folder.
+TEST_F(Cli, ExportRefusesBadInputInOneLine) {
+    const std::string out = (dir / "exp").string();
+    for (const std::string& args :
+         {"export " + truth + " --to pbrt -o " + out, "export " + (dir / "missing.json").string() + " --to blender -o " + out,
+          "export '{\"model\": \"phong\", \"kd\": [0.5, 0.5]}' --to mitsuba3 -o " + out}) {
+        const CliRun r = run(args);
+        EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+        EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+        EXPECT_EQ(r.out.rfind("matfit: error: ", 0), 0u) << r.out;
+    }
+    EXPECT_NE(run("export " + truth + " --to pbrt -o " + out).out.find("did you mean 'pbrt-v4'?"), std::string::npos);
+    EXPECT_FALSE(std::filesystem::exists(out));  // nothing written for bad input
+
+    // A scene of normal-map geometry has no surface to export.
+    const std::string ball = diligent_scene("052");
+    const CliRun map = run("export " + truth + " --to blender --scene " + ball + " -o " + out);
+    EXPECT_EQ(map.code, 2) << map.out;
+    EXPECT_NE(map.out.find("normal-map shape has no surface to export"), std::string::npos) << map.out;
+}
+
+TEST_F(Cli, ExportKeepsAFolderWithFilesUnlessForced) {
+    const std::string out = (dir / "exp").string();
+    const CliRun first = run("export " + truth + " --to mitsuba3 --scene " + scene + " -o " + out);
+    ASSERT_EQ(first.code, 0) << first.out;
+    ASSERT_TRUE(std::filesystem::exists(dir / "exp" / "scene.xml"));
+    const std::string before = read(dir / "exp" / "scene.xml");
+    const std::string plastic = R"('{"model": "plastic", "kd": [0.5, 0.3, 0.2], "alpha": 0.1, "eta": 1.5}')";
+    const CliRun again = run("export " + plastic + " --to mitsuba3 --scene " + scene + " -o " + out);
+    EXPECT_EQ(again.code, 2) << again.out;
+    EXPECT_NE(again.out.find("use --force"), std::string::npos) << again.out;
+    EXPECT_EQ(read(dir / "exp" / "scene.xml"), before);
+    const CliRun forced = run("export " + plastic + " --to mitsuba3 --scene " + scene + " -o " + out + " --force");
+    EXPECT_EQ(forced.code, 0) << forced.out;
+    EXPECT_NE(read(dir / "exp" / "scene.xml").find("roughplastic"), std::string::npos);
+    // Plastic is Mitsuba 3's roughplastic exactly: no warning; pbrt-v4's coateddiffuse is named.
+    EXPECT_EQ(forced.out.find("warning"), std::string::npos) << forced.out;
+    const CliRun pbrt = run("export " + plastic + " --to pbrt-v4 -o " + (dir / "pbrt").string());
+    EXPECT_EQ(pbrt.code, 0) << pbrt.out;
+    EXPECT_NE(pbrt.out.find("matfit: warning: pbrt-v4: plastic as coateddiffuse"), std::string::npos) << pbrt.out;
+    EXPECT_TRUE(std::filesystem::exists(dir / "pbrt" / "material.pbrt"));
+}
+
+TEST_F(Cli, FitExportWritesEachFormatIntoTheFitsFolder) {
+    const std::string target = (dir / "t.exr").string();
+    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
+    const std::string out = (dir / "fit").string();
+    const CliRun bad = run("fit " + scene + " " + target + " -o " + out + " --export blendr -q");
+    EXPECT_EQ(bad.code, 2) << bad.out;
+    EXPECT_NE(bad.out.find("--export: unknown format 'blendr'"), std::string::npos) << bad.out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "fit" / "result.json"));  // refused before any work
+    const CliRun r = run("fit " + scene + " " + target + " -o " + out +
+                         " --export blender --export mitsuba0.6 --no-profile -q");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_TRUE(std::filesystem::exists(dir / "fit" / "blender" / "scene.py"));
+    const std::string xml = read(dir / "fit" / "mitsuba0.6" / "scene.xml");
+    EXPECT_NE(xml.find("<bsdf type=\"phong\" id=\"matfit\">"), std::string::npos) << xml;
+    // The fitted exponent (from the fitted b) is what Mitsuba 0.6 gets.
+    const Json fitted = parse_json_file((dir / "fit" / "material.json").string());
+    const double b = fitted["b_deg"].get<double>();
+    const double exponent = -std::log(2.0) / std::log(std::cos(b * 3.14159265358979 / 180));
+    const std::string key = "name=\"exponent\" value=\"";
+    const auto at = xml.find(key);
+    ASSERT_NE(at, std::string::npos);
+    EXPECT_NEAR(std::stod(xml.substr(at + key.size())), exponent, 1e-6 * exponent);
+}
+
 }  // namespace matfit

@@ -78,7 +78,12 @@ std::string unknown_format_message(const std::string& name) {
     for (std::size_t i = 0; i < names.size(); ++i)
         expected += (i == 0 ? "'" : i + 1 == names.size() ? " or '" : ", '") + names[i] + "'";
     std::string msg = "unknown format '" + name + "' (expected " + expected + ")";
-    if (const auto s = closest_match(name, names); !s.empty() && s != name) msg += "; did you mean '" + s + "'?";
+    // A prefix ("pbrt", "mitsuba") names its format; otherwise the closest spelling.
+    std::string guess;
+    for (const std::string& n : names)
+        if (!name.empty() && n.rfind(name, 0) == 0) guess = guess.empty() ? n : "";
+    if (guess.empty()) guess = closest_match(name, names);
+    if (!guess.empty() && guess != name) msg += "; did you mean '" + guess + "'?";
     return msg;
 }
 
