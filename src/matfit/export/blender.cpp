@@ -42,7 +42,7 @@ Json material_spec(const Material& material, std::vector<std::string>& warnings)
                 warnings.push_back("blender: plastic's coating transmittance towards the light is approximated "
                                    "(Cycles' shader nodes do not see the light direction; scale " +
                                    num(c.light_scale) + "; docs/export.md, \"Plastic\")");
-            } else {
+            } else if constexpr (std::is_same_v<M, DipoleMaterial>) {
                 const CyclesSubsurface s = cycles_subsurface(m, 1.0);  // radius per mm; scaled below
                 j = {{"kind", "dipole"}, {"color", rgb(s.color)}, {"radius_mm", rgb(s.radius)},
                      {"anisotropy", s.anisotropy}, {"ior", s.ior},
@@ -54,6 +54,8 @@ Json material_spec(const Material& material, std::vector<std::string>& warnings)
                 if (!m.multiple || !m.single)
                     warnings.push_back("blender: the random walk includes every order of scattering; the "
                                        "material's components subset is not expressible");
+            } else {
+                static_assert(sizeof(M) == 0, "a new model needs its export mapping (export/, docs/export.md)");
             }
         },
         material);

@@ -96,7 +96,7 @@ MaterialXml material_xml(const Material& material, const Dialect& d, double unit
                 if (!d.v3)
                     warnings.push_back(who + ": roughplastic's rough transmittance comes from Mitsuba 0.6's "
                                        "precomputed tables (matfit computes Mitsuba 3's); differences below 1%");
-            } else {
+            } else if constexpr (std::is_same_v<M, DipoleMaterial>) {
                 out.volumetric = true;
                 const double alpha = highlight_ggx_alpha(m.highlight_angle_deg);
                 if (d.v3) {
@@ -129,6 +129,8 @@ MaterialXml material_xml(const Material& material, const Dialect& d, double unit
                       << "\n        " << rgb("specularReflectance", Rgb(m.specular ? 1 : 0)) << "\n    </bsdf>\n";
                     out.shape_refs += "<ref id=\"matfit_dipole\"/>";
                 }
+            } else {
+                static_assert(sizeof(M) == 0, "a new model needs its export mapping (export/, docs/export.md)");
             }
         },
         material);

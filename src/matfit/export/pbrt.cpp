@@ -56,7 +56,7 @@ bool write_material(std::ostream& o, const Material& material, std::vector<std::
                   << "    \"float roughness\" [ " << num(m.alpha) << " ]\n    \"bool remaproughness\" false\n"
                   << "    \"float eta\" [ " << num(m.eta) << " ]\n    \"float thickness\" [ 0.0001 ]\n"
                   << "    \"integer maxdepth\" [ 64 ]\n    \"integer nsamples\" [ 4 ]\n";
-            } else {
+            } else if constexpr (std::is_same_v<M, DipoleMaterial>) {
                 subsurface = true;
                 const Medium med = dipole_medium(m, 1.0);
                 warnings.push_back("pbrt-v4: the dipole becomes pbrt-v4's subsurface material (photon beam "
@@ -68,6 +68,8 @@ bool write_material(std::ostream& o, const Material& material, std::vector<std::
                   << "    \"float g\" [ " << num(med.g) << " ]\n"
                   << "    \"float roughness\" [ " << num(highlight_ggx_alpha(m.highlight_angle_deg)) << " ]\n"
                   << "    \"bool remaproughness\" false\n";
+            } else {
+                static_assert(sizeof(M) == 0, "a new model needs its export mapping (export/, docs/export.md)");
             }
         },
         material);
