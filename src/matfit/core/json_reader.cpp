@@ -65,6 +65,13 @@ static std::size_t edit_distance(const std::string& a, const std::string& b) {
     return prev[b.size()];
 }
 
+std::string quoted_alternatives(const std::vector<std::string>& names) {
+    std::string out;
+    for (std::size_t i = 0; i < names.size(); ++i)
+        out += (i == 0 ? "'" : i + 1 == names.size() ? " or '" : ", '") + names[i] + "'";
+    return out;
+}
+
 std::string closest_match(const std::string& word, const std::vector<std::string>& candidates) {
     std::string best;
     std::size_t best_d = std::string::npos;

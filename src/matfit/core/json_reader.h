@@ -21,6 +21,8 @@ Json parse_json_file(const std::string& path);
 
 // Closest of `candidates` to `word` by edit distance, or "" when none is close.
 std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);
+// "'a', 'b' or 'c'": the names an error message says were expected.
+std::string quoted_alternatives(const std::vector<std::string>& names);
 
 class JsonObject {
 public:

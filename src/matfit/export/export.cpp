@@ -74,9 +74,7 @@ std::optional<Format> parse_format(const std::string& name) {
 
 std::string unknown_format_message(const std::string& name) {
     const std::vector<std::string> names = format_names();
-    std::string expected;
-    for (std::size_t i = 0; i < names.size(); ++i)
-        expected += (i == 0 ? "'" : i + 1 == names.size() ? " or '" : ", '") + names[i] + "'";
+    const std::string expected = quoted_alternatives(names);
     std::string msg = "unknown format '" + name + "' (expected " + expected + ")";
     // A prefix ("pbrt", "mitsuba") names its format; otherwise the closest spelling.
     std::string guess;

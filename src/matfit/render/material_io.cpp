@@ -25,9 +25,7 @@ std::optional<Material> default_material(const std::string& model) {
 
 std::string unknown_model_message(const std::string& model) {
     const std::vector<std::string> names = model_names();
-    std::string expected;
-    for (std::size_t i = 0; i < names.size(); ++i)
-        expected += (i == 0 ? "'" : i + 1 == names.size() ? " or '" : ", '") + names[i] + "'";
+    const std::string expected = quoted_alternatives(names);
     std::string msg = "unknown model '" + model + "' (expected " + expected + ")";
     if (const auto s = closest_match(model, names); !s.empty() && s != model) msg += "; did you mean '" + s + "'?";
     return msg;
