@@ -4,6 +4,7 @@ project(matfit VERSION 0.1.0 LANGUAGES CXX)
 option(MATFIT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MATFIT_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
 set(MATFIT_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
+option(MATFIT_BUILD_PYTHON "Build the Python module (pybind11; docs/python.md)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,6 +15,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 # Every dependency is a Debian package (scripts/install-deps.sh); nothing is downloaded here.
+# Python is Debian's (its numpy, matplotlib and pytest are the packages install-deps.sh installs),
+# not whichever python3 comes first on PATH.
+if(EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for and the tests run")
+endif()
 find_package(embree 3 REQUIRED CONFIG)
 find_package(assimp REQUIRED CONFIG)
 find_package(OpenEXR 3 REQUIRED CONFIG)
@@ -56,8 +62,23 @@ if(MATFIT_SANITIZE)
   endif()
 endif()
 
+# The Python module links the libraries into a shared object: position-independent code, without
+# semantic interposition so that calls inside the libraries inline exactly as before (results are
+# bit-identical to a non-PIC build: tests/golden). Not in sanitizer builds (Python would need the
+# sanitizer runtime preloaded).
+if(MATFIT_SANITIZE)
+  set(MATFIT_BUILD_PYTHON OFF)
+endif()
+if(MATFIT_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 add_subdirectory(src/matfit)
 add_subdirectory(apps/matfit)
+if(MATFIT_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(MATFIT_FUZZ)
   add_subdirectory(fuzz)
 endif()

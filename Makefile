@@ -1,9 +1,10 @@
 # Front door. `make` installs missing Debian packages, configures (Release) and builds build/matfit.
 BUILD ?= build
+PREFIX ?= /usr/local
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench bench-optimizers plots reproduce real-data export-roundtrip clean
+.PHONY: all deps configure build test demo bench bench-optimizers plots reproduce real-data export-roundtrip install-python clean
 
 all: build
 
@@ -18,6 +19,10 @@ build: configure
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+
+# The Python module into Debian Python's site-packages under PREFIX (docs/python.md).
+install-python: build
+	cmake --install $(BUILD) --component python --prefix $(PREFIX)
 
 demo: build
 	$(BUILD)/matfit demo

@@ -21,6 +21,8 @@ packages=(
   libpagmo-dev       # pagmo2: CMA-ES (IPOP restarts) and differential evolution
   libeigen3-dev      # Eigen: SVD of the Fresnel table (translucent fit path)
   python3-matplotlib # tools/plot_study.py: the study's Figure 1 (matfit study --plot)
+  pybind11-dev python3-dev python3-numpy  # the Python module (python/, docs/python.md)
+  python3-pytest     # its tests (tests/python)
   libopenmpi-dev openmpi-bin  # OpenMPI: mpirun -np N matfit study spreads the fits over ranks
   clang libclang-rt-14-dev    # libFuzzer targets (scripts/fuzz.sh, .ci/run; docs/reliability.md)
 )

@@ -50,3 +50,12 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT MATFIT_SANITIZE)
 endif()
 matfit_test(fitting_test SOURCES fitting/fitting_test.cpp fitting/intervals_test.cpp DEPS matfit::study)
 matfit_test(study_test SOURCES study/study_test.cpp DEPS matfit::study)
+
+# The Python module (docs/python.md) with Debian's pytest: its calls against the CLI and known
+# answers, and docs/python.md's worked example run as written.
+if(MATFIT_BUILD_PYTHON)
+  add_test(NAME Python.ModuleAndItsDocs
+           COMMAND Python3::Interpreter -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.ModuleAndItsDocs PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MATFIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};MATFIT_BINARY=$<TARGET_FILE:matfit>")
+endif()

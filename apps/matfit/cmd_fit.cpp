@@ -16,28 +16,6 @@
 
 namespace matfit::app {
 
-Material fit_model(const std::string& model, const std::string& components, const std::string& entry) {
-    std::optional<Material> m = default_material(model);
-    if (!m) throw InputError("--model: " + unknown_model_message(model));
-    auto* dipole = std::get_if<DipoleMaterial>(&*m);
-    if (!dipole && (!components.empty() || !entry.empty()))
-        throw InputError(std::string(components.empty() ? "--entry-transmission" : "--components") +
-                         ": only the dipole model has components (use --model dipole)");
-    if (dipole) {
-        if (!components.empty()) {
-            std::vector<std::string> names;
-            std::stringstream ss(components);
-            for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
-            if (const std::string err = set_dipole_components(*dipole, names); !err.empty())
-                throw InputError("--components: " + err);
-        }
-        if (!entry.empty() && entry != "fresnel" && entry != "diffuse")
-            throw InputError("--entry-transmission: '" + entry + "': expected 'fresnel' or 'diffuse'");
-        dipole->diffuse_entry = entry == "diffuse";
-    }
-    return *m;
-}
-
 std::vector<fitting::CaptureView> collect_views(const std::string& command, const std::string& scene,
                                                 const std::string& target,
                                                 const std::vector<std::pair<std::string, std::string>>& views,
@@ -57,16 +35,10 @@ std::vector<fitting::CaptureView> collect_views(const std::string& command, cons
     return list;
 }
 
-fitting::Init parse_init(const std::string& init) {
-    if (init == "paper") return fitting::Init::paper;
-    if (init == "random") return fitting::Init::random;
-    throw InputError("--init: '" + init + "': expected 'paper' or 'random'");
-}
-
 int run_fit(const FitArgs& args, fitting::FitSummary* summary_out) {
     fitting::FitOptions options = args.options;
-    options.model = fit_model(args.model, args.components, args.entry_transmission);
-    options.init = parse_init(args.init);
+    options.model = fitting::fit_model(args.model, args.components, args.entry_transmission);
+    options.init = fitting::parse_init(args.init);
     for (const std::string& name : args.exports) parse_export_format("--export", name);  // before any work
     fitting::check_options(options);  // every flag before any work
     std::optional<Material> truth;

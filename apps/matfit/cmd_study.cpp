@@ -66,7 +66,7 @@ int run_study(const StudyArgs& args) {
     const Distribution dist;  // under mpirun: this process's rank
     ThreadLimit limit(args.threads);
     if (args.repeats < 1) throw InputError("--repeats: expected at least 1");
-    const fitting::Init init = parse_init(args.init);
+    const fitting::Init init = fitting::parse_init(args.init);
     check_render_options(args.render);
     if (const std::string err = args.ga.validate(); !err.empty()) throw InputError("--" + err);
     std::vector<study::Sweep> sweeps;

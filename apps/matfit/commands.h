@@ -50,16 +50,12 @@ struct FitArgs {
 
 // Runs the fit, prints the summary table; returns the exit code. `summary`: what the fit found.
 int run_fit(const FitArgs& args, fitting::FitSummary* summary = nullptr);
-// The model (and its settings) that --model, --components and --entry-transmission name.
-Material fit_model(const std::string& model, const std::string& components, const std::string& entry);
 // The views a command was given: the positional SCENE TARGET, then each --view, then the capture
 // file's (`mask` for those without their own). InputError for SCENE without TARGET or no view.
 std::vector<fitting::CaptureView> collect_views(const std::string& command, const std::string& scene,
                                                 const std::string& target,
                                                 const std::vector<std::pair<std::string, std::string>>& views,
                                                 const std::string& capture, const std::string& mask);
-// "paper" or "random" (--init).
-fitting::Init parse_init(const std::string& init);
 
 struct StudyArgs {
     std::string scene, truth, target, model, outdir;

@@ -21,21 +21,22 @@ Image Target::linear_image() const {
     return out;
 }
 
-Target load_target(const std::string& path, const Camera& camera, const std::string& encoding) {
+Target make_target(Image image, const std::string& name, bool integer_image, const Camera& camera,
+                   const std::string& encoding) {
     Target t;
-    t.file = path;
-    t.ldr = !is_linear_format(image_format_from_path(path));
+    t.file = name;
+    t.ldr = integer_image;
     if (!encoding.empty() && encoding != "srgb" && encoding != "linear")
         throw InputError("--target-encoding: '" + encoding + "': expected 'srgb' or 'linear'");
     if (!t.ldr && encoding == "srgb")
-        throw_input_error(path, "", "--target-encoding srgb: EXR, PFM and HDR images hold linear values");
+        throw_input_error(name, "", "--target-encoding srgb: EXR, PFM and HDR images hold linear values");
     t.raw = t.ldr && encoding == "linear";
-    t.image = read_image(path);
+    t.image = std::move(image);
     if (t.image.width != camera.width || t.image.height != camera.height) {
         std::ostringstream os;
         os << "target is " << t.image.width << "x" << t.image.height << " but the camera is " << camera.width << "x"
            << camera.height << " (camera.width, camera.height in the scene)";
-        throw_input_error(path, "", os.str());
+        throw_input_error(name, "", os.str());
     }
     for (std::size_t i = 0; i < t.image.pixels.size(); ++i) {
         const float v = t.image.pixels[i];
@@ -44,7 +45,7 @@ Target load_target(const std::string& path, const Camera& camera, const std::str
             std::ostringstream os;
             os << "pixel (" << p % t.image.width << ", " << p / t.image.width << ") channel "
                << "RGB"[i % 3] << " is " << v << ", expected a finite value >= 0";
-            throw_input_error(path, "", os.str());
+            throw_input_error(name, "", os.str());
         }
     }
     if (t.ldr) {
@@ -55,6 +56,15 @@ Target load_target(const std::string& path, const Camera& camera, const std::str
         }
     }
     return t;
+}
+
+Target load_target(const std::string& path, const Camera& camera, const std::string& encoding) {
+    const bool integer_image = !is_linear_format(image_format_from_path(path));
+    if (!encoding.empty() && encoding != "srgb" && encoding != "linear")
+        throw InputError("--target-encoding: '" + encoding + "': expected 'srgb' or 'linear'");
+    if (!integer_image && encoding == "srgb")
+        throw_input_error(path, "", "--target-encoding srgb: EXR, PFM and HDR images hold linear values");
+    return make_target(read_image(path), path, integer_image, camera, encoding);
 }
 
 std::vector<std::uint32_t> objective_pixels(std::span<const std::uint32_t> visible, std::span<const std::uint8_t> mask,

@@ -37,6 +37,11 @@ struct Target {
 // "linear" for integer images (PNG/JPEG), "" for the default (srgb); EXR/PFM/HDR are always linear.
 // Throws InputError on a size mismatch, NaN, infinite or negative pixels, or a bad encoding.
 Target load_target(const std::string& path, const Camera& camera, const std::string& encoding = "");
+// The same from an image in memory (the Python module's arrays): `integer_image` as a PNG/JPEG
+// (values in [0, 1], display-encoded unless `encoding` is "linear"), else linear radiance as an EXR.
+// `name` labels errors.
+Target make_target(Image image, const std::string& name, bool integer_image, const Camera& camera,
+                   const std::string& encoding = "");
 
 // The pixels the objective averages over: visible (centre ray hits), inside the mask if one is
 // given, and not in `excluded` (the target's clipped pixels) if that is non-empty.

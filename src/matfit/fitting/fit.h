@@ -171,6 +171,13 @@ FitSummary fit(const FitInputs& inputs, const FitOptions& options, const Progres
 // callers that want to refuse bad options before loading a scene. Throws InputError.
 void check_options(const FitOptions& options);
 
+// The model (and its settings) that a model name, the dipole's comma-separated components
+// ("multiple,single,specular") and its entry transmission ("fresnel", "diffuse") name; "" for the
+// defaults. InputError naming the CLI's flag.
+Material fit_model(const std::string& model, const std::string& components = "", const std::string& entry = "");
+// "paper" or "random".
+Init parse_init(const std::string& init);
+
 // One percent-error rule for every report (fit, study, demo): 100 |fit - truth| / |truth|, and
 // none for a zero truth (then the absolute error is reported instead, and means leave it out).
 std::optional<double> percent_error(double fit, double truth);

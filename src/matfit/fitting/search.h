@@ -34,6 +34,9 @@ struct Progress {
     double seconds = 0;                       // since the stage began
     std::string summary;                      // stage: "bobyqa: 120 evaluations, error 1e-5 -> 9e-6 (converged), 0.41s"
     const optim::GaGeneration* ga = nullptr;  // generation: the GA's record (best chromosome included)
+    // generation and evaluation events from fitting::fit: every parameter (name, physical value)
+    // at the best evaluation so far; empty before the first.
+    std::vector<std::pair<std::string, double>> best_parameters;
 };
 // Called from the thread that runs the search (evaluation events: from any worker, one at a time).
 // Returning false stops the fit at the next safe point, with the best so far (termination

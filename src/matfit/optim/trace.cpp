@@ -52,4 +52,14 @@ std::vector<TracedObjective::Entry> TracedObjective::improvements() const {
     return out;
 }
 
+std::optional<TracedObjective::Entry> TracedObjective::best() const {
+    const std::lock_guard lock(m_mutex);
+    const Entry* b = nullptr;
+    for (const Entry& e : m_entries)
+        if (!std::isnan(e.error) && (!b || e.error < b->error || (e.error == b->error && e.evaluation < b->evaluation)))
+            b = &e;
+    if (!b) return std::nullopt;
+    return *b;
+}
+
 }  // namespace matfit::optim

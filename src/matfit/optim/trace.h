@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 #include "matfit/optim/objective.h"
@@ -28,6 +29,8 @@ public:
 
     // The evaluations that improved on every earlier one, in evaluation order.
     std::vector<Entry> improvements() const;
+    // The best evaluation so far (the earliest of equal errors), or nullopt before any.
+    std::optional<Entry> best() const;
     std::size_t evaluations() const { return m_next.load(); }
     double seconds() const;  // since construction, or since the restored run's start
     // Continues a trace a checkpoint saved: its improvements, its evaluation count and its time.
