@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian packages matfit builds against, only those that are missing.
-# Usage: scripts/install-deps.sh [--with-blender]   (run as root, or with sudo available)
-#   --with-blender: also Debian's blender (Cycles), for the export's round-trip test
-#   (docs/export.md; .ci/run uses it). The quick start does not need it.
+# Usage: scripts/install-deps.sh [--with-blender] [--with-chromium]   (root, or with sudo)
+#   --with-blender: also Debian's blender (Cycles), for the export's round-trip test (docs/export.md)
+#   --with-chromium: also Debian's chromium, for the HTML report's browser test (docs/cli.md)
+#   .ci/run uses both; the quick start needs neither.
 set -euo pipefail
 
 packages=(
@@ -30,7 +31,8 @@ packages=(
 for arg in "$@"; do
   case "$arg" in
     --with-blender) packages+=(blender) ;;  # renders the exported scenes (tests/export, make export-roundtrip)
-    *) echo "install-deps: unknown option '$arg' (expected --with-blender)" >&2; exit 2 ;;
+    --with-chromium) packages+=(chromium) ;;  # loads the HTML report headless (tests/report)
+    *) echo "install-deps: unknown option '$arg' (expected --with-blender or --with-chromium)" >&2; exit 2 ;;
   esac
 done
 

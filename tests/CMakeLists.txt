@@ -59,3 +59,10 @@ if(MATFIT_BUILD_PYTHON)
   set_tests_properties(Python.ModuleAndItsDocs PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MATFIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};MATFIT_BINARY=$<TARGET_FILE:matfit>")
 endif()
+
+# The HTML report in Debian's chromium, headless (skipped without it: scripts/install-deps.sh
+# --with-chromium, which .ci/run uses): no console error, every image decoded, no sideways scroll
+# on a phone.
+add_test(NAME Report.OpensInChromiumWithEveryImageAndNoConsoleError
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/report/check_report.py $<TARGET_FILE:matfit>)
+set_tests_properties(Report.OpensInChromiumWithEveryImageAndNoConsoleError PROPERTIES SKIP_RETURN_CODE 77)

@@ -8,6 +8,7 @@
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
 #include "matfit/fitting/fit.h"
+#include "matfit/fitting/report.h"
 #include "matfit/render/material_io.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
@@ -60,7 +61,9 @@ std::string scene_or_fallback(const std::string& name, const std::string& fallba
 // Renders the truth to target.exr/.png, then fits it back with the library (the paper's GA
 // settings) into OUT/fit, and prints the fit's table.
 fitting::FitSummary render_and_fit(const DemoArgs& args, const std::filesystem::path& out,
-                                   const std::string& scene_path, const Material& truth) {
+                                   const std::string& scene_path, const Material& truth,
+                                   const std::string& optimizer = "", const std::string& folder = "fit",
+                                   bool print = true) {
     write_material((out / "truth.json").string(), truth);
     const Scene scene = load_scene(scene_path);
     const RayScene rays(scene);
@@ -73,16 +76,18 @@ fitting::FitSummary render_and_fit(const DemoArgs& args, const std::filesystem::
     options.model = truth;  // the model, and the truth's settings (the dipole's components)
     options.ga.seed = args.seed;
     options.threads = args.threads;
-    options.output_dir = (out / "fit").string();
+    options.output_dir = (out / folder).string();
     options.overwrite = true;  // the demo's own folder: each run replaces the last
     options.profile = args.profile;
     // The paper's GA (then BOBYQA for the translucent Table 3); plastic: its default (varpro+bobyqa).
-    options.optimizer = std::holds_alternative<DipoleMaterial>(truth)    ? "ga+bobyqa"
+    options.optimizer = !optimizer.empty()                              ? optimizer
+                        : std::holds_alternative<DipoleMaterial>(truth)    ? "ga+bobyqa"
                         : std::holds_alternative<PlasticMaterial>(truth) ? "auto"
                                                                          : "ga";
+    if (options.optimizer == "ga") options.profile = false;  // the paper's GA is shown for comparison only
     const fitting::FitSummary summary =
         fitting::fit({.scene = scene, .target = target, .scene_file = scene_path, .truth = truth}, options);
-    std::printf("%s", summary.brief_report().c_str());
+    if (print) std::printf("%s", summary.brief_report().c_str());
     std::printf("wrote %s/{material.json,result.json,history.csv,trace.csv,best.png}\n", options.output_dir.c_str());
     return summary;
 }
@@ -128,6 +133,7 @@ int run_dipole_demo(const DemoArgs& args, const std::filesystem::path& out) {
     }
     std::printf("images: %s (target), %s/best.png (fit), %s/gen_*.png (every 10 generations)\n",
                 (out / "target.png").string().c_str(), (out / "fit").string().c_str(), (out / "fit").string().c_str());
+    std::printf("report: %s (open it in a browser)\n", fitting::write_fit_report((out / "fit").string()).c_str());
     return 0;
 }
 
@@ -151,6 +157,7 @@ int run_demo(const DemoArgs& args) {
         render_and_fit(args, out, scene_path, truth);
         std::printf("images: %s (target), %s/best.png (fit)\n", (out / "target.png").string().c_str(),
                     (out / "fit").string().c_str());
+        std::printf("report: %s (open it in a browser)\n", fitting::write_fit_report((out / "fit").string()).c_str());
         return 0;
     }
 
@@ -158,12 +165,28 @@ int run_demo(const DemoArgs& args) {
     const PhongMaterial truth{.kd = {0.7, 0.4, 0.2}, .ks = 0.3, .highlight_angle_deg = 15};
     std::printf("matfit demo: scene %s, truth kd=[0.7, 0.4, 0.2] ks=0.3 b=15 deg, target %s\n", scene_path.c_str(),
                 (out / "target.exr").string().c_str());
-    std::printf("fitting with the paper's GA (40 individuals, 50 generations, probabilities 0.8, Table 2 start)...\n");
+    std::printf("fitting with the paper's GA (40 individuals, 50 generations, probabilities 0.8, Table 2 start), "
+                "then with matfit's default (auto)...\n");
     std::fflush(stdout);
-    render_and_fit(args, out, scene_path, truth);
+    const fitting::FitSummary ga = render_and_fit(args, out, scene_path, truth, "ga", "fit-paper-ga", false);
+    const fitting::FitSummary def = render_and_fit(args, out, scene_path, truth, "auto", "fit", false);
+    // Side by side: what the paper's method gets and what `matfit fit` gets by default.
+    std::printf("\n%-10s %9s | %12s %9s | %12s %9s\n", "parameter", "truth", "paper's GA", "error %",
+                def.plan.name.c_str(), "error %");
+    for (std::size_t i = 0; i < def.space.size(); ++i) {
+        const std::string& name = def.space.parameters()[i].name;
+        const double t = def.truth[i];
+        std::printf("%-10s %9.4g | %12.6g %9.3f | %12.6g %9.3f\n", name.c_str(), t, ga.best[i],
+                    fitting::percent_error(ga.best[i], t).value_or(NAN), def.best[i],
+                    fitting::percent_error(def.best[i], t).value_or(NAN));
+    }
+    std::printf("%-10s %9s | %22.4e | %22.4e\n", "error", "", ga.final_error, def.final_error);
+    std::printf("%-10s %9s | %22zu | %22zu\n", "evals", "", ga.evaluations, def.evaluations);
+    std::printf("%-10s %9s | %21.2fs | %21.2fs\n", "time", "", ga.seconds, def.seconds);
     const std::string fit_dir = (out / "fit").string();
-    std::printf("images: %s (target), %s/best.png (fit), %s/gen_*.png (every 10 generations)\n",
-                (out / "target.png").string().c_str(), fit_dir.c_str(), fit_dir.c_str());
+    std::printf("images: %s (target), %s/best.png (default fit), %s/gen_*.png (the GA every 10 generations)\n",
+                (out / "target.png").string().c_str(), fit_dir.c_str(), (out / "fit-paper-ga").string().c_str());
+    std::printf("report: %s (open it in a browser)\n", fitting::write_fit_report(fit_dir).c_str());
     return 0;
 }
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "matfit/fitting/report.h"
 #include "interrupt.h"
 #include "matfit/core/error.h"
 #include "matfit/core/image.h"
@@ -108,6 +109,8 @@ int run_fit(const FitArgs& args, fitting::FitSummary* summary_out) {
     std::printf("wrote %s/{material.json,result.json,history.csv,trace.csv,best.png%s}\n", options.output_dir.c_str(),
                 args.strip ? ",target.png,strip.png" : "");
     if (summary_out) *summary_out = summary;
+    if (!summary.interrupted() && args.report)
+        std::printf("wrote %s\n", fitting::write_fit_report(options.output_dir).c_str());
     if (!summary.interrupted()) {
         // The fitted material under the first view's scene, with the fitted ambient and exposure.
         for (const std::string& name : args.exports) {

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "commands.h"
+#include "matfit/fitting/report.h"
 #include "distribute.h"
 #include "interrupt.h"
 #include "matfit/core/error.h"
@@ -189,6 +190,7 @@ int run_study(const StudyArgs& args) {
         std::fflush(stdout);
         run_tool("--plot", "plot_study.py", args.outdir);  // Figure 1
     }
+    if (args.report) std::printf("wrote %s\n", fitting::write_study_report(args.outdir).c_str());
     return 0;
 }
 

@@ -45,6 +45,7 @@ struct FitArgs {
     bool quiet = false;              // no per-generation progress on stderr
     bool strip = false;              // then tools/strip.py: strip.png (the paper's Figure 2)
     std::vector<std::string> exports;  // --export FORMAT: the fitted material and first scene, OUTDIR/FORMAT/
+    bool report = false;             // then OUTDIR/report.html (fitting/report.h)
     fitting::FitOptions options;     // everything else (fitting/fit.h)
 };
 
@@ -70,6 +71,7 @@ struct StudyArgs {
     std::size_t max_evaluations = 0;
     int threads = 0;
     bool plot = false;              // then tools/plot_study.py: figure1.png and .svg
+    bool report = false;            // then OUTDIR/report.html (fitting/report.h)
     bool resume = false;            // skip the fits OUTDIR's study-checkpoint.json holds
     bool force = false;             // overwrite an OUTDIR that holds a study
     std::vector<std::string> argv;  // the settings, kept in the checkpoint (resumable_args)

@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "matfit/core/error.h"
+#include "matfit/fitting/report.h"
 #include "matfit/render/presets.h"
 #include "matfit/render/renderer.h"
 #include "resume.h"
@@ -120,6 +121,7 @@ int main(int argc, char** argv) {
     fc->add_option("--export", fit.exports,
                    "then export the fitted material and the (first) scene: blender, pbrt-v4, mitsuba3 or mitsuba0.6, "
                    "into OUTDIR/FORMAT (repeatable; docs/export.md)");
+    fc->add_flag("--report", fit.report, "then write OUTDIR/report.html: views, convergence, parameters (docs/cli.md)");
     fc->add_flag("--strip", fit.strip,
                  "then lay out the paper's Figure 2: target, best every --progress-every generations, fit (strip.png)");
     fc->add_option("--optimizer", fo.optimizer,
@@ -175,6 +177,7 @@ int main(int argc, char** argv) {
     sc->add_flag("--resume", study.resume,
                  "continue the study in OUTDIR with the same settings: finished fits are not run again");
     sc->add_flag("--force", study.force, "overwrite an OUTDIR that holds a study");
+    sc->add_flag("--report", study.report, "then write OUTDIR/report.html: the Figure 1 panels and the table");
     sc->add_flag("--plot", study.plot, "then draw the paper's Figure 1 (figure1.png, .svg; needs python3-matplotlib)");
     add_dipole_options(sc, study.render);
     add_ga_options(sc, study.ga);
@@ -219,6 +222,10 @@ int main(int argc, char** argv) {
         ->capture_default_str()
         ->check(CLI::Range(1, 4096));
     add_dipole_options(cc, compare.options);
+
+    std::string report_dir;
+    auto* rpc = app.add_subcommand("report", "write OUTDIR/report.html for a fit's or a study's folder");
+    rpc->add_option("outdir", report_dir, "a fit's or a study's output folder")->required();
 
     auto* pc = app.add_subcommand("presets", "list the measured translucent materials (Jensen et al. 2001)");
 
@@ -283,6 +290,10 @@ int main(int argc, char** argv) {
         if (*ic) return app::run_import_diligent(import);
         if (*cc) return app::run_compare(compare);
         if (*ec) return app::run_export(exporting);
+        if (*rpc) {
+            std::printf("wrote %s\n", fitting::write_report(report_dir).c_str());
+            return 0;
+        }
     } catch (const InputError& e) {
         std::fprintf(stderr, "matfit: error: %s\n", e.what());
         return 2;

@@ -46,7 +46,7 @@ target_compile_options(matfit_fit PRIVATE -fno-math-errno -fno-trapping-math -ff
 # Running a fit as a library call (FitOptions -> FitSummary): the plan, the search, the
 # refinement, checkpoints, the outputs. The CLI, the demo, the study and the tests call it.
 matfit_module(fitting
-  SOURCES fitting/capture.cpp fitting/checkpoint.cpp fitting/fit.cpp fitting/model_choice.cpp fitting/plan.cpp fitting/search.cpp fitting/summary.cpp
+  SOURCES fitting/capture.cpp fitting/checkpoint.cpp fitting/fit.cpp fitting/model_choice.cpp fitting/plan.cpp fitting/report.cpp fitting/search.cpp fitting/summary.cpp
   DEPS matfit::fit)
 
 # Export of materials and scenes to Blender, pbrt-v4, Mitsuba 3 and Mitsuba 0.6 (docs/export.md).

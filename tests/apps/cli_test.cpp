@@ -463,6 +463,12 @@ TEST(CliDemo, RunsAndPrintsTheTable) {
     EXPECT_NE(r.out.find("kd_r"), std::string::npos);
     EXPECT_NE(r.out.find("b_deg"), std::string::npos);
     EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "fit" / "best.png"));
+    // The paper's GA and the default side by side, and the default fit's report.
+    EXPECT_NE(r.out.find("paper's GA"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("varpro+bobyqa"), std::string::npos) << r.out;
+    EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "fit-paper-ga" / "result.json"));
+    EXPECT_NE(r.out.find("report: " + (dir / "demo" / "fit" / "report.html").string()), std::string::npos) << r.out;
+    EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "fit" / "report" / "view_1_difference.png"));
 }
 
 }  // namespace matfit
@@ -1118,6 +1124,26 @@ TEST_F(Cli, FitExportWritesEachFormatIntoTheFitsFolder) {
     const auto at = xml.find(key);
     ASSERT_NE(at, std::string::npos);
     EXPECT_NEAR(std::stod(xml.substr(at + key.size())), exponent, 1e-6 * exponent);
+}
+
+// matfit report: a fit's folder gets report.html and its images; anything else is one line, exit 2.
+TEST_F(Cli, ReportOfAFitAndOfAFolderWithoutOne) {
+    const std::string target = (dir / "t.exr").string();
+    ASSERT_EQ(run("render " + scene + " --material " + truth + " -o " + target).code, 0);
+    ASSERT_EQ(run("fit " + scene + " " + target + " --truth " + truth + " --no-profile -q -o " + (dir / "fit").string())
+                  .code,
+              0);
+    const CliRun r = run("report " + (dir / "fit").string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    const std::string html = read(dir / "fit" / "report.html");
+    for (const char* want : {"view_1_target.png", "view_1_fit.png", "view_1_difference.png", "<svg", "kd_r", "b_deg",
+                             "truth", "error %", "seed"})
+        EXPECT_NE(html.find(want), std::string::npos) << want;
+    EXPECT_TRUE(std::filesystem::exists(dir / "fit" / "report" / "view_1_fit.png"));
+    const CliRun none = run("report " + dir.string());
+    EXPECT_EQ(none.code, 2) << none.out;
+    EXPECT_EQ(std::count(none.out.begin(), none.out.end(), '\n'), 1) << none.out;
+    EXPECT_NE(none.out.find("holds no fit (no result.json) and no study (no summary.csv)"), std::string::npos);
 }
 
 }  // namespace matfit
