@@ -136,26 +136,18 @@ ExportResult export_material(const Material& material, Format format, const Scen
             result.files.push_back(name);
         }
     }
-    std::string text, file;
-    const std::string stem = scene ? "scene" : "material";
-    switch (format) {
-        case Format::blender:
-            text = write_blender(material, s, result.warnings);
-            file = stem + ".py";
-            break;
-        case Format::pbrt_v4:
-            text = write_pbrt_v4(material, s, result.warnings);
-            file = stem + ".pbrt";
-            break;
-        case Format::mitsuba3:
-            text = write_mitsuba3(material, s, result.warnings);
-            file = stem + ".xml";
-            break;
-        case Format::mitsuba06:
-            text = write_mitsuba06(material, s, result.warnings);
-            file = stem + ".xml";
-            break;
-    }
+    using Writer = std::string (*)(const Material&, const SceneExport&, std::vector<std::string>&);
+    const auto [write, extension] = [&]() -> std::pair<Writer, const char*> {
+        switch (format) {
+            case Format::blender: return {write_blender, ".py"};
+            case Format::pbrt_v4: return {write_pbrt_v4, ".pbrt"};
+            case Format::mitsuba3: return {write_mitsuba3, ".xml"};
+            case Format::mitsuba06: return {write_mitsuba06, ".xml"};
+        }
+        throw InternalError("export: unknown format");
+    }();
+    const std::string file = std::string(scene ? "scene" : "material") + extension;
+    const std::string text = write(material, s, result.warnings);
     write_text_atomic((fs::path(outdir) / file).string(), text);
     result.files.push_back(file);
     return result;
