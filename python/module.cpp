@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -159,17 +160,10 @@ py::tuple run_fit(const std::vector<PyView>& views, const py::dict& kw, std::opt
     std::optional<py::error_already_set> raised;
     const auto t0 = std::chrono::steady_clock::now();
     const std::thread::id caller = std::this_thread::get_id();
-    std::size_t done_before = 0, last_stage_evaluations = 0;
-    std::string stage;
+    double best_error = std::numeric_limits<double>::infinity();  // over every stage (each reports its own)
     auto progress = [&](const fitting::Progress& p) {
         using Event = fitting::Progress::Event;
         if (p.event != Event::generation && p.event != Event::evaluation) return true;
-        // Evaluations over every stage: each stage counts its own from zero.
-        if (p.stage != stage) {
-            done_before += last_stage_evaluations;
-            stage = p.stage;
-        }
-        last_stage_evaluations = p.evaluations;
         const py::gil_scoped_acquire gil;
         if (raised) return false;
         try {
@@ -179,7 +173,8 @@ py::tuple run_fit(const std::vector<PyView>& views, const py::dict& kw, std::opt
             py::dict best;
             for (const auto& [name, value] : p.best_parameters) best[py::str(name)] = value;
             const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            const py::object r = callback(done_before + p.evaluations, p.best_error, best, elapsed);
+            best_error = std::min(best_error, p.best_error);
+            const py::object r = callback(p.total_evaluations, best_error, best, elapsed);
             if (!r.is_none() && !r.cast<bool>()) stop = true;
         } catch (py::error_already_set& e) {
             raised = std::move(e);

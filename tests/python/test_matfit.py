@@ -85,6 +85,23 @@ def test_callback_sees_progress_and_can_stop_the_fit(sphere_scene):
     assert [c[1] for c in calls] == sorted((c[1] for c in calls), reverse=True)  # best so far only improves
 
 
+def test_callback_counts_the_images_every_stage_evaluates(sphere_scene):
+    target = matfit.render(sphere_scene, TRUTH)
+    # The GA then BOBYQA: every evaluation is one image, as the result counts them.
+    calls = []
+    r = matfit.fit(sphere_scene, target, optimizer="ga+bobyqa", generations=5, no_profile=True,
+                   callback=lambda *a: calls.append(a))
+    assert calls[-1][0] == r.evaluations
+    assert abs(calls[-1][1] - r.final_error) <= 1e-12 + 1e-6 * r.final_error
+    # The default (varpro then BOBYQA): the result counts a variable-projection value at its cost in
+    # images (docs/optimizers.md), the callback the images actually compared: never more.
+    calls = []
+    r = matfit.fit(sphere_scene, target, no_profile=True, callback=lambda *a: calls.append(a))
+    assert r.optimizer["method"] == "varpro+bobyqa"
+    assert 0 < calls[-1][0] <= r.evaluations
+    assert [c[0] for c in calls] == sorted(c[0] for c in calls)
+
+
 def test_a_callback_exception_stops_the_fit_and_is_raised(sphere_scene):
     target = matfit.render(sphere_scene, TRUTH)
 

@@ -394,12 +394,14 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
         bool go = true;
         if (progress) {
             Progress q = p;
-            if (p.event == Progress::Event::generation || p.event == Progress::Event::evaluation)
+            if (p.event == Progress::Event::generation || p.event == Progress::Event::evaluation) {
+                q.total_evaluations = traced.evaluations();
                 if (const auto b = traced.best()) {
                     const std::vector<double> full = space.expand(b->x);
                     for (std::size_t i = 0; i < full.size(); ++i)
                         q.best_parameters.emplace_back(space.parameters()[i].name, full[i]);
                 }
+            }
             go = progress(q);
         }
         if (write && p.event == Progress::Event::generation && opt.progress_every > 0 &&

@@ -37,6 +37,7 @@ struct Progress {
     // generation and evaluation events from fitting::fit: every parameter (name, physical value)
     // at the best evaluation so far; empty before the first.
     std::vector<std::pair<std::string, double>> best_parameters;
+    std::size_t total_evaluations = 0;  // the same events: every stage's so far, as FitSummary::evaluations counts
 };
 // Called from the thread that runs the search (evaluation events: from any worker, one at a time).
 // Returning false stops the fit at the next safe point, with the best so far (termination
