@@ -121,7 +121,8 @@ TEST_F(Cli, DipoleSameSeedSameResultWhateverTheThreadCount) {
         const auto out = dir / ("fit" + std::to_string(t));
         const CliRun r = run(
             "fit " + scene + " " + target + " -o " + out.string() +
-            " --model dipole --population 8 --generations 3 --optimizer ga+bobyqa --max-evaluations 60 -q --threads " +
+            " --model dipole --population 8 --generations 3 --optimizer ga+bobyqa --max-evaluations 60 -q "
+            "--no-profile --threads " +  // the search's determinism; the intervals' is CliIntervals'
             std::to_string(t));
         ASSERT_EQ(r.code, 0) << r.out;
         materials[t - 1] = read(out / "material.json");
@@ -281,7 +282,7 @@ TEST_F(Cli, PlasticSameResultWhateverTheThreadCount) {
         ASSERT_EQ(r.code, 0) << r.out;
         materials[t - 1] = read(out / "material.json");
         Json j = parse_json_file((out / "result.json").string());
-        results[t - 1] = j["parameters"].dump();
+        results[t - 1] = j["parameters"].dump() + j["interval"]["parameters"].dump();  // the profile's too
     }
     EXPECT_EQ(materials[0], materials[1]);
     EXPECT_EQ(results[0], results[1]);
