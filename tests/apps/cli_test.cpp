@@ -811,7 +811,7 @@ protected:
         scene = std::string(MATFIT_SOURCE_DIR) + "/scenes/bunny/scene.json";
         target = (dir / "t.exr").string();
         ASSERT_EQ(run("render " + scene + " --material '" + kBunnyPhong + "' -o " + target).code, 0);
-        args = scene + " " + target + " --optimizer ga+bobyqa --generations 300 --progress-every 0 -q";
+        args = scene + " " + target + " --optimizer ga+bobyqa --generations 150 --progress-every 0 -q";
         const CliRun r = run("fit " + args + " -o " + (dir / "full").string());
         ASSERT_EQ(r.code, 0) << r.out;
     }
@@ -838,7 +838,7 @@ TEST_F(CliResume, SignalledFitWritesTheBestSoFarAndResumesToTheSameResult) {
         EXPECT_NE(read(dir / "part.log").find("matfit fit --resume"), std::string::npos) << read(dir / "part.log");
         const Json part = Json::parse(read(out / "result.json"));
         EXPECT_EQ(part["stop_reason"], "interrupted");
-        EXPECT_LT(part["generations"].get<int>(), 300);
+        EXPECT_LT(part["generations"].get<int>(), 150);
         for (const char* f : {"material.json", "history.csv", "trace.csv", "best.png"})
             EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
         // Not overwritten by accident; continued on request.
