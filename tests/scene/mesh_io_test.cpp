@@ -94,4 +94,29 @@ TEST(MeshIo, BadMeshesAreInputErrors) {
     EXPECT_NE(msg.find("junk.ply"), std::string::npos);
 }
 
+// Headers that declare more elements than the file could hold are refused before Assimp
+// allocates them (fuzz/regressions/mesh/assimp-off-count-oom); honest OFF and PLY files load.
+TEST(MeshIo, HeadersDeclaringMoreElementsThanTheFileHoldsAreRefused) {
+    const auto dir = testing::temp_dir();
+    const std::string tetra = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    const TriangleMesh ok = load_mesh(testing::write_file(dir / "ok.off", "OFF\n4 4 0\n" + tetra), {});
+    EXPECT_EQ(ok.triangle_count(), 4u);
+    std::string msg = testing::message_of<InputError>([&] {
+        load_mesh(testing::write_file(dir / "huge.off", "OFF\n99999999999999999999999999994 4 0\n" + tetra), {});
+    });
+    EXPECT_NE(msg.find("huge.off: the header declares 99999999999999999999999999994 vertices but the file has only"),
+              std::string::npos)
+        << msg;
+    msg = testing::message_of<InputError>(
+        [&] { load_mesh(testing::write_file(dir / "faces.off", "OFF 4 123456789 0\n" + tetra), {}); });
+    EXPECT_NE(msg.find("declares 123456789 faces"), std::string::npos) << msg;
+    msg = testing::message_of<InputError>([&] {
+        load_mesh(testing::write_file(dir / "huge.ply",
+                                      "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\n"
+                                      "property float y\nproperty float z\nend_header\n0 0 0\n"),
+                  {});
+    });
+    EXPECT_NE(msg.find("declares 4000000000 vertex elements"), std::string::npos) << msg;
+}
+
 }  // namespace matfit

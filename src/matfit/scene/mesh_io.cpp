@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <utility>
 
 #include "matfit/core/error.h"
@@ -57,8 +59,64 @@ static Vec3 rotate_xyz(const Vec3& p, const Vec3& deg) {
     return q;
 }
 
+namespace {
+
+// Assimp allocates the element counts a PLY or OFF header declares before it reads a single
+// element (Assimp 5.2: an OFF header of 10^37 vertices is one allocation of that size, which ends
+// the process; found by fuzz_mesh, fuzz/regressions/mesh/assimp-off-count-oom). Every element
+// takes at least one byte of the file, so a count above the file's size is a broken header:
+// refused before Assimp sees it. Other formats size their arrays by what they read.
+void check_declared_counts(const std::string& path) {
+    std::error_code ec;
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    if (ec) return;  // Assimp reports what it cannot read
+    std::ifstream in(path, std::ios::binary);
+    std::string head(4096, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(in.gcount()));
+    auto refuse = [&](const std::string& what, const std::string& count) {
+        throw_input_error(path, "", "the header declares " + count + " " + what + " but the file has only " +
+                                        std::to_string(bytes) + " bytes");
+    };
+    auto too_many = [&](const std::string& token) {
+        if (token.empty() || token.find_first_not_of("0123456789") != std::string::npos) return false;
+        return token.size() > 19 || std::stoull(token) > bytes;
+    };
+    std::istringstream lines(head);
+    std::string line;
+    if (head.rfind("ply", 0) == 0) {
+        while (std::getline(lines, line) && line.rfind("end_header", 0) != 0) {
+            std::istringstream words(line);
+            std::string keyword, name, count;
+            if (words >> keyword >> name >> count && keyword == "element" && too_many(count)) refuse(name + " elements", count);
+        }
+        return;
+    }
+    // OFF: an optional keyword line ("OFF", "COFF", "NOFF", ...), comments, then "vertices faces edges".
+    std::vector<std::string> tokens;
+    while (tokens.size() < 3 && std::getline(lines, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream words(line);
+        for (std::string w; tokens.size() < 3 && words >> w;) tokens.push_back(w);
+    }
+    if (tokens.empty() || tokens[0].size() > 8 || tokens[0].find("OFF") == std::string::npos) return;
+    const std::vector<std::string> counts(tokens.begin() + 1, tokens.end());
+    // The keyword may share its line with the counts or stand alone; either way the next numbers.
+    std::vector<std::string> numbers = counts;
+    while (numbers.size() < 2 && std::getline(lines, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream words(line);
+        for (std::string w; numbers.size() < 2 && words >> w;) numbers.push_back(w);
+    }
+    if (!numbers.empty() && too_many(numbers[0])) refuse("vertices", numbers[0]);
+    if (numbers.size() > 1 && too_many(numbers[1])) refuse("faces", numbers[1]);
+}
+
+}  // namespace
+
 TriangleMesh load_mesh(const std::string& path, const MeshTransform& xf, std::size_t max_triangles) {
     if (!file_exists(path)) throw_input_error(path, "", "mesh file not found");
+    check_declared_counts(path);
     Assimp::Importer importer;
     // Polygons are split into triangle fans below, not by aiProcess_Triangulate: Assimp 5.2.4's
     // triangulation aborts the process (an ai_assert) on some malformed files (found by fuzz_mesh,
