@@ -117,6 +117,17 @@ TEST(MeshIo, HeadersDeclaringMoreElementsThanTheFileHoldsAreRefused) {
                   {});
     });
     EXPECT_NE(msg.find("declares 4000000000 vertex elements"), std::string::npos) << msg;
+    // PLY headers are read strictly (Assimp loops on some malformed ones).
+    msg = testing::message_of<InputError>([&] {
+        load_mesh(testing::write_file(dir / "typo.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperlfyt oat x\n"
+                                                        "end_header\n0\n"),
+                  {});
+    });
+    EXPECT_NE(msg.find("typo.ply: PLY header line 4 is not a PLY header line: 'properlfyt oat x'"), std::string::npos)
+        << msg;
+    msg = testing::message_of<InputError>(
+        [&] { load_mesh(testing::write_file(dir / "open.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"), {}); });
+    EXPECT_NE(msg.find("without end_header"), std::string::npos) << msg;
 }
 
 }  // namespace matfit

@@ -71,7 +71,7 @@ void check_declared_counts(const std::string& path) {
     const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
     if (ec) return;  // Assimp reports what it cannot read
     std::ifstream in(path, std::ios::binary);
-    std::string head(4096, '\0');
+    std::string head(65536, '\0');
     in.read(head.data(), static_cast<std::streamsize>(head.size()));
     head.resize(static_cast<std::size_t>(in.gcount()));
     auto refuse = [&](const std::string& what, const std::string& count) {
@@ -85,11 +85,49 @@ void check_declared_counts(const std::string& path) {
     std::istringstream lines(head);
     std::string line;
     if (head.rfind("ply", 0) == 0) {
-        while (std::getline(lines, line) && line.rfind("end_header", 0) != 0) {
+        // The whole header, strictly: Assimp 5.2's PLY reader loops forever on some malformed
+        // header lines (found by fuzz_mesh, fuzz/regressions/mesh/assimp-ply-header-loop).
+        static const std::vector<std::string> kTypes = {"char",  "uchar",  "short",  "ushort",  "int",
+                                                        "uint",  "float",  "double", "int8",    "uint8",
+                                                        "int16", "uint16", "int32",  "uint32",  "float32",
+                                                        "float64"};
+        auto is_type = [&](const std::string& t) { return std::find(kTypes.begin(), kTypes.end(), t) != kTypes.end(); };
+        int number = 0;
+        bool ended = false;
+        while (std::getline(lines, line)) {
+            ++number;
+            if (!line.empty() && line.back() == '\r') line.pop_back();
             std::istringstream words(line);
-            std::string keyword, name, count;
-            if (words >> keyword >> name >> count && keyword == "element" && too_many(count)) refuse(name + " elements", count);
+            std::vector<std::string> w;
+            for (std::string x; words >> x;) w.push_back(x);
+            auto bad = [&] {
+                throw_input_error(path, "", "PLY header line " + std::to_string(number) + " is not a PLY header line: '" +
+                                                line.substr(0, 60) + "'");
+            };
+            if (number == 1) {
+                if (w.size() != 1) bad();
+                continue;
+            }
+            if (w.empty()) bad();
+            if (w[0] == "end_header") {
+                ended = true;
+                break;
+            }
+            if (w[0] == "comment" || w[0] == "obj_info") continue;
+            if (w[0] == "format") {
+                if (w.size() != 3 || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
+                    bad();
+            } else if (w[0] == "element") {
+                if (w.size() != 3 || w[2].find_first_not_of("0123456789") != std::string::npos) bad();
+                if (too_many(w[2])) refuse(w[1] + " elements", w[2]);
+            } else if (w[0] == "property") {
+                const bool list = w.size() == 5 && w[1] == "list" && is_type(w[2]) && is_type(w[3]);
+                if (!list && !(w.size() == 3 && is_type(w[1]))) bad();
+            } else {
+                bad();
+            }
         }
+        if (!ended) throw_input_error(path, "", "PLY header without end_header in its first 64 KiB");
         return;
     }
     // OFF: an optional keyword line ("OFF", "COFF", "NOFF", ...), comments, then "vertices faces edges".
