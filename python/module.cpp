@@ -161,17 +161,22 @@ py::tuple run_fit(const std::vector<PyView>& views, const py::dict& kw, std::opt
     const auto t0 = std::chrono::steady_clock::now();
     const std::thread::id caller = std::this_thread::get_id();
     double best_error = std::numeric_limits<double>::infinity();  // over every stage (each reports its own)
+    const bool has_callback = !callback.is_none();
     auto progress = [&](const fitting::Progress& p) {
         using Event = fitting::Progress::Event;
         if (p.event != Event::generation && p.event != Event::evaluation) return true;
+        const bool on_caller = std::this_thread::get_id() == caller;
+        // Without a callback only the caller's thread has anything to do (signals): the workers'
+        // events do not take the GIL.
+        if (!has_callback && !on_caller) return !stop.load();
         const py::gil_scoped_acquire gil;
         if (raised) return false;
         try {
             // Signals are delivered to the main thread: check them where the fit was called.
-            if (std::this_thread::get_id() == caller && PyErr_CheckSignals() != 0) throw py::error_already_set();
-            if (callback.is_none()) return true;
+            if (on_caller && PyErr_CheckSignals() != 0) throw py::error_already_set();
+            if (!has_callback) return true;
             py::dict best;
-            for (const auto& [name, value] : p.best_parameters) best[py::str(name)] = value;
+            for (const auto& [name, value] : p.best_parameters()) best[py::str(name)] = value;
             const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             best_error = std::min(best_error, p.best_error);
             const py::object r = callback(p.total_evaluations, best_error, best, elapsed);

@@ -111,12 +111,12 @@ int run_fit(const FitArgs& args, fitting::FitSummary* summary_out) {
     if (summary_out) *summary_out = summary;
     if (!summary.interrupted() && args.report)
         std::printf("wrote %s\n", fitting::write_fit_report(options.output_dir).c_str());
-    if (!summary.interrupted()) {
+    if (!summary.interrupted() && !args.exports.empty()) {
         // The fitted material under the first view's scene, with the fitted ambient and exposure.
+        Scene export_scene = scene;
+        if (const auto ambient = summary.space.ambient(summary.best)) export_scene.ambient = *ambient;
+        export_scene.exposure *= summary.space.exposure(summary.best);
         for (const std::string& name : args.exports) {
-            Scene export_scene = scene;
-            if (const auto ambient = summary.space.ambient(summary.best)) export_scene.ambient = *ambient;
-            export_scene.exposure *= summary.space.exposure(summary.best);
             export_and_report(summary.material, parse_export_format("--export", name), &export_scene,
                               (std::filesystem::path(options.output_dir) / name).string(), {.overwrite = true});
         }

@@ -69,8 +69,7 @@ def _target(target, scene, encoding, name):
     # display-encoded values in [0, 1] (as a PNG's).
     if encoding not in (None, "", "linear", "srgb"):
         raise MatfitError("target_encoding: '%s': expected 'srgb' or 'linear'" % encoding)
-    return _matfit.target_from_array(array.astype(np.float32), scene, "" if encoding == "srgb" else "",
-                                     encoding == "srgb", name)
+    return _matfit.target_from_array(array.astype(np.float32), scene, "", encoding == "srgb", name)
 
 
 def _mask(mask, scene):

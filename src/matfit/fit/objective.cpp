@@ -21,15 +21,25 @@ Image Target::linear_image() const {
     return out;
 }
 
+namespace {
+
+// The encoding a target's values are read with: integer images are display-encoded ("srgb", the
+// default) or raw ("linear"); floating-point images hold linear radiance.
+void check_target_encoding(const std::string& name, bool integer_image, const std::string& encoding) {
+    if (!encoding.empty() && encoding != "srgb" && encoding != "linear")
+        throw InputError("--target-encoding: '" + encoding + "': expected 'srgb' or 'linear'");
+    if (!integer_image && encoding == "srgb")
+        throw_input_error(name, "", "--target-encoding srgb: EXR, PFM and HDR images hold linear values");
+}
+
+}  // namespace
+
 Target make_target(Image image, const std::string& name, bool integer_image, const Camera& camera,
                    const std::string& encoding) {
+    check_target_encoding(name, integer_image, encoding);
     Target t;
     t.file = name;
     t.ldr = integer_image;
-    if (!encoding.empty() && encoding != "srgb" && encoding != "linear")
-        throw InputError("--target-encoding: '" + encoding + "': expected 'srgb' or 'linear'");
-    if (!t.ldr && encoding == "srgb")
-        throw_input_error(name, "", "--target-encoding srgb: EXR, PFM and HDR images hold linear values");
     t.raw = t.ldr && encoding == "linear";
     t.image = std::move(image);
     if (t.image.width != camera.width || t.image.height != camera.height) {
@@ -60,10 +70,7 @@ Target make_target(Image image, const std::string& name, bool integer_image, con
 
 Target load_target(const std::string& path, const Camera& camera, const std::string& encoding) {
     const bool integer_image = !is_linear_format(image_format_from_path(path));
-    if (!encoding.empty() && encoding != "srgb" && encoding != "linear")
-        throw InputError("--target-encoding: '" + encoding + "': expected 'srgb' or 'linear'");
-    if (!integer_image && encoding == "srgb")
-        throw_input_error(path, "", "--target-encoding srgb: EXR, PFM and HDR images hold linear values");
+    check_target_encoding(path, integer_image, encoding);  // before reading the file
     return make_target(read_image(path), path, integer_image, camera, encoding);
 }
 

@@ -396,11 +396,15 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
             Progress q = p;
             if (p.event == Progress::Event::generation || p.event == Progress::Event::evaluation) {
                 q.total_evaluations = traced.evaluations();
-                if (const auto b = traced.best()) {
-                    const std::vector<double> full = space.expand(b->x);
-                    for (std::size_t i = 0; i < full.size(); ++i)
-                        q.best_parameters.emplace_back(space.parameters()[i].name, full[i]);
-                }
+                q.best_parameters = [&traced, &space] {
+                    std::vector<std::pair<std::string, double>> named;
+                    if (const auto b = traced.best()) {
+                        const std::vector<double> full = space.expand(b->x);
+                        for (std::size_t i = 0; i < full.size(); ++i)
+                            named.emplace_back(space.parameters()[i].name, full[i]);
+                    }
+                    return named;
+                };
             }
             go = progress(q);
         }

@@ -35,8 +35,9 @@ struct Progress {
     std::string summary;                      // stage: "bobyqa: 120 evaluations, error 1e-5 -> 9e-6 (converged), 0.41s"
     const optim::GaGeneration* ga = nullptr;  // generation: the GA's record (best chromosome included)
     // generation and evaluation events from fitting::fit: every parameter (name, physical value)
-    // at the best evaluation so far; empty before the first.
-    std::vector<std::pair<std::string, double>> best_parameters;
+    // at the best evaluation so far (empty before the first), computed only when called: most
+    // callers never need it, and the events come once per evaluation.
+    std::function<std::vector<std::pair<std::string, double>>()> best_parameters;
     std::size_t total_evaluations = 0;  // the same events: every stage's so far, as FitSummary::evaluations counts
 };
 // Called from the thread that runs the search (evaluation events: from any worker, one at a time).
