@@ -10,8 +10,10 @@ written with round-trip precision, so equal text is equal bits.
 
   tools/golden_fits.py MATFIT [--record]     (ctest: GoldenFits)
 
-The results depend on the processor only through the kernels' runtime dispatch (x86-64-v3 or
-baseline, core/fast_math.h); the goldens were recorded on an x86-64-v3 (AVX2 + FMA) machine.
+The results depend on the processor only through the kernels' runtime dispatch (core/fast_math.h:
+the x86-64-v4 and v3 clones give the same bits, the baseline clone has no FMA); the goldens were
+recorded on an x86-64-v4 (AVX-512) machine (session 10: the objective's sRGB encoding and the
+Phong cache moved to single precision, which moved every fit in its last digits).
 """
 import json
 import os

@@ -9,7 +9,7 @@ function(matfit_module name)
 endfunction()
 
 matfit_module(core
-  SOURCES core/color.cpp core/error.cpp core/file_util.cpp core/image.cpp core/json_reader.cpp core/parallel.cpp
+  SOURCES core/error.cpp core/file_util.cpp core/image.cpp core/json_reader.cpp core/parallel.cpp
   DEPS nlohmann_json::nlohmann_json
   PRIVATE_DEPS TBB::tbb OpenEXR::OpenEXR PkgConfig::STB PNG::PNG)
 

@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -29,18 +30,24 @@ TEST(Srgb, ExtendedCurveIsMonotoneAboveOne) {
     }
 }
 
-TEST(Srgb, TableVersionStaysWithinItsStatedError) {
-    // Dense sampling, including points between table nodes and the knee at 0.0031308.
-    double worst = 0;
+TEST(Srgb, FastVersionStaysWithinItsStatedError) {
+    // Dense sampling of [0, 1], the knee at 0.0031308 included; absolute error there, relative above.
+    double worst = 0, worst_relative = 0;
     for (int i = 0; i <= 2'000'000; ++i) {
         const double v = i / 2'000'000.0;
         worst = std::max(worst, std::abs(srgb_encode_fast(v) - srgb_encode(v)));
     }
-    EXPECT_LT(worst, 2e-5);
+    for (double v = 1; v < 1e6; v *= 1.0001)
+        worst_relative = std::max(worst_relative, std::abs(srgb_encode_fast(v) / srgb_encode(v) - 1));
+    EXPECT_EQ(srgb_encode_fast(2.5), srgb_encode(2.5));  // the exact curve above 1
+    std::printf("fast sRGB: absolute error on [0, 1] %.2e (above 1: %.2e)\n", worst, worst_relative);
+    EXPECT_LT(worst, 1e-6);
+    EXPECT_LT(worst_relative, 1e-6);
     EXPECT_GT(worst, 0.0);  // it is an approximation
     EXPECT_EQ(srgb_encode_fast(-0.5), 0.0);
-    EXPECT_EQ(srgb_encode_fast(2.5), srgb_encode(2.5));  // exact above 1
-    EXPECT_NEAR(srgb_encode_fast(1.0), 1.0, 1e-12);
+    EXPECT_EQ(srgb_encode_fast(std::nan("")), 0.0);
+    EXPECT_EQ(srgb_encode_fast(0.0), 0.0);
+    EXPECT_NEAR(srgb_encode_fast(0.002), 12.92 * 0.002, 3e-9);  // the linear segment, to float precision
 }
 
 TEST(YCbCr, Bt601Matrix) {

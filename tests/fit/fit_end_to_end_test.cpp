@@ -119,8 +119,10 @@ TEST(PhongLinear, RecoversKdAndKsGivenTheHighlightAngle) {
     const ShadingCache cache(s, rays, visible_pixels(s, rays), truth);
     const Target hdr{"t.exr", cache.image(truth), false};
     const PhongLinearSolution a = solve_phong_linear(cache, hdr, 12);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.kd[c], truth.kd[c], 1e-9);
-    EXPECT_NEAR(a.ks, truth.ks, 1e-9);
+    // The fit path shades in single precision: the target carries the material rounded to float
+    // (relative 6e-8), which the solve gives back.
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.kd[c], truth.kd[c], 1e-7);
+    EXPECT_NEAR(a.ks, truth.ks, 1e-7);
     Image ldr = hdr.image;
     for (std::uint32_t p : cache.pixels()) {
         const EncodedRgb e = srgb_encode(clamp01(ldr.at(p)));

@@ -8,6 +8,8 @@
 #include <array>
 #include <cmath>
 
+#include "matfit/core/fast_math.h"
+
 namespace matfit {
 
 struct Rgb {
@@ -65,21 +67,31 @@ inline double srgb_decode(double encoded) {
 
 inline EncodedRgb srgb_encode(const Rgb& c) { return {srgb_encode(c.r), srgb_encode(c.g), srgb_encode(c.b)}; }
 
-// The sRGB curve from a table: 4,097 samples on [0, 1], linear interpolation between them; the
-// exact curve above 1. Absolute error below 2e-5 on [0, 1] (tested against srgb_encode; an 8-bit
-// code is 3.9e-3), for the objective's per-pixel encoding, where pow() dominated.
-namespace detail {
-inline constexpr int kSrgbTableSize = 4096;
-// Filled during static initialisation (color.cpp); nothing may use it before main().
-extern const std::array<double, kSrgbTableSize + 2> kSrgbTable;
-}  // namespace detail
+// The sRGB curve on [0, 1] in single precision without pow() or a table, for the objective's
+// per-pixel encoding (a pow() or a table's gathers had dominated a candidate's cost): above the knee
+// 1.055 x^(1/2.4) - 0.055 = 1.055 t^(5/3) - 0.055 with t = x^(1/4) (two square roots), as a degree-7
+// polynomial in t - 0.618, fitted here to that curve on t in [0.0031308^(1/4), 1] (iteratively
+// reweighted Chebyshev least squares: maximum error 3.2e-7 in exact arithmetic, 4.8e-7 in float);
+// below it 12.92 x; both computed and one picked by a mask, so that a loop over it vectorises.
+// Absolute error below 1e-6 (tested against srgb_encode; an 8-bit code is 3.9e-3). Values are
+// clamped to [0, 1] (NaN: 0): above 1 callers use the exact curve.
+inline float srgb_encode_unit(float linear) {
+    const float x = std::min(std::max(0.0f, linear), 1.0f);  // NaN: 0
+    const float u = std::sqrt(std::sqrt(x)) - 0.618f;
+    // Horner with fused multiply-adds (std::fma: one rounding each, the same bits in every clone)
+    float p = -7.619733798e-02f;
+    p = std::fma(p, u, 6.501947595e-02f);
+    p = std::fma(p, u, -4.605683510e-02f);
+    p = std::fma(p, u, 6.473845538e-02f);
+    p = std::fma(p, u, -1.239317401e-01f);
+    p = std::fma(p, u, 6.881593658e-01f);
+    p = std::fma(p, u, 1.275737180e+00f);
+    p = std::fma(p, u, 4.180419478e-01f);
+    return pick(x <= 0.0031308f, 12.92f * x, p);
+}
+// The objective's sRGB encoding: srgb_encode_unit on [0, 1], the exact curve above (HDR targets' highlights).
 inline double srgb_encode_fast(double linear) {
-    if (!(linear > 0.0)) return 0.0;
-    if (linear >= 1.0) return srgb_encode(linear);
-    const double x = linear * detail::kSrgbTableSize;
-    const int i = static_cast<int>(x);
-    const double f = x - i;
-    return detail::kSrgbTable[i] + f * (detail::kSrgbTable[i + 1] - detail::kSrgbTable[i]);
+    return linear > 1.0 ? srgb_encode(linear) : srgb_encode_unit(static_cast<float>(linear));
 }
 inline EncodedRgb srgb_encode_fast(const Rgb& c) {
     return {srgb_encode_fast(c.r), srgb_encode_fast(c.g), srgb_encode_fast(c.b)};

@@ -5,13 +5,19 @@
 #include <bit>
 #include <cstdint>
 
-// Compile a hot kernel for the baseline and for x86-64-v3 (AVX2 + FMA), the loader picking what
-// the CPU runs (GCC target_clones, through an ifunc resolver). ThreadSanitizer builds go without:
-// the instrumented resolver runs during relocation, before TSan's runtime, and crashes.
+// Compile a hot kernel for the baseline, for x86-64-v3 (AVX2 + FMA) and for x86-64-v4 (AVX-512),
+// the loader picking what the CPU runs (GCC target_clones, through an ifunc resolver). The kernels
+// are elementwise (no reassociated sums), so the AVX2 and AVX-512 clones give the same bits
+// (checked with a build limited to the v3 clone: MATFIT_CLONE_TARGETS, docs/performance.md).
+// ThreadSanitizer builds go without: the instrumented resolver runs during relocation, before
+// TSan's runtime, and crashes.
+#ifndef MATFIT_CLONE_TARGETS
+#define MATFIT_CLONE_TARGETS "arch=x86-64-v4", "arch=x86-64-v3", "default"
+#endif
 #ifdef MATFIT_NO_TARGET_CLONES
 #define MATFIT_TARGET_CLONES
 #else
-#define MATFIT_TARGET_CLONES [[gnu::target_clones("arch=x86-64-v3", "default")]]
+#define MATFIT_TARGET_CLONES [[gnu::target_clones(MATFIT_CLONE_TARGETS)]]
 #endif
 
 namespace matfit {
@@ -20,6 +26,12 @@ namespace matfit {
 // code, which stops the vectoriser (the loop stays scalar); an integer select it vectorises.
 inline float zero_if(bool c, float v) {
     return std::bit_cast<float>(std::bit_cast<std::uint32_t>(v) & (c ? 0u : 0xffffffffu));
+}
+
+// c ? a : b as a bit mask (see zero_if).
+inline float pick(bool c, float a, float b) {
+    const std::uint32_t mask = c ? 0xffffffffu : 0u;
+    return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & mask) | (std::bit_cast<std::uint32_t>(b) & ~mask));
 }
 
 // exp(x) for x in [-87, 88], relative error below 3e-7 (tested against std::exp); 0 below -87

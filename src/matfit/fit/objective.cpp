@@ -105,23 +105,19 @@ double ImageObjective::error_of(std::span<const double> free, bool parallel_pixe
 
 namespace {
 
-// Per pixel |Y'CbCr(sRGB(scale c_k)) - t_k|^2 into d[k], for values in [0, 1] (clamped first for
-// LDR targets) exactly as srgb_encode_fast and to_ycbcr compute them, but branch-free, so that the
-// loop vectorises (4-wide in the AVX2 clone). Returns false when a value lies above 1 (an HDR
-// target's highlight), which the caller then encodes with the exact curve; an LDR target's values
-// are clamped to 1, whose table entry is the exact curve's. The table comes in as a pointer: GCC
-// 12 does not vectorise lookups into the global array itself.
+// Per pixel |Y'CbCr(sRGB(scale c_k)) - t_k|^2 into d[k], for values in [0, 1] (clamped to 1 first
+// for LDR targets) exactly as encode_for_comparison and to_ycbcr compute them (srgb_encode_unit,
+// then double precision), written so that the loop vectorises (in the AVX2 clone the encoding
+// 8-wide). Returns false when a value lies above 1 (an HDR target's highlight), which the caller
+// then encodes with the exact curve.
 MATFIT_TARGET_CLONES
-bool block_distances(const double* __restrict table, const Rgb* __restrict c, const YCbCr* __restrict t, std::size_t n,
-                     double scale, bool ldr, double* __restrict d) {
+bool block_distances(const Rgb* __restrict c, const YCbCr* __restrict t, std::size_t n, double scale, bool ldr,
+                     double* __restrict d) {
     const int hdr = ldr ? 0 : 1;
     int high = 0;
-    auto encode = [&](double x) {  // srgb_encode_fast on [0, 1]; NaN and negatives: 0
+    auto encode = [&](double x) {
         high |= hdr & static_cast<int>(x > 1.0);
-        const double xs = std::min(std::max(0.0, x), 1.0) * detail::kSrgbTableSize;
-        const int i = static_cast<int>(xs);
-        const double f = xs - i;
-        return table[i] + f * (table[i + 1] - table[i]);
+        return static_cast<double>(srgb_encode_unit(static_cast<float>(x)));
     };
     for (std::size_t k = 0; k < n; ++k) {
         const double r = encode(c[k].r * scale), g = encode(c[k].g * scale), b = encode(c[k].b * scale);
@@ -137,10 +133,16 @@ bool block_distances(const double* __restrict table, const Rgb* __restrict c, co
 double ImageObjective::block_error(std::size_t begin, std::span<const Rgb> block, double scale) const {
     double d[ShadingCache::kBlock];
     double sum = 0;
-    if (block.size() <= ShadingCache::kBlock &&
-        block_distances(detail::kSrgbTable.data(), block.data(), &m_target[begin], block.size(), scale, m_ldr, d)) {
-        for (std::size_t k = 0; k < block.size(); ++k) sum += d[k];
-        return sum;
+    MATFIT_CHECK(block.size() <= ShadingCache::kBlock);
+    if (block_distances(block.data(), &m_target[begin], block.size(), scale, m_ldr, d)) {
+        // Eight running sums (pixel k into sum k mod 8), added pairwise: a fixed order, without the
+        // latency of one long chain of dependent additions.
+        double lane[8] = {};
+        std::size_t k = 0;
+        for (; k + 8 <= block.size(); k += 8)
+            for (int j = 0; j < 8; ++j) lane[j] += d[k + j];
+        for (; k < block.size(); ++k) lane[k % 8] += d[k];
+        return ((lane[0] + lane[1]) + (lane[2] + lane[3])) + ((lane[4] + lane[5]) + (lane[6] + lane[7]));
     }
     for (std::size_t k = 0; k < block.size(); ++k)
         sum += squared_distance(to_ycbcr(encode_for_comparison(block[k] * scale, m_ldr)), m_target[begin + k]);

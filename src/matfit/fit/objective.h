@@ -49,7 +49,7 @@ std::vector<std::uint32_t> objective_pixels(std::span<const std::uint32_t> visib
                                             std::span<const std::uint8_t> excluded = {});
 
 // Display encoding as the objective applies it to a linear value (after exposure): the sRGB curve
-// from its table (srgb_encode_fast, within 2e-5 of the exact curve), clamped first for LDR targets.
+// in single precision (srgb_encode_fast, within 1e-6 of the exact curve), clamped first for LDR targets.
 inline EncodedRgb encode_for_comparison(const Rgb& linear, bool ldr) {
     return srgb_encode_fast(ldr ? clamp01(linear) : linear);
 }

@@ -56,14 +56,20 @@ UncertaintyReport estimate_uncertainty(const ResidualObjective& objective, const
     const double sigma2 = report.pixel_sigma * report.pixel_sigma;
 
     // A^-1 on its well-conditioned subspace; parameters loading on the null directions are unconstrained.
+    // The fit path shades in single precision, so a residual carries rounding of up to 2^-24 of
+    // an encoded value (<= 1), and a difference quotient over 2h = 2e-4 of the box up to
+    // 2^-24 / 2e-4 = 3e-4 of a unit column: eigenvalues below (3e-4)^2 ~ 1e-7 of the largest can be
+    // that noise alone (an exact degeneracy measures 4e-8 on the bunny, CliExposure). Null
+    // directions: below 1e-6 of the largest, ten times that floor.
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(a);
     const Eigen::VectorXd lambda = eig.eigenvalues();
     const Eigen::MatrixXd v = eig.eigenvectors();
     const double lambda_max = std::max(lambda.maxCoeff(), 0.0);
+    constexpr double kNullRatio = 1e-6;
     Eigen::MatrixXd a_inv = Eigen::MatrixXd::Zero(a.rows(), a.cols());
     std::vector<bool> degenerate(n, false);
     for (Eigen::Index k = 0; k < lambda.size(); ++k) {
-        if (lambda(k) > 1e-12 * lambda_max && lambda_max > 0) {
+        if (lambda(k) > kNullRatio * lambda_max && lambda_max > 0) {
             a_inv.noalias() += v.col(k) * v.col(k).transpose() / lambda(k);
         } else {
             for (std::size_t j = 0; j < n; ++j)
@@ -95,7 +101,7 @@ UncertaintyReport estimate_uncertainty(const ResidualObjective& objective, const
         // Correlation from A^-1 (plus the null directions, where it is +-1 by construction).
         Eigen::MatrixXd corr_src = a_inv;
         for (Eigen::Index k = 0; k < lambda.size(); ++k)
-            if (!(lambda(k) > 1e-12 * lambda_max && lambda_max > 0)) corr_src += 1e6 * v.col(k) * v.col(k).transpose();
+            if (!(lambda(k) > kNullRatio * lambda_max && lambda_max > 0)) corr_src += 1e6 * v.col(k) * v.col(k).transpose();
         for (std::size_t i = 0; i < n; ++i) {
             if (i == j) continue;
             const auto ii = static_cast<Eigen::Index>(i);

@@ -147,11 +147,14 @@ void ShadingCache::shade_model_blocks(std::span<const Material> materials, const
     const std::span<const Rgb> ambient = ambient_override.empty() ? std::span<const Rgb>(scene_ambient) : ambient_override;
     auto one = [&](std::size_t b) {
         const std::size_t begin = b * kBlock, len = std::min(kBlock, n - begin);
-        Rgb single[kBlock];  // one material (the one-at-a-time path): no allocation per block
-        std::vector<Rgb> many(count > 1 ? count * len : 0);
-        const std::span<Rgb> out = count > 1 ? std::span<Rgb>(many) : std::span<Rgb>(single, count * len);
+        // No allocation per block: one buffer per worker (safe: nothing in here waits on other tasks,
+        // so a worker never starts another block of this loop while one is in use).
+        thread_local std::vector<Rgb> buffer;
+        if (buffer.size() < count * len) buffer.resize(count * len);
+        const std::span<Rgb> out(buffer.data(), count * len);
         Traits::shade_block(cache, *m_scene, ms, prepared, ambient, begin, len, out);
-        for (Rgb& v : out) v *= exposure;
+        if (exposure != 1.0)
+            for (Rgb& v : out) v *= exposure;
         for (std::size_t i = 0; i < count; ++i) consume(i, begin, std::span<const Rgb>(out).subspan(i * len, len));
     };
     if (parallel)
