@@ -68,6 +68,19 @@ inline void cached_candidate(benchmark::State& state, FitFixture& f) {
     if (const std::size_t b = f.cache.bytes()) state.counters["cache_MiB"] = static_cast<double>(b) / (1 << 20);
 }
 
+// A streaming read of `v` (eight independent sums, so that the adds do not bound it): what a pass
+// over that many bytes costs at the memory bandwidth the data's cache level gives.
+inline float streaming_sum(const std::vector<float>& v) {
+    float lane[16] = {};
+    std::size_t i = 0;
+    for (; i + 16 <= v.size(); i += 16)
+        for (int j = 0; j < 16; ++j) lane[j] += v[i + j];
+    for (; i < v.size(); ++i) lane[0] += v[i];
+    float sum = 0;
+    for (float x : lane) sum += x;
+    return sum;
+}
+
 // The one-time set-up of the cache.
 inline void setup(benchmark::State& state, FitFixture& f) {
     for (auto _ : state) {

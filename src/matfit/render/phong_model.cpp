@@ -90,7 +90,7 @@ std::shared_ptr<const PhongTerms> Traits::build_cache(const Scene& scene, const 
     return std::make_shared<const PhongTerms>(precompute_phong_terms(scene, rays, pixels, options.samples_per_pixel));
 }
 
-std::size_t Traits::cache_bytes(const PhongTerms&) { return 0; }  // small beside the image: not reported
+std::size_t Traits::cache_bytes(const PhongTerms& t) { return t.bytes(); }
 
 double Traits::prepare(const PhongTerms&, const PhongMaterial& m) { return phong_exponent(m.highlight_angle_deg); }
 

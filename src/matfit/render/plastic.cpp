@@ -326,16 +326,21 @@ void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, f
         return t_table[k] + (x - static_cast<float>(k)) * (t_table[k + 1] - t_table[k]);
     };
     for (std::size_t j = j0; j < j1; ++j) {
+        // The same product with one division (divisions and square roots bounded the loop):
+        // G1(c) = 2 / (1 + sqrt(1 + a^2 tan^2)) = 2 c / (c + sqrt(c^2 + a^2 (1 - c^2))), so
+        // D G1_i G1_o / (4 c_i) = c_o / (pi a^2 dt^2 (c_i + q_i) (c_o + q_o)), and
+        // F = (rs^2 + rp^2) / 2 = (Ns Dp^2 + Np Ds^2) / (2 Ds^2 Dp^2) with rs = (c - eta cos_t) / Ds,
+        // Ds = c + eta cos_t, rp = (eta c - cos_t) / Dp, Dp = eta c + cos_t.
         const float s2 = sin2[j], dt = s2 * inv_a2 + (1 - s2);
-        const float d = inv_pi_a2 / (dt * dt);
         const float c_i = ci[j], c_o = co[j];
-        // tan^2 = sin^2 / cos^2, the sine from the cosine (0 at and above 1, as microfacet.h's G1)
-        const float tan2_i = std::max(0.0f, 1 - c_i * c_i) / (c_i * c_i);
-        const float tan2_o = std::max(0.0f, 1 - c_o * c_o) / (c_o * c_o);
-        const float g = 4 / ((1 + std::sqrt(1 + a2 * tan2_i)) * (1 + std::sqrt(1 + a2 * tan2_o)));
+        const float q_i = std::sqrt(c_i * c_i + a2 * std::max(0.0f, 1 - c_i * c_i));
+        const float q_o = std::sqrt(c_o * c_o + a2 * std::max(0.0f, 1 - c_o * c_o));
         const float c = ih[j], cos_t = std::sqrt(1 - (1 - c * c) * inv_eta2);
-        const float rs = (c - eta * cos_t) / (c + eta * cos_t), rp = (eta * c - cos_t) / (eta * c + cos_t);
-        spec[j - j0] = 0.5f * (rs * rs + rp * rp) * d * g * (0.25f / c_i);
+        const float ns = c - eta * cos_t, ds = c + eta * cos_t, np = eta * c - cos_t, dp = eta * c + cos_t;
+        const float ds2 = ds * ds, dp2 = dp * dp;
+        const float num = 0.5f * (ns * ns * dp2 + np * np * ds2) * inv_pi_a2 * c_o;
+        const float den = ds2 * dp2 * (dt * dt) * ((c_i + q_i) * (c_o + q_o));
+        spec[j - j0] = num / den;
         diff[j - j0] = t_of(c_i) * t_of(c_o) * c_o;
     }
 }
