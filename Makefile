@@ -4,7 +4,7 @@ PREFIX ?= /usr/local
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench bench-optimizers plots reproduce real-data export-roundtrip install-python clean
+.PHONY: all deps configure build test demo bench scaling bench-optimizers plots reproduce real-data export-roundtrip install-python clean
 
 all: build
 
@@ -52,6 +52,10 @@ export-roundtrip: build
 	/usr/bin/python3 tools/plot_roundtrip.py export-out
 
 # The optimisers head to head (docs/optimizers.md); the whole matrix takes hours on 2 cores:
+# How a fit's cost grows with pixels, triangles, lights and views (docs/performance.md; ~5 min).
+scaling: build
+	/usr/bin/python3 tools/scaling.py $(BUILD)/matfit $(BUILD)/scaling $(ARGS)
+
 # narrow it with ARGS, e.g. make bench-optimizers ARGS="--seeds 3 --cases marble-bunny".
 bench-optimizers: build
 	python3 tools/bench_optimizers.py $(ARGS)

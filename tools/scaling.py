@@ -8,9 +8,11 @@ variant (cheap at any size): the cost of a translucent fit's set-up and candidat
 on what the target shows. Writes OUTDIR/scaling.csv and OUTDIR/scaling.png (log-log, with the
 fitted slope of each series).
 
-  tools/scaling.py MATFIT OUTDIR [--quick]
+  tools/scaling.py MATFIT OUTDIR [--quick]     (make scaling; about five minutes on 2 cores)
+  tools/scaling.py --plot CSV PNG              (the figure again from a CSV)
 
---quick leaves out the 1024x1024 translucent fit (about two minutes on 2 cores).
+--quick leaves out the 1024x1024 fits (the translucent one about two and a half minutes). The
+figure needs matplotlib (Debian's python3-matplotlib: /usr/bin/python3).
 """
 import csv
 import json
@@ -103,6 +105,11 @@ def rotated_lights(lights, degrees):
 
 
 def main():
+    if len(sys.argv) == 4 and sys.argv[1] == "--plot":
+        with open(sys.argv[2]) as f:
+            rows = [{k: (v if k in ("series", "model") else float(v)) for k, v in r.items()} for r in csv.DictReader(f)]
+        plot(rows, sys.argv[3])
+        return
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     matfit, outdir = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
