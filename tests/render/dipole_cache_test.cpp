@@ -6,6 +6,7 @@
 #include "matfit/core/parallel.h"
 #include "matfit/core/rng.h"
 #include "matfit/render/bssrdf.h"
+#include "matfit/render/dipole_kernels.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
 
@@ -88,6 +89,32 @@ static Scene sphere_scene() {
 
 // The fit's tabulated path against the reference renderer at random materials over the whole search
 // box, each component separately and together, same points (spacing) for both.
+// The half-precision storage of two single-scattering fields (dipole_kernels.h): the read-back is
+// the value the compiler's own binary16 conversion gives (an independent path), zero stays zero,
+// and the error stays within half a unit in the last place: relative 2^-11 from 2^-14 up,
+// absolute 2^-25 below (subnormal halves), over a dense sweep of the fields' ranges (ds in mm from
+// 1e-3, 1 - cosine in [0, 2]).
+TEST(DipoleCache, HalfPrecisionFieldsStayWithinTheirBound) {
+    using dipole_kernels::from_half;
+    using dipole_kernels::to_half;
+    EXPECT_EQ(from_half(to_half(0.0f)), 0.0f);
+    EXPECT_EQ(from_half(to_half(2.0f)), 2.0f);
+    double worst_relative = 0, worst_absolute = 0;
+    for (double x = 1e-9; x < 32768; x *= 1.0007) {
+        const float v = static_cast<float>(x), back = from_half(to_half(v));
+        ASSERT_EQ(back, static_cast<float>(static_cast<_Float16>(v))) << x;
+        if (v >= 0x1p-14f)
+            worst_relative = std::max(worst_relative, std::abs(back - v) / static_cast<double>(v));
+        else
+            worst_absolute = std::max(worst_absolute, std::abs(static_cast<double>(back) - v));
+    }
+    std::printf("half precision: relative error %.3e (bound %.3e), absolute below 2^-14 %.3e (bound %.3e)\n",
+                worst_relative, std::ldexp(1.0, -11), worst_absolute, std::ldexp(1.0, -25));
+    EXPECT_LE(worst_relative, std::ldexp(1.0, -11));
+    EXPECT_GT(worst_relative, std::ldexp(1.0, -12));  // it is rounded: the bound is the one that applies
+    EXPECT_LE(worst_absolute, std::ldexp(1.0, -25));
+}
+
 TEST(DipoleCache, MatchesTheReferenceRendererAcrossTheBounds) {
     // RMS relative error bounds per component (docs/models.md, "Fit path accuracy").
     const char* names[4] = {"multiple", "single", "specular", "all"};

@@ -243,7 +243,7 @@ void check_table_size(const Scene& scene, const DipoleCacheOptions& opt, std::si
     const std::size_t per_record = sizeof(float) * (1 + B + B * row_len + row_len + J + ambient_len) +
                                    sizeof(float) * 5 * L +
                                    sizeof(std::uint16_t) + sizeof(std::uint32_t) * L +
-                                   sizeof(float) * J * L * K * kSingleFields;
+                                   (2 * sizeof(float) + 2 * sizeof(std::uint16_t)) * J * L * K;
     if (const double mib = static_cast<double>(nr) * per_record / (1 << 20); mib > opt.max_mib) {
         std::ostringstream os;
         os << scene.file << ": the translucent fit's tables for " << nr << " object samples would take up to "
@@ -346,7 +346,13 @@ void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std:
         for (std::size_t l = 0; l < L; ++l)
             m_single_begin[r * L + l + 1] =
                 m_single_begin[r * L + l] + static_cast<std::uint32_t>(std::popcount(chunk_keep[(r - r0) * L + l]));
-    for (auto& t : m_single) t.resize(m_single_begin[r1 * L]);
+    for (SingleTable& t : m_single) {
+        const std::size_t size = m_single_begin[r1 * L];
+        t.ds.resize(size);
+        t.h.resize(size);
+        t.one_minus_cos.resize(size);
+        t.factor.resize(size);
+    }
     parallel_for(
         r1 - r0,
         [&](std::size_t rc) {
@@ -363,8 +369,11 @@ void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std:
                         const float* f = base + k * kSingleFields;
                         const float ds =
                             rest ? base[static_cast<std::size_t>(std::countr_zero(rest)) * kSingleFields] - f[0] : 0.0f;
-                        const float fields[kSingleFields] = {ds, f[1], f[2], f[3] * scale};
-                        for (int i = 0; i < kSingleFields; ++i) m_single[j * kSingleFields + i][out] = fields[i];
+                        SingleTable& tj = m_single[j];
+                        tj.ds[out] = to_half(ds / m_ds_unit);
+                        tj.h[out] = f[1];
+                        tj.one_minus_cos[out] = to_half(std::clamp(1 - f[2], 0.0f, 2.0f));
+                        tj.factor[out] = f[3] * scale;
                     }
                 }
             }
@@ -448,7 +457,20 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_light.assign(nr * L, LightRecord{});
     m_single_exit.assign(nr * J, 0.f);
     m_single_begin.assign(nr * L + 1, 0);
-    m_single.assign(J * kSingleFields, {});
+    m_single.assign(J, {});
+    // Reserved at their upper bound (every node of every light kept): the capacity is address
+    // space only until written (the pages are touched by the resizes below), and the appends of
+    // the chunks then never move the tables (that copying had run on one thread: 6% of a set-up).
+    for (SingleTable& t : m_single) {
+        const std::size_t most = nr * L * K;
+        t.ds.reserve(most);
+        t.h.reserve(most);
+        t.one_minus_cos.reserve(most);
+        t.factor.reserve(most);
+    }
+    // ds <= s_end <= 2 diag_mm: a power of two keeps the stored halves below 32,768 (1 for any
+    // scene under 16 m across).
+    m_ds_unit = std::exp2(std::max(0.0, std::ceil(std::log2(2 * diag_mm / 32768.0))));
 
     // Records are set up in chunks: the single-scattering tables of a chunk are built at full
     // size, pruned, then appended compacted, so the full tables never exist all at once.
@@ -496,14 +518,15 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
         append_single_nodes(r0, r1, full, chunk_keep, chunk_scale);
     }
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);
-    for (auto& t : m_single) t.shrink_to_fit();
 }
 
 std::size_t DipoleCache::bytes() const {
     std::size_t single = 0;
-    for (const auto& t : m_single) single += t.size();
-    return sizeof(float) * (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() +
-                            m_irradiance_here.size() + single + m_single_exit.size() + m_binned_ambient.size() +
+    for (const SingleTable& t : m_single)
+        single += sizeof(std::uint16_t) * (t.ds.size() + t.one_minus_cos.size()) +
+                  sizeof(float) * (t.h.size() + t.factor.size());
+    return single + sizeof(float) * (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() +
+                            m_irradiance_here.size() + m_single_exit.size() + m_binned_ambient.size() +
                             m_ambient_here.size()) +
            sizeof(double) * m_ambient_basis.size() +
            sizeof(LightRecord) * m_light.size() +
@@ -576,22 +599,20 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
         const std::size_t j0 = static_cast<std::size_t>(pc.eta_node), j1 = J > 1 ? j0 + 1 : j0;
         const float t = J > 1 ? static_cast<float>(pc.eta_t) : 0.f, u = 1 - t;
         const double ft_o = u * m_single_exit[r * J + j0] + t * m_single_exit[r * J + j1];
-        const float hg_a = static_cast<float>(1 + m.g * m.g), hg_b = static_cast<float>(2 * m.g);
+        const float hg_c = static_cast<float>((1 - m.g) * (1 - m.g)), hg_b = static_cast<float>(2 * m.g);
         const float hg_norm = static_cast<float>((1 - m.g * m.g) / (4 * kPi));
         const float sigma_t[3] = {static_cast<float>(m.sigma_s.r + m.sigma_a.r),
                                   static_cast<float>(m.sigma_s.g + m.sigma_a.g),
                                   static_cast<float>(m.sigma_s.b + m.sigma_a.b)};
         // Nodes [first, first + n) of the record (one light's, or several lights' in turn).
         auto integrate = [&](std::size_t first, std::size_t n, double* integral) {
-            const float* n0[kSingleFields];
-            const float* n1[kSingleFields];
-            for (int i = 0; i < kSingleFields; ++i) {
-                n0[i] = &m_single[j0 * kSingleFields + i][first];
-                n1[i] = &m_single[j1 * kSingleFields + i][first];
-            }
+            auto nodes = [&](const SingleTable& tj) {
+                return SingleNodes{&tj.ds[first], &tj.h[first], &tj.one_minus_cos[first], &tj.factor[first]};
+            };
             const std::size_t n_pad = (n + 7) / 8 * 8;  // intervals 0..n-2 plus zero-length padding
             float dk[kMaxNodes + 9], hk[kMaxNodes + 9], gk[kMaxNodes + 9], inv_dh[kMaxNodes + 8];
-            single_nodes(n0, n1, n, n_pad + 8, u, t, hg_a, hg_b, hg_norm, dk, hk, gk, inv_dh);
+            single_nodes(nodes(m_single[j0]), nodes(m_single[j1]), n, n_pad + 8, u, t, kHalfScale * m_ds_unit, hg_c,
+                         hg_b, hg_norm, dk, hk, gk, inv_dh);
             single_integrals(dk, hk, gk, inv_dh, n_pad, sigma_t, integral);
         };
         const std::uint32_t* begin = &m_single_begin[r * L];

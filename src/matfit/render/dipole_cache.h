@@ -123,14 +123,19 @@ private:
     std::vector<LightRecord> m_light;  // per record and light
     // Single scattering. Per record and light, the distance nodes that linear interpolation needs
     // (none where no light arrives at any eta node), nodes [m_single_begin[r L + l],
-    // m_single_begin[r L + l + 1]) (a record's lights follow each other); per eta node j and field
-    // f one array m_single[j * 4 + f] over all those nodes (a candidate streams those of two eta
-    // nodes): the distance to the light's next node (mm; 0 at its last), s + s'_i (mm), the phase
-    // cosine, and Ft(eta_j, cos theta_i) I_l(x_i) / I_l(x_o), times |I_l(x_o)| when the lights
-    // share one chromaticity (a record's lights are then integrated in one pass). Per record and
-    // eta node Ft(eta_j, cos theta_o).
+    // m_single_begin[r L + l + 1]) (a record's lights follow each other); per eta node j one
+    // SingleTable over all those nodes, field by field (a candidate streams those of two eta
+    // nodes): the distance to the light's next node (mm / m_ds_unit, half precision; 0 at its
+    // last), s + s'_i (mm), 1 - the phase cosine (half precision), and Ft(eta_j, cos theta_i)
+    // I_l(x_i) / I_l(x_o), times |I_l(x_o)| when the lights share one chromaticity (a record's
+    // lights are then integrated in one pass). Per record and eta node Ft(eta_j, cos theta_o).
     std::vector<std::uint32_t> m_single_begin;
-    std::vector<std::vector<float>> m_single;
+    struct SingleTable {
+        std::vector<std::uint16_t> ds, one_minus_cos;
+        std::vector<float> h, factor;
+    };
+    std::vector<SingleTable> m_single;
+    float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768
     std::vector<float> m_single_exit;
 };
 

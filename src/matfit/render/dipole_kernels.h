@@ -5,7 +5,9 @@
 // along the refracted view ray, multiple scattering with one chromaticity.
 #pragma once
 
+#include <bit>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "matfit/core/vec.h"
@@ -19,20 +21,41 @@ inline constexpr int kFresnelTerms = FresnelBasis::kSize;
 // Per node: ds, the distance to the light's next node (0 at its last: the interval to the next
 // light's first node adds nothing), h = s + s'_i, the phase cosine, and Ft(eta_j, cos theta_i)
 // I_l(x_i) / I_l(x_o), times |I_l(x_o)| (the sum of its channels) when the lights share one
-// chromaticity (then the lights of a record are integrated together).
+// chromaticity (then the lights of a record are integrated together). Stored (DipoleCache) with ds
+// and 1 - cosine in half precision (SingleHalf below), h and the factor in single precision.
 inline constexpr int kSingleFields = 4;
+
+// Non-negative values in IEEE half precision (binary16), for two of the single-scattering fields
+// (issue 20: the tables' memory): stored rounded to nearest (relative error <= 2^-11 = 4.9e-4 for
+// values >= 2^-14, absolute <= 2^-25 below: `DipoleCache.HalfPrecisionFieldsStayWithinTheirBound`),
+// read back as the float whose bits are the half's shifted left by 13, times 2^112 (exact for
+// every finite half, subnormals included): an integer shift and a multiply, which vectorise.
+inline std::uint16_t to_half(float x) { return std::bit_cast<std::uint16_t>(static_cast<_Float16>(x)); }
+inline constexpr float kHalfScale = 0x1p112f;
+inline float half_bits_as_float(std::uint16_t h) { return std::bit_cast<float>(static_cast<std::uint32_t>(h) << 13); }
+inline float from_half(std::uint16_t h) { return half_bits_as_float(h) * kHalfScale; }
+
+// One eta node's single-scattering nodes, field by field.
+struct SingleNodes {
+    const std::uint16_t* ds;             // half: ds / ds_unit
+    const float* h;                      // s + s'_i, mm
+    const std::uint16_t* one_minus_cos;  // half: 1 - the phase cosine, in [0, 2]
+    const float* factor;
+};
 
 // Single scattering kernels work on nodes padded to a multiple of 8 (the padding repeats the last
 // node with ds = 0), so that every loop is whole vectors; the nodes of several lights are
 // integrated in one call, at most kMaxNodes.
 inline constexpr std::size_t kMaxNodes = 128;
 
-// The single-scattering tables of two eta nodes interpolated with weights (u, t): per node ds, the
-// path length h and the phase-Fresnel factor (Henyey-Greenstein times the stored factor), n nodes
-// padded to n_pad. Straight-line float arithmetic: vectorised, and compiled for the baseline and
-// for x86-64-v3 (see above).
-void single_nodes(const float* const* n0, const float* const* n1, std::size_t n, std::size_t n_pad, float u, float t,
-                  float hg_a, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk,
+// The single-scattering tables of two eta nodes interpolated with weights (u, t): per node ds
+// (times ds_scale = 2^112 ds_unit from the stored halves), the path length h and the phase-Fresnel
+// factor (Henyey-Greenstein times the stored factor), n nodes padded to n_pad. HG's denominator
+// 1 + g^2 - 2 g cos = (1 - g)^2 + 2 g (1 - cos) = hg_c + hg_b (1 - cos), from the stored 1 - cos
+// (no cancellation near the forward peak). Straight-line float arithmetic: vectorised, and compiled
+// for the baseline, x86-64-v3 and x86-64-v4 (see above).
+void single_nodes(const SingleNodes& n0, const SingleNodes& n1, std::size_t n, std::size_t n_pad, float u, float t,
+                  float ds_scale, float hg_c, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk,
                   float* __restrict gk, float* __restrict inv_dh);
 
 // Per channel c, int g(s) exp(-sigma_t[c] h(s)) ds over the nodes, g and h linear between them
