@@ -1,6 +1,7 @@
 // The translucent fit path's kernels (dipole_cache.cpp): straight-line float loops over whole
-// vectors, each compiled for the baseline and for x86-64-v3 (AVX2 + FMA) with the loader picking
-// what the CPU runs (GCC target_clones, core/fast_math.h), so the default build runs on any x86-64.
+// vectors, each compiled for the baseline, x86-64-v3 (AVX2 + FMA) and x86-64-v4 (AVX-512), the
+// loader picking what the CPU runs (GCC target_clones, core/fast_math.h), so the default build runs
+// on any x86-64.
 // Set-up: the binning of an octree cut onto the radius bins. Per candidate: single scattering
 // along the refracted view ray, multiple scattering with one chromaticity.
 #pragma once

@@ -45,7 +45,7 @@ PhongTerms precompute_phong_terms(const Scene& scene, const RayScene& rays, std:
 // Radiance (before exposure) of visible pixels [begin, begin + out.size()) (at most 256) from the
 // precomputed terms, in single precision: the highlights' exps with fast_expf (relative error below
 // 4e-6: the exponent alpha ln(R.V) in float, at most 60 in magnitude, then the polynomial), terms
-// below exp(-60) zero; straight-line loops over the block that vectorise, with an x86-64-v3 clone
+// below exp(-60) zero; straight-line loops over the block that vectorise, with x86-64-v3 and v4 clones
 // picked at load time.
 void phong_shade_block(const PhongTerms& t, std::size_t begin, std::span<Rgb> out, const PhongMaterial& m, double alpha,
                        const Rgb& ambient);

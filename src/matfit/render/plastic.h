@@ -64,7 +64,7 @@ Rgb shade_plastic(const Scene& scene, const RayScene& rays, const SurfaceHit& hi
 // The fit path: per (sample, light) pair the geometry the material does not change, per sample the
 // ambient geometry (only when the scene or the fit has ambient light). Every pixel has the same
 // number of pairs (samples x lights; an unlit one weighs 0), kept as arrays of floats: a block's
-// pairs are shaded in one branch-free loop (vectorised, with an x86-64-v3 clone picked at load
+// pairs are shaded in one branch-free loop (vectorised, with x86-64-v3 and v4 clones picked at load
 // time), then summed per pixel with the pair count known to the compiler.
 class PlasticTerms {
 public:
