@@ -89,24 +89,41 @@ static Scene sphere_scene() {
 
 // The fit's tabulated path against the reference renderer at random materials over the whole search
 // box, each component separately and together, same points (spacing) for both.
-// The half-precision storage of two single-scattering fields (dipole_kernels.h): the read-back is
-// the value the compiler's own binary16 conversion gives (an independent path), zero stays zero,
-// and the error stays within half a unit in the last place: relative 2^-11 from 2^-14 up,
-// absolute 2^-25 below (subnormal halves), over a dense sweep of the fields' ranges (ds in mm from
-// 1e-3, 1 - cosine in [0, 2]).
+// The half-precision storage of two single-scattering fields (dipole_kernels.h), against an
+// independent decoding of binary16 (sign, 5-bit exponent, 10-bit mantissa, subnormals below 2^-14)
+// in double: the read-back equals it, the stored half is the nearest one (no neighbour closer, ties
+// to the even mantissa), zero stays zero, and the error stays within half a unit in the last
+// place: relative 2^-11 from 2^-14 up, absolute 2^-25 below, over a dense sweep of the fields'
+// ranges (ds in mm from 1e-3, 1 - cosine in [0, 2]).
 TEST(DipoleCache, HalfPrecisionFieldsStayWithinTheirBound) {
     using dipole_kernels::from_half;
     using dipole_kernels::to_half;
+    auto decode = [](std::uint16_t h) {
+        const int e = (h >> 10) & 0x1f, m = h & 0x3ff;
+        const double v = e == 0 ? std::ldexp(m, -24) : std::ldexp(1024 + m, e - 25);
+        return (h & 0x8000) ? -v : v;
+    };
     EXPECT_EQ(from_half(to_half(0.0f)), 0.0f);
-    EXPECT_EQ(from_half(to_half(2.0f)), 2.0f);
+    EXPECT_EQ(to_half(2.0f), 0x4000);
+    EXPECT_EQ(to_half(65504.0f), 0x7bff);   // the largest half
+    EXPECT_EQ(to_half(65520.0f), 0x7c00);   // rounds to infinity
+    EXPECT_EQ(to_half(0x1p-24f), 0x0001);   // the smallest subnormal
+    EXPECT_EQ(to_half(0x1p-25f), 0x0000);   // a tie: to even (0)
+    EXPECT_EQ(to_half(1.0f + 0x1p-11f), 0x3c00);  // a tie: to the even mantissa
+    EXPECT_EQ(to_half(1.0f + 3 * 0x1p-11f), 0x3c02);
     double worst_relative = 0, worst_absolute = 0;
     for (double x = 1e-9; x < 32768; x *= 1.0007) {
-        const float v = static_cast<float>(x), back = from_half(to_half(v));
-        ASSERT_EQ(back, static_cast<float>(static_cast<_Float16>(v))) << x;
+        const float v = static_cast<float>(x);
+        const std::uint16_t h = to_half(v);
+        const float back = from_half(h);
+        ASSERT_EQ(static_cast<double>(back), decode(h)) << x;
+        const double err = std::abs(decode(h) - v);
+        ASSERT_LE(err, std::abs(decode(static_cast<std::uint16_t>(h + 1)) - v)) << x;
+        if (h > 0) ASSERT_LE(err, std::abs(decode(static_cast<std::uint16_t>(h - 1)) - v)) << x;
         if (v >= 0x1p-14f)
-            worst_relative = std::max(worst_relative, std::abs(back - v) / static_cast<double>(v));
+            worst_relative = std::max(worst_relative, err / v);
         else
-            worst_absolute = std::max(worst_absolute, std::abs(static_cast<double>(back) - v));
+            worst_absolute = std::max(worst_absolute, err);
     }
     std::printf("half precision: relative error %.3e (bound %.3e), absolute below 2^-14 %.3e (bound %.3e)\n",
                 worst_relative, std::ldexp(1.0, -11), worst_absolute, std::ldexp(1.0, -25));

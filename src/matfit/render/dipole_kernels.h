@@ -7,6 +7,7 @@
 #pragma once
 
 #include <bit>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -31,7 +32,22 @@ inline constexpr int kSingleFields = 4;
 // values >= 2^-14, absolute <= 2^-25 below: `DipoleCache.HalfPrecisionFieldsStayWithinTheirBound`),
 // read back as the float whose bits are the half's shifted left by 13, times 2^112 (exact for
 // every finite half, subnormals included): an integer shift and a multiply, which vectorise.
-inline std::uint16_t to_half(float x) { return std::bit_cast<std::uint16_t>(static_cast<_Float16>(x)); }
+// (Written out rather than through _Float16, which clang 14, the fuzzers' compiler, lacks on x86.)
+inline std::uint16_t to_half(float x) {
+    const std::uint32_t f = std::bit_cast<std::uint32_t>(x);
+    const auto sign = static_cast<std::uint16_t>((f >> 16) & 0x8000u);
+    const std::uint32_t a = f & 0x7fffffffu;
+    if (a >= 0x477ff000u)  // rounds to 65536 or beyond, or inf / NaN
+        return static_cast<std::uint16_t>(sign | (a > 0x7f800000u ? 0x7e00u : 0x7c00u));
+    if (a < 0x38800000u) {  // below 2^-14: a subnormal half (or 0), units of 2^-24, nearest even
+        const float units = std::bit_cast<float>(a) * 0x1p24f;  // exact: a power-of-two scaling
+        return static_cast<std::uint16_t>(sign | static_cast<std::uint16_t>(std::nearbyint(units)));
+    }
+    // Normal: the exponent rebiased (127 -> 15), 13 mantissa bits dropped, rounded half to even
+    // (a carry moves into the exponent, as it should).
+    const std::uint32_t rounded = a + 0xfffu + ((a >> 13) & 1u);
+    return static_cast<std::uint16_t>(sign | ((rounded - 0x38000000u) >> 13));
+}
 inline constexpr float kHalfScale = 0x1p112f;
 inline float half_bits_as_float(std::uint16_t h) { return std::bit_cast<float>(static_cast<std::uint32_t>(h) << 13); }
 inline float from_half(std::uint16_t h) { return half_bits_as_float(h) * kHalfScale; }
