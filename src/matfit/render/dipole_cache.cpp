@@ -346,13 +346,7 @@ void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std:
         for (std::size_t l = 0; l < L; ++l)
             m_single_begin[r * L + l + 1] =
                 m_single_begin[r * L + l] + static_cast<std::uint32_t>(std::popcount(chunk_keep[(r - r0) * L + l]));
-    for (SingleTable& t : m_single) {
-        const std::size_t size = m_single_begin[r1 * L];
-        t.ds.resize(size);
-        t.h.resize(size);
-        t.one_minus_cos.resize(size);
-        t.factor.resize(size);
-    }
+    for (SingleTable& t : m_single) t.resize(m_single_begin[r1 * L]);
     parallel_for(
         r1 - r0,
         [&](std::size_t rc) {
@@ -461,13 +455,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     // Reserved at their upper bound (every node of every light kept): the capacity is address
     // space only until written (the pages are touched by the resizes below), and the appends of
     // the chunks then never move the tables (that copying had run on one thread: 6% of a set-up).
-    for (SingleTable& t : m_single) {
-        const std::size_t most = nr * L * K;
-        t.ds.reserve(most);
-        t.h.reserve(most);
-        t.one_minus_cos.reserve(most);
-        t.factor.reserve(most);
-    }
+    for (SingleTable& t : m_single) t.reserve(nr * L * K);
     // ds <= s_end <= 2 diag_mm: a power of two keeps the stored halves below 32,768 (1 for any
     // scene under 16 m across).
     m_ds_unit = std::exp2(std::max(0.0, std::ceil(std::log2(2 * diag_mm / 32768.0))));
@@ -522,10 +510,9 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
 
 std::size_t DipoleCache::bytes() const {
     std::size_t single = 0;
-    for (const SingleTable& t : m_single)
-        single += sizeof(std::uint16_t) * (t.ds.size() + t.one_minus_cos.size()) +
-                  sizeof(float) * (t.h.size() + t.factor.size());
-    return single + sizeof(float) * (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() +
+    for (const SingleTable& t : m_single) single += t.bytes();
+    return single +
+           sizeof(float) * (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() +
                             m_irradiance_here.size() + m_single_exit.size() + m_binned_ambient.size() +
                             m_ambient_here.size()) +
            sizeof(double) * m_ambient_basis.size() +

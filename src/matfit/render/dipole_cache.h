@@ -133,6 +133,13 @@ private:
     struct SingleTable {
         std::vector<std::uint16_t> ds, one_minus_cos;
         std::vector<float> h, factor;
+        void reserve(std::size_t n) {
+            ds.reserve(n), h.reserve(n), one_minus_cos.reserve(n), factor.reserve(n);
+        }
+        void resize(std::size_t n) { ds.resize(n), h.resize(n), one_minus_cos.resize(n), factor.resize(n); }
+        std::size_t bytes() const {
+            return sizeof(std::uint16_t) * (ds.size() + one_minus_cos.size()) + sizeof(float) * (h.size() + factor.size());
+        }
     };
     std::vector<SingleTable> m_single;
     float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768

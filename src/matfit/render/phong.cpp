@@ -111,7 +111,7 @@ PhongTerms precompute_phong_terms(const Scene& scene, const RayScene& rays, std:
 MATFIT_TARGET_CLONES
 void phong_shade_block(const PhongTerms& t, std::size_t begin, std::span<Rgb> out, const PhongMaterial& m, double alpha,
                        const Rgb& ambient) {
-    constexpr std::size_t kMax = 256;
+    constexpr std::size_t kMax = kPhongMaxBlock;
     MATFIT_CHECK(out.size() <= kMax);
     const std::size_t n = t.size(), len = out.size();
     float sr[kMax] = {}, sg[kMax] = {}, sb[kMax] = {};

@@ -47,6 +47,7 @@ PhongTerms precompute_phong_terms(const Scene& scene, const RayScene& rays, std:
 // 4e-6: the exponent alpha ln(R.V) in float, at most 60 in magnitude, then the polynomial), terms
 // below exp(-60) zero; straight-line loops over the block that vectorise, with x86-64-v3 and v4 clones
 // picked at load time.
+inline constexpr std::size_t kPhongMaxBlock = 256;  // the most pixels phong_shade_block takes at once
 void phong_shade_block(const PhongTerms& t, std::size_t begin, std::span<Rgb> out, const PhongMaterial& m, double alpha,
                        const Rgb& ambient);
 

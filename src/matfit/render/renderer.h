@@ -58,6 +58,7 @@ public:
     // `begin`), so that a caller can consume each block while it is in cache and never hold a
     // whole candidate image (the objective's fused shade-and-compare).
     static constexpr std::size_t kBlock = 256;
+    static_assert(kBlock <= kPhongMaxBlock, "the Phong kernel's buffers hold one block");
     using BlockConsumer = std::function<void(std::size_t begin, std::span<const Rgb> block)>;
     // parallel: blocks are shaded on all workers and `consume` is called concurrently (for
     // different blocks); the block boundaries are the same either way.

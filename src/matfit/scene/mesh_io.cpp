@@ -130,7 +130,9 @@ void check_declared_counts(const std::string& path) {
         if (!ended) throw_input_error(path, "", "PLY header without end_header in its first 64 KiB");
         return;
     }
-    // OFF: an optional keyword line ("OFF", "COFF", "NOFF", ...), comments, then "vertices faces edges".
+    // OFF: an optional keyword line ("OFF", "COFF", "NOFF", ...), comments, then "vertices faces
+    // edges": the header's first three words, comments skipped (the keyword may share its line
+    // with the counts or stand alone).
     std::vector<std::string> tokens;
     while (tokens.size() < 3 && std::getline(lines, line)) {
         if (line.empty() || line[0] == '#') continue;
@@ -138,14 +140,7 @@ void check_declared_counts(const std::string& path) {
         for (std::string w; tokens.size() < 3 && words >> w;) tokens.push_back(w);
     }
     if (tokens.empty() || tokens[0].size() > 8 || tokens[0].find("OFF") == std::string::npos) return;
-    const std::vector<std::string> counts(tokens.begin() + 1, tokens.end());
-    // The keyword may share its line with the counts or stand alone; either way the next numbers.
-    std::vector<std::string> numbers = counts;
-    while (numbers.size() < 2 && std::getline(lines, line)) {
-        if (line.empty() || line[0] == '#') continue;
-        std::istringstream words(line);
-        for (std::string w; numbers.size() < 2 && words >> w;) numbers.push_back(w);
-    }
+    const std::vector<std::string> numbers(tokens.begin() + 1, tokens.end());
     if (!numbers.empty() && too_many(numbers[0])) refuse("vertices", numbers[0]);
     if (numbers.size() > 1 && too_many(numbers[1])) refuse("faces", numbers[1]);
 }
