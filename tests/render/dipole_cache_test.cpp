@@ -119,7 +119,9 @@ TEST(DipoleCache, HalfPrecisionFieldsStayWithinTheirBound) {
         ASSERT_EQ(static_cast<double>(back), decode(h)) << x;
         const double err = std::abs(decode(h) - v);
         ASSERT_LE(err, std::abs(decode(static_cast<std::uint16_t>(h + 1)) - v)) << x;
-        if (h > 0) ASSERT_LE(err, std::abs(decode(static_cast<std::uint16_t>(h - 1)) - v)) << x;
+        if (h > 0) {
+            ASSERT_LE(err, std::abs(decode(static_cast<std::uint16_t>(h - 1)) - v)) << x;
+        }
         if (v >= 0x1p-14f)
             worst_relative = std::max(worst_relative, err / v);
         else

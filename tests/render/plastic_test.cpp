@@ -4,7 +4,10 @@
 // the fit path's terms against the reference renderer.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "matfit/core/rng.h"
 #include "matfit/render/microfacet.h"
@@ -32,8 +35,8 @@ Brute brute_force(double mu, double alpha, double eta, int n_theta = 1200, int n
             const Vec3 m{std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
             const double c = dot(wi, m);
             if (c <= 0) continue;
-            const double w = ggx_distribution(m.z, alpha) * ggx_smith_g1(mu, c, alpha) * c / mu * std::sin(theta) * jac *
-                             (2 * kPi / n_phi);
+            const double w = ggx_distribution(m.z, alpha) * ggx_smith_g1(mu, c, alpha) * c / mu * std::sin(theta) *
+                             jac * (2 * kPi / n_phi);
             const Vec3 wr = 2 * c * m - wi;
             if (wr.z > 0) {
                 out.r_out += w * fresnel_fr(eta, c) * ggx_smith_g1(wr.z, c, alpha);
@@ -184,7 +187,8 @@ TEST(Plastic, ShadingCacheMatchesTheReferenceRendererAtRandomMaterials) {
     Scene s = sphere_scene(40);
     s.shapes.push_back(Sphere{{0.9, 0.6, 0.9}, 0.3});  // casts a shadow and occludes ambient light
     s.lights.push_back(PointLight{{3, 3, 4}, Rgb(20, 18, 15)});
-    s.lights.push_back(DirectionalLight{normalize(Vec3{1, 0.2, -1}), Rgb(0.3, 0.4, 0.5)});  // unit, as scene files give it
+    s.lights.push_back(
+        DirectionalLight{normalize(Vec3{1, 0.2, -1}), Rgb(0.3, 0.4, 0.5)});  // unit, as scene files give it
     s.exposure = 0.7;
     const RayScene rays(s);
     const auto px = visible_pixels(s, rays);
@@ -240,6 +244,37 @@ TEST(Plastic, AmbientLightOnAnUnoccludedSphere) {
     const RayScene rays1(alone);
     EXPECT_LT(shade_plastic(s, rays2, *side, {0, 0, 1}, m, c, 32).r,
               shade_plastic(alone, rays1, *side, {0, 0, 1}, m, c, 32).r * 0.99);
+}
+
+// The fit path's table lookup (plastic_kernels::lerp_table, AVX-512 permutes where the CPU has them)
+// against the portable loop, bit for bit, at every length from 0 to 40 (whole vectors and tails),
+// and both against PlasticCoating::lerp in double (an independent formula: (1 - w) t_i + w t_i+1)
+// within single precision's rounding: at the nodes, between them, at 0 and at 1.
+TEST(PlasticCoating, TableLookupOfTheFitPathMatchesTheInterpolationInDouble) {
+    const PlasticCoating coating = compute_plastic_coating(0.3, 1.5);
+    float t[PlasticCoating::kTable], d[PlasticCoating::kTable];
+    for (int i = 0; i < PlasticCoating::kTable; ++i) t[i] = static_cast<float>(coating.transmittance[i]);
+    for (int i = 0; i + 1 < PlasticCoating::kTable; ++i) d[i] = t[i + 1] - t[i];
+    d[PlasticCoating::kTable - 1] = 0;
+    Rng rng(11, 0, 0, 0);
+    std::vector<float> c;
+    for (int i = 0; i < PlasticCoating::kTable; ++i) c.push_back(static_cast<float>(i) / (PlasticCoating::kTable - 1));
+    while (c.size() < 400) c.push_back(static_cast<float>(rng.uniform()));
+    c.push_back(0.0f);
+    c.push_back(1.0f);
+    for (std::size_t n = 0; n <= 40; ++n) {
+        std::vector<float> fast(n + 1, -1.0f), portable(n + 1, -2.0f);
+        plastic_kernels::lerp_table(t, d, c.data() + 3, n, fast.data());
+        plastic_kernels::lerp_table_portable(t, d, c.data() + 3, n, portable.data());
+        for (std::size_t j = 0; j < n; ++j)
+            ASSERT_EQ(std::bit_cast<std::uint32_t>(fast[j]), std::bit_cast<std::uint32_t>(portable[j]))
+                << n << " " << j;
+        EXPECT_EQ(fast[n], -1.0f);  // nothing written past n
+    }
+    std::vector<float> out(c.size());
+    plastic_kernels::lerp_table(t, d, c.data(), c.size(), out.data());
+    for (std::size_t j = 0; j < c.size(); ++j)
+        EXPECT_NEAR(out[j], PlasticCoating::lerp(coating.transmittance, c[j]), 4e-7) << "cosine " << c[j];
 }
 
 }  // namespace matfit

@@ -20,6 +20,15 @@
 #define MATFIT_TARGET_CLONES [[gnu::target_clones(MATFIT_CLONE_TARGETS)]]
 #endif
 
+// Kernels written with AVX-512 intrinsics where the vectoriser cannot express them (a permute as a
+// table lookup), chosen at run time with __builtin_cpu_supports and giving the same bits as the
+// loops beside them. Off without clones, and with -DMATFIT_NO_AVX512_KERNELS (a build that checks
+// the v3 clone alone).
+#if defined(__x86_64__) && !defined(MATFIT_NO_TARGET_CLONES) && !defined(MATFIT_NO_AVX512_KERNELS)
+#define MATFIT_AVX512_KERNELS 1
+#include <immintrin.h>
+#endif
+
 namespace matfit {
 
 // c ? 0 : v as a bit mask: GCC 12 leaves the float select `c ? 0.0f : v` as a branch in AVX2

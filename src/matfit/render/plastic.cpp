@@ -74,10 +74,13 @@ MATFIT_TARGET_CLONES
 void integrate_ring(const DiskFrame& f, double mu, double alpha, double eta, double r, double w,
                     const float* __restrict cos_b, const float* __restrict sin_b, int n, double sums[3]) {
     // In single precision (8 lanes in the AVX2 clone): the tables' quadrature error is 1e-4 and more.
-    const float sin_i = float(std::sqrt(std::max(0.0, 1 - mu * mu))), a2 = float(alpha * alpha), inv_eta = float(1 / eta);
-    const float mu_f = float(mu), alpha_f = float(alpha), eta_f = float(eta), r_f = float(r), w_f = float(w), fs = float(f.s);
-    const float vh0 = float(f.vh[0]), vh1 = float(f.vh[1]), vh2 = float(f.vh[2]), b10 = float(f.b1[0]), b11 = float(f.b1[1]),
-                b12 = float(f.b1[2]), b20 = float(f.b2[0]), b21 = float(f.b2[1]), b22 = float(f.b2[2]);
+    const float sin_i = float(std::sqrt(std::max(0.0, 1 - mu * mu))), a2 = float(alpha * alpha),
+                inv_eta = float(1 / eta);
+    const float mu_f = float(mu), alpha_f = float(alpha), eta_f = float(eta), r_f = float(r), w_f = float(w),
+                fs = float(f.s);
+    const float vh0 = float(f.vh[0]), vh1 = float(f.vh[1]), vh2 = float(f.vh[2]), b10 = float(f.b1[0]),
+                b11 = float(f.b1[1]), b12 = float(f.b1[2]), b20 = float(f.b2[0]), b21 = float(f.b2[1]),
+                b22 = float(f.b2[2]);
     float t = 0, r_out = 0, r_in = 0;
     for (int b = 0; b < n; ++b) {
         const float t1 = r_f * cos_b[b];
@@ -96,7 +99,8 @@ void integrate_ring(const DiskFrame& f, double mu, double alpha, double eta, dou
         // Fresnel from inside (index eta to 1): 1 beyond the critical angle.
         const float sin_t_in = eta_f * std::sqrt(std::max(0.0f, 1 - c * c));
         const float ct_in = std::sqrt(std::max(0.0f, 1 - sin_t_in * sin_t_in));
-        const float rs_in = (eta_f * c - ct_in) / (eta_f * c + ct_in), rp_in = (c - eta_f * ct_in) / (c + eta_f * ct_in);
+        const float rs_in = (eta_f * c - ct_in) / (eta_f * c + ct_in),
+                    rp_in = (c - eta_f * ct_in) / (c + eta_f * ct_in);
         const float f_in = sin_t_in >= 1 ? 1.0f : 0.5f * (rs_in * rs_in + rp_in * rp_in);
         // Reflected direction's cosine and G1 (2 / (1 + sqrt(1 + a^2 tan^2)), microfacet.h).
         const float wr_z = 2.0f * c * mz - mu_f, wr2 = std::max(1e-30f, wr_z * wr_z);
@@ -223,6 +227,56 @@ void PlasticTerms::Pairs::set(std::size_t j, double w, double ci, double co, dou
 
 void PlasticTerms::Pairs::set_unlit(std::size_t j) { set(j, 0, 1, 1, 0, 1); }
 
+namespace plastic_kernels {
+
+MATFIT_TARGET_CLONES
+void lerp_table_portable(const float* __restrict t, const float* __restrict d, const float* __restrict c, std::size_t n,
+                         float* __restrict out) {
+    const float last = float(PlasticCoating::kTable - 1);
+    for (std::size_t j = 0; j < n; ++j) {
+        const float x = c[j] * last;
+        const int k = std::min(static_cast<int>(x), PlasticCoating::kTable - 2);
+        out[j] = std::fma(x - static_cast<float>(k), d[k], t[k]);
+    }
+}
+#ifdef MATFIT_AVX512_KERNELS
+[[gnu::target("avx512f")]] static void lerp_table_avx512(const float* __restrict t, const float* __restrict d,
+                                                         const float* __restrict c, std::size_t n,
+                                                         float* __restrict out) {
+    static_assert(PlasticCoating::kTable == 64);
+    const __m512 t0 = _mm512_loadu_ps(t), t1 = _mm512_loadu_ps(t + 16), t2 = _mm512_loadu_ps(t + 32),
+                 t3 = _mm512_loadu_ps(t + 48);
+    const __m512 d0 = _mm512_loadu_ps(d), d1 = _mm512_loadu_ps(d + 16), d2 = _mm512_loadu_ps(d + 32),
+                 d3 = _mm512_loadu_ps(d + 48);
+    const __m512 last = _mm512_set1_ps(float(PlasticCoating::kTable - 1));
+    const __m512i k_max = _mm512_set1_epi32(PlasticCoating::kTable - 2), bit5 = _mm512_set1_epi32(32);
+    std::size_t j = 0;
+    for (; j + 16 <= n; j += 16) {
+        const __m512 x = _mm512_mul_ps(_mm512_loadu_ps(c + j), last);
+        // (the maskz forms with every lane set: GCC 12 warns about the plain ones' undefined sources)
+        const __m512i k = _mm512_maskz_min_epi32(0xffff, _mm512_maskz_cvttps_epi32(0xffff, x), k_max);
+        const __m512 f = _mm512_sub_ps(x, _mm512_maskz_cvtepi32_ps(0xffff, k));
+        // entries 0-31 and 32-63 by the low five bits, then one or the other by bit 5
+        const __mmask16 high = _mm512_test_epi32_mask(k, bit5);
+        const __m512 tk =
+            _mm512_mask_blend_ps(high, _mm512_permutex2var_ps(t0, k, t1), _mm512_permutex2var_ps(t2, k, t3));
+        const __m512 dk =
+            _mm512_mask_blend_ps(high, _mm512_permutex2var_ps(d0, k, d1), _mm512_permutex2var_ps(d2, k, d3));
+        _mm512_storeu_ps(out + j, _mm512_fmadd_ps(f, dk, tk));
+    }
+    lerp_table_portable(t, d, c + j, n - j, out + j);
+}
+#endif
+void lerp_table(const float* t, const float* d, const float* c, std::size_t n, float* out) {
+#ifdef MATFIT_AVX512_KERNELS
+    static const bool avx512 = __builtin_cpu_supports("avx512f");
+    if (avx512) return lerp_table_avx512(t, d, c, n, out);
+#endif
+    lerp_table_portable(t, d, c, n, out);
+}
+
+}  // namespace plastic_kernels
+
 namespace {
 
 // A light's RGB (point: intensity; directional: irradiance) and the falloff its incident
@@ -278,8 +332,8 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
                     }
                     const Vec3 h = normalize(to_eye + inc.to_light);
                     // sin^2 from the cross product: full precision for a half vector near the normal
-                    m_pairs.set(j++, w * light_falloff(light, inc), cos_i, cos_o,
-                                length_squared(cross(h, hit->normal)), dot(to_eye, h));
+                    m_pairs.set(j++, w * light_falloff(light, inc), cos_i, cos_o, length_squared(cross(h, hit->normal)),
+                                dot(to_eye, h));
                 }
                 if (ambient && cos_i > 0) {
                     const AmbientGeometry g = ambient_geometry(scene, rays, *hit, to_eye, ambient_rays);
@@ -306,25 +360,20 @@ std::size_t PlasticTerms::bytes() const {
 namespace {
 
 // Per pair j in [j0, j1): the coating's reflection F D G1 G1 / (4 cos_i) into spec[j - j0] and
-// the base's t(cos_i) t(cos_o) cos_o into diff[j - j0], in single precision, branch-free. The
-// forms of microfacet.h and bssrdf.h's exact Fresnel: D = 1 / (pi a^2 (sin^2/a^2 + cos^2)^2),
-// G1 = 2 / (1 + sqrt(1 + a^2 tan^2)); F from cos_t = sqrt(1 - (1 - c^2) / eta^2) (no total internal
-// reflection from outside); t at cos as PlasticCoating::lerp. The table comes in as a pointer
-// (GCC vectorises the gathers then).
+// the base's t(cos_i) t(cos_o) cos_o into diff[j - j0] (t_i, t_o: the table at the pairs' cosines,
+// lerp_table), in single precision, branch-free. The forms of microfacet.h and bssrdf.h's exact
+// Fresnel: D = 1 / (pi a^2 (sin^2/a^2 + cos^2)^2), G1 = 2 / (1 + sqrt(1 + a^2 tan^2)); F from
+// cos_t = sqrt(1 - (1 - c^2) / eta^2) (no total internal reflection from outside).
 MATFIT_TARGET_CLONES
 void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, float alpha, float eta,
-                 const float* __restrict t_table, float* __restrict spec, float* __restrict diff) {
+                 const float* __restrict t_i, const float* __restrict t_o, float* __restrict spec,
+                 float* __restrict diff) {
     const float a2 = alpha * alpha, inv_a2 = 1 / a2, inv_pi_a2 = 1 / (3.14159265358979f * a2);
-    const float inv_eta2 = 1 / (eta * eta), last = float(PlasticCoating::kTable - 1);
+    const float inv_eta2 = 1 / (eta * eta);
     const float* __restrict sin2 = q.sin2_h.data();
     const float* __restrict ci = q.cos_i.data();
     const float* __restrict co = q.cos_o.data();
     const float* __restrict ih = q.i_dot_h.data();
-    auto t_of = [&](float c) {
-        const float x = c * last;
-        const int k = std::min(static_cast<int>(x), PlasticCoating::kTable - 2);
-        return t_table[k] + (x - static_cast<float>(k)) * (t_table[k + 1] - t_table[k]);
-    };
     for (std::size_t j = j0; j < j1; ++j) {
         // The same product with one division (divisions and square roots bounded the loop):
         // G1(c) = 2 / (1 + sqrt(1 + a^2 tan^2)) = 2 c / (c + sqrt(c^2 + a^2 (1 - c^2))), so
@@ -341,7 +390,7 @@ void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, f
         const float num = 0.5f * (ns * ns * dp2 + np * np * ds2) * inv_pi_a2 * c_o;
         const float den = ds2 * dp2 * (dt * dt) * ((c_i + q_i) * (c_o + q_o));
         spec[j - j0] = num / den;
-        diff[j - j0] = t_of(c_i) * t_of(c_o) * c_o;
+        diff[j - j0] = t_i[j - j0] * t_o[j - j0] * c_o;
     }
 }
 
@@ -373,11 +422,21 @@ MATFIT_TARGET_CLONES
 void sum_block(const float* w, const float* colour, const float* sp, const float* df, std::size_t count, int slots,
                double ks, const double* scale, Rgb* out) {
     switch (slots) {
-        case 1: sum_pairs<1>(w, colour, sp, df, count, slots, ks, scale, out); break;
-        case 2: sum_pairs<2>(w, colour, sp, df, count, slots, ks, scale, out); break;
-        case 3: sum_pairs<3>(w, colour, sp, df, count, slots, ks, scale, out); break;
-        case 4: sum_pairs<4>(w, colour, sp, df, count, slots, ks, scale, out); break;
-        default: sum_pairs<0>(w, colour, sp, df, count, slots, ks, scale, out); break;
+        case 1:
+            sum_pairs<1>(w, colour, sp, df, count, slots, ks, scale, out);
+            break;
+        case 2:
+            sum_pairs<2>(w, colour, sp, df, count, slots, ks, scale, out);
+            break;
+        case 3:
+            sum_pairs<3>(w, colour, sp, df, count, slots, ks, scale, out);
+            break;
+        case 4:
+            sum_pairs<4>(w, colour, sp, df, count, slots, ks, scale, out);
+            break;
+        default:
+            sum_pairs<0>(w, colour, sp, df, count, slots, ks, scale, out);
+            break;
     }
 }
 
@@ -390,14 +449,17 @@ void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMat
     const bool with_ambient = !ambient.is_black();
     if (with_ambient && m_ambient_begin.empty())
         throw InternalError("PlasticTerms: ambient light, but the terms were built without it");
-    float t_table[PlasticCoating::kTable];
+    float t_table[PlasticCoating::kTable], slope[PlasticCoating::kTable];
     for (int i = 0; i < PlasticCoating::kTable; ++i) t_table[i] = static_cast<float>(c.transmittance[i]);
-    const std::size_t j0 = begin * m_slots, j1 = (begin + out.size()) * m_slots;
-    thread_local std::vector<float> spec, diff;
-    spec.resize(j1 - j0);
-    diff.resize(j1 - j0);
-    shade_pairs(m_pairs, j0, j1, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_table, spec.data(),
-                diff.data());
+    for (int i = 0; i + 1 < PlasticCoating::kTable; ++i) slope[i] = t_table[i + 1] - t_table[i];
+    slope[PlasticCoating::kTable - 1] = 0;  // never read: k <= 62
+    const std::size_t j0 = begin * m_slots, j1 = (begin + out.size()) * m_slots, n = j1 - j0;
+    thread_local std::vector<float> spec, diff, t_i, t_o;
+    for (auto* v : {&spec, &diff, &t_i, &t_o}) v->resize(n);
+    plastic_kernels::lerp_table(t_table, slope, m_pairs.cos_i.data() + j0, n, t_i.data());
+    plastic_kernels::lerp_table(t_table, slope, m_pairs.cos_o.data() + j0, n, t_o.data());
+    shade_pairs(m_pairs, j0, j1, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_i.data(), t_o.data(),
+                spec.data(), diff.data());
     const double scale[3] = {base.r * diffuse_scale, base.g * diffuse_scale, base.b * diffuse_scale};
     sum_block(m_pairs.weight.data() + j0, m_slot_colour.data(), spec.data(), diff.data(), out.size(),
               static_cast<int>(m_slots), m.ks, scale, out.data());

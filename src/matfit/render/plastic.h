@@ -28,7 +28,7 @@ namespace matfit {
 
 // The coating's tables for one (alpha, eta), shared by the reference renderer and the fit path.
 struct PlasticCoating {
-    static constexpr int kTable = 64;       // cosines 0, 1/63, ..., 1 (Mitsuba: max(1e-6, mu))
+    static constexpr int kTable = 64;                          // cosines 0, 1/63, ..., 1 (Mitsuba: max(1e-6, mu))
     static constexpr int kAmbientBins = matfit::kAmbientBins;  // render/ambient.h
     double alpha = 0, eta = 0;
     std::array<double, kTable> transmittance{};  // t(mu_j)
@@ -61,6 +61,18 @@ Rgb plastic_eval(const Vec3& wi, const Vec3& wo, const Vec3& n, const PlasticMat
 Rgb shade_plastic(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& to_eye,
                   const PlasticMaterial& m, const PlasticCoating& coating, int ambient_rays);
 
+namespace plastic_kernels {
+// t(c) for n cosines c in [0, 1] from a coating's table t of PlasticCoating::kTable nodes, as
+// PlasticCoating::lerp in single precision: x = 63 c, k = min(trunc(x), 62), out = fma(x - k, d_k,
+// t_k) with the slopes d_k = t_{k+1} - t_k. lerp_table picks a version at run time: with AVX-512
+// (MATFIT_AVX512_KERNELS, core/fast_math.h) the table and the slopes sit in four registers each and
+// sixteen cosines are looked up by two-register permutes (GCC's generic tuning emits no gathers and
+// reads a vectorised lookup lane by lane: it was half of a candidate's shading); otherwise the
+// portable loop. Both do the same operations, so they give the same bits.
+void lerp_table(const float* t, const float* d, const float* c, std::size_t n, float* out);
+void lerp_table_portable(const float* t, const float* d, const float* c, std::size_t n, float* out);
+}  // namespace plastic_kernels
+
 // The fit path: per (sample, light) pair the geometry the material does not change, per sample the
 // ambient geometry (only when the scene or the fit has ambient light). Every pixel has the same
 // number of pairs (samples x lights; an unlit one weighs 0), kept as arrays of floats: a block's
@@ -68,8 +80,8 @@ Rgb shade_plastic(const Scene& scene, const RayScene& rays, const SurfaceHit& hi
 // time), then summed per pixel with the pair count known to the compiler.
 class PlasticTerms {
 public:
-    PlasticTerms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels,
-                 int samples_per_pixel, bool ambient, int ambient_rays);
+    PlasticTerms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels, int samples_per_pixel,
+                 bool ambient, int ambient_rays);
     std::size_t size() const { return m_coverage.size(); }
     std::size_t bytes() const;
     // Radiance (before exposure) of pixels [begin, begin + out.size()) for one material.
@@ -78,11 +90,11 @@ public:
 
     // Per pair, what the kernel reads (structure of arrays, 20 bytes a pair).
     struct Pairs {
-        std::vector<float> weight;  // sample weight x the light's falloff (1 / d^2 for a point light)
-        std::vector<float> cos_i;   // to the eye
-        std::vector<float> cos_o;   // to the light
-        std::vector<float> sin2_h;  // sin^2 of the half vector to the normal
-        std::vector<float> i_dot_h; // eye to the half vector
+        std::vector<float> weight;   // sample weight x the light's falloff (1 / d^2 for a point light)
+        std::vector<float> cos_i;    // to the eye
+        std::vector<float> cos_o;    // to the light
+        std::vector<float> sin2_h;   // sin^2 of the half vector to the normal
+        std::vector<float> i_dot_h;  // eye to the half vector
         void resize(std::size_t n);
         void set(std::size_t j, double weight, double cos_i, double cos_o, double sin2_h, double i_dot_h);
         void set_unlit(std::size_t j);  // weight 0, finite geometry
@@ -97,7 +109,7 @@ private:
         float cosine[PlasticCoating::kAmbientBins];
     };
     std::vector<double> m_coverage;
-    std::size_t m_slots = 0;          // pairs per pixel: samples x lights
+    std::size_t m_slots = 0;           // pairs per pixel: samples x lights
     std::vector<float> m_slot_colour;  // per slot, its light's RGB
     Pairs m_pairs;
     std::vector<std::uint32_t> m_ambient_begin;  // CSR, empty without ambient terms
