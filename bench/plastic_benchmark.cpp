@@ -1,6 +1,9 @@
 // Per-candidate cost of the plastic fit on the demo bunny at 512x512 (two point lights): the fit's
 // path (ShadingCache + fused Y'CbCr error) against rendering every candidate with the reference
-// renderer and comparing, in the same process; the coating's tables alone; set-up; whole fits.
+// renderer and comparing, in the same process; the coating's tables alone; set-up; whole fits; and
+// against Phong on the same scene in the same process (issue 20: "plastic at Phong's speed").
+#include <chrono>
+
 #include "bench_util.h"
 #include "matfit/fitting/fit.h"
 #include "matfit/render/plastic.h"
@@ -16,6 +19,39 @@ bench::FitFixture& fixture() {
                                PlasticMaterial{.kd = {0.5, 0.5, 0.5}, .alpha = 0.1, .eta = 1.5, .ks = 1},
                                ParameterSpace::for_material(PlasticMaterial{}));
     return f;
+}
+
+// Phong on the same scene and pixels (phong_benchmark.cpp's materials): the baseline.
+bench::FitFixture& phong_fixture() {
+    static bench::FitFixture f(
+        "bunny/scene.json", 512, PhongMaterial{.kd = {0.7, 0.4, 0.2}, .ks = 0.3, .highlight_angle_deg = 15},
+        PhongMaterial{.kd = {0.5, 0.5, 0.5}, .ks = 0.5, .highlight_angle_deg = 10}, ParameterSpace::phong());
+    return f;
+}
+
+// A plastic candidate with a new coating (as BM_PlasticCandidate_Cached) and a Phong candidate,
+// timed alternately in each iteration so that both see the same machine state. Counters:
+// plastic_ms, phong_ms and their ratio.
+void BM_PlasticCandidate_VsPhong(benchmark::State& state) {
+    bench::FitFixture& f = fixture();
+    bench::FitFixture& g = phong_fixture();
+    double alpha = 0.1, plastic_s = 0, phong_s = 0;
+    for (auto _ : state) {
+        alpha *= 1 + 1e-9;
+        PlasticMaterial m = std::get<PlasticMaterial>(f.candidate);
+        m.alpha = alpha;
+        const auto t0 = std::chrono::steady_clock::now();
+        benchmark::DoNotOptimize(f.objective.error(m));
+        const auto t1 = std::chrono::steady_clock::now();
+        benchmark::DoNotOptimize(g.objective.error(g.candidate));
+        const auto t2 = std::chrono::steady_clock::now();
+        plastic_s += std::chrono::duration<double>(t1 - t0).count();
+        phong_s += std::chrono::duration<double>(t2 - t1).count();
+    }
+    const double n = static_cast<double>(state.iterations());
+    state.counters["plastic_ms"] = 1e3 * plastic_s / n;
+    state.counters["phong_ms"] = 1e3 * phong_s / n;
+    state.counters["ratio"] = plastic_s / phong_s;
 }
 
 void BM_PlasticCandidate_ReferenceRender(benchmark::State& s) { bench::reference_candidate(s, fixture()); }
@@ -47,6 +83,7 @@ void BM_PlasticCoatingTables(benchmark::State& s) {
 
 void BM_PlasticSetup(benchmark::State& s) { bench::setup(s, fixture()); }
 void BM_PlasticFit_PaperSettings(benchmark::State& s) { bench::paper_fit(s, fixture()); }
+void BM_PhongFit_PaperSettings_SameScene(benchmark::State& s) { bench::paper_fit(s, phong_fixture()); }
 
 // The default fit (varpro+bobyqa, the 2000-evaluation budget), set-up included, nothing written.
 void BM_PlasticFit_Default(benchmark::State& s) {
@@ -54,7 +91,8 @@ void BM_PlasticFit_Default(benchmark::State& s) {
     for (auto _ : s) {
         fitting::FitOptions o;
         o.model = PlasticMaterial{};
-        benchmark::DoNotOptimize(fitting::fit({.scene = f.scene, .target = f.target, .scene_file = "bunny"}, o).final_error);
+        benchmark::DoNotOptimize(
+            fitting::fit({.scene = f.scene, .target = f.target, .scene_file = "bunny"}, o).final_error);
     }
 }
 
@@ -63,8 +101,10 @@ void BM_PlasticFit_Default(benchmark::State& s) {
 BENCHMARK(BM_PlasticCandidate_ReferenceRender)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PlasticCandidate_Cached)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlasticCandidate_CachedSameCoating)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlasticCandidate_VsPhong)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlasticCoatingTables)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlasticSetup)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PlasticFit_PaperSettings)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PhongFit_PaperSettings_SameScene)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PlasticFit_Default)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();
