@@ -32,6 +32,10 @@ constexpr double kInnerRadius = 0.05;
 // it by more than 1% (path length, Fresnel factor: relative; phase cosine: absolute); the
 // image-level effect is in DipoleCache.MatchesTheReferenceRendererAcrossTheBounds.
 constexpr double kPruneTolerance = 1e-2;
+// How deep along the view ray (mean free paths of the least extinguished channel, h >= s) a
+// candidate integrates single scattering: exp(-30) = 9e-14 relative to the surface, below what
+// the float sums resolve (DipoleCache::m_single_depth).
+constexpr double kSingleDepthMfp = 30;
 // Records set up together: the full single-scattering tables of a chunk exist at once (2,048
 // records x 6 eta nodes x 3 lights x 33 nodes x 4 floats: 19 MiB).
 constexpr std::size_t kChunk = 2048;
@@ -241,8 +245,7 @@ void check_table_size(const Scene& scene, const DipoleCacheOptions& opt, std::si
                       std::size_t row_len, std::size_t L, std::size_t J, std::size_t K, bool ambient) {
     const std::size_t ambient_len = ambient ? (B + 1) * kFresnelTerms : 0;
     const std::size_t per_record = sizeof(float) * (1 + B + B * row_len + row_len + J + ambient_len) +
-                                   sizeof(float) * 5 * L +
-                                   sizeof(std::uint16_t) + sizeof(std::uint32_t) * L +
+                                   sizeof(float) * 5 * L + sizeof(std::uint16_t) + sizeof(std::uint32_t) * L +
                                    (2 * sizeof(float) + 2 * sizeof(std::uint16_t)) * J * L * K;
     if (const double mib = static_cast<double>(nr) * per_record / (1 << 20); mib > opt.max_mib) {
         std::ostringstream os;
@@ -258,6 +261,7 @@ void check_table_size(const Scene& scene, const DipoleCacheOptions& opt, std::si
 struct DipoleCandidate {
     std::array<double, kFresnelTerms> fresnel{};  // a_m(eta): Ft(eta, c) ~ sum_m a_m V_m(c) (Ft = 1: diffuse entry)
     std::array<float, kFresnelTerms> fresnel_f32{};
+    int depth_level = -1;           // DipoleCache::m_single_depth's level for this sigma_t (-1: every node)
     std::vector<float> rd_bins;     // 3 x B: min(Rd_c(r_b), near-field cap)
     std::vector<float> rd_fresnel;  // B x M x 3: rd_bins times fresnel (per-channel tables only)
     Rgb rd_total;                   // the profile's total diffuse reflectance per channel
@@ -354,6 +358,24 @@ void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std:
             for (std::size_t l = 0; l < L; ++l) {
                 const std::uint64_t keep = chunk_keep[rc * L + l];
                 const float scale = chunk_scale[rc * L + l];
+                // The depth of each kept node along the view ray: the least over the eta nodes.
+                float depth[64];
+                std::fill(depth, depth + 64, std::numeric_limits<float>::infinity());
+                for (std::size_t j = 0; j < J; ++j) {
+                    const float* base = &full[rc * full_len + ((j * L + l) * K) * kSingleFields];
+                    std::size_t i = 0;
+                    for (std::uint64_t bits = keep; bits; bits &= bits - 1, ++i)
+                        depth[i] =
+                            std::min(depth[i], base[static_cast<std::size_t>(std::countr_zero(bits)) * kSingleFields]);
+                }
+                const int n_kept = std::popcount(keep);
+                for (int v = 0; v < kDepthLevels; ++v) {
+                    const float limit = std::ldexp(1.0f, v - 4);
+                    int shallower = 0;
+                    while (shallower < n_kept && depth[shallower] < limit) ++shallower;
+                    m_single_depth[(r * L + l) * kDepthLevels + v] =
+                        static_cast<std::uint8_t>(std::min(n_kept, shallower + 1));
+                }
                 for (std::size_t j = 0; j < J; ++j) {
                     const float* base = &full[rc * full_len + ((j * L + l) * K) * kSingleFields];
                     std::size_t out = m_single_begin[r * L + l];
@@ -451,6 +473,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_light.assign(nr * L, LightRecord{});
     m_single_exit.assign(nr * J, 0.f);
     m_single_begin.assign(nr * L + 1, 0);
+    m_single_depth.assign(nr * L * kDepthLevels, 0);
     m_single.assign(J, {});
     // Reserved at their upper bound (every node of every light kept): the capacity is address
     // space only until written (the pages are touched by the resizes below), and the appends of
@@ -489,9 +512,10 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 std::vector<double> acc(B * S, 0.0);  // per bin: W_bm (row_len values), then the binned dA
                 std::vector<float> cut_t;
                 std::vector<const float*> cut_rows;
-                (S == 8 ? bin_cut<8> : S == 16 ? bin_cut<16> : bin_cut<24>)(
-                    tree, hit.position, options.max_solid_angle, point_q.data(), node_q.data(), binning, cut_t,
-                    cut_rows, acc.data());
+                (S == 8    ? bin_cut<8>
+                 : S == 16 ? bin_cut<16>
+                           : bin_cut<24>)(tree, hit.position, options.max_solid_angle, point_q.data(), node_q.data(),
+                                          binning, cut_t, cut_rows, acc.data());
                 store_binned_cut(r, acc, S);
                 if (ambient) store_ambient(r, ambient_geometry(scene, rays, hit, to_eye, ambient_rays));
 
@@ -506,18 +530,19 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
         append_single_nodes(r0, r1, full, chunk_keep, chunk_scale);
     }
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);
+    // Eight more (zero) nodes past the last: single_nodes reads whole vectors.
+    for (SingleTable& t : m_single) t.resize(m_single_begin.back() + 8);
 }
 
 std::size_t DipoleCache::bytes() const {
     std::size_t single = 0;
     for (const SingleTable& t : m_single) single += t.bytes();
     return single +
-           sizeof(float) * (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() +
-                            m_irradiance_here.size() + m_single_exit.size() + m_binned_ambient.size() +
-                            m_ambient_here.size()) +
-           sizeof(double) * m_ambient_basis.size() +
-           sizeof(LightRecord) * m_light.size() +
-           sizeof(std::uint32_t) * (m_single_begin.size() + m_pixel_begin.size()) +
+           sizeof(float) *
+               (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() + m_irradiance_here.size() +
+                m_single_exit.size() + m_binned_ambient.size() + m_ambient_here.size()) +
+           sizeof(double) * m_ambient_basis.size() + sizeof(LightRecord) * m_light.size() +
+           sizeof(std::uint32_t) * (m_single_begin.size() + m_pixel_begin.size()) + m_single_depth.size() +
            sizeof(std::uint16_t) * m_first_bin.size();
 }
 
@@ -591,28 +616,41 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
         const float sigma_t[3] = {static_cast<float>(m.sigma_s.r + m.sigma_a.r),
                                   static_cast<float>(m.sigma_s.g + m.sigma_a.g),
                                   static_cast<float>(m.sigma_s.b + m.sigma_a.b)};
-        // Nodes [first, first + n) of the record (one light's, or several lights' in turn).
-        auto integrate = [&](std::size_t first, std::size_t n, double* integral) {
-            auto nodes = [&](const SingleTable& tj) {
-                return SingleNodes{&tj.ds[first], &tj.h[first], &tj.one_minus_cos[first], &tj.factor[first]};
-            };
+        // The nodes a candidate needs of light l: all, or those its depth level asks for.
+        const std::uint32_t* begin = &m_single_begin[r * L];
+        const std::uint8_t* depth = m_single_depth.data() + r * L * kDepthLevels;
+        auto nodes_of = [&](std::size_t l) -> std::size_t {
+            const std::size_t all = begin[l + 1] - begin[l];
+            return pc.depth_level < 0 || all == 0 ? all : depth[l * kDepthLevels + pc.depth_level];
+        };
+        // Lights [l0, l1)'s nodes one after another (n in all), interpolated, then integrated.
+        auto integrate = [&](std::size_t l0, std::size_t l1, std::size_t n, double* integral) {
+            float dk[kMaxNodes + 16], hk[kMaxNodes + 16], gk[kMaxNodes + 16], inv_dh[kMaxNodes + 8];
+            std::size_t at = 0;
+            for (std::size_t l = l0; l < l1; ++l) {
+                const std::size_t n_l = nodes_of(l), first = begin[l];
+                if (n_l == 0) continue;
+                auto nodes = [&](const SingleTable& tj) {
+                    return SingleNodes{&tj.ds[first], &tj.h[first], &tj.one_minus_cos[first], &tj.factor[first]};
+                };
+                single_nodes(nodes(m_single[j0]), nodes(m_single[j1]), n_l, u, t, kHalfScale * m_ds_unit, hg_c, hg_b,
+                             hg_norm, dk + at, hk + at, gk + at);
+                at += n_l;
+            }
             const std::size_t n_pad = (n + 7) / 8 * 8;  // intervals 0..n-2 plus zero-length padding
-            float dk[kMaxNodes + 9], hk[kMaxNodes + 9], gk[kMaxNodes + 9], inv_dh[kMaxNodes + 8];
-            single_nodes(nodes(m_single[j0]), nodes(m_single[j1]), n, n_pad + 8, u, t, kHalfScale * m_ds_unit, hg_c,
-                         hg_b, hg_norm, dk, hk, gk, inv_dh);
+            single_pad(n, n_pad + 8, dk, hk, gk, inv_dh);
             single_integrals(dk, hk, gk, inv_dh, n_pad, sigma_t, integral);
         };
-        const std::uint32_t* begin = &m_single_begin[r * L];
         if (m_colours == 1) {
             // One chromaticity: |I_l(x_o)| is in the tables, so whole lights are integrated together,
             // as many as fit in kMaxNodes (one light has at most 64 nodes).
             double sum[3] = {};
             for (std::size_t l = 0; l < L;) {
-                std::size_t l1 = l + 1;
-                while (l1 < L && begin[l1 + 1] - begin[l] <= kMaxNodes) ++l1;
-                if (const std::size_t n = begin[l1] - begin[l]; n >= 2) {
+                std::size_t l1 = l + 1, n = nodes_of(l);
+                while (l1 < L && n + nodes_of(l1) <= kMaxNodes) n += nodes_of(l1++);
+                if (n >= 2) {
                     double integral[3];
-                    integrate(begin[l], n, integral);
+                    integrate(l, l1, n, integral);
                     for (int c = 0; c < 3; ++c) sum[c] += integral[c];
                 }
                 l = l1;
@@ -620,10 +658,10 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
             for (int c = 0; c < 3; ++c) out[c] += m.sigma_s[c] * ft_o * m_chroma[c] * sum[c];
         } else {
             for (std::size_t l = 0; l < L; ++l) {
-                const std::size_t n = begin[l + 1] - begin[l];
+                const std::size_t n = nodes_of(l);
                 if (n < 2) continue;
                 double integral[3];
-                integrate(begin[l], n, integral);
+                integrate(l, l + 1, n, integral);
                 const LightRecord& li = m_light[r * L + l];
                 for (int c = 0; c < 3; ++c) out[c] += m.sigma_s[c] * ft_o * li.intensity[c] * integral[c];
             }
@@ -661,6 +699,15 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
                 for (int c = 0; c < 3; ++c)
                     pc.rd_fresnel[(b * kFresnelTerms + mi) * 3 + c] =
                         static_cast<float>(pc.rd_bins[c * B + b] * pc.fresnel[mi]);
+    // Single scattering from deeper than 30 mean free paths of the least extinguished channel
+    // (exp(-30) = 9e-14 of the surface's) is below single precision: those nodes are left out.
+    const double sigma_t_min =
+        std::min({m.sigma_s.r + m.sigma_a.r, m.sigma_s.g + m.sigma_a.g, m.sigma_s.b + m.sigma_a.b});
+    if (sigma_t_min > 0) {
+        const double depth_mm = kSingleDepthMfp / sigma_t_min;
+        const int v = static_cast<int>(std::ceil(std::log2(depth_mm))) + 4;  // 2^(v - 4) >= depth_mm
+        pc.depth_level = v < kDepthLevels ? std::max(v, 0) : -1;
+    }
     pc.exit_scale = (m.diffuse_entry ? 1.0 - diffuse_fresnel_reflectance(m.eta) : 1.0) / kPi;
     pc.alpha = phong_exponent(m.highlight_angle_deg);
     if (m_eta_nodes > 1) {

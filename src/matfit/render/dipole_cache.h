@@ -69,8 +69,7 @@ public:
     // of them, which is what bounds a generation's evaluation (memory traffic). `ambient`: one
     // radiance per candidate, or empty (none).
     void shade_many(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
-                    std::size_t begin, std::size_t count, std::span<Rgb> out,
-                    std::span<const Rgb> ambient = {}) const;
+                    std::size_t begin, std::size_t count, std::span<Rgb> out, std::span<const Rgb> ambient = {}) const;
     bool has_ambient_terms() const { return !m_ambient_here.empty(); }
 
     std::size_t pixel_count() const { return m_pixel_begin.size() - 1; }
@@ -133,15 +132,19 @@ private:
     struct SingleTable {
         std::vector<std::uint16_t> ds, one_minus_cos;
         std::vector<float> h, factor;
-        void reserve(std::size_t n) {
-            ds.reserve(n), h.reserve(n), one_minus_cos.reserve(n), factor.reserve(n);
-        }
+        void reserve(std::size_t n) { ds.reserve(n), h.reserve(n), one_minus_cos.reserve(n), factor.reserve(n); }
         void resize(std::size_t n) { ds.resize(n), h.resize(n), one_minus_cos.resize(n), factor.resize(n); }
         std::size_t bytes() const {
-            return sizeof(std::uint16_t) * (ds.size() + one_minus_cos.size()) + sizeof(float) * (h.size() + factor.size());
+            return sizeof(std::uint16_t) * (ds.size() + one_minus_cos.size()) +
+                   sizeof(float) * (h.size() + factor.size());
         }
     };
     std::vector<SingleTable> m_single;
+    // Per record and light, for each depth level v (kDepthLevels: 2^(v - 4) mm, 1/16 mm to 512 mm)
+    // how many of its nodes a candidate needs when nothing beyond that depth along the view ray can
+    // reach the eye: the nodes shallower than it at every eta node, and the first one past it.
+    static constexpr int kDepthLevels = 14;
+    std::vector<std::uint8_t> m_single_depth;
     float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768
     std::vector<float> m_single_exit;
 };

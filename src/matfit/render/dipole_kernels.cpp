@@ -9,20 +9,28 @@ namespace matfit::dipole_kernels {
 
 // The single-scattering tables of two eta nodes interpolated (dipole_kernels.h).
 MATFIT_TARGET_CLONES
-void single_nodes(const SingleNodes& n0, const SingleNodes& n1, std::size_t n, std::size_t n_pad, float u, float t,
-                  float ds_scale, float hg_c, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk,
-                  float* __restrict gk, float* __restrict inv_dh) {
+void single_nodes(const SingleNodes& n0, const SingleNodes& n1, std::size_t n, float u, float t, float ds_scale,
+                  float hg_c, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk,
+                  float* __restrict gk) {
     const std::uint16_t* __restrict d0 = n0.ds, * __restrict d1 = n1.ds;
     const std::uint16_t* __restrict w0 = n0.one_minus_cos, * __restrict w1 = n1.one_minus_cos;
     const float* __restrict h0 = n0.h, * __restrict h1 = n1.h, * __restrict g0 = n0.factor, * __restrict g1 = n1.factor;
     const float us = u * ds_scale, ts = t * ds_scale, uw = u * kHalfScale, tw = t * kHalfScale;
-    for (std::size_t k = 0; k < n; ++k) {
-        dk[k] = us * half_bits_as_float(d0[k]) + ts * half_bits_as_float(d1[k]);
-        hk[k] = u * h0[k] + t * h1[k];
-        const float w = uw * half_bits_as_float(w0[k]) + tw * half_bits_as_float(w1[k]);  // 1 - cos
-        const float d = std::max(hg_c + hg_b * w, 1e-12f);
-        gk[k] = (u * g0[k] + t * g1[k]) * hg_norm / (d * std::sqrt(d));  // HG: (1 - g^2) / (4 pi d^1.5)
-    }
+    for (std::size_t k0 = 0; k0 < n; k0 += 8)  // whole vectors (the caller's buffers allow it)
+        for (std::size_t i = 0; i < 8; ++i) {
+            const std::size_t k = k0 + i;
+            dk[k] = us * half_bits_as_float(d0[k]) + ts * half_bits_as_float(d1[k]);
+            hk[k] = u * h0[k] + t * h1[k];
+            const float w = uw * half_bits_as_float(w0[k]) + tw * half_bits_as_float(w1[k]);  // 1 - cos
+            const float d = std::max(hg_c + hg_b * w, 1e-12f);
+            gk[k] = (u * g0[k] + t * g1[k]) * hg_norm / (d * std::sqrt(d));  // HG: (1 - g^2) / (4 pi d^1.5)
+        }
+    dk[n - 1] = 0;
+}
+
+MATFIT_TARGET_CLONES
+void single_pad(std::size_t n, std::size_t n_pad, float* __restrict dk, float* __restrict hk, float* __restrict gk,
+                float* __restrict inv_dh) {
     for (std::size_t k = n; k < n_pad + 1; ++k) {
         dk[k] = 0;
         hk[k] = hk[n - 1];

@@ -67,13 +67,20 @@ inline constexpr std::size_t kMaxNodes = 128;
 
 // The single-scattering tables of two eta nodes interpolated with weights (u, t): per node ds
 // (times ds_scale = 2^112 ds_unit from the stored halves), the path length h and the phase-Fresnel
-// factor (Henyey-Greenstein times the stored factor), n nodes padded to n_pad. HG's denominator
-// 1 + g^2 - 2 g cos = (1 - g)^2 + 2 g (1 - cos) = hg_c + hg_b (1 - cos), from the stored 1 - cos
-// (no cancellation near the forward peak). Straight-line float arithmetic: vectorised, and compiled
-// for the baseline, x86-64-v3 and x86-64-v4 (see above).
-void single_nodes(const SingleNodes& n0, const SingleNodes& n1, std::size_t n, std::size_t n_pad, float u, float t,
-                  float ds_scale, float hg_c, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk,
-                  float* __restrict gk, float* __restrict inv_dh);
+// factor (Henyey-Greenstein times the stored factor), n >= 1 nodes of one light, in whole vectors
+// of 8: the tables are read, and dk, hk, gk written, up to 7 entries past n (the tables are padded
+// and the caller overwrites those entries); the last node's ds is set to 0 (nothing is integrated
+// past the nodes asked for: the light's next ones or the next light's). HG's denominator 1 + g^2 - 2 g cos = (1 - g)^2 + 2 g (1 - cos) = hg_c + hg_b (1 - cos),
+// from the stored 1 - cos (no cancellation near the forward peak). Straight-line float arithmetic:
+// vectorised, and compiled for the baseline, x86-64-v3 and x86-64-v4 (see above).
+void single_nodes(const SingleNodes& n0, const SingleNodes& n1, std::size_t n, float u, float t, float ds_scale,
+                  float hg_c, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk,
+                  float* __restrict gk);
+
+// After the lights' nodes, n in all: padding to n_pad (a multiple of 8; ds = 0, the last node
+// repeated, one more past n_pad) and 1 / (h_{k+1} - h_k) for k < n_pad (inf where equal: unused).
+void single_pad(std::size_t n, std::size_t n_pad, float* __restrict dk, float* __restrict hk, float* __restrict gk,
+                float* __restrict inv_dh);
 
 // Per channel c, int g(s) exp(-sigma_t[c] h(s)) ds over the nodes, g and h linear between them
 // (interval a from node a to a + 1, of length dk[a]):
@@ -105,11 +112,11 @@ struct CutBinning {
 void cut_bin_positions(float* d2, std::size_t n, const CutBinning& bin);
 
 // One shading point's fixed cut binned onto the radii: each entry's row (S = 8, 16 or 24 floats:
-// dA I_l c V_m(c), then dA, then with ambient light dA A_m, then zeros) is added to bins i - 1, i, i + 1 (i the nearest bin, kept inside [1, B - 2])
-// with quadratic Lagrange weights in t, so sum_k w_k f(r_k) ~ sum_b W_b f(r_b) to third order in the
-// bin width. acc: B x S, zeroed by the caller. In three passes: the descent collects the entries,
-// then their bin positions are computed together, then added (the descent's branches would
-// otherwise stall on each logarithm).
+// dA I_l c V_m(c), then dA, then with ambient light dA A_m, then zeros) is added to bins i - 1, i, i + 1 (i the nearest
+// bin, kept inside [1, B - 2]) with quadratic Lagrange weights in t, so sum_k w_k f(r_k) ~ sum_b W_b f(r_b) to third
+// order in the bin width. acc: B x S, zeroed by the caller. In three passes: the descent collects the entries, then
+// their bin positions are computed together, then added (the descent's branches would otherwise stall on each
+// logarithm).
 template <std::size_t S>
 void bin_cut(const IrradianceOctree& tree, const Vec3& x, double max_solid_angle, const float* point_rows,
              const float* node_rows, const CutBinning& bin, std::vector<float>& t, std::vector<const float*>& rows,
