@@ -98,12 +98,14 @@ void multiple_mono(const float* we, const float* wa, const float* f, const float
                 acc_area[c][i] += kc[c * B + b + i] * wa[b + i];
             }
     }
-    for (int c = 0; c < 3; ++c) {
-        s_e[c] = s_area[c] = 0;
+    for (int c = 0; c < 3; ++c) {  // in locals: through the pointers every step was a store
+        double e = 0, area = 0;
         for (int i = 0; i < 8; ++i) {
-            s_e[c] += acc[c][i];
-            s_area[c] += acc_area[c][i];
+            e += acc[c][i];
+            area += acc_area[c][i];
         }
+        s_e[c] = e;
+        s_area[c] = area;
     }
 }
 
