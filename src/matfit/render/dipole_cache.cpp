@@ -625,8 +625,18 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
         };
         // Lights [l0, l1)'s nodes one after another (n in all), interpolated, then integrated.
         auto integrate = [&](std::size_t l0, std::size_t l1, std::size_t n, double* integral) {
+            // (a light's stored last node has ds = 0, so the contiguous runs need nothing between them)
             float dk[kMaxNodes + 16], hk[kMaxNodes + 16], gk[kMaxNodes + 16], inv_dh[kMaxNodes + 8];
             std::size_t at = 0;
+            if (n == begin[l1] - begin[l0]) {  // nothing left out: the lights' runs are contiguous, one call
+                const std::size_t first = begin[l0];
+                auto nodes = [&](const SingleTable& tj) {
+                    return SingleNodes{&tj.ds[first], &tj.h[first], &tj.one_minus_cos[first], &tj.factor[first]};
+                };
+                single_nodes(nodes(m_single[j0]), nodes(m_single[j1]), n, u, t, kHalfScale * m_ds_unit, hg_c, hg_b,
+                             hg_norm, dk, hk, gk);
+                l1 = l0;  // done
+            }
             for (std::size_t l = l0; l < l1; ++l) {
                 const std::size_t n_l = nodes_of(l), first = begin[l];
                 if (n_l == 0) continue;
