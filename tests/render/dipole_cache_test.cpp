@@ -105,10 +105,10 @@ TEST(DipoleCache, HalfPrecisionFieldsStayWithinTheirBound) {
     };
     EXPECT_EQ(from_half(to_half(0.0f)), 0.0f);
     EXPECT_EQ(to_half(2.0f), 0x4000);
-    EXPECT_EQ(to_half(65504.0f), 0x7bff);   // the largest half
-    EXPECT_EQ(to_half(65520.0f), 0x7c00);   // rounds to infinity
-    EXPECT_EQ(to_half(0x1p-24f), 0x0001);   // the smallest subnormal
-    EXPECT_EQ(to_half(0x1p-25f), 0x0000);   // a tie: to even (0)
+    EXPECT_EQ(to_half(65504.0f), 0x7bff);         // the largest half
+    EXPECT_EQ(to_half(65520.0f), 0x7c00);         // rounds to infinity
+    EXPECT_EQ(to_half(0x1p-24f), 0x0001);         // the smallest subnormal
+    EXPECT_EQ(to_half(0x1p-25f), 0x0000);         // a tie: to even (0)
     EXPECT_EQ(to_half(1.0f + 0x1p-11f), 0x3c00);  // a tie: to the even mantissa
     EXPECT_EQ(to_half(1.0f + 3 * 0x1p-11f), 0x3c02);
     double worst_relative = 0, worst_absolute = 0;
@@ -164,6 +164,35 @@ TEST(DipoleCache, MatchesTheReferenceRendererAcrossTheBounds) {
         }
         std::printf("%s: worst RMS relative error of the cache: multiple %.4f, single %.4f, specular %.2e, all %.4f\n",
                     name, worst[0], worst[1], worst[2], worst[3]);
+    }
+}
+
+// Single scattering of media from nearly transparent to dense, where the fit path integrates only
+// as deep as 30 mean free paths of the least extinguished channel (from all the nodes for sigma_t
+// 0.02 per mm to the shallowest few for 110 per mm), against the reference renderer's stratified
+// estimate: within the 3% bound of MatchesTheReferenceRendererAcrossTheBounds. The mixed case
+// (two dense channels, one clear) checks that the clear channel still sees every node it needs.
+TEST(DipoleCache, SingleScatteringAtEveryDepthOfTheMedium) {
+    for (const auto& [name, scene] : {CacheCase{"sphere", sphere_scene()}, CacheCase{"bunny", small_bunny()}}) {
+        const RayScene rays(scene);
+        const auto pixels = visible_pixels(scene, rays);
+        RenderOptions opt;
+        opt.dipole.spacing_mm = 1.0;
+        opt.dipole.single.samples = 128;
+        const ShadingCache cache(scene, rays, pixels, DipoleMaterial{}, opt);
+        const Rgb sigma_s[] = {{0.01, 0.01, 0.01}, {1, 1, 1}, {20, 20, 20}, {100, 100, 100}, {100, 60, 0.05}};
+        for (const Rgb& ss : sigma_s) {
+            DipoleMaterial m;
+            m.eta = 1.4;
+            m.g = 0.3;
+            m.sigma_s = ss;
+            m.sigma_a = {0.01, 0.02, 0.04};
+            m.multiple = m.specular = false;
+            const double err = rms_relative(cache.image(m), render(scene, rays, m, opt), pixels);
+            EXPECT_LT(err, 0.03) << name << " sigma_s " << ss.r << "," << ss.g << "," << ss.b;
+            std::printf("%s, sigma_s %g,%g,%g: single scattering RMS relative error %.4f\n", name, ss.r, ss.g, ss.b,
+                        err);
+        }
     }
 }
 
