@@ -87,6 +87,15 @@ static Scene sphere_scene() {
     return s;
 }
 
+// The cache and the reference renderer on the same irradiance points (1 mm), the reference's single
+// scattering with 128 stratified samples per channel.
+static RenderOptions cache_test_options() {
+    RenderOptions opt;
+    opt.dipole.spacing_mm = 1.0;
+    opt.dipole.single.samples = 128;
+    return opt;
+}
+
 // The fit's tabulated path against the reference renderer at random materials over the whole search
 // box, each component separately and together, same points (spacing) for both.
 // The half-precision storage of two single-scattering fields (dipole_kernels.h), against an
@@ -142,9 +151,7 @@ TEST(DipoleCache, MatchesTheReferenceRendererAcrossTheBounds) {
     for (const auto& [name, scene] : {CacheCase{"sphere", sphere_scene()}, CacheCase{"bunny", small_bunny()}}) {
         const RayScene rays(scene);
         const auto pixels = visible_pixels(scene, rays);
-        RenderOptions opt;
-        opt.dipole.spacing_mm = 1.0;
-        opt.dipole.single.samples = 128;
+        const RenderOptions opt = cache_test_options();
         const ShadingCache cache(scene, rays, pixels, DipoleMaterial{}, opt);
         Rng rng(7, 0, 0, 0);
         double worst[4] = {};
@@ -176,9 +183,7 @@ TEST(DipoleCache, SingleScatteringAtEveryDepthOfTheMedium) {
     for (const auto& [name, scene] : {CacheCase{"sphere", sphere_scene()}, CacheCase{"bunny", small_bunny()}}) {
         const RayScene rays(scene);
         const auto pixels = visible_pixels(scene, rays);
-        RenderOptions opt;
-        opt.dipole.spacing_mm = 1.0;
-        opt.dipole.single.samples = 128;
+        const RenderOptions opt = cache_test_options();
         const ShadingCache cache(scene, rays, pixels, DipoleMaterial{}, opt);
         const Rgb sigma_s[] = {{0.01, 0.01, 0.01}, {1, 1, 1}, {20, 20, 20}, {100, 100, 100}, {100, 60, 0.05}};
         for (const Rgb& ss : sigma_s) {
@@ -209,9 +214,7 @@ TEST(DipoleCache, MatchesTheReferenceRendererUnderAmbientLight) {
             scene.ambient = la;
             const RayScene rays(scene);
             const auto pixels = visible_pixels(scene, rays);
-            RenderOptions opt;
-            opt.dipole.spacing_mm = 1.0;
-            opt.dipole.single.samples = 128;
+            const RenderOptions opt = cache_test_options();
             const ShadingCache cache(scene, rays, pixels, DipoleMaterial{}, opt);
             Scene dark = scene;  // a cache built for a fit (--fit-ambient) of a scene without ambient
             dark.ambient = Rgb();

@@ -435,23 +435,15 @@ template <int S>
 MATFIT_TARGET_CLONES
 void sum_block(const float* w, const float* colour, const float* sp, const float* df, std::size_t count, int slots,
                double ks, const double* scale, Rgb* out) {
+    // clang-format off
     switch (slots) {
-        case 1:
-            sum_pairs<1>(w, colour, sp, df, count, slots, ks, scale, out);
-            break;
-        case 2:
-            sum_pairs<2>(w, colour, sp, df, count, slots, ks, scale, out);
-            break;
-        case 3:
-            sum_pairs<3>(w, colour, sp, df, count, slots, ks, scale, out);
-            break;
-        case 4:
-            sum_pairs<4>(w, colour, sp, df, count, slots, ks, scale, out);
-            break;
-        default:
-            sum_pairs<0>(w, colour, sp, df, count, slots, ks, scale, out);
-            break;
+        case 1: sum_pairs<1>(w, colour, sp, df, count, slots, ks, scale, out); break;
+        case 2: sum_pairs<2>(w, colour, sp, df, count, slots, ks, scale, out); break;
+        case 3: sum_pairs<3>(w, colour, sp, df, count, slots, ks, scale, out); break;
+        case 4: sum_pairs<4>(w, colour, sp, df, count, slots, ks, scale, out); break;
+        default: sum_pairs<0>(w, colour, sp, df, count, slots, ks, scale, out); break;
     }
+    // clang-format on
 }
 
 }  // namespace
