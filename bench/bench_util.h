@@ -4,8 +4,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <span>
 #include <string>
+#include <utility>
 
 #include "matfit/fit/objective.h"
 #include "matfit/optim/ga.h"
@@ -79,6 +81,24 @@ inline float streaming_sum(const std::vector<float>& v) {
     float sum = 0;
     for (float x : lane) sum += x;
     return sum;
+}
+
+// a() then b() in every iteration, each timed on its own, so that both see the same machine state
+// (this machine's load moves 10-20% between runs): their mean seconds an iteration.
+template <class A, class B>
+std::pair<double, double> time_alternately(benchmark::State& state, A&& a, B&& b) {
+    double a_s = 0, b_s = 0;
+    for (auto _ : state) {
+        const auto t0 = std::chrono::steady_clock::now();
+        a();
+        const auto t1 = std::chrono::steady_clock::now();
+        b();
+        const auto t2 = std::chrono::steady_clock::now();
+        a_s += std::chrono::duration<double>(t1 - t0).count();
+        b_s += std::chrono::duration<double>(t2 - t1).count();
+    }
+    const double n = static_cast<double>(state.iterations());
+    return {a_s / n, b_s / n};
 }
 
 // The one-time set-up of the cache.

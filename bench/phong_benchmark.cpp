@@ -1,8 +1,6 @@
 // Per-candidate cost of the Phong fit on the demo bunny at 512x512 (two point lights): the fit's
 // path (ShadingCache + fused Y'CbCr error) against the baseline of rendering every candidate with
 // the reference renderer and then comparing, measured in the same process; set-up and a whole fit.
-#include <chrono>
-
 #include "bench_util.h"
 
 namespace {
@@ -26,22 +24,14 @@ void BM_PhongCandidate_VsStreamingRead(benchmark::State& state) {
     bench::FitFixture& f = fixture();
     const std::size_t bytes = f.cache.bytes() + f.pixels.size() * sizeof(YCbCr);
     std::vector<float> buffer(bytes / sizeof(float), 1.0f);
-    double read_s = 0, candidate_s = 0;
-    for (auto _ : state) {
-        const auto t0 = std::chrono::steady_clock::now();
-        benchmark::DoNotOptimize(bench::streaming_sum(buffer));
-        const auto t1 = std::chrono::steady_clock::now();
-        benchmark::DoNotOptimize(f.objective.error(f.candidate));
-        const auto t2 = std::chrono::steady_clock::now();
-        read_s += std::chrono::duration<double>(t1 - t0).count();
-        candidate_s += std::chrono::duration<double>(t2 - t1).count();
-    }
-    const double n = static_cast<double>(state.iterations());
+    const auto [read_s, candidate_s] = bench::time_alternately(
+        state, [&] { benchmark::DoNotOptimize(bench::streaming_sum(buffer)); },
+        [&] { benchmark::DoNotOptimize(f.objective.error(f.candidate)); });
     state.counters["MB"] = static_cast<double>(bytes) / 1e6;
-    state.counters["read_ms"] = 1e3 * read_s / n;
-    state.counters["candidate_ms"] = 1e3 * candidate_s / n;
+    state.counters["read_ms"] = 1e3 * read_s;
+    state.counters["candidate_ms"] = 1e3 * candidate_s;
     state.counters["ratio"] = candidate_s / read_s;
-    state.counters["GB_per_s"] = static_cast<double>(bytes) * n / read_s / 1e9;
+    state.counters["GB_per_s"] = static_cast<double>(bytes) / read_s / 1e9;
 }
 void BM_PhongSetup(benchmark::State& s) { bench::setup(s, fixture()); }
 void BM_PhongFit_PaperSettings(benchmark::State& s) { bench::paper_fit(s, fixture()); }

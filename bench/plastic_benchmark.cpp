@@ -2,8 +2,6 @@
 // path (ShadingCache + fused Y'CbCr error) against rendering every candidate with the reference
 // renderer and comparing, in the same process; the coating's tables alone; set-up; whole fits; and
 // against Phong on the same scene in the same process (issue 20: "plastic at Phong's speed").
-#include <chrono>
-
 #include "bench_util.h"
 #include "matfit/fitting/fit.h"
 #include "matfit/render/plastic.h"
@@ -35,22 +33,18 @@ bench::FitFixture& phong_fixture() {
 void BM_PlasticCandidate_VsPhong(benchmark::State& state) {
     bench::FitFixture& f = fixture();
     bench::FitFixture& g = phong_fixture();
-    double alpha = 0.1, plastic_s = 0, phong_s = 0;
-    for (auto _ : state) {
-        alpha *= 1 + 1e-9;
-        PlasticMaterial m = std::get<PlasticMaterial>(f.candidate);
-        m.alpha = alpha;
-        const auto t0 = std::chrono::steady_clock::now();
-        benchmark::DoNotOptimize(f.objective.error(m));
-        const auto t1 = std::chrono::steady_clock::now();
-        benchmark::DoNotOptimize(g.objective.error(g.candidate));
-        const auto t2 = std::chrono::steady_clock::now();
-        plastic_s += std::chrono::duration<double>(t1 - t0).count();
-        phong_s += std::chrono::duration<double>(t2 - t1).count();
-    }
-    const double n = static_cast<double>(state.iterations());
-    state.counters["plastic_ms"] = 1e3 * plastic_s / n;
-    state.counters["phong_ms"] = 1e3 * phong_s / n;
+    double alpha = 0.1;
+    const auto [plastic_s, phong_s] = bench::time_alternately(
+        state,
+        [&] {
+            alpha *= 1 + 1e-9;  // a new coating each time
+            PlasticMaterial m = std::get<PlasticMaterial>(f.candidate);
+            m.alpha = alpha;
+            benchmark::DoNotOptimize(f.objective.error(m));
+        },
+        [&] { benchmark::DoNotOptimize(g.objective.error(g.candidate)); });
+    state.counters["plastic_ms"] = 1e3 * plastic_s;
+    state.counters["phong_ms"] = 1e3 * phong_s;
     state.counters["ratio"] = plastic_s / phong_s;
 }
 

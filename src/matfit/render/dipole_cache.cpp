@@ -246,6 +246,7 @@ void check_table_size(const Scene& scene, const DipoleCacheOptions& opt, std::si
     const std::size_t ambient_len = ambient ? (B + 1) * kFresnelTerms : 0;
     const std::size_t per_record = sizeof(float) * (1 + B + B * row_len + row_len + J + ambient_len) +
                                    sizeof(float) * 5 * L + sizeof(std::uint16_t) + sizeof(std::uint32_t) * L +
+                                   sizeof(std::uint8_t) * DipoleCache::kDepthLevels * L +
                                    (2 * sizeof(float) + 2 * sizeof(std::uint16_t)) * J * L * K;
     if (const double mib = static_cast<double>(nr) * per_record / (1 << 20); mib > opt.max_mib) {
         std::ostringstream os;
@@ -369,9 +370,9 @@ void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std:
                             std::min(depth[i], base[static_cast<std::size_t>(std::countr_zero(bits)) * kSingleFields]);
                 }
                 const int n_kept = std::popcount(keep);
+                int shallower = 0;  // the depths increase, and so do the levels' limits
                 for (int v = 0; v < kDepthLevels; ++v) {
                     const float limit = std::ldexp(1.0f, v - 4);
-                    int shallower = 0;
                     while (shallower < n_kept && depth[shallower] < limit) ++shallower;
                     m_single_depth[(r * L + l) * kDepthLevels + v] =
                         static_cast<std::uint8_t>(std::min(n_kept, shallower + 1));
@@ -627,25 +628,22 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
         auto integrate = [&](std::size_t l0, std::size_t l1, std::size_t n, double* integral) {
             // (a light's stored last node has ds = 0, so the contiguous runs need nothing between them)
             float dk[kMaxNodes + 16], hk[kMaxNodes + 16], gk[kMaxNodes + 16], inv_dh[kMaxNodes + 8];
-            std::size_t at = 0;
-            if (n == begin[l1] - begin[l0]) {  // nothing left out: the lights' runs are contiguous, one call
-                const std::size_t first = begin[l0];
+            auto interpolate = [&](std::size_t first, std::size_t count, std::size_t at) {
                 auto nodes = [&](const SingleTable& tj) {
                     return SingleNodes{&tj.ds[first], &tj.h[first], &tj.one_minus_cos[first], &tj.factor[first]};
                 };
-                single_nodes(nodes(m_single[j0]), nodes(m_single[j1]), n, u, t, kHalfScale * m_ds_unit, hg_c, hg_b,
-                             hg_norm, dk, hk, gk);
-                l1 = l0;  // done
-            }
-            for (std::size_t l = l0; l < l1; ++l) {
-                const std::size_t n_l = nodes_of(l), first = begin[l];
-                if (n_l == 0) continue;
-                auto nodes = [&](const SingleTable& tj) {
-                    return SingleNodes{&tj.ds[first], &tj.h[first], &tj.one_minus_cos[first], &tj.factor[first]};
-                };
-                single_nodes(nodes(m_single[j0]), nodes(m_single[j1]), n_l, u, t, kHalfScale * m_ds_unit, hg_c, hg_b,
+                single_nodes(nodes(m_single[j0]), nodes(m_single[j1]), count, u, t, kHalfScale * m_ds_unit, hg_c, hg_b,
                              hg_norm, dk + at, hk + at, gk + at);
-                at += n_l;
+            };
+            if (n == begin[l1] - begin[l0]) {
+                interpolate(begin[l0], n, 0);  // nothing left out: the lights' runs are contiguous, one call
+            } else {
+                std::size_t at = 0;
+                for (std::size_t l = l0; l < l1; ++l)
+                    if (const std::size_t n_l = nodes_of(l); n_l > 0) {
+                        interpolate(begin[l], n_l, at);
+                        at += n_l;
+                    }
             }
             const std::size_t n_pad = (n + 7) / 8 * 8;  // intervals 0..n-2 plus zero-length padding
             single_pad(n, n_pad + 8, dk, hk, gk, inv_dh);

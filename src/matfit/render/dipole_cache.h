@@ -73,6 +73,8 @@ public:
     bool has_ambient_terms() const { return !m_ambient_here.empty(); }
 
     std::size_t pixel_count() const { return m_pixel_begin.size() - 1; }
+    // Single scattering's depth levels: 2^(v - 4) mm for v < kDepthLevels (m_single_depth below).
+    static constexpr int kDepthLevels = 14;
     std::size_t bytes() const;  // memory held by the tables
 
 private:
@@ -143,7 +145,6 @@ private:
     // Per record and light, for each depth level v (kDepthLevels: 2^(v - 4) mm, 1/16 mm to 512 mm)
     // how many of its nodes a candidate needs when nothing beyond that depth along the view ray can
     // reach the eye: the nodes shallower than it at every eta node, and the first one past it.
-    static constexpr int kDepthLevels = 14;
     std::vector<std::uint8_t> m_single_depth;
     float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768
     std::vector<float> m_single_exit;
