@@ -509,10 +509,12 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 std::vector<Rgb> i_here(L);
                 store_lights(scene, rays, r, hit, to_eye, lit, i_here, chunk_scale.data() + rc * L);
 
-                // Multiple scattering: the fixed cut, binned onto the radii.
-                std::vector<double> acc(B * S, 0.0);  // per bin: W_bm (row_len values), then the binned dA
-                std::vector<float> cut_t;
-                std::vector<const float*> cut_rows;
+                // Multiple scattering: the fixed cut, binned onto the radii. The buffers are the
+                // worker's, kept from record to record (a cut has thousands of entries).
+                thread_local std::vector<double> acc;  // per bin: W_bm (row_len values), then the binned dA
+                thread_local std::vector<float> cut_t;
+                thread_local std::vector<const float*> cut_rows;
+                acc.assign(B * S, 0.0);
                 (S == 8    ? bin_cut<8>
                  : S == 16 ? bin_cut<16>
                            : bin_cut<24>)(tree, hit.position, options.max_solid_angle, point_q.data(), node_q.data(),

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "matfit/core/fast_math.h"
 
@@ -120,6 +121,8 @@ void cut_bin_positions(float* d2, std::size_t n, const CutBinning& bin) {
     }
 }
 
+using Double8 = double __attribute__((vector_size(64)));
+
 // acc[i - 1 .. i + 1] += w(u) row for each entry (t, row), i the nearest bin kept inside [1, B - 2],
 // u = t - i, w the quadratic Lagrange weights; in double. (GCC 12 vectorises the baseline clone
 // with SSE2 and keeps the x86-64-v3 one scalar with FMA; either is bound by the rows' loads.)
@@ -132,8 +135,19 @@ inline void add_cut_rows(const float* t, const float* const* rows, std::size_t n
         const double w[3] = {0.5 * u * (u - 1), 1 - u * u, 0.5 * u * (u + 1)};
         const float* __restrict row = rows[e];
         double* __restrict a = acc + static_cast<std::size_t>(i - 1) * S;
-        for (int o = 0; o < 3; ++o)
-            for (std::size_t j = 0; j < S; ++j) a[o * S + j] += w[o] * row[j];
+        // In GCC's vectors of eight doubles (one AVX-512 register, two AVX2 ones, four SSE2 ones:
+        // elementwise, so every clone rounds as the scalar loop would); its vectoriser had left
+        // the loop scalar.
+        for (std::size_t j0 = 0; j0 < S; j0 += 8) {
+            Double8 r;
+            for (int j = 0; j < 8; ++j) r[j] = row[j0 + j];
+            for (int o = 0; o < 3; ++o) {
+                Double8 v;
+                std::memcpy(&v, a + o * S + j0, sizeof v);
+                v += w[o] * r;
+                std::memcpy(a + o * S + j0, &v, sizeof v);
+            }
+        }
     }
 }
 MATFIT_TARGET_CLONES
