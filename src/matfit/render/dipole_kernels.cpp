@@ -124,8 +124,7 @@ void cut_bin_positions(float* d2, std::size_t n, const CutBinning& bin) {
 using Double8 = double __attribute__((vector_size(64)));
 
 // acc[i - 1 .. i + 1] += w(u) row for each entry (t, row), i the nearest bin kept inside [1, B - 2],
-// u = t - i, w the quadratic Lagrange weights; in double. (GCC 12 vectorises the baseline clone
-// with SSE2 and keeps the x86-64-v3 one scalar with FMA; either is bound by the rows' loads.)
+// u = t - i, w the quadratic Lagrange weights; in double.
 template <std::size_t S>
 inline void add_cut_rows(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
     const int i_max = static_cast<int>(bins) - 2;

@@ -134,13 +134,17 @@ void ShadingCache::shade_model_blocks(std::span<const Material> materials, const
     const auto& cache = *std::get<std::shared_ptr<const typename Traits::Cache>>(m_cache);
     const std::size_t n = m_pixels.size(), blocks = (n + kBlock - 1) / kBlock, count = materials.size();
     const double exposure = m_scene->exposure;
-    // Per material, once: its per-candidate constants.
+    // Per material, once: its per-candidate constants; a generation's in parallel (each its own,
+    // so the same values whatever the threads: a plastic coating's tables are a fifth of its
+    // generation's work, which had run on one core).
     std::vector<const M*> ms;
-    std::vector<typename Traits::Prepared> prepared;
-    for (const Material& m : materials) {
-        ms.push_back(&std::get<M>(m));
-        prepared.push_back(Traits::prepare(cache, *ms.back()));
-    }
+    for (const Material& m : materials) ms.push_back(&std::get<M>(m));
+    std::vector<typename Traits::Prepared> prepared(count);
+    auto prepare = [&](std::size_t i) { prepared[i] = Traits::prepare(cache, *ms[i]); };
+    if (const auto workers = static_cast<std::size_t>(worker_threads()); parallel && count > 1 && workers > 1)
+        parallel_for(count, prepare, (count + workers - 1) / workers);  // one task a worker
+    else
+        for (std::size_t i = 0; i < count; ++i) prepare(i);
     MATFIT_CHECK(ambient_override.empty() || ambient_override.size() == count);
     std::vector<Rgb> scene_ambient;  // only when no candidate brings its own (no copy of theirs)
     if (ambient_override.empty()) scene_ambient.assign(count, m_scene->ambient);
