@@ -110,6 +110,38 @@ TEST(Objective, TranslucentBatchEvaluationEqualsOneAtATime) {
     }
 }
 
+// The same for the plastic model, each candidate with its own (alpha, eta), so that a batch's
+// coating tables are computed in parallel (ShadingCache::shade_blocks_many prepares a
+// generation's candidates on every worker): bit for bit the one-at-a-time errors at 1 and 2 threads.
+TEST(Objective, PlasticBatchEvaluationEqualsOneAtATime) {
+    const Scene s = three_light_sphere();
+    const RayScene rays(s);
+    const PlasticMaterial truth{.kd = {0.5, 0.3, 0.2}, .alpha = 0.15, .eta = 1.5, .ks = 1};
+    const ShadingCache cache(s, rays, visible_pixels(s, rays), truth);
+    const Target t{"t.exr", cache.image(truth), false};
+    const ParameterSpace space = ParameterSpace::for_material(PlasticMaterial{});
+    const ImageObjective f(cache, space, t);
+    std::vector<std::vector<double>> xs;
+    for (int i = 0; i < 6; ++i) {
+        PlasticMaterial m = truth;
+        m.alpha = 0.05 + 0.07 * i;
+        m.eta = 1.2 + 0.23 * i;
+        m.kd = truth.kd * (0.8 + 0.1 * i);
+        xs.push_back(space.from_material(m));
+    }
+    std::vector<double> one;
+    for (const auto& x : xs) one.push_back(f(x));
+    EXPECT_GT(*std::min_element(one.begin() + 1, one.end()), 1e-6);
+    for (int threads : {1, 2}) {
+        const ThreadLimit limit(threads);
+        for (std::size_t size : {std::size_t{1}, std::size_t{2}, xs.size()}) {
+            std::vector<double> out(size);
+            f.evaluate(std::span(xs).first(size), out);
+            for (std::size_t i = 0; i < size; ++i) EXPECT_EQ(out[i], one[i]) << threads << " threads, batch " << size;
+        }
+    }
+}
+
 // The linear solve recovers kd and ks exactly from a linear render at the true b (an independent
 // check: the truth is known), and from its 8-bit encoding to within the quantisation.
 TEST(PhongLinear, RecoversKdAndKsGivenTheHighlightAngle) {
