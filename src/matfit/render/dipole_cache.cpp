@@ -32,6 +32,11 @@ constexpr double kInnerRadius = 0.05;
 // it by more than 1% (path length, Fresnel factor: relative; phase cosine: absolute); the
 // image-level effect is in DipoleCache.MatchesTheReferenceRendererAcrossTheBounds.
 constexpr double kPruneTolerance = 1e-2;
+// The single-scattering nodes are traced coarse to fine (fill_single_table): every 4th, then the
+// midpoints, and the nodes beside a midpoint only where it is not linear between its neighbours
+// within half the pruning's tolerance (those nodes would be pruned).
+constexpr std::size_t kCoarseStep = 4;
+constexpr double kCoarseTolerance = 0.5 * kPruneTolerance;
 // How deep along the view ray (mean free paths of the least extinguished channel, h >= s) a
 // candidate integrates single scattering: exp(-30) = 9e-14 relative to the surface, below what
 // the float sums resolve (DipoleCache::m_single_depth).
@@ -62,6 +67,25 @@ std::optional<Rgb> shared_chromaticity(const Scene& scene) {
     return first.r + first.g + first.b > 0 ? first : Rgb(1.0 / 3, 1.0 / 3, 1.0 / 3);
 }
 
+// Whether node fk (fields s, h, phase cosine, factor) is what linear interpolation in s between
+// nodes fa and fb gives, within `tol` (h and the factor relative, the cosine absolute).
+bool single_nodes_linear(const float* fa, const float* fk, const float* fb, double tol) {
+    const double span = fb[0] - fa[0];
+    const double u = span > 0 ? (fk[0] - fa[0]) / span : 0.0;
+    auto off = [&](int f) { return std::abs(fk[f] - (fa[f] + u * (fb[f] - fa[f]))); };
+    return off(1) <= tol * std::abs(fk[1]) + 1e-6 &&                 // s + s'_i, relative
+           off(2) <= tol &&                                          // phase cosine
+           off(3) <= tol * std::max({fa[3], fk[3], fb[3], 1e-30f});  // Fresnel x fall-off
+}
+
+// Node out at depth s_mm by linear interpolation in s between nodes fa and fb.
+void interpolate_single_node(const float* fa, const float* fb, double s_mm, float* out) {
+    const double span = fb[0] - fa[0];
+    const double u = span > 0 ? (s_mm - fa[0]) / span : 0.0;
+    out[0] = static_cast<float>(s_mm);
+    for (int f = 1; f < kSingleFields; ++f) out[f] = static_cast<float>(fa[f] + u * (fb[f] - fa[f]));
+}
+
 // Which distance nodes of one light a record keeps: those that linear interpolation between
 // their kept neighbours does not reproduce (for every eta node; the first and last always). The
 // per-candidate integral is exact for linear data, so on smooth geometry most of the nodes add
@@ -78,14 +102,8 @@ std::uint64_t kept_single_nodes(const float* tab, std::size_t l, std::size_t J, 
         bool needed = false;
         for (std::size_t j = 0; j < J && !needed; ++j) {
             const float* base = &tab[((j * L + l) * K) * kSingleFields];
-            const float *fa = base + a * kSingleFields, *fk = base + k * kSingleFields,
-                        *fb = base + (k + 1) * kSingleFields;
-            const double span = fb[0] - fa[0];
-            const double u = span > 0 ? (fk[0] - fa[0]) / span : 0.0;
-            auto off = [&](int f) { return std::abs(fk[f] - (fa[f] + u * (fb[f] - fa[f]))); };
-            needed = off(1) > kPruneTolerance * std::abs(fk[1]) + 1e-6 ||                 // s + s'_i, relative
-                     off(2) > kPruneTolerance ||                                          // phase cosine
-                     off(3) > kPruneTolerance * std::max({fa[3], fk[3], fb[3], 1e-30f});  // Fresnel x fall-off
+            needed = !single_nodes_linear(base + a * kSingleFields, base + k * kSingleFields,
+                                          base + (k + 1) * kSingleFields, kPruneTolerance);
         }
         if (needed) {
             keep |= std::uint64_t{1} << k;
@@ -192,21 +210,44 @@ void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec
             s_nodes.push_back(n_log == 1 ? s_lo : s_lo * std::pow(s_end / s_lo, double(i) / double(n_log - 1)));
         for (std::size_t i = 1; i <= n_lin; ++i) s_nodes.push_back(s_end * double(i) / double(n_lin));
         std::sort(s_nodes.begin(), s_nodes.end());
-        for (std::size_t k = 0; k < K; ++k) {
-            const double s_mm = s_nodes[k];
-            for (std::size_t l = 0; l < L; ++l) {
-                float* out = &tab[(((j * L + l) * K) + k) * kSingleFields];
+        for (std::size_t l = 0; l < L; ++l) {
+            const double i_sum = i_here[l].r + i_here[l].g + i_here[l].b;
+            auto node = [&](std::size_t k) { return &tab[(((j * L + l) * K) + k) * kSingleFields]; };
+            auto trace = [&](std::size_t k) {
+                const double s_mm = s_nodes[k];
+                float* out = node(k);
                 out[0] = static_cast<float>(s_mm);
                 out[1] = static_cast<float>(s_mm);
                 const LightEntry e = light_entry(scene, rays, hit, d, s_mm / mm, l, lit[l]);
-                const double i_sum = i_here[l].r + i_here[l].g + i_here[l].b;
-                if (!e.found || i_sum <= 0) continue;
+                if (!e.found || i_sum <= 0) return;
                 const auto w_i = refract(-e.to_light, e.normal, eta);
-                if (!w_i) continue;
+                if (!w_i) return;
                 out[1] = static_cast<float>(s_mm + refracted_distance(e.straight * mm, e.cos_i, eta));
                 out[2] = static_cast<float>(dot(*w_i, -d));
                 out[3] = static_cast<float>(fresnel_ft(eta, e.cos_i) * (e.intensity.r + e.intensity.g + e.intensity.b) /
                                             i_sum);
+            };
+            if ((K - 1) % kCoarseStep != 0) {
+                for (std::size_t k = 0; k < K; ++k) trace(k);
+                continue;
+            }
+            // Coarse to fine: every kCoarseStep-th node, then the midpoint of each coarse
+            // interval; where the midpoint is what linear interpolation between the interval's
+            // ends gives (kCoarseTolerance), the nodes on either side of it are interpolated
+            // instead of traced, else traced.
+            for (std::size_t k = 0; k < K; k += kCoarseStep) trace(k);
+            for (std::size_t a = 0; a + kCoarseStep < K; a += kCoarseStep) {
+                const std::size_t m = a + kCoarseStep / 2, b = a + kCoarseStep;
+                trace(m);
+                if (single_nodes_linear(node(a), node(m), node(b), kCoarseTolerance)) {
+                    for (std::size_t k = a + 1; k < m; ++k)
+                        interpolate_single_node(node(a), node(m), s_nodes[k], node(k));
+                    for (std::size_t k = m + 1; k < b; ++k)
+                        interpolate_single_node(node(m), node(b), s_nodes[k], node(k));
+                } else {
+                    for (std::size_t k = a + 1; k < b; ++k)
+                        if (k != m) trace(k);
+                }
             }
         }
     }
