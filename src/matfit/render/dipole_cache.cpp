@@ -551,7 +551,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 store_lights(scene, rays, r, hit, to_eye, lit, i_here, chunk_scale.data() + rc * L);
 
                 // Multiple scattering: the fixed cut, binned onto the radii. The buffers are the
-                // worker's, kept from record to record (a cut has thousands of entries).
+                // worker's, kept from record to record (a cut has thousands of entries); safe, as
+                // nothing in this body waits on other tasks, so a worker never interleaves two.
                 thread_local std::vector<double> acc;  // per bin: W_bm (row_len values), then the binned dA
                 thread_local std::vector<float> cut_t;
                 thread_local std::vector<const float*> cut_rows;
