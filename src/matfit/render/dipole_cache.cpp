@@ -192,7 +192,13 @@ struct SingleGeometry {
 // and half evenly in s, the geometry along the ray, merged in order) and each light's path to them.
 void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec3& to_eye, double cos_o,
                        const std::vector<bool>& lit, const std::vector<Rgb>& i_here, float* tab, float* exit) {
-    const auto& [scene, rays, opt, J, L, K, mm, diag_mm] = g;
+    // Named variables, not a structured binding: the lambdas below capture them (clang 14, the
+    // fuzzers' compiler, cannot capture bindings).
+    const Scene& scene = g.scene;
+    const RayScene& rays = g.rays;
+    const DipoleCacheOptions& opt = g.opt;
+    const std::size_t J = g.J, L = g.L, K = g.K;
+    const double mm = g.mm, diag_mm = g.diag_mm;
     for (std::size_t j = 0; j < J; ++j) {
         const double eta = J == 1 ? opt.eta_min : opt.eta_min + (opt.eta_max - opt.eta_min) * j / (J - 1);
         const auto inward = refract(-to_eye, hit.normal, eta);
