@@ -67,6 +67,22 @@ TEST(Objective, BatchEvaluationEqualsOneAtATime) {
     }
 }
 
+// Batches of the first 1, 2 and all of xs give bit for bit the errors of one-at-a-time evaluation,
+// at 1 and 2 threads; the candidates after the first are not the target (error > 1e-6).
+static void expect_batches_equal_one_at_a_time(const ImageObjective& f, const std::vector<std::vector<double>>& xs) {
+    std::vector<double> one;
+    for (const auto& x : xs) one.push_back(f(x));
+    EXPECT_GT(*std::min_element(one.begin() + 1, one.end()), 1e-6);
+    for (int threads : {1, 2}) {
+        const ThreadLimit limit(threads);
+        for (std::size_t size : {std::size_t{1}, std::size_t{2}, xs.size()}) {
+            std::vector<double> out(size);
+            f.evaluate(std::span(xs).first(size), out);
+            for (std::size_t i = 0; i < size; ++i) EXPECT_EQ(out[i], one[i]) << threads << " threads, batch " << size;
+        }
+    }
+}
+
 // The same for the translucent model, whose batches shade each block for all candidates at once
 // (ShadingCache::shade_blocks_many): bit for bit the errors of one-at-a-time evaluation, at 1 and
 // 2 threads, with every component on and a target of another material.
@@ -97,17 +113,7 @@ TEST(Objective, TranslucentBatchEvaluationEqualsOneAtATime) {
         m.sigma_a = truth.sigma_a * (1.0 + 0.5 * i);
         xs.push_back(space.from_material(m));
     }
-    std::vector<double> one;
-    for (const auto& x : xs) one.push_back(f(x));
-    EXPECT_GT(*std::max_element(one.begin(), one.end()), 1e-6);
-    for (int threads : {1, 2}) {
-        const ThreadLimit limit(threads);
-        for (std::size_t size : {std::size_t{1}, std::size_t{2}, xs.size()}) {
-            std::vector<double> out(size);
-            f.evaluate(std::span(xs).first(size), out);
-            for (std::size_t i = 0; i < size; ++i) EXPECT_EQ(out[i], one[i]) << threads << " threads, batch " << size;
-        }
-    }
+    expect_batches_equal_one_at_a_time(f, xs);
 }
 
 // The same for the plastic model, each candidate with its own (alpha, eta), so that a batch's
@@ -129,17 +135,7 @@ TEST(Objective, PlasticBatchEvaluationEqualsOneAtATime) {
         m.kd = truth.kd * (0.8 + 0.1 * i);
         xs.push_back(space.from_material(m));
     }
-    std::vector<double> one;
-    for (const auto& x : xs) one.push_back(f(x));
-    EXPECT_GT(*std::min_element(one.begin() + 1, one.end()), 1e-6);
-    for (int threads : {1, 2}) {
-        const ThreadLimit limit(threads);
-        for (std::size_t size : {std::size_t{1}, std::size_t{2}, xs.size()}) {
-            std::vector<double> out(size);
-            f.evaluate(std::span(xs).first(size), out);
-            for (std::size_t i = 0; i < size; ++i) EXPECT_EQ(out[i], one[i]) << threads << " threads, batch " << size;
-        }
-    }
+    expect_batches_equal_one_at_a_time(f, xs);
 }
 
 // The linear solve recovers kd and ks exactly from a linear render at the true b (an independent
