@@ -43,30 +43,6 @@ TEST(Objective, ZeroAtTheTruthAndPositiveElsewhere) {
     EXPECT_GT(f.error(off), 1e-6);
 }
 
-// A batch gives bit for bit the errors of one-at-a-time evaluation, whether its candidates run
-// one per worker (batch >= workers) or in turn with their pixels spread, at 1 and 2 threads.
-TEST(Objective, BatchEvaluationEqualsOneAtATime) {
-    const Scene s = three_light_sphere();
-    const RayScene rays(s);
-    const PhongMaterial truth{.kd = {0.6, 0.3, 0.2}, .ks = 0.4, .highlight_angle_deg = 12};
-    Target t{"t.exr", render(s, rays, truth), false};
-    const ShadingCache cache(s, rays, visible_pixels(s, rays), truth);
-    const ParameterSpace space = ParameterSpace::phong();
-    const ImageObjective f(cache, space, t);
-    std::vector<std::vector<double>> xs;
-    for (int i = 0; i < 5; ++i) xs.push_back({0.1 * i, 0.2, 0.3, 0.05 * i, 3.0 + i});
-    std::vector<double> one;
-    for (const auto& x : xs) one.push_back(f(x));
-    for (int threads : {1, 2}) {
-        const ThreadLimit limit(threads);
-        for (std::size_t size : {std::size_t{1}, xs.size()}) {
-            std::vector<double> out(size);
-            f.evaluate(std::span(xs).first(size), out);
-            for (std::size_t i = 0; i < size; ++i) EXPECT_EQ(out[i], one[i]) << threads << " threads, batch " << size;
-        }
-    }
-}
-
 // Batches of the first 1, 2 and all of xs give bit for bit the errors of one-at-a-time evaluation,
 // at 1 and 2 threads; the candidates after the first are not the target (error > 1e-6).
 static void expect_batches_equal_one_at_a_time(const ImageObjective& f, const std::vector<std::vector<double>>& xs) {
@@ -81,6 +57,21 @@ static void expect_batches_equal_one_at_a_time(const ImageObjective& f, const st
             for (std::size_t i = 0; i < size; ++i) EXPECT_EQ(out[i], one[i]) << threads << " threads, batch " << size;
         }
     }
+}
+
+// A batch gives bit for bit the errors of one-at-a-time evaluation, whether its candidates run
+// one per worker (batch >= workers) or in turn with their pixels spread, at 1 and 2 threads.
+TEST(Objective, BatchEvaluationEqualsOneAtATime) {
+    const Scene s = three_light_sphere();
+    const RayScene rays(s);
+    const PhongMaterial truth{.kd = {0.6, 0.3, 0.2}, .ks = 0.4, .highlight_angle_deg = 12};
+    Target t{"t.exr", render(s, rays, truth), false};
+    const ShadingCache cache(s, rays, visible_pixels(s, rays), truth);
+    const ParameterSpace space = ParameterSpace::phong();
+    const ImageObjective f(cache, space, t);
+    std::vector<std::vector<double>> xs;
+    for (int i = 0; i < 5; ++i) xs.push_back({0.1 * i, 0.2, 0.3, 0.05 * i, 3.0 + i});
+    expect_batches_equal_one_at_a_time(f, xs);
 }
 
 // The same for the translucent model, whose batches shade each block for all candidates at once
