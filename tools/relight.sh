@@ -4,9 +4,12 @@
 # photograph of a DiLiGenT-style folder, and plastic with and without ambient light jointly to the
 # photographs of JOINT (issue 17: one capture, several views), then predict every photograph in
 # the folder under its own light and compare (the fit's Y'CbCr error over the mask, clipped pixels
-# left out). Writes OUT/relight.csv and, with matplotlib, OUT/relight.png.
+# left out). Writes OUT/relight.csv and, with matplotlib, OUT/relight.png. SHAPE: the geometry,
+# normal_map (the folder's normals) or sphere (the sphere of the mask's silhouette, the mask
+# restricting fits and comparisons: import-diligent --shape, docs/real-data.md).
 #
-#   tools/relight.sh [FOLDER [TRAIN [OUT [JOINT]]]]   (default scenes/diligent-ball 052 relight-out 019,052,091)
+#   tools/relight.sh [FOLDER [TRAIN [OUT [JOINT [SHAPE]]]]]
+#   (default scenes/diligent-ball 052 relight-out 019,052,091 normal_map)
 #   MATFIT=path/to/matfit tools/relight.sh ...
 set -eu
 M=${MATFIT:-build/matfit}
@@ -14,20 +17,24 @@ FOLDER=${1:-scenes/diligent-ball}
 TRAIN=${2:-052}
 OUT=${3:-relight-out}
 JOINT=${4:-019,052,091}
+SHAPE=${5:-normal_map}
 PY=${MATFIT_PYTHON:-/usr/bin/python3}
+MASK=""
+[ "$SHAPE" = sphere ] && MASK="--mask $FOLDER/mask.png"
 mkdir -p "$OUT"
-"$M" import-diligent "$FOLDER" --image "$TRAIN" -o "$OUT/scene-$TRAIN.json" > /dev/null
+"$M" import-diligent "$FOLDER" --image "$TRAIN" --shape "$SHAPE" -o "$OUT/scene-$TRAIN.json" > /dev/null
 fit() {  # NAME FLAGS...
     name=$1
     shift
-    "$M" fit "$OUT/scene-$TRAIN.json" "$FOLDER/$TRAIN.png" --target-encoding linear --quiet --force "$@" -o "$OUT/$name" |
+    # shellcheck disable=SC2086
+    "$M" fit "$OUT/scene-$TRAIN.json" "$FOLDER/$TRAIN.png" --target-encoding linear $MASK --quiet --force "$@" -o "$OUT/$name" |
         sed -n "s/^image error/$name: image error/p"
 }
 fit lambertian --fix ks=0
 fit phong
 fit plastic --model plastic
 fit plastic-ambient --model plastic --fit-ambient
-"$M" import-diligent "$FOLDER" --image "$JOINT" -o "$OUT/joint.json" > /dev/null
+"$M" import-diligent "$FOLDER" --image "$JOINT" --shape "$SHAPE" -o "$OUT/joint.json" > /dev/null
 joint() {  # NAME FLAGS...
     name=$1
     shift
@@ -46,14 +53,14 @@ echo "photograph,lambertian_error,phong_error,plastic_error,plastic_ambient_erro
 for photo in "$FOLDER"/*.png; do
     name=$(basename "$photo" .png)
     grep -qx "$name.png" "$FOLDER/filenames.txt" || continue   # Normal_gt.png, mask.png
-    "$M" import-diligent "$FOLDER" --image "$name" -o "$OUT/scene-$name.json" > /dev/null
+    "$M" import-diligent "$FOLDER" --image "$name" --shape "$SHAPE" -o "$OUT/scene-$name.json" > /dev/null
     line="$name"
     for model in lambertian phong plastic plastic-ambient joint-plastic joint-plastic-ambient; do
         extra=""
         [ "$model" = plastic-ambient ] && extra="--ambient $AMBIENT"
         [ "$model" = joint-plastic-ambient ] && extra="--ambient $JOINT_AMBIENT"
         # shellcheck disable=SC2086
-        r=$("$M" compare "$OUT/scene-$name.json" "$photo" --target-encoding linear --material "$OUT/$model/material.json" $extra -o "$OUT/$model-$name" | head -n 1)
+        r=$("$M" compare "$OUT/scene-$name.json" "$photo" --target-encoding linear $MASK --material "$OUT/$model/material.json" $extra -o "$OUT/$model-$name" | head -n 1)
         line="$line,$(echo "$r" | error)"
     done
     clipped=$(echo "$r" | sed -n 's/.*(\([0-9]*\) clipped.*/\1/p')

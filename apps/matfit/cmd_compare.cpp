@@ -1,5 +1,6 @@
 // matfit compare: how well a material predicts a photograph (the fit's error, without fitting):
 // for relighting checks, a fitted material against photographs it was not fitted to.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -45,8 +46,11 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
     const std::vector<std::uint32_t> pixels =
         objective_pixels(visible, mask, keep_clipped ? std::span<const std::uint8_t>{} : target.clipped);
     if (pixels.empty())
-        throw InputError(label + view.scene + ": the object covers no pixel of the camera (outside clipped pixels)");
-    const std::size_t clipped = visible.size() - pixels.size();
+        throw InputError(label + view.scene + ": the object covers no pixel of the camera (outside clipped pixels" +
+                         (mask.empty() ? ")" : ", inside the mask " + view.mask + ")"));
+    const auto outside_mask = [&](std::uint32_t p) { return !mask.empty() && !mask[p]; };
+    const auto masked = static_cast<std::size_t>(std::count_if(visible.begin(), visible.end(), outside_mask));
+    const std::size_t clipped = visible.size() - pixels.size() - masked;
     const ShadingCache cache(scene, rays, pixels, material, options);
     const ImageObjective objective(cache, space, target);
     const ViewResult result{objective.error(material), objective.signal()};
@@ -61,15 +65,18 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
         target2 += t.r * t.r + t.g * t.g + t.b * t.b;
     }
     const double relative_rms = target2 > 0 ? std::sqrt(diff2 / target2) : 0;
-    std::printf("%serror %.6e over %zu object pixels (%zu clipped left out), relative RMS %.3f%%  %s vs %s\n",
-                label.c_str(), result.error, pixels.size(), clipped, 100 * relative_rms, args.material.c_str(),
+    const std::string outside = mask.empty() ? "" : ", " + std::to_string(masked) + " outside the mask";
+    std::printf("%serror %.6e over %zu object pixels (%zu clipped left out%s), relative RMS %.3f%%  %s vs %s\n",
+                label.c_str(), result.error, pixels.size(), clipped, outside.c_str(), 100 * relative_rms,
+                args.material.c_str(),
                 view.target.c_str());
 
     if (outdir.empty()) return result;
     const std::filesystem::path out(outdir);
     std::filesystem::create_directories(out);
     // The render (the reference renderer), the target as linear radiance, and their difference in
-    // display values times 4 (clipped pixels left out of the error in magenta).
+    // display values times 4 (clipped pixels left out of the error in magenta, those outside the
+    // mask black).
     const Image img = render(scene, rays, material, options);
     const Image tgt = target.linear_image();
     Image diff(img.width, img.height);
@@ -77,7 +84,7 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
     for (std::uint32_t p : pixels) used[p] = 1;
     for (std::uint32_t p : visible) {
         if (!used[p]) {
-            diff.set(p, Rgb(1, 0, 1));
+            if (!outside_mask(p)) diff.set(p, Rgb(1, 0, 1));
             continue;
         }
         const EncodedRgb a = encode_for_comparison(img.at(p), target.ldr),
@@ -94,6 +101,7 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
     res["relative_rms"] = relative_rms;
     res["pixels"] = pixels.size();
     res["clipped_pixels"] = clipped;
+    if (!mask.empty()) res["masked_pixels"] = masked, res["mask"] = view.mask;
     res["scene"] = view.scene;
     res["material"] = args.material;
     res["target"] = view.target;
@@ -110,7 +118,7 @@ int run_compare(const CompareArgs& args) {
     check_render_options(args.options);
     const Material material = load_material(args.material);
     const std::vector<fitting::CaptureView> views =
-        collect_views("compare", args.scene, args.target, args.views, args.capture, "");
+        collect_views("compare", args.scene, args.target, args.views, args.capture, args.mask);
     if (views.size() == 1) {
         compare_view(args, material, views[0], views[0].keep_clipped.value_or(args.keep_clipped), args.outdir, "");
         return 0;

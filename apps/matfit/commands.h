@@ -81,12 +81,14 @@ int run_study(const StudyArgs& args);
 
 struct ImportArgs {
     std::string folder, image, output;
+    std::string shape = "normal_map";  // or "sphere": the mask's sphere (scene/diligent.h)
 };
 // Writes a scene for one photograph of a DiLiGenT-style folder; returns the exit code.
 int run_import_diligent(const ImportArgs& args);
 
 struct CompareArgs {
     std::string scene, target, material, outdir, target_encoding;
+    std::string mask;                                         // --mask: as fit's
     std::vector<std::pair<std::string, std::string>> views;  // --view SCENE TARGET
     std::string capture;                                      // --capture FILE
     bool keep_clipped = false;

@@ -6,11 +6,14 @@
 
 #include <csignal>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "matfit/core/image.h"
 #include "matfit/core/json_reader.h"
@@ -614,6 +617,73 @@ TEST_F(Cli, ImportDiligentWritesTheRowsLight) {
     EXPECT_NE(c.out.find("over 15783 object pixels (8 clipped left out)"), std::string::npos) << c.out;
 }
 
+// import-diligent --shape sphere: the sphere of the mask's silhouette, checked on a folder of a
+// disc of known centre and radius (rasterised at the pixel centres: the area-equivalent circle
+// finds it to a small fraction of a pixel) whose normal map is that sphere's; the mask goes with
+// the views of a capture, and a normal map of a smaller sphere is reported as departing from it.
+TEST_F(Cli, ImportDiligentSphereIsTheMasksSilhouette) {
+    const std::filesystem::path folder = dir / "disc";
+    std::filesystem::create_directories(folder);
+    const int w = 64, h = 48;
+    const double cx = 3.3, cy = -2.6, radius = 17.4;  // scene units = pixels, x right, y up, origin at the centre
+    const auto write_folder = [&](double map_radius) {
+        Image mask(w, h), normals(w, h);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const double px = x + 0.5 - 0.5 * w, py = 0.5 * h - (y + 0.5);
+                const double dx = (px - cx) / radius, dy = (py - cy) / radius;
+                if (dx * dx + dy * dy >= 1) continue;
+                mask.set(x, y, Rgb(1, 1, 1));
+                // The map's normal: that of a sphere of radius map_radius about the same centre
+                // (clamped to its rim), stored as (n + 1) / 2 in a PNG (write_image sRGB-encodes).
+                double mx = (px - cx) / map_radius, my = (py - cy) / map_radius;
+                const double r = std::sqrt(mx * mx + my * my);
+                if (r > 0.999) mx *= 0.999 / r, my *= 0.999 / r;
+                const double n[3] = {mx, my, std::sqrt(1 - mx * mx - my * my)};
+                normals.set(x, y, Rgb(srgb_decode((n[0] + 1) / 2), srgb_decode((n[1] + 1) / 2), srgb_decode((n[2] + 1) / 2)));
+            }
+        write_image((folder / "mask.png").string(), mask);
+        write_image((folder / "Normal_gt.png").string(), normals, 16);
+    };
+    write_folder(radius);
+    testing::write_file(folder / "filenames.txt", "001.png\n002.png\n");
+    testing::write_file(folder / "light_directions.txt", "0 0 1\n0.6 0 0.8\n");
+    testing::write_file(folder / "light_intensities.txt", "1 1 1\n1 1 1\n");
+    write_image((folder / "001.png").string(), Image(w, h), 16);
+    write_image((folder / "002.png").string(), Image(w, h), 16);
+    const std::string out = (dir / "disc.json").string();
+    const CliRun r = run("import-diligent " + folder.string() + " --image 001 --shape sphere -o " + out);
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("--mask " + (folder / "mask.png").string()), std::string::npos) << r.out;  // the fit command
+    const Json shape = parse_json_file(out)["shapes"][0];
+    EXPECT_EQ(shape["type"], "sphere");
+    EXPECT_NEAR(shape["center"][0].get<double>(), cx, 0.05);
+    EXPECT_NEAR(shape["center"][1].get<double>(), cy, 0.05);
+    EXPECT_DOUBLE_EQ(shape["center"][2].get<double>(), 0);
+    EXPECT_NEAR(shape["radius"].get<double>(), radius, 0.1);
+    const auto rms_deg = [](const std::string& text) {
+        const std::size_t at = text.find("differs from it by ");
+        return at == std::string::npos ? -1.0 : std::stod(text.substr(at + 19));
+    };
+    EXPECT_GE(rms_deg(r.out), 0) << r.out;
+    EXPECT_LT(rms_deg(r.out), 0.5) << r.out;  // the map is this sphere's, to its 16-bit storage
+    // A map of a sphere 5% smaller: its rim normals tilt by up to tens of degrees.
+    write_folder(0.95 * radius);
+    const CliRun small = run("import-diligent " + folder.string() + " --image 001,002 --shape sphere -o " +
+                             (dir / "cap.json").string());
+    ASSERT_EQ(small.code, 0) << small.out;
+    EXPECT_GT(rms_deg(small.out), 3) << small.out;
+    const Json cap = parse_json_file((dir / "cap.json").string());
+    ASSERT_EQ(cap["views"].size(), 2u);
+    for (const auto& v : cap["views"]) EXPECT_EQ(v["mask"], "disc/mask.png") << v.dump();
+    // The default shape stays the normal map.
+    ASSERT_EQ(run("import-diligent " + folder.string() + " --image 002 -o " + out).code, 0);
+    EXPECT_EQ(parse_json_file(out)["shapes"][0]["type"], "normal_map");
+    const CliRun bad = run("import-diligent " + folder.string() + " --image 002 --shape cube -o " + out);
+    EXPECT_EQ(bad.code, 2) << bad.out;
+    EXPECT_NE(bad.out.find("--shape"), std::string::npos) << bad.out;
+}
+
 // The issue's validation on real photographs: Phong fitted to one photograph of the DiLiGenT ball
 // predicts the five others (their own lights, never seen by the fit) better than a Lambertian
 // fit (ks = 0) does, photograph by photograph (docs/real-data.md; tools/relight.sh).
@@ -693,6 +763,53 @@ TEST_F(Cli, JointFitOfThreeRealPhotosPredictsTheUnseenOnesBetterThanOne) {
                   compare_error(s, target, (dir / "one/material.json").string()))
             << name;
     }
+}
+
+// The ball as the exact sphere of its mask's silhouette (import-diligent --shape sphere; the
+// normal map's rim is a sphere 0.44 px smaller: docs/real-data.md): plastic fitted to 052
+// predicts every unseen photograph better than on the normal map, each compared over the same
+// mask, and the joint fit with ambient light of 019, 052 and 091 predicts the three it did not see
+// to issue 17's goal, a median of 3e-5 per channel (the error sums the three channels).
+TEST_F(Cli, TheMasksSphereOfTheBallPredictsUnseenPhotosBetter) {
+    const std::string mask = diligent + "/mask.png";
+    const auto sphere_scene = [&](const std::string& name) {
+        const std::string s = (dir / ("sphere-" + name + ".json")).string();
+        EXPECT_EQ(run("import-diligent " + diligent + " --image " + name + " --shape sphere -o " + s).code, 0);
+        return s;
+    };
+    const auto masked_error = [&](const std::string& scn, const std::string& name, const std::string& material,
+                                  const std::string& extra = "") {
+        const CliRun r = run("compare " + scn + " " + diligent + "/" + name + ".png --target-encoding linear --mask " +
+                             mask + " --material " + material + " " + extra);
+        EXPECT_EQ(r.code, 0) << r.out;
+        EXPECT_NE(r.out.find("outside the mask"), std::string::npos) << r.out;
+        return std::stod(r.out.substr(r.out.find("error ") + 6));
+    };
+    const std::string photo = diligent + "/052.png";
+    for (const auto& [name, scn] : {std::pair{"map", diligent_scene("052")}, std::pair{"sphere", sphere_scene("052")}}) {
+        const CliRun f = run("fit " + scn + " " + photo + " --target-encoding linear --mask " + mask +
+                             " -q --model plastic -o " + (dir / name).string());
+        ASSERT_EQ(f.code, 0) << f.out;
+    }
+    for (const char* name : {"001", "019", "037", "073", "091"})
+        EXPECT_LT(masked_error(sphere_scene(name), name, (dir / "sphere/material.json").string()),
+                  masked_error(diligent_scene(name), name, (dir / "map/material.json").string()))
+            << name;
+
+    const std::string capture = (dir / "joint.json").string();
+    ASSERT_EQ(run("import-diligent " + diligent + " --image 019,052,091 --shape sphere -o " + capture).code, 0);
+    const std::string joint = (dir / "joint").string();
+    const CliRun j = run("fit --capture " + capture + " --model plastic --fit-ambient -q -o " + joint);
+    ASSERT_EQ(j.code, 0) << j.out;
+    const Json p = parse_json_file(joint + "/result.json")["parameters"];
+    char ambient[128];
+    std::snprintf(ambient, sizeof ambient, "--ambient %.17g,%.17g,%.17g", p["ambient_r"].get<double>(),
+                  p["ambient_g"].get<double>(), p["ambient_b"].get<double>());
+    std::vector<double> unseen;
+    for (const char* name : {"001", "037", "073"})
+        unseen.push_back(masked_error(sphere_scene(name), name, joint + "/material.json", ambient));
+    std::sort(unseen.begin(), unseen.end());
+    EXPECT_LE(unseen[1], 3 * 3e-5) << unseen[0] << " " << unseen[1] << " " << unseen[2];
 }
 
 // --view SCENE TARGET: two renders of one Phong material under different lights recover it, the

@@ -1,14 +1,18 @@
 #include "matfit/scene/diligent.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <vector>
 
 #include "matfit/core/error.h"
 #include "matfit/core/file_util.h"
 #include "matfit/core/image.h"
+#include "matfit/core/vec.h"
 
 namespace matfit {
 namespace {
@@ -51,9 +55,52 @@ std::string relative_to(const fs::path& file, const std::string& dir) {
     return ec || rel.empty() ? a.generic_string() : rel.generic_string();
 }
 
+// The mask's sphere (diligent.h): centroid and area-equivalent radius of its pixels, then the map's
+// normals against the sphere's at the pixel centres inside it.
+DiligentSphere mask_sphere(const fs::path& mask_file, const Image& normals) {
+    const int w = normals.width, h = normals.height;
+    const std::vector<std::uint8_t> mask = read_mask(mask_file.string(), w, h);
+    const auto centre_x = [w](int x) { return x + 0.5 - 0.5 * w; };
+    const auto centre_y = [h](int y) { return 0.5 * h - (y + 0.5); };
+    DiligentSphere s;
+    double sx = 0, sy = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            if (mask[static_cast<std::size_t>(y) * w + x]) ++s.mask_pixels, sx += centre_x(x), sy += centre_y(y);
+    if (s.mask_pixels < 4)
+        throw_input_error(mask_file.string(), "", "the mask holds " + std::to_string(s.mask_pixels) +
+                                                      " pixels: too few for a sphere (expected the object's silhouette)");
+    const double n = static_cast<double>(s.mask_pixels);
+    s.center[0] = sx / n, s.center[1] = sy / n;
+    s.radius = std::sqrt(n / std::numbers::pi);
+    double angle2 = 0;
+    std::size_t inside = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (!mask[static_cast<std::size_t>(y) * w + x]) continue;
+            const double dx = (centre_x(x) - s.center[0]) / s.radius, dy = (centre_y(y) - s.center[1]) / s.radius;
+            const double r2 = dx * dx + dy * dy;
+            if (r2 >= 1) {
+                ++s.outside;
+                continue;
+            }
+            const Rgb v = normals.at(x, y);  // unit_rgb: n = 2 v - 1
+            const Vec3 raw(2 * v.r - 1, 2 * v.g - 1, 2 * v.b - 1);
+            if (!(length(raw) > 0.5)) continue;  // not a normal (the scene's loader refuses it, naming the pixel)
+            const Vec3 m = normalize(raw);
+            const double c = std::clamp(dot(m, Vec3(dx, dy, std::sqrt(1 - r2))), -1.0, 1.0);
+            const double a = std::acos(c) * 180 / std::numbers::pi;
+            angle2 += a * a, ++inside;
+            s.map_max_deg = std::max(s.map_max_deg, a);
+        }
+    s.map_rms_deg = inside ? std::sqrt(angle2 / static_cast<double>(inside)) : 0;
+    return s;
+}
+
 }  // namespace
 
-DiligentImport import_diligent(const std::string& folder, const std::string& image, const std::string& scene_dir) {
+DiligentImport import_diligent(const std::string& folder, const std::string& image, const std::string& scene_dir,
+                               DiligentShape shape) {
     const fs::path dir(folder);
     if (!is_folder(dir)) throw InputError(folder + ": not a folder (expected a DiLiGenT-style folder)");
     const auto names = read_lines(dir / "filenames.txt");
@@ -103,6 +150,13 @@ DiligentImport import_diligent(const std::string& folder, const std::string& ima
     s["lights"] = Json::array({{{"type", "directional"},
                                 {"direction", {-to_light[0] / len, -to_light[1] / len, -to_light[2] / len}},
                                 {"irradiance", {intensity[0], intensity[1], intensity[2]}}}});
+    out.mask = mask.string();
+    if (shape == DiligentShape::sphere) {
+        out.sphere = mask_sphere(mask, n);
+        s["shapes"] = Json::array(
+            {{{"type", "sphere"}, {"center", {out.sphere.center[0], out.sphere.center[1], 0}}, {"radius", out.sphere.radius}}});
+        return out;
+    }
     s["shapes"] = Json::array({{{"type", "normal_map"},
                                 {"normals", relative_to(normals, scene_dir)},
                                 {"mask", relative_to(mask, scene_dir)},
