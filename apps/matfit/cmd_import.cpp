@@ -16,6 +16,11 @@ namespace matfit::app {
 
 namespace {
 
+// When --shape sphere warns: a disc's pixels disagree with the disc of their area in under 1% of
+// them (the shipped ball's mask in 0.1%), a square's in 18%, an ellipse's of axes 1 : 0.9 in 7%;
+// the shipped ball's map departs from its sphere by 0.4 deg RMS.
+constexpr double kNotADisc = 0.05, kNotASphereDeg = 5;
+
 // One photograph's scene, written to `path` (it must load: the normal map and mask included).
 DiligentImport write_diligent_scene(const std::string& folder, const std::string& image, const std::string& path,
                                     const std::string& out_dir, DiligentShape shape) {
@@ -51,6 +56,13 @@ int run_import_diligent(const ImportArgs& args) {
         std::printf("  sphere of the mask's %zu pixels: centre [%.3f, %.3f, 0], radius %.3f; the normal map differs from "
                     "it by %.2f deg RMS, up to %.1f deg, inside it (%zu mask pixels outside it)\n",
                     s.mask_pixels, s.center[0], s.center[1], s.radius, s.map_rms_deg, s.map_max_deg, s.outside);
+        // A mask that is no disc, or a map that is no sphere's: the object is likely not a sphere.
+        if (s.mismatch > kNotADisc || s.map_rms_deg > kNotASphereDeg)
+            std::fprintf(stderr,
+                         "matfit: warning: %s: --shape sphere: the mask differs from the disc of its area in %.1f%% of "
+                         "its pixels and the normal map from the sphere's normals by %.1f deg RMS: is the object a "
+                         "sphere? (--shape normal_map uses the map)\n",
+                         imp.mask.c_str(), 100 * s.mismatch, s.map_rms_deg);
     };
     if (images.size() == 1) {
         const DiligentImport imp = write_diligent_scene(args.folder, images[0], args.output, out_dir, shape);

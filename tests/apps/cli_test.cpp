@@ -667,6 +667,7 @@ TEST_F(Cli, ImportDiligentSphereIsTheMasksSilhouette) {
     };
     EXPECT_GE(rms_deg(r.out), 0) << r.out;
     EXPECT_LT(rms_deg(r.out), 0.5) << r.out;  // the map is this sphere's, to its 16-bit storage
+    EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
     // A map of a sphere 5% smaller: its rim normals tilt by up to tens of degrees.
     write_folder(0.95 * radius);
     const CliRun small = run("import-diligent " + folder.string() + " --image 001,002 --shape sphere -o " +
@@ -682,6 +683,16 @@ TEST_F(Cli, ImportDiligentSphereIsTheMasksSilhouette) {
     const CliRun bad = run("import-diligent " + folder.string() + " --image 002 --shape cube -o " + out);
     EXPECT_EQ(bad.code, 2) << bad.out;
     EXPECT_NE(bad.out.find("--shape"), std::string::npos) << bad.out;
+    // A square mask (last: the normal map does not cover it) is no sphere's silhouette: a warning naming the mask.
+    Image square(w, h);
+    for (int y = 10; y < 38; ++y)
+        for (int x = 18; x < 46; ++x) square.set(x, y, Rgb(1, 1, 1));
+    write_image((folder / "mask.png").string(), square);
+    const CliRun sq = run("import-diligent " + folder.string() + " --image 001 --shape sphere -o " + out);
+    ASSERT_EQ(sq.code, 0) << sq.out;
+    EXPECT_NE(sq.out.find("warning: " + (folder / "mask.png").string() + ": --shape sphere: the mask differs"),
+              std::string::npos)
+        << sq.out;
 }
 
 // The validation on real photographs: Phong fitted to one photograph of the DiLiGenT ball

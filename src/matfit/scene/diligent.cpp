@@ -74,12 +74,15 @@ DiligentSphere mask_sphere(const fs::path& mask_file, const Image& normals) {
     s.center[0] = sx / n, s.center[1] = sy / n;
     s.radius = std::sqrt(n / std::numbers::pi);
     double angle2 = 0;
-    std::size_t inside = 0;
+    std::size_t inside = 0, disc_only = 0;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-            if (!mask[static_cast<std::size_t>(y) * w + x]) continue;
             const double dx = (centre_x(x) - s.center[0]) / s.radius, dy = (centre_y(y) - s.center[1]) / s.radius;
             const double r2 = dx * dx + dy * dy;
+            if (!mask[static_cast<std::size_t>(y) * w + x]) {
+                disc_only += r2 < 1;
+                continue;
+            }
             if (r2 >= 1) {
                 ++s.outside;
                 continue;
@@ -94,6 +97,7 @@ DiligentSphere mask_sphere(const fs::path& mask_file, const Image& normals) {
             s.map_max_deg = std::max(s.map_max_deg, a);
         }
     s.map_rms_deg = inside ? std::sqrt(angle2 / static_cast<double>(inside)) : 0;
+    s.mismatch = static_cast<double>(s.outside + disc_only) / n;
     return s;
 }
 

@@ -22,11 +22,14 @@ enum class DiligentShape { normal_map, sphere };
 // RMS (and largest) angle between the normal map's normals and the sphere's over the mask pixels
 // inside it,
 // `outside`: mask pixels whose centre lies outside the sphere (their map normals have nothing to
-// be compared with).
+// be compared with); `mismatch`: the pixels where the mask and the sphere's disc disagree (mask
+// pixels outside it and others inside it), as a fraction of the mask's (0 for a disc, up to the
+// pixels along its rim; about 0.1 for a square).
 struct DiligentSphere {
     double center[2] = {0, 0}, radius = 0;
     double map_rms_deg = 0, map_max_deg = 0;
     std::size_t mask_pixels = 0, outside = 0;
+    double mismatch = 0;
 };
 
 struct DiligentImport {
