@@ -68,8 +68,7 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
     const std::string outside = mask.empty() ? "" : ", " + std::to_string(masked) + " outside the mask";
     std::printf("%serror %.6e over %zu object pixels (%zu clipped left out%s), relative RMS %.3f%%  %s vs %s\n",
                 label.c_str(), result.error, pixels.size(), clipped, outside.c_str(), 100 * relative_rms,
-                args.material.c_str(),
-                view.target.c_str());
+                args.material.c_str(), view.target.c_str());
 
     if (outdir.empty()) return result;
     const std::filesystem::path out(outdir);

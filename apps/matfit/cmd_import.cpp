@@ -53,9 +53,10 @@ int run_import_diligent(const ImportArgs& args) {
     const auto print_sphere = [&](const DiligentImport& imp) {
         if (shape != DiligentShape::sphere) return;
         const DiligentSphere& s = imp.sphere;
-        std::printf("  sphere of the mask's %zu pixels: centre [%.3f, %.3f, 0], radius %.3f; the normal map differs from "
-                    "it by %.2f deg RMS, up to %.1f deg, inside it (%zu mask pixels outside it)\n",
-                    s.mask_pixels, s.center[0], s.center[1], s.radius, s.map_rms_deg, s.map_max_deg, s.outside);
+        std::printf(
+            "  sphere of the mask's %zu pixels: centre [%.3f, %.3f, 0], radius %.3f; the normal map differs from "
+            "it by %.2f deg RMS, up to %.1f deg, inside it (%zu mask pixels outside it)\n",
+            s.mask_pixels, s.center[0], s.center[1], s.radius, s.map_rms_deg, s.map_max_deg, s.outside);
         // A mask that is no disc, or a map that is no sphere's: the object is likely not a sphere.
         if (s.mismatch > kNotADisc || s.map_rms_deg > kNotASphereDeg)
             std::fprintf(stderr,
@@ -68,10 +69,11 @@ int run_import_diligent(const ImportArgs& args) {
         const DiligentImport imp = write_diligent_scene(args.folder, images[0], args.output, out_dir, shape);
         const auto& light = imp.scene["lights"][0];
         const bool sphere = shape == DiligentShape::sphere;
-        std::printf("wrote %s: %dx%d orthographic camera, %s of %s, one directional light from row %d\n"
-                    "  direction %s (the way the light travels), irradiance %s\n",
-                    args.output.c_str(), imp.width, imp.height, sphere ? "the sphere of the mask" : "normal map and mask",
-                    args.folder.c_str(), imp.row, light["direction"].dump().c_str(), light["irradiance"].dump().c_str());
+        std::printf(
+            "wrote %s: %dx%d orthographic camera, %s of %s, one directional light from row %d\n"
+            "  direction %s (the way the light travels), irradiance %s\n",
+            args.output.c_str(), imp.width, imp.height, sphere ? "the sphere of the mask" : "normal map and mask",
+            args.folder.c_str(), imp.row, light["direction"].dump().c_str(), light["irradiance"].dump().c_str());
         print_sphere(imp);
         std::printf("fit it:  matfit fit %s %s --target-encoding linear%s%s -o fit-%s\n", args.output.c_str(),
                     imp.photo.c_str(), sphere ? " --mask " : "", sphere ? imp.mask.c_str() : "",

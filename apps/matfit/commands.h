@@ -88,7 +88,7 @@ int run_import_diligent(const ImportArgs& args);
 
 struct CompareArgs {
     std::string scene, target, material, outdir, target_encoding;
-    std::string mask;                                         // --mask: as fit's
+    std::string mask;                                        // --mask: as fit's
     std::vector<std::pair<std::string, std::string>> views;  // --view SCENE TARGET
     std::string capture;                                      // --capture FILE
     bool keep_clipped = false;

@@ -217,7 +217,8 @@ int main(int argc, char** argv) {
     cc->add_option("--material", compare.material, "material JSON file, or inline JSON")->required();
     cc->add_option("--target-encoding", compare.target_encoding, "PNG/JPEG targets: srgb (default) or linear");
     cc->add_flag("--keep-clipped", compare.keep_clipped, "keep the target's clipped pixels in the error");
-    cc->add_option("--mask", compare.mask, "image restricting the error to its bright pixels (as fit's; a capture view's own mask wins)");
+    cc->add_option("--mask", compare.mask,
+                   "image restricting the error to its bright pixels (as fit's; a capture view's own mask wins)");
     cc->add_option("-o,--outdir", compare.outdir, "also write render.png, target.png, diff.png and compare.json here");
     cc->add_option("--threads", compare.threads, "worker threads (0 = all cores)")->capture_default_str();
     cc->add_option("--ambient", compare.ambient, "R,G,B: ambient radiance replacing the scene's (a fit's fitted ambient)")

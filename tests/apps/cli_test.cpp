@@ -640,7 +640,8 @@ TEST_F(Cli, ImportDiligentSphereIsTheMasksSilhouette) {
                 const double r = std::sqrt(mx * mx + my * my);
                 if (r > 0.999) mx *= 0.999 / r, my *= 0.999 / r;
                 const double n[3] = {mx, my, std::sqrt(1 - mx * mx - my * my)};
-                normals.set(x, y, Rgb(srgb_decode((n[0] + 1) / 2), srgb_decode((n[1] + 1) / 2), srgb_decode((n[2] + 1) / 2)));
+                normals.set(x, y,
+                            Rgb(srgb_decode((n[0] + 1) / 2), srgb_decode((n[1] + 1) / 2), srgb_decode((n[2] + 1) / 2)));
             }
         write_image((folder / "mask.png").string(), mask);
         write_image((folder / "Normal_gt.png").string(), normals, 16);
@@ -670,8 +671,8 @@ TEST_F(Cli, ImportDiligentSphereIsTheMasksSilhouette) {
     EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
     // A map of a sphere 5% smaller: its rim normals tilt by up to tens of degrees.
     write_folder(0.95 * radius);
-    const CliRun small = run("import-diligent " + folder.string() + " --image 001,002 --shape sphere -o " +
-                             (dir / "cap.json").string());
+    const CliRun small =
+        run("import-diligent " + folder.string() + " --image 001,002 --shape sphere -o " + (dir / "cap.json").string());
     ASSERT_EQ(small.code, 0) << small.out;
     EXPECT_GT(rms_deg(small.out), 3) << small.out;
     const Json cap = parse_json_file((dir / "cap.json").string());
@@ -797,7 +798,8 @@ TEST_F(Cli, TheMasksSphereOfTheBallPredictsUnseenPhotosBetter) {
         return std::stod(r.out.substr(r.out.find("error ") + 6));
     };
     const std::string photo = diligent + "/052.png";
-    for (const auto& [name, scn] : {std::pair{"map", diligent_scene("052")}, std::pair{"sphere", sphere_scene("052")}}) {
+    for (const auto& [name, scn] :
+         {std::pair{"map", diligent_scene("052")}, std::pair{"sphere", sphere_scene("052")}}) {
         const CliRun f = run("fit " + scn + " " + photo + " --target-encoding linear --mask " + mask +
                              " -q --model plastic -o " + (dir / name).string());
         ASSERT_EQ(f.code, 0) << f.out;

@@ -68,8 +68,9 @@ DiligentSphere mask_sphere(const fs::path& mask_file, const Image& normals) {
         for (int x = 0; x < w; ++x)
             if (mask[static_cast<std::size_t>(y) * w + x]) ++s.mask_pixels, sx += centre_x(x), sy += centre_y(y);
     if (s.mask_pixels < 4)
-        throw_input_error(mask_file.string(), "", "the mask holds " + std::to_string(s.mask_pixels) +
-                                                      " pixels: too few for a sphere (expected the object's silhouette)");
+        throw_input_error(mask_file.string(), "",
+                          "the mask holds " + std::to_string(s.mask_pixels) +
+                              " pixels: too few for a sphere (expected the object's silhouette)");
     const double n = static_cast<double>(s.mask_pixels);
     s.center[0] = sx / n, s.center[1] = sy / n;
     s.radius = std::sqrt(n / std::numbers::pi);
@@ -157,8 +158,9 @@ DiligentImport import_diligent(const std::string& folder, const std::string& ima
     out.mask = mask.string();
     if (shape == DiligentShape::sphere) {
         out.sphere = mask_sphere(mask, n);
-        s["shapes"] = Json::array(
-            {{{"type", "sphere"}, {"center", {out.sphere.center[0], out.sphere.center[1], 0}}, {"radius", out.sphere.radius}}});
+        s["shapes"] = Json::array({{{"type", "sphere"},
+                                    {"center", {out.sphere.center[0], out.sphere.center[1], 0}},
+                                    {"radius", out.sphere.radius}}});
         return out;
     }
     s["shapes"] = Json::array({{{"type", "normal_map"},
