@@ -341,13 +341,14 @@ void DipoleCache::store_lights(const Scene& scene, const RayScene& rays, std::si
         lit[l] = n_dot_l > 0 && visible(rays, hit, inc);
         i_here[l] = inc.intensity;
         scale[l] = colours == 1 ? static_cast<float>(inc.intensity.r + inc.intensity.g + inc.intensity.b) : 1.0f;
-        LightRecord& rec = m_light[r * L + l];
+        dipole_kernels::LightTerms& rec = m_light[r * L + l];
         rec.intensity[0] = static_cast<float>(inc.intensity.r);
         rec.intensity[1] = static_cast<float>(inc.intensity.g);
         rec.intensity[2] = static_cast<float>(inc.intensity.b);
         if (!lit[l]) continue;
         rec.n_dot_l = static_cast<float>(n_dot_l);
-        rec.r_dot_v = static_cast<float>(std::max(0.0, dot(reflect(inc.to_light, hit.normal), to_eye)));
+        const double r_dot_v = dot(reflect(inc.to_light, hit.normal), to_eye);
+        rec.log_r_dot_v = r_dot_v > 0 ? static_cast<float>(std::log(r_dot_v)) : -INFINITY;
         double h[kFresnelTerms] = {};
         m_fresnel.add(n_dot_l, n_dot_l, h);
         for (int m = 0; m < kFresnelTerms; ++m)
@@ -518,7 +519,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
         m_binned_ambient.assign(nr * B * kFresnelTerms, 0.f);
         m_ambient_here.assign(nr * kFresnelTerms, 0.f);
     }
-    m_light.assign(nr * L, LightRecord{});
+    m_light.assign(nr * L, dipole_kernels::LightTerms{});
     m_single_exit.assign(nr * J, 0.f);
     m_single_begin.assign(nr * L + 1, 0);
     m_single_depth.assign(nr * L * kDepthLevels, 0);
@@ -592,7 +593,7 @@ std::size_t DipoleCache::bytes() const {
            sizeof(float) *
                (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() + m_irradiance_here.size() +
                 m_single_exit.size() + m_binned_ambient.size() + m_ambient_here.size()) +
-           sizeof(double) * m_ambient_basis.size() + sizeof(LightRecord) * m_light.size() +
+           sizeof(double) * m_ambient_basis.size() + sizeof(dipole_kernels::LightTerms) * m_light.size() +
            sizeof(std::uint32_t) * (m_single_begin.size() + m_pixel_begin.size()) + m_single_depth.size() +
            sizeof(std::uint16_t) * m_first_bin.size();
 }
@@ -600,7 +601,7 @@ std::size_t DipoleCache::bytes() const {
 // The vectorised, runtime-dispatched kernels it calls are above (single_nodes, single_integrals,
 // multiple_mono).
 inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc,
-                                      const Rgb& ambient, Rgb& out) const {
+                                      const Rgb& ambient, const float* terms, Rgb& out) const {
     const std::size_t B = m_bins, L = m_lights, J = m_eta_nodes, row_len = kFresnelTerms * m_colours;
     const double cos_o = m_cos_o[r];
     if (m.multiple) {
@@ -646,17 +647,10 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
                 s_e[c] += ambient[c] * s_amb[c];
             }
         }
-        const double scale = fresnel_ft(m.eta, cos_o) * pc.exit_scale;
+        const double scale = terms[3] * pc.exit_scale;  // Ft(eta, cos_o) (record_terms)
         for (int c = 0; c < 3; ++c) out[c] += std::max(0.0, e_here[c] * (pc.rd_total[c] - s_area[c]) + s_e[c]) * scale;
     }
-    if (m.specular) {
-        for (std::size_t l = 0; l < L; ++l) {
-            const LightRecord& li = m_light[r * L + l];
-            if (li.n_dot_l <= 0 || li.r_dot_v <= 0) continue;
-            const double w = fresnel_fr(m.eta, li.n_dot_l) * std::pow(static_cast<double>(li.r_dot_v), pc.alpha);
-            out += Rgb(li.intensity[0], li.intensity[1], li.intensity[2]) * w;
-        }
-    }
+    if (m.specular) out += Rgb(terms[0], terms[1], terms[2]);  // the highlight (record_terms)
     if (m.single && cos_o > 0) {
         // The tables of the two eta nodes around eta, interpolated node by node, then integrated.
         const std::size_t j0 = static_cast<std::size_t>(pc.eta_node), j1 = J > 1 ? j0 + 1 : j0;
@@ -720,7 +714,7 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
                 if (n < 2) continue;
                 double integral[3];
                 integrate(l, l + 1, n, integral);
-                const LightRecord& li = m_light[r * L + l];
+                const dipole_kernels::LightTerms& li = m_light[r * L + l];
                 for (int c = 0; c < 3; ++c) out[c] += m.sigma_s[c] * ft_o * li.intensity[c] * integral[c];
             }
         }
@@ -795,13 +789,21 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
     for (std::size_t c = 0; c < ambient.size(); ++c)
         if (!ambient[c].is_black() && !has_ambient_terms())
             throw InternalError("DipoleCache: ambient light, but the tables were built without it");
+    // Per candidate, what its eta and highlight need of the block's records, vectorised.
+    const std::size_t r0 = m_pixel_begin[begin], nr = m_pixel_begin[begin + count] - r0;
+    thread_local std::vector<float> terms;
+    terms.resize(4 * nr * ms.size());
+    for (std::size_t c = 0; c < ms.size(); ++c)
+        record_terms(&m_light[r0 * m_lights], &m_cos_o[r0], nr, m_lights, static_cast<float>(ms[c]->eta),
+                     static_cast<float>(pcs[c]->alpha), ms[c]->specular, &terms[4 * nr * c]);
     for (std::size_t k = 0; k < count; ++k) {
         const std::size_t p = begin + k;
         for (std::size_t c = 0; c < ms.size(); ++c) {  // the same sums as shade(), candidate by candidate
             Rgb sum;
             for (std::uint32_t r = m_pixel_begin[p]; r < m_pixel_begin[p + 1]; ++r) {
                 Rgb v;
-                shade_record(r, *ms[c], *pcs[c], ambient.empty() ? Rgb() : ambient[c], v);
+                shade_record(r, *ms[c], *pcs[c], ambient.empty() ? Rgb() : ambient[c], &terms[4 * (nr * c + r - r0)],
+                             v);
                 sum += v;
             }
             out[c * count + k] = sum * m_sample_weight;

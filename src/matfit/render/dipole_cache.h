@@ -33,6 +33,7 @@
 
 #include "matfit/render/ambient.h"
 #include "matfit/render/dipole.h"
+#include "matfit/render/dipole_kernels.h"
 #include "matfit/render/fresnel_basis.h"
 #include "matfit/render/ray_scene.h"
 #include "matfit/scene/scene.h"
@@ -84,8 +85,9 @@ private:
     void store_ambient(std::size_t r, const AmbientGeometry& g);
     void append_single_nodes(std::size_t r0, std::size_t r1, const std::vector<float>& full,
                              const std::vector<std::uint64_t>& chunk_keep, const std::vector<float>& chunk_scale);
+    // `terms`: the record's four values of dipole_kernels::record_terms for this candidate.
     void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, const Rgb& ambient,
-                      Rgb& out) const;
+                      const float* terms, Rgb& out) const;
 
     DipoleCacheOptions m_opt;
     double m_spacing_mm = 0;
@@ -114,14 +116,8 @@ private:
     std::vector<double> m_ambient_basis;
     std::vector<float> m_binned_ambient;
     std::vector<float> m_ambient_here;
-    // What the highlight and single scattering need of a light at a shading point.
-    struct LightRecord {
-        float intensity[3];  // I_l(x_o), RGB
-        float n_dot_l = 0;   // 0 where the light does not reach x_o
-        float r_dot_v = 0;   // mirror direction of the light against the view direction, >= 0
-    };
-    static_assert(sizeof(LightRecord) == 5 * sizeof(float));
-    std::vector<LightRecord> m_light;  // per record and light
+    // What the highlight and single scattering need of a light at a shading point, per record and light.
+    std::vector<dipole_kernels::LightTerms> m_light;
     // Single scattering. Per record and light, the distance nodes that linear interpolation needs
     // (none where no light arrives at any eta node), nodes [m_single_begin[r L + l],
     // m_single_begin[r L + l + 1]) (a record's lights follow each other); per eta node j one

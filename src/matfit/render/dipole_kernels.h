@@ -98,6 +98,25 @@ void single_integrals(const float* dk, const float* hk, const float* gk, const f
 void multiple_mono(const float* we, const float* wa, const float* f, const float* kc, std::size_t first, std::size_t B,
                    double* s_e, double* s_area);
 
+// What a record keeps of a light for the highlight: I_l(x_o) (RGB), N.L (0 where the light does
+// not reach x_o) and ln R.V (-inf where R.V <= 0), R the mirror direction of the light.
+struct LightTerms {
+    float intensity[3];
+    float n_dot_l = 0;
+    float log_r_dot_v = -INFINITY;
+};
+static_assert(sizeof(LightTerms) == 5 * sizeof(float));
+
+// Per record k < n (L lights each, lights[k L + l]), what depends on the candidate's eta and
+// highlight exponent alpha, into out[4 k ..]: the highlight sum_l I_l Fr(eta, N.L) (R.V)^alpha
+// (three values; zeros unless `specular`) and Ft(eta, cos_o[k]) (the exit's transmittance),
+// Fr the exact unpolarised Fresnel reflectance from index 1 into eta >= 1 (bssrdf.h) in single
+// precision with one division, F = (Ns^2 Dp^2 + Np^2 Ds^2) / (2 Ds^2 Dp^2) (rs = Ns / Ds, rp =
+// Np / Dp), cosines clamped to [1e-6, 1], and (R.V)^alpha = exp(alpha ln R.V) (fast_expf: 0 for
+// R.V <= 0). Vectorised over records (eight at a time), cloned like the other kernels.
+void record_terms(const LightTerms* lights, const float* cos_o, std::size_t n, std::size_t L, float eta, float alpha,
+                  bool specular, float* out);
+
 // Where a cut entry at squared distance d^2 (scene units^2) falls among the radius bins:
 // t = ln(r / r0) / log_step = ln(d^2) / (2 log_step) + offset, r clamped below at r0.
 struct CutBinning {
