@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "matfit/render/bssrdf.h"
 #include "matfit/render/single_scatter.h"
@@ -95,6 +96,62 @@ TEST(SingleScattering, ThinSlabLosesWhatPassesThrough) {
     const Rgb semi = single_scattering(thick, thick_rays, *thick_rays.intersect(view), up, m, {.samples = 256});
     // Normal incidence and view: L(depth D) = L_inf (1 - exp(-2 sigma_t D)).
     EXPECT_NEAR(semi.r * (1 - std::exp(-2 * 2.0 * 0.1)), thin.r, 0.01 * semi.r);
+}
+
+// TriangleVisibility against shadow rays traced from random points of each triangle it decides: a
+// plane of 3,200 triangles (edges 0.5, diagonals 0.71) under a point light, a sphere casting a
+// shadow of radius about 2.9 on it (some 200 triangles). Every point of a triangle called lit is lit, every point of
+// one called shadowed is shadowed; the undecided (mixed) ones are the few along the shadow's edge;
+// a spacing finer than an eighth of the triangles decides none (they are traced).
+TEST(TriangleVisibility, AgreesWithShadowRaysEverywhereOnTheTrianglesItDecides) {
+    Scene s;
+    TriangleMesh plane;
+    const int n = 40;
+    const double half = 10, step = 2 * half / n;
+    for (int y = 0; y <= n; ++y)
+        for (int x = 0; x <= n; ++x) {
+            plane.positions.push_back({-half + x * step, -half + y * step, 0});
+            plane.normals.push_back({0, 0, 1});
+        }
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const std::uint32_t v = y * (n + 1) + x;
+            plane.indices.insert(plane.indices.end(), {v, v + 1, v + n + 2, v, v + n + 2, v + n + 1});
+        }
+    s.shapes.push_back(plane);
+    s.shapes.push_back(Sphere{Vec3(1, 0.5, 3), 2});
+    s.lights.push_back(PointLight{Vec3(0, 0, 10), Rgb(1, 1, 1)});
+    const RayScene rays(s);
+    const TriangleVisibility vis(s, rays, 0.3);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u01(0, 1);
+    int counts[3] = {0, 0, 0}, wrong = 0;
+    for (std::size_t t = 0; t < plane.triangle_count(); ++t) {
+        const TriangleVisibility::State state = vis.at(0, static_cast<int>(t), 0);
+        ++counts[state];
+        if (state == TriangleVisibility::kMixed) continue;
+        const Vec3 &a = plane.positions[plane.indices[3 * t]], &b = plane.positions[plane.indices[3 * t + 1]],
+                   &c = plane.positions[plane.indices[3 * t + 2]];
+        for (int k = 0; k < 20; ++k) {
+            double r1 = u01(rng), r2 = u01(rng);
+            if (r1 + r2 > 1) r1 = 1 - r1, r2 = 1 - r2;
+            const Vec3 p = a + (b - a) * r1 + (c - a) * r2 + Vec3(0, 0, rays.epsilon());
+            const Vec3 to_light = Vec3(0, 0, 10) - p;
+            const bool blocked = rays.occluded(p, normalize(to_light), length(to_light));
+            wrong += blocked != (state == TriangleVisibility::kShadowed);
+        }
+    }
+    EXPECT_EQ(wrong, 0);
+    // 2,935 lit, 185 shadowed, 80 mixed when written.
+    EXPECT_GT(counts[TriangleVisibility::kLit], 2800);
+    EXPECT_GT(counts[TriangleVisibility::kShadowed], 150);
+    EXPECT_LT(counts[TriangleVisibility::kMixed], 150);
+    EXPECT_GT(counts[TriangleVisibility::kMixed], 0);
+    // A spacing below an eighth of the triangles' edges: every triangle is left to the shadow rays.
+    const TriangleVisibility fine(s, rays, 0.05);
+    for (std::size_t t = 0; t < plane.triangle_count(); ++t)
+        ASSERT_EQ(fine.at(0, static_cast<int>(t), 0), TriangleVisibility::kMixed) << t;
+    EXPECT_EQ(vis.at(1, 0, 0), TriangleVisibility::kMixed);  // the sphere: no triangles
 }
 
 }  // namespace matfit

@@ -184,6 +184,7 @@ struct SingleGeometry {
     const DipoleCacheOptions& opt;
     std::size_t J, L, K;  // eta nodes, lights, distance nodes
     double mm, diag_mm;   // millimetres per scene unit; the scene's diagonal, mm
+    const TriangleVisibility& visibility;
 };
 
 // One record's single-scattering table at full size, [J][L][K][kSingleFields] (ds still as s),
@@ -224,7 +225,7 @@ void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec
                 float* out = node(k);
                 out[0] = static_cast<float>(s_mm);
                 out[1] = static_cast<float>(s_mm);
-                const LightEntry e = light_entry(scene, rays, hit, d, s_mm / mm, l, lit[l]);
+                const LightEntry e = light_entry(scene, rays, hit, d, s_mm / mm, l, lit[l], &g.visibility);
                 if (!e.found || i_sum <= 0) return;
                 const auto w_i = refract(-e.to_light, e.normal, eta);
                 if (!w_i) return;
@@ -532,6 +533,9 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     // scene under 16 m across).
     m_ds_unit = std::exp2(std::max(0.0, std::ceil(std::log2(2 * diag_mm / 32768.0))));
 
+    // Shadow rays answered per triangle, resolved to the irradiance points' spacing.
+    const TriangleVisibility visibility(scene, rays, m_spacing_mm / mm);
+
     // Records are set up in chunks: the single-scattering tables of a chunk are built at full
     // size, pruned, then appended compacted, so the full tables never exist all at once.
     const std::size_t full_len = J * L * K * kSingleFields;
@@ -573,7 +577,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
 
                 // Single scattering: the refracted view ray and the light paths, per eta node.
                 if (cos_o <= 0) return;
-                const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm};
+                const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
                 fill_single_table(geo, hit, to_eye, cos_o, lit, i_here, tab, &m_single_exit[r * J]);
                 // Prune the nodes linear interpolation reproduces.
                 for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);

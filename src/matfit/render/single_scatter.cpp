@@ -1,16 +1,69 @@
 #include "matfit/render/single_scatter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <variant>
 #include <vector>
 
+#include "matfit/core/parallel.h"
 #include "matfit/render/bssrdf.h"
 #include "matfit/render/lighting.h"
 
 namespace matfit {
 
+TriangleVisibility::TriangleVisibility(const Scene& scene, const RayScene& rays, double spacing)
+    : m_lights(scene.lights.size()) {
+    constexpr int kMaxDivisions = 8;  // (8 + 1)(8 + 2) / 2 = 45 points a triangle at most
+    m_state.resize(scene.shapes.size());
+    for (std::size_t si = 0; si < scene.shapes.size(); ++si) {
+        const auto* mesh = std::get_if<TriangleMesh>(&scene.shapes[si]);
+        if (!mesh) continue;
+        std::vector<std::uint8_t>& state = m_state[si];
+        state.assign(mesh->triangle_count() * m_lights, kMixed);
+        parallel_for(
+            mesh->triangle_count(),
+            [&](std::size_t t) {
+                const std::uint32_t* tri = &mesh->indices[3 * t];
+                const Vec3 a = mesh->positions[tri[0]], b = mesh->positions[tri[1]], c = mesh->positions[tri[2]];
+                const double edge = std::max({length(b - a), length(c - b), length(a - c)});
+                const double divisions = std::ceil(edge / spacing);
+                if (!(divisions <= kMaxDivisions)) return;  // large (or degenerate): traced
+                const int n = std::max(1, static_cast<int>(divisions));
+                const Vec3 centre = (a + b + c) * (1.0 / 3), normal = normalize(cross(b - a, c - a));
+                for (std::size_t l = 0; l < m_lights; ++l) {
+                    int lit = 0, blocked = 0;
+                    // The lattice a + (i (b - a) + j (c - a)) / n, i + j <= n, each point pulled 0.1%
+                    // towards the centre (off the edges the neighbours share) and pushed off the plane
+                    // on the light's side, as a shadow ray from a hit leaves (RayScene::offset_origin).
+                    for (int i = 0; i <= n && lit * blocked == 0; ++i)
+                        for (int j = 0; i + j <= n && lit * blocked == 0; ++j) {
+                            Vec3 p = a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n);
+                            p = p + (centre - p) * 1e-3;
+                            const Incidence inc = incidence(scene.lights[l], p);
+                            const double side = dot(normal, inc.to_light);
+                            if (std::abs(side) < 1e-3) lit = blocked = 1;  // nearly in the plane: mixed
+                            else if (rays.occluded(p + (side > 0 ? 1.0 : -1.0) * rays.epsilon() * normal,
+                                                   inc.to_light, inc.distance))
+                                ++blocked;
+                            else
+                                ++lit;
+                        }
+                    state[t * m_lights + l] = blocked == 0 ? kLit : lit == 0 ? kShadowed : kMixed;
+                }
+            },
+            64);
+    }
+}
+
+std::size_t TriangleVisibility::bytes() const {
+    std::size_t n = 0;
+    for (const auto& s : m_state) n += s.size();
+    return n;
+}
+
 LightEntry light_entry(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& d, double s,
-                       std::size_t l, bool lit_at_hit) {
+                       std::size_t l, bool lit_at_hit, const TriangleVisibility* visibility) {
     LightEntry e;
     const Light& light = scene.lights[l];
     if (s < 16 * rays.epsilon()) {
@@ -33,7 +86,11 @@ LightEntry light_entry(const Scene& scene, const RayScene& rays, const SurfaceHi
     xi.geometric_normal = -xi.geometric_normal;
     const Incidence inc = incidence(light, xi.position);
     e.cos_i = dot(xi.normal, inc.to_light);
-    if (e.cos_i <= 0 || !visible(rays, xi, inc)) return e;
+    if (e.cos_i <= 0) return e;
+    const TriangleVisibility::State known =
+        visibility ? visibility->at(xi.shape, xi.primitive, l) : TriangleVisibility::kMixed;
+    if (known == TriangleVisibility::kShadowed || (known == TriangleVisibility::kMixed && !visible(rays, xi, inc)))
+        return e;
     e.normal = xi.normal;
     e.to_light = inc.to_light;
     e.straight = exit->t;

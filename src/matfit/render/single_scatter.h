@@ -8,7 +8,9 @@
 // Coefficients per mm, distances in mm (scene units times unit_mm).
 #pragma once
 
+#include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "matfit/render/material.h"
 #include "matfit/render/ray_scene.h"
@@ -47,11 +49,35 @@ struct LightEntry {
     Rgb intensity;        // I_l at x_i
 };
 
+// Whether each light reaches each mesh triangle throughout, tested on a lattice of points on it no
+// coarser than `spacing` (scene units; the fit passes its irradiance points' spacing, so shadow
+// edges are resolved as finely as multiple scattering resolves them): where every point sees the
+// light the triangle is lit, where every point faces it and is blocked shadowed, else (a shadow
+// edge crosses it, the light lies nearly in its plane, or it needs more than 45 points) mixed. The
+// fit path's single-scattering tables (light_entry) then trace a shadow ray only from entry points
+// on mixed triangles. Spheres and normal maps have no triangles: always traced. Parallel over
+// triangles, the same for any thread count.
+class TriangleVisibility {
+public:
+    enum State : std::uint8_t { kMixed = 0, kLit = 1, kShadowed = 2 };
+    TriangleVisibility(const Scene& scene, const RayScene& rays, double spacing);
+    State at(int shape, int primitive, std::size_t light) const {
+        const auto& s = m_state[static_cast<std::size_t>(shape)];
+        return s.empty() ? kMixed : static_cast<State>(s[static_cast<std::size_t>(primitive) * m_lights + light]);
+    }
+    std::size_t bytes() const;
+
+private:
+    std::size_t m_lights = 0;
+    std::vector<std::vector<std::uint8_t>> m_state;  // per shape: [triangle][light]; empty but for meshes
+};
+
 // x = hit.position + s d (s in scene units, d the refracted view ray). Below a few ray epsilons
 // Embree cannot separate x from the surface; there the surface is its tangent plane at x_o and
-// `lit_at_hit` (light l reaches x_o) decides visibility.
+// `lit_at_hit` (light l reaches x_o) decides visibility. With `visibility`, the shadow ray from an
+// entry point on a triangle whose vertices agree is not traced (TriangleVisibility).
 LightEntry light_entry(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& d, double s,
-                       std::size_t l, bool lit_at_hit);
+                       std::size_t l, bool lit_at_hit, const TriangleVisibility* visibility = nullptr);
 
 struct SingleScatterOptions {
     int samples = 16;  // stratified distances per channel along the refracted view ray
