@@ -293,7 +293,7 @@ void check_table_size(const Scene& scene, const DipoleCacheOptions& opt, std::si
                       std::size_t row_len, std::size_t L, std::size_t J, std::size_t K, bool ambient) {
     const std::size_t ambient_len = ambient ? (B + 1) * kFresnelTerms : 0;
     const std::size_t per_record = sizeof(float) * (1 + B + B * row_len + row_len + J + ambient_len) +
-                                   sizeof(float) * 5 * L + sizeof(std::uint16_t) + sizeof(std::uint32_t) * L +
+                                   sizeof(float) * 6 * L + sizeof(std::uint16_t) + sizeof(std::uint32_t) * L +
                                    sizeof(std::uint8_t) * DipoleCache::kDepthLevels * L +
                                    (2 * sizeof(float) + 2 * sizeof(std::uint16_t)) * J * L * K;
     if (const double mib = static_cast<double>(nr) * per_record / (1 << 20); mib > opt.max_mib) {
@@ -311,6 +311,7 @@ struct DipoleCandidate {
     std::array<double, kFresnelTerms> fresnel{};  // a_m(eta): Ft(eta, c) ~ sum_m a_m V_m(c) (Ft = 1: diffuse entry)
     std::array<float, kFresnelTerms> fresnel_f32{};
     int depth_level = -1;           // DipoleCache::m_single_depth's level for this sigma_t (-1: every node)
+    float path_limit_mm = INFINITY;  // lights whose nodes all lie farther along s + s'_i are skipped
     std::vector<float> rd_bins;     // 3 x B: min(Rd_c(r_b), near-field cap)
     std::vector<float> rd_fresnel;  // B x M x 3: rd_bins times fresnel (per-channel tables only)
     Rgb rd_total;                   // the profile's total diffuse reflectance per channel
@@ -426,6 +427,7 @@ void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std:
                     m_single_depth[(r * L + l) * kDepthLevels + v] =
                         static_cast<std::uint8_t>(std::min(n_kept, shallower + 1));
                 }
+                float h_min = std::numeric_limits<float>::infinity();
                 for (std::size_t j = 0; j < J; ++j) {
                     const float* base = &full[rc * full_len + ((j * L + l) * K) * kSingleFields];
                     std::size_t out = m_single_begin[r * L + l];
@@ -438,10 +440,12 @@ void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std:
                         SingleTable& tj = m_single[j];
                         tj.ds[out] = to_half(ds / m_ds_unit);
                         tj.h[out] = f[1];
+                        if (f[3] > 0) h_min = std::min(h_min, f[1]);  // lit nodes
                         tj.one_minus_cos[out] = to_half(std::clamp(1 - f[2], 0.0f, 2.0f));
                         tj.factor[out] = f[3] * scale;
                     }
                 }
+                m_single_h_min[r * L + l] = h_min;
             }
         },
         64);
@@ -524,6 +528,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     m_single_exit.assign(nr * J, 0.f);
     m_single_begin.assign(nr * L + 1, 0);
     m_single_depth.assign(nr * L * kDepthLevels, 0);
+    m_single_h_min.assign(nr * L, std::numeric_limits<float>::infinity());
     m_single.assign(J, {});
     // Reserved at their upper bound (every node of every light kept): the capacity is address
     // space only until written (the pages are touched by the resizes below), and the appends of
@@ -596,7 +601,7 @@ std::size_t DipoleCache::bytes() const {
     return single +
            sizeof(float) *
                (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() + m_irradiance_here.size() +
-                m_single_exit.size() + m_binned_ambient.size() + m_ambient_here.size()) +
+                m_single_exit.size() + m_binned_ambient.size() + m_ambient_here.size() + m_single_h_min.size()) +
            sizeof(double) * m_ambient_basis.size() + sizeof(dipole_kernels::LightTerms) * m_light.size() +
            sizeof(std::uint32_t) * (m_single_begin.size() + m_pixel_begin.size()) + m_single_depth.size() +
            sizeof(std::uint16_t) * m_first_bin.size();
@@ -668,9 +673,11 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
         // The nodes a candidate needs of light l: all, or those its depth level asks for.
         const std::uint32_t* begin = &m_single_begin[r * L];
         const std::uint8_t* depth = m_single_depth.data() + r * L * kDepthLevels;
+        const float* h_min = &m_single_h_min[r * L];
         auto nodes_of = [&](std::size_t l) -> std::size_t {
             const std::size_t all = begin[l + 1] - begin[l];
-            return pc.depth_level < 0 || all == 0 ? all : depth[l * kDepthLevels + pc.depth_level];
+            if (all == 0 || h_min[l] > pc.path_limit_mm) return 0;  // nothing from this light within 30 mfp
+            return pc.depth_level < 0 ? all : depth[l * kDepthLevels + pc.depth_level];
         };
         // Lights [l0, l1)'s nodes one after another (n in all), interpolated, then integrated.
         auto integrate = [&](std::size_t l0, std::size_t l1, std::size_t n, double* integral) {
@@ -763,6 +770,7 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
         const double depth_mm = kSingleDepthMfp / sigma_t_min;
         const int v = static_cast<int>(std::ceil(std::log2(depth_mm))) + 4;  // 2^(v - 4) >= depth_mm
         pc.depth_level = v < kDepthLevels ? std::max(v, 0) : -1;
+        pc.path_limit_mm = static_cast<float>(depth_mm);  // and so along the whole light path
     }
     pc.exit_scale = (m.diffuse_entry ? 1.0 - diffuse_fresnel_reflectance(m.eta) : 1.0) / kPi;
     pc.alpha = phong_exponent(m.highlight_angle_deg);

@@ -142,6 +142,9 @@ private:
     // how many of its nodes a candidate needs when nothing beyond that depth along the view ray can
     // reach the eye: the nodes shallower than it at every eta node, and the first one past it.
     std::vector<std::uint8_t> m_single_depth;
+    // Per record and light, the least path length s + s'_i (mm) of its nodes at any eta node
+    // (infinite: none): a candidate skips the light where that is beyond 30 mean free paths.
+    std::vector<float> m_single_h_min;
     float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768
     std::vector<float> m_single_exit;
 };
