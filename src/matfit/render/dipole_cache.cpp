@@ -805,9 +805,9 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
     const std::size_t r0 = m_pixel_begin[begin], nr = m_pixel_begin[begin + count] - r0;
     thread_local std::vector<float> terms;
     terms.resize(4 * nr * ms.size());
-    for (std::size_t c = 0; c < ms.size(); ++c)
-        record_terms(&m_light[r0 * m_lights], &m_cos_o[r0], nr, m_lights, static_cast<float>(ms[c]->eta),
-                     static_cast<float>(pcs[c]->alpha), ms[c]->specular, &terms[4 * nr * c]);
+    for (std::size_t c = 0; c < ms.size() && nr > 0; ++c)
+        record_terms(m_light.data() + r0 * m_lights, m_cos_o.data() + r0, nr, m_lights, static_cast<float>(ms[c]->eta),
+                     static_cast<float>(pcs[c]->alpha), ms[c]->specular, terms.data() + 4 * nr * c);
     for (std::size_t k = 0; k < count; ++k) {
         const std::size_t p = begin + k;
         for (std::size_t c = 0; c < ms.size(); ++c) {  // the same sums as shade(), candidate by candidate

@@ -56,12 +56,6 @@ TriangleVisibility::TriangleVisibility(const Scene& scene, const RayScene& rays,
     }
 }
 
-std::size_t TriangleVisibility::bytes() const {
-    std::size_t n = 0;
-    for (const auto& s : m_state) n += s.size();
-    return n;
-}
-
 LightEntry light_entry(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& d, double s,
                        std::size_t l, bool lit_at_hit, const TriangleVisibility* visibility) {
     LightEntry e;

@@ -51,8 +51,9 @@ struct LightEntry {
 
 // Whether each light reaches each mesh triangle throughout, tested on a lattice of points on it no
 // coarser than `spacing` (scene units; the fit passes its irradiance points' spacing, so shadow
-// edges are resolved as finely as multiple scattering resolves them): where every point sees the
-// light the triangle is lit, where every point faces it and is blocked shadowed, else (a shadow
+// edges are resolved as finely as multiple scattering resolves them), each point's shadow ray
+// leaving the triangle's plane on the light's side (as RayScene::offset_origin has it): where every
+// point sees the light the triangle is lit, where every point is blocked shadowed, else (a shadow
 // edge crosses it, the light lies nearly in its plane, or it needs more than 45 points) mixed. The
 // fit path's single-scattering tables (light_entry) then trace a shadow ray only from entry points
 // on mixed triangles. Spheres and normal maps have no triangles: always traced. Parallel over
@@ -65,7 +66,6 @@ public:
         const auto& s = m_state[static_cast<std::size_t>(shape)];
         return s.empty() ? kMixed : static_cast<State>(s[static_cast<std::size_t>(primitive) * m_lights + light]);
     }
-    std::size_t bytes() const;
 
 private:
     std::size_t m_lights = 0;
@@ -74,8 +74,8 @@ private:
 
 // x = hit.position + s d (s in scene units, d the refracted view ray). Below a few ray epsilons
 // Embree cannot separate x from the surface; there the surface is its tangent plane at x_o and
-// `lit_at_hit` (light l reaches x_o) decides visibility. With `visibility`, the shadow ray from an
-// entry point on a triangle whose vertices agree is not traced (TriangleVisibility).
+// `lit_at_hit` (light l reaches x_o) decides visibility. With `visibility`, no shadow ray is traced
+// from an entry point on a triangle it has decided (lit or shadowed).
 LightEntry light_entry(const Scene& scene, const RayScene& rays, const SurfaceHit& hit, const Vec3& d, double s,
                        std::size_t l, bool lit_at_hit, const TriangleVisibility* visibility = nullptr);
 
