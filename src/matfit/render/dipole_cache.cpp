@@ -673,7 +673,7 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
         // The nodes a candidate needs of light l: all, or those its depth level asks for.
         const std::uint32_t* begin = &m_single_begin[r * L];
         const std::uint8_t* depth = m_single_depth.data() + r * L * kDepthLevels;
-        const float* h_min = &m_single_h_min[r * L];
+        const float* h_min = m_single_h_min.data() + r * L;  // data(): no lights, no entries
         auto nodes_of = [&](std::size_t l) -> std::size_t {
             const std::size_t all = begin[l + 1] - begin[l];
             if (all == 0 || h_min[l] > pc.path_limit_mm) return 0;  // nothing from this light within 30 mfp
