@@ -113,7 +113,9 @@ static_assert(sizeof(LightTerms) == 5 * sizeof(float));
 // Fr the exact unpolarised Fresnel reflectance from index 1 into eta >= 1 (bssrdf.h) in single
 // precision with one division, F = (Ns^2 Dp^2 + Np^2 Ds^2) / (2 Ds^2 Dp^2) (rs = Ns / Ds, rp =
 // Np / Dp), cosines clamped to [1e-6, 1], and (R.V)^alpha = exp(alpha ln R.V) (fast_expf: 0 for
-// R.V <= 0). Vectorised over records (eight at a time), cloned like the other kernels.
+// R.V <= 0). Scalar (GCC leaves the loop over a record's lights, of run-time length, unvectorised:
+// -fopt-info-vec), but in float with one division where shade_record took a double Fresnel and a
+// pow per light; cloned like the other kernels.
 void record_terms(const LightTerms* lights, const float* cos_o, std::size_t n, std::size_t L, float eta, float alpha,
                   bool specular, float* out);
 

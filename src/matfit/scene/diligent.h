@@ -18,13 +18,12 @@ enum class DiligentShape { normal_map, sphere };
 
 // A sphere from a mask seen by the orthographic camera of one scene unit per pixel: the circle of
 // the same area as the mask's pixels (radius sqrt(n / pi)) about their centroid (pixel centres,
-// x right, y up, the image centre at the origin), centred on the plane z = 0. `map_rms_deg`: the
-// RMS (and largest) angle between the normal map's normals and the sphere's over the mask pixels
-// inside it,
-// `outside`: mask pixels whose centre lies outside the sphere (their map normals have nothing to
-// be compared with); `mismatch`: the pixels where the mask and the sphere's disc disagree (mask
-// pixels outside it and others inside it), as a fraction of the mask's (0 for a disc, up to the
-// pixels along its rim; about 0.1 for a square).
+// x right, y up, the image centre at the origin), centred on the plane z = 0. `map_rms_deg`,
+// `map_max_deg`: the RMS and largest angle between the normal map's normals and the sphere's over
+// the mask pixels inside it; `outside`: mask pixels whose centre lies outside the sphere (their map
+// normals have nothing to be compared with); `mismatch`: the pixels where the mask and the
+// sphere's disc disagree (mask pixels outside it and others inside it), as a fraction of the
+// mask's (under 1% for a rasterised disc, 18% for a square).
 struct DiligentSphere {
     double center[2] = {0, 0}, radius = 0;
     double map_rms_deg = 0, map_max_deg = 0;
