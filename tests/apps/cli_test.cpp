@@ -1128,7 +1128,7 @@ TEST(CliBadInput, EveryKindOfBadInputGetsOneLineAndExitTwo) {
          "nomesh.json: shapes[0].file: mesh file not found"},
         {"render " + scene_file("gm.json", replaced(ok, sphere, R"({"type": "mesh", "file": "garbage.ply"})")) +
              " --material " + phong + " -o x.png",
-         "garbage.ply: cannot read mesh"},
+         "garbage.ply: not a PLY file: its first line is 'this is not a mesh', expected 'ply'"},
         {"render " + scene_file("flat.json", replaced(ok, sphere, R"({"type": "mesh", "file": "flat.obj"})")) +
              " --material " + phong + " -o x.png",
          "flat.obj: mesh has no non-degenerate triangles"},

@@ -110,6 +110,20 @@ TEST(MeshIo, HeadersDeclaringMoreElementsThanTheFileHoldsAreRefused) {
     msg = testing::message_of<InputError>(
         [&] { load_mesh(testing::write_file(dir / "faces.off", "OFF 4 123456789 0\n" + tetra), {}); });
     EXPECT_NE(msg.find("declares 123456789 faces"), std::string::npos) << msg;
+    // Counts as Assimp reads them: the digits at the cursor, glued to the keyword or to junk
+    // (fuzz/regressions/mesh/assimp-off-glued-count), and a headerless .off file's first numbers.
+    msg = testing::message_of<InputError>(
+        [&] { load_mesh(testing::write_file(dir / "glued.off", "OFF4 4444444444444$44;0\n" + tetra), {}); });
+    EXPECT_NE(msg.find("declares 4444444444444 faces"), std::string::npos) << msg;
+    msg = testing::message_of<InputError>(
+        [&] { load_mesh(testing::write_file(dir / "bare.off", "# no keyword\n987654321 4 0\n" + tetra), {}); });
+    EXPECT_NE(msg.find("declares 987654321 vertices"), std::string::npos) << msg;
+    msg = testing::message_of<InputError>(  // a comment ends at a carriage return (assimp-off-comment-cr)
+        [&] { load_mesh(testing::write_file(dir / "cr.off", "OFF\n4\r# note\r400024413452 0\n" + tetra), {}); });
+    EXPECT_NE(msg.find("declares 400024413452 faces"), std::string::npos) << msg;
+    const TriangleMesh commented =
+        load_mesh(testing::write_file(dir / "commented.off", "# a comment\nOFF 4 4 0\n" + tetra), {});
+    EXPECT_EQ(commented.triangle_count(), 4u);
     msg = testing::message_of<InputError>([&] {
         load_mesh(testing::write_file(dir / "huge.ply",
                                       "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\n"
@@ -128,6 +142,64 @@ TEST(MeshIo, HeadersDeclaringMoreElementsThanTheFileHoldsAreRefused) {
     msg = testing::message_of<InputError>(
         [&] { load_mesh(testing::write_file(dir / "open.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"), {}); });
     EXPECT_NE(msg.find("without end_header"), std::string::npos) << msg;
+    // The magic word exactly (Assimp reads "pLy" as PLY too: fuzz/regressions/mesh/assimp-ply-magic-case).
+    msg = testing::message_of<InputError>([&] {
+        load_mesh(testing::write_file(dir / "case.ply", "pLy\nformat ascii 1.0\nelement vertex 1\nend_header\n0\n"),
+                  {});
+    });
+    EXPECT_NE(msg.find("case.ply: not a PLY file: its first line is 'pLy', expected 'ply'"), std::string::npos) << msg;
+    // A body's list counts are checked before Assimp sizes its lists by them (assimp-ply-list-count).
+    const std::string header =
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n";
+    const std::string verts = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+    const TriangleMesh ascii = load_mesh(
+        testing::write_file(dir / "ascii.ply", header + verts + "3 0 2 1\n3 0 1 3\n\n3 0 3 2\n3 1 2 3\n"), {});
+    EXPECT_EQ(ascii.triangle_count(), 4u);
+    msg = testing::message_of<InputError>([&] {
+        load_mesh(testing::write_file(dir / "list.ply", header + verts + "3 0 2 1\n66666666666666666662 1\n"), {});
+    });
+    EXPECT_NE(
+        msg.find("list.ply: PLY line 15: the list 'vertex_indices' declares 66666666666666666662 items, more than "
+                 "its count type uchar holds"),
+        std::string::npos)
+        << msg;
+    msg = testing::message_of<InputError>(
+        [&] { load_mesh(testing::write_file(dir / "long.ply", header + verts + "200 0 2 1\n"), {}); });
+    EXPECT_NE(msg.find("PLY line 14: the list 'vertex_indices' declares 200 items, but the file has only"),
+              std::string::npos)
+        << msg;
+    msg = testing::message_of<InputError>(
+        [&] { load_mesh(testing::write_file(dir / "sign.ply", header + verts + "-1 0 2 1\n"), {}); });
+    EXPECT_NE(msg.find("PLY line 14: the count '-1' of the list 'vertex_indices' is not a whole number"),
+              std::string::npos)
+        << msg;
+    // Binary: a face's int count of 2^30, and a negative one.
+    auto binary = [&](const std::string& name, std::int32_t count) {
+        std::string b =
+            "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n";
+        const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+        const std::int32_t face[4] = {count, 0, 1, 2};
+        b.append(reinterpret_cast<const char*>(xyz), sizeof xyz)
+            .append(reinterpret_cast<const char*>(face), sizeof face);
+        return testing::write_file(dir / name, b);
+    };
+    EXPECT_EQ(load_mesh(binary("binary.ply", 3), {}).triangle_count(), 1u);
+    msg = testing::message_of<InputError>([&] { load_mesh(binary("huge-list.ply", 1 << 30), {}); });
+    EXPECT_NE(msg.find("PLY element 'face' 0: the list 'vertex_indices' declares 1073741824 items, but only 12 bytes "
+                       "follow"),
+              std::string::npos)
+        << msg;
+    msg = testing::message_of<InputError>([&] { load_mesh(binary("negative.ply", -5), {}); });
+    EXPECT_NE(msg.find("the list 'vertex_indices' has a negative count"), std::string::npos) << msg;
+    // A header line ends at a line break only (Assimp loops on "end_header\v": assimp-ply-header-vtab).
+    msg = testing::message_of<InputError>([&] {
+        load_mesh(testing::write_file(dir / "vtab.ply", "ply\nformat ascii 1.0\nelement vertex 1\nend_header\v0\n"),
+                  {});
+    });
+    EXPECT_NE(msg.find("vtab.ply: PLY header line 4 is not a PLY header line: 'end_header?0'"), std::string::npos)
+        << msg;
 }
 
 }  // namespace matfit

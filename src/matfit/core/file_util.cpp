@@ -1,5 +1,7 @@
 #include "matfit/core/file_util.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 
 #include <unistd.h>
@@ -45,6 +47,12 @@ bool file_exists(const std::string& path) {
 bool is_folder(const std::string& path) {
     std::error_code ec;
     return std::filesystem::is_directory(path, ec) && !ec;
+}
+
+std::string lower_extension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    return ext;
 }
 
 std::string csv_number(double v) {

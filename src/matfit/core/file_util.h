@@ -18,5 +18,7 @@ std::string csv_number(double v);
 // as missing: std::filesystem::exists would throw, found by fuzz_material).
 bool file_exists(const std::string& path);
 bool is_folder(const std::string& path);
+// The extension of `path` with its dot, in lower case (".exr" for "a/b.EXR"; "" when none).
+std::string lower_extension(const std::string& path);
 
 }  // namespace matfit

@@ -24,12 +24,6 @@
 namespace matfit {
 namespace {
 
-std::string lower_extension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    return ext;
-}
-
 Image read_exr(const std::string& path) {
     try {
         Imf::InputFile file(path.c_str());

@@ -5,6 +5,7 @@
 #include <assimp/Importer.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -61,6 +62,121 @@ static Vec3 rotate_xyz(const Vec3& p, const Vec3& deg) {
 
 namespace {
 
+// A PLY header's elements, as far as the body check needs them.
+struct PlyProperty {
+    std::string name, type, count_type;  // count_type: empty unless a list
+};
+struct PlyElement {
+    std::string name;
+    std::uint64_t count = 0;
+    std::vector<PlyProperty> properties;
+};
+
+std::uint64_t ply_type_size(const std::string& t) {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "double" || t == "float64") return 8;
+    return 4;
+}
+
+// The largest length a list count of (integer) type t holds.
+std::uint64_t ply_count_max(const std::string& t) {
+    const std::uint64_t bits = 8 * ply_type_size(t);
+    return t[0] == 'u' ? (std::uint64_t(1) << bits) - 1 : (std::uint64_t(1) << (bits - 1)) - 1;
+}
+
+// Assimp 5.2 sizes each list of a PLY body by the count it reads, before it reads an item
+// (PropertyInstance::ParseInstance: avList.resize): "6666...62" read as a uchar count took 18 GB
+// from a file of 351 bytes (found by fuzz_mesh, fuzz/regressions/mesh/assimp-ply-list-count). Every
+// item takes at least one byte (binary: its type's size), so a count that the rest of the file
+// cannot hold, or that its type cannot, is refused; a short body is left to Assimp to report.
+// ASCII: one element instance a line, as Assimp reads them, the count a whole number.
+void check_ply_body(const std::string& path, const std::string& data, std::size_t at, const std::string& format,
+                    int header_lines, const std::vector<PlyElement>& elements) {
+    const std::size_t n = data.size();
+    auto refuse = [&](const std::string& where, const PlyProperty& p, const std::string& count,
+                      const std::string& why) {
+        throw_input_error(path, "", where + ": the list '" + p.name + "' declares " + count + " items, " + why);
+    };
+    if (format == "ascii") {
+        int number = header_lines;
+        for (const PlyElement& e : elements) {
+            const bool lists = std::any_of(e.properties.begin(), e.properties.end(),
+                                           [](const auto& p) { return !p.count_type.empty(); });
+            for (std::uint64_t i = 0; i < e.count && at < n; ++i) {
+                for (; at < n && (data[at] == '\n' || data[at] == '\r'); ++at)  // Assimp skips empty lines
+                    if (data[at] == '\n') ++number;
+                std::size_t end = data.find('\n', at);
+                if (end == std::string::npos) end = n;
+                ++number;
+                if (lists) {
+                    std::vector<std::string> w;
+                    std::istringstream words(data.substr(at, end - at));
+                    for (std::string x; words >> x;) w.push_back(x);
+                    std::size_t k = 0;
+                    for (const PlyProperty& p : e.properties) {
+                        if (k >= w.size()) break;
+                        if (p.count_type.empty()) {
+                            ++k;
+                            continue;
+                        }
+                        const std::string& c = w[k];
+                        const std::string where = "PLY line " + std::to_string(number);
+                        if (c.find_first_not_of("0123456789") != std::string::npos)
+                            throw_input_error(path, "",
+                                              where + ": the count '" + c.substr(0, 30) + "' of the list '" + p.name +
+                                                  "' is not a whole number");
+                        const std::uint64_t count = c.size() > 19 ? ~std::uint64_t(0) : std::stoull(c);
+                        if (count > ply_count_max(p.count_type))
+                            refuse(where, p, c, "more than its count type " + p.count_type + " holds");
+                        if (count > n - at)
+                            refuse(where, p, c, "but the file has only " + std::to_string(n) + " bytes");
+                        k += 1 + count;
+                    }
+                }
+                at = end + 1;
+            }
+        }
+        return;
+    }
+    const bool big = format == "binary_big_endian";
+    for (const PlyElement& e : elements) {
+        if (at > n) return;
+        std::uint64_t stride = 0;
+        bool lists = false;
+        for (const PlyProperty& p : e.properties) {
+            stride += ply_type_size(p.type);
+            lists = lists || !p.count_type.empty();
+        }
+        if (!lists) {
+            if (e.count > (n - at) / std::max<std::uint64_t>(stride, 1)) return;  // short: Assimp's to report
+            at += e.count * stride;
+            continue;
+        }
+        for (std::uint64_t i = 0; i < e.count; ++i)
+            for (const PlyProperty& p : e.properties) {
+                if (p.count_type.empty()) {
+                    at += ply_type_size(p.type);
+                    continue;
+                }
+                if (at > n) return;
+                const std::uint64_t size = ply_type_size(p.count_type), item = ply_type_size(p.type);
+                if (at + size > n) return;
+                std::uint64_t raw = 0;
+                for (std::uint64_t b = 0; b < size; ++b)
+                    raw |= std::uint64_t(static_cast<unsigned char>(data[at + (big ? b : size - 1 - b)]))
+                           << (8 * (size - 1 - b));
+                at += size;
+                const std::string where = "PLY element '" + e.name + "' " + std::to_string(i);
+                if (p.count_type[0] != 'u' && (raw >> (8 * size - 1)))
+                    throw_input_error(path, "", where + ": the list '" + p.name + "' has a negative count");
+                if (raw > (n - at) / item)
+                    refuse(where, p, std::to_string(raw), "but only " + std::to_string(n - at) + " bytes follow");
+                at += raw * item;
+            }
+    }
+}
+
 // Assimp allocates the element counts a PLY or OFF header declares before it reads a single
 // element (Assimp 5.2: an OFF header of 10^37 vertices is one allocation of that size, which ends
 // the process; found by fuzz_mesh, fuzz/regressions/mesh/assimp-off-count-oom). Every element
@@ -84,9 +200,13 @@ void check_declared_counts(const std::string& path) {
     };
     std::istringstream lines(head);
     std::string line;
-    if (head.rfind("ply", 0) == 0) {
+    const std::string ext = lower_extension(path);
+    std::string magic = head.substr(0, 3);
+    std::transform(magic.begin(), magic.end(), magic.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext == ".ply" || magic == "ply") {
         // The whole header, strictly: Assimp 5.2's PLY reader loops forever on some malformed
-        // header lines (found by fuzz_mesh, fuzz/regressions/mesh/assimp-ply-header-loop).
+        // header lines (found by fuzz_mesh, fuzz/regressions/mesh/assimp-ply-header-loop), and it
+        // takes the magic word in any case ("pLy": fuzz/regressions/mesh/assimp-ply-magic-case).
         static const std::vector<std::string> kTypes = {"char",  "uchar",  "short",  "ushort",  "int",
                                                         "uint",  "float",  "double", "int8",    "uint8",
                                                         "int16", "uint16", "int32",  "uint32",  "float32",
@@ -94,22 +214,38 @@ void check_declared_counts(const std::string& path) {
         auto is_type = [&](const std::string& t) { return std::find(kTypes.begin(), kTypes.end(), t) != kTypes.end(); };
         int number = 0;
         bool ended = false;
+        std::size_t body = 0;  // the body's offset: after end_header's line
+        std::string format;
+        std::vector<PlyElement> elements;
         while (std::getline(lines, line)) {
             ++number;
+            body += line.size() + 1;
             if (!line.empty() && line.back() == '\r') line.pop_back();
             std::istringstream words(line);
             std::vector<std::string> w;
             for (std::string x; words >> x;) w.push_back(x);
             auto bad = [&] {
-                throw_input_error(path, "", "PLY header line " + std::to_string(number) + " is not a PLY header line: '" +
-                                                line.substr(0, 60) + "'");
+                std::string shown = line.substr(0, 60);  // control characters shown as '?': one line
+                for (char& ch : shown)
+                    if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e) ch = '?';
+                throw_input_error(
+                    path, "",
+                    "PLY header line " + std::to_string(number) + " is not a PLY header line: '" + shown + "'");
             };
+            // Words of printable ASCII between spaces or tabs: Assimp ends a header line at a line
+            // break only ("end_header\v": fuzz/regressions/mesh/assimp-ply-header-vtab).
+            if (std::any_of(line.begin(), line.end(),
+                            [](unsigned char ch) { return ch != '\t' && (ch < 0x20 || ch > 0x7e); }))
+                bad();
             if (number == 1) {
-                if (w.size() != 1) bad();
+                if (line != "ply")
+                    throw_input_error(path, "",
+                                      "not a PLY file: its first line is '" + line.substr(0, 60) + "', expected 'ply'");
                 continue;
             }
             if (w.empty()) bad();
             if (w[0] == "end_header") {
+                if (w.size() != 1) bad();
                 ended = true;
                 break;
             }
@@ -117,32 +253,76 @@ void check_declared_counts(const std::string& path) {
             if (w[0] == "format") {
                 if (w.size() != 3 || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
                     bad();
+                format = w[1];
             } else if (w[0] == "element") {
                 if (w.size() != 3 || w[2].find_first_not_of("0123456789") != std::string::npos) bad();
                 if (too_many(w[2])) refuse(w[1] + " elements", w[2]);
+                elements.push_back({w[1], std::stoull(w[2]), {}});
             } else if (w[0] == "property") {
-                const bool list = w.size() == 5 && w[1] == "list" && is_type(w[2]) && is_type(w[3]);
+                // A list's count of an integer type (Assimp converts a float count to any length).
+                const bool list = w.size() == 5 && w[1] == "list" && is_type(w[2]) && is_type(w[3]) &&
+                                  w[2].find("float") == std::string::npos && w[2] != "double";
                 if (!list && !(w.size() == 3 && is_type(w[1]))) bad();
+                if (elements.empty()) bad();  // a property before any element
+                elements.back().properties.push_back(list ? PlyProperty{w[4], w[3], w[2]}
+                                                          : PlyProperty{w[2], w[1], ""});
             } else {
                 bad();
             }
         }
         if (!ended) throw_input_error(path, "", "PLY header without end_header in its first 64 KiB");
+        if (format.empty()) throw_input_error(path, "", "PLY header without a format line");
+        std::ifstream whole(path, std::ios::binary);
+        const std::string data((std::istreambuf_iterator<char>(whole)), std::istreambuf_iterator<char>());
+        check_ply_body(path, data, std::min(body, data.size()), format, number, elements);
         return;
     }
-    // OFF: an optional keyword line ("OFF", "COFF", "NOFF", ...), comments, then "vertices faces
-    // edges": the header's first three words, comments skipped (the keyword may share its line
-    // with the counts or stand alone).
-    std::vector<std::string> tokens;
-    while (tokens.size() < 3 && std::getline(lines, line)) {
-        if (line.empty() || line[0] == '#') continue;
-        std::istringstream words(line);
-        for (std::string w; tokens.size() < 3 && words >> w;) tokens.push_back(w);
+    // OFF, read as Assimp 5.2's OFF reader reads it (code/AssetLib/OFF/OFFLoader.cpp): blanks and
+    // '#' comments skipped (a comment ends at '\n', '\r' or NUL: assimp-off-comment-cr), an optional
+    // keyword of the letters ST, C, N, 4, n in that order and then OFF, glued to what follows it or
+    // not (nOFF: a dimension first), then the vertex and face counts as strtoul10 reads them, the
+    // digits at the cursor whatever follows them. Reading whole words instead let "OFF4 4444...4$4"
+    // through (fuzz/regressions/mesh/assimp-off-glued-count).
+    const bool off_extension = ext == ".off";
+    std::size_t at = 0;
+    auto skip = [&] {
+        for (;;) {
+            while (at < head.size() && (head[at] == ' ' || head[at] == '\t' || head[at] == '\n' || head[at] == '\r'))
+                ++at;
+            if (at >= head.size() || head[at] != '#') return;
+            while (at < head.size() && head[at] != '\n' && head[at] != '\r' && head[at] != '\0') ++at;
+        }
+    };
+    auto digits = [&] {
+        const std::size_t from = at;
+        while (at < head.size() && head[at] >= '0' && head[at] <= '9') ++at;
+        return head.substr(from, at - from);
+    };
+    skip();
+    const std::size_t start = at;
+    if (head.compare(at, 2, "ST") == 0) at += 2;
+    if (head.compare(at, 1, "C") == 0) ++at;
+    if (head.compare(at, 1, "N") == 0) ++at;
+    if (head.compare(at, 1, "4") == 0) ++at;
+    const bool dimension = head.compare(at, 1, "n") == 0;
+    if (dimension) ++at;
+    if (head.compare(at, 3, "OFF") == 0) {
+        at += 3;
+        skip();
+        if (dimension) {
+            digits();
+            skip();
+        }
+    } else if (off_extension) {
+        at = start;  // no keyword: the counts come first
+    } else {
+        return;
     }
-    if (tokens.empty() || tokens[0].size() > 8 || tokens[0].find("OFF") == std::string::npos) return;
-    const std::vector<std::string> numbers(tokens.begin() + 1, tokens.end());
-    if (!numbers.empty() && too_many(numbers[0])) refuse("vertices", numbers[0]);
-    if (numbers.size() > 1 && too_many(numbers[1])) refuse("faces", numbers[1]);
+    const std::string vertices = digits();
+    skip();
+    const std::string faces = digits();
+    if (too_many(vertices)) refuse("vertices", vertices);
+    if (too_many(faces)) refuse("faces", faces);
 }
 
 }  // namespace
