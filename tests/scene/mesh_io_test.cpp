@@ -174,6 +174,21 @@ TEST(MeshIo, HeadersDeclaringMoreElementsThanTheFileHoldsAreRefused) {
     EXPECT_NE(msg.find("PLY line 14: the count '-1' of the list 'vertex_indices' is not a whole number"),
               std::string::npos)
         << msg;
+    // An ASCII body is text (Assimp ends lines at NUL too: assimp-ply-nul-line), and an element's
+    // name does not start with a digit (Assimp reads it as the count: assimp-ply-digit-name).
+    msg = testing::message_of<InputError>([&] {
+        load_mesh(testing::write_file(dir / "nul.ply",
+                                      header + verts + "3 0 2 1\n3 0 " + std::string(1, '\0') + "5555555555555 1\n"),
+                  {});
+    });
+    EXPECT_NE(msg.find("nul.ply: PLY line 15: byte 0x00 in an ASCII body"), std::string::npos) << msg;
+    msg = testing::message_of<InputError>([&] {
+        load_mesh(testing::write_file(dir / "digit.ply", "ply\nformat ascii 1.0\nelement 2222vertex 4\nend_header\n"),
+                  {});
+    });
+    EXPECT_NE(msg.find("digit.ply: PLY header line 3 is not a PLY header line: 'element 2222vertex 4'"),
+              std::string::npos)
+        << msg;
     // Binary: a face's int count of 2^30, and a negative one.
     auto binary = [&](const std::string& name, std::int32_t count) {
         std::string b =

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -99,6 +100,23 @@ void check_ply_body(const std::string& path, const std::string& data, std::size_
         throw_input_error(path, "", where + ": the list '" + p.name + "' declares " + count + " items, " + why);
     };
     if (format == "ascii") {
+        // Text only, lines ending in LF or CR LF: Assimp also ends a line at CR, NUL and form feed,
+        // and skips to the next LF after one that starts with them, so that a count can hide behind
+        // a NUL (fuzz/regressions/mesh/assimp-ply-nul-line) where a line-by-line check cannot see it.
+        for (std::size_t i = at, line = header_lines + 1; i < n; ++i) {
+            const unsigned char ch = static_cast<unsigned char>(data[i]);
+            if (ch == '\n') ++line;
+            const bool text = ch == '\t' || ch == '\n' || (ch == '\r' && i + 1 < n && data[i + 1] == '\n') ||
+                              (ch >= 0x20 && ch <= 0x7e);
+            if (!text) {
+                char hex[8];
+                std::snprintf(hex, sizeof hex, "0x%02x", ch);
+                throw_input_error(path, "",
+                                  "PLY line " + std::to_string(line) + ": byte " + hex +
+                                      " in an ASCII body (expected text: printable characters, tabs, "
+                                      "line breaks)");
+            }
+        }
         int number = header_lines;
         for (const PlyElement& e : elements) {
             const bool lists = std::any_of(e.properties.begin(), e.properties.end(),
@@ -255,7 +273,11 @@ void check_declared_counts(const std::string& path) {
                     bad();
                 format = w[1];
             } else if (w[0] == "element") {
-                if (w.size() != 3 || w[2].find_first_not_of("0123456789") != std::string::npos) bad();
+                // A name that starts with a digit is read as the count by Assimp (an unknown element's
+                // name is not skipped: fuzz/regressions/mesh/assimp-ply-digit-name).
+                if (w.size() != 3 || w[2].find_first_not_of("0123456789") != std::string::npos ||
+                    !(std::isalpha(static_cast<unsigned char>(w[1][0])) || w[1][0] == '_'))
+                    bad();
                 if (too_many(w[2])) refuse(w[1] + " elements", w[2]);
                 elements.push_back({w[1], std::stoull(w[2]), {}});
             } else if (w[0] == "property") {
