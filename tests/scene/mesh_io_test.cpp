@@ -121,6 +121,9 @@ TEST(MeshIo, HeadersDeclaringMoreElementsThanTheFileHoldsAreRefused) {
     msg = testing::message_of<InputError>(  // a comment ends at a carriage return (assimp-off-comment-cr)
         [&] { load_mesh(testing::write_file(dir / "cr.off", "OFF\n4\r# note\r400024413452 0\n" + tetra), {}); });
     EXPECT_NE(msg.find("declares 400024413452 faces"), std::string::npos) << msg;
+    msg = testing::message_of<InputError>(  // no keyword, its letters consumed (assimp-off-no-keyword)
+        [&] { load_mesh(testing::write_file(dir / "prefix.off", "\n4    1\n99999999999999999999\n" + tetra), {}); });
+    EXPECT_NE(msg.find("declares 99999999999999999999 faces"), std::string::npos) << msg;
     const TriangleMesh commented =
         load_mesh(testing::write_file(dir / "commented.off", "# a comment\nOFF 4 4 0\n" + tetra), {});
     EXPECT_EQ(commented.triangle_count(), 4u);

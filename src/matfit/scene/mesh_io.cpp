@@ -321,7 +321,6 @@ void check_declared_counts(const std::string& path) {
         return head.substr(from, at - from);
     };
     skip();
-    const std::size_t start = at;
     if (head.compare(at, 2, "ST") == 0) at += 2;
     if (head.compare(at, 1, "C") == 0) ++at;
     if (head.compare(at, 1, "N") == 0) ++at;
@@ -330,15 +329,15 @@ void check_declared_counts(const std::string& path) {
     if (dimension) ++at;
     if (head.compare(at, 3, "OFF") == 0) {
         at += 3;
+    } else if (!off_extension || (skip(), at >= head.size() || head[at] < '0' || head[at] > '9')) {
+        return;  // not OFF, or no keyword and no count: Assimp refuses it
+    }
+    // Without the keyword the letters before it are consumed all the same ("4    1\n999...":
+    // the counts are 1 and 999..., fuzz/regressions/mesh/assimp-off-no-keyword).
+    skip();
+    if (dimension) {
+        digits();
         skip();
-        if (dimension) {
-            digits();
-            skip();
-        }
-    } else if (off_extension) {
-        at = start;  // no keyword: the counts come first
-    } else {
-        return;
     }
     const std::string vertices = digits();
     skip();
