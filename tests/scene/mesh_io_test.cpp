@@ -192,6 +192,11 @@ TEST(MeshIo, HeadersDeclaringMoreElementsThanTheFileHoldsAreRefused) {
     EXPECT_NE(msg.find("digit.ply: PLY header line 3 is not a PLY header line: 'element 2222vertex 4'"),
               std::string::npos)
         << msg;
+    msg = testing::message_of<InputError>(  // (Assimp reparses the last line: assimp-ply-short-body)
+        [&] { load_mesh(testing::write_file(dir / "short.ply", header + verts + "3 0 2 1\n3 0 1 3\n"), {}); });
+    EXPECT_NE(msg.find("short.ply: the ASCII body ends at line 15 in instance 2 of the 4 of element 'face'"),
+              std::string::npos)
+        << msg;
     // Binary: a face's int count of 2^30, and a negative one.
     auto binary = [&](const std::string& name, std::int32_t count) {
         std::string b =

@@ -90,8 +90,9 @@ std::uint64_t ply_count_max(const std::string& t) {
 // (PropertyInstance::ParseInstance: avList.resize): "6666...62" read as a uchar count took 18 GB
 // from a file of 351 bytes (found by fuzz_mesh, fuzz/regressions/mesh/assimp-ply-list-count). Every
 // item takes at least one byte (binary: its type's size), so a count that the rest of the file
-// cannot hold, or that its type cannot, is refused; a short body is left to Assimp to report.
-// ASCII: one element instance a line, as Assimp reads them, the count a whole number.
+// cannot hold, or that its type cannot, is refused. ASCII: one element instance a line, as Assimp
+// reads them, the count a whole number, every instance there; binary: a short body is Assimp's
+// to report (it does).
 void check_ply_body(const std::string& path, const std::string& data, std::size_t at, const std::string& format,
                     int header_lines, const std::vector<PlyElement>& elements) {
     const std::size_t n = data.size();
@@ -121,9 +122,16 @@ void check_ply_body(const std::string& path, const std::string& data, std::size_
         for (const PlyElement& e : elements) {
             const bool lists = std::any_of(e.properties.begin(), e.properties.end(),
                                            [](const auto& p) { return !p.count_type.empty(); });
-            for (std::uint64_t i = 0; i < e.count && at < n; ++i) {
+            for (std::uint64_t i = 0; i < e.count; ++i) {
                 for (; at < n && (data[at] == '\n' || data[at] == '\r'); ++at)  // Assimp skips empty lines
                     if (data[at] == '\n') ++number;
+                // Past the last line Assimp parses the last one again for every instance left (a
+                // count on it sized each list: fuzz/regressions/mesh/assimp-ply-short-body).
+                if (at >= n)
+                    throw_input_error(path, "",
+                                      "the ASCII body ends at line " + std::to_string(number) + " in instance " +
+                                          std::to_string(i) + " of the " + std::to_string(e.count) + " of element '" +
+                                          e.name + "' (one instance a line)");
                 std::size_t end = data.find('\n', at);
                 if (end == std::string::npos) end = n;
                 ++number;
@@ -195,117 +203,108 @@ void check_ply_body(const std::string& path, const std::string& data, std::size_
     }
 }
 
-// Assimp allocates the element counts a PLY or OFF header declares before it reads a single
-// element (Assimp 5.2: an OFF header of 10^37 vertices is one allocation of that size, which ends
-// the process; found by fuzz_mesh, fuzz/regressions/mesh/assimp-off-count-oom). Every element
-// takes at least one byte of the file, so a count above the file's size is a broken header:
-// refused before Assimp sees it. Other formats size their arrays by what they read.
-void check_declared_counts(const std::string& path) {
-    std::error_code ec;
-    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
-    if (ec) return;  // Assimp reports what it cannot read
-    std::ifstream in(path, std::ios::binary);
-    std::string head(65536, '\0');
-    in.read(head.data(), static_cast<std::streamsize>(head.size()));
-    head.resize(static_cast<std::size_t>(in.gcount()));
-    auto refuse = [&](const std::string& what, const std::string& count) {
-        throw_input_error(path, "", "the header declares " + count + " " + what + " but the file has only " +
-                                        std::to_string(bytes) + " bytes");
-    };
-    auto too_many = [&](const std::string& token) {
+// What the PLY and OFF checks share: a count the file cannot hold (every element takes at least
+// one byte) is refused.
+struct DeclaredCounts {
+    const std::string& path;
+    std::uintmax_t bytes;
+    bool too_many(const std::string& token) const {
         if (token.empty() || token.find_first_not_of("0123456789") != std::string::npos) return false;
         return token.size() > 19 || std::stoull(token) > bytes;
-    };
+    }
+    [[noreturn]] void refuse(const std::string& what, const std::string& count) const {
+        throw_input_error(
+            path, "",
+            "the header declares " + count + " " + what + " but the file has only " + std::to_string(bytes) + " bytes");
+    }
+};
+
+// The whole PLY header, strictly, then the body's list counts (check_ply_body): Assimp 5.2's PLY
+// reader loops forever on some malformed header lines (found by fuzz_mesh,
+// fuzz/regressions/mesh/assimp-ply-header-loop), and it takes the magic word in any case ("pLy":
+// fuzz/regressions/mesh/assimp-ply-magic-case).
+void check_ply(const std::string& head, const DeclaredCounts& counts) {
+    const std::string& path = counts.path;
     std::istringstream lines(head);
     std::string line;
-    const std::string ext = lower_extension(path);
-    std::string magic = head.substr(0, 3);
-    std::transform(magic.begin(), magic.end(), magic.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (ext == ".ply" || magic == "ply") {
-        // The whole header, strictly: Assimp 5.2's PLY reader loops forever on some malformed
-        // header lines (found by fuzz_mesh, fuzz/regressions/mesh/assimp-ply-header-loop), and it
-        // takes the magic word in any case ("pLy": fuzz/regressions/mesh/assimp-ply-magic-case).
-        static const std::vector<std::string> kTypes = {"char",  "uchar",  "short",  "ushort",  "int",
-                                                        "uint",  "float",  "double", "int8",    "uint8",
-                                                        "int16", "uint16", "int32",  "uint32",  "float32",
-                                                        "float64"};
-        auto is_type = [&](const std::string& t) { return std::find(kTypes.begin(), kTypes.end(), t) != kTypes.end(); };
-        int number = 0;
-        bool ended = false;
-        std::size_t body = 0;  // the body's offset: after end_header's line
-        std::string format;
-        std::vector<PlyElement> elements;
-        while (std::getline(lines, line)) {
-            ++number;
-            body += line.size() + 1;
-            if (!line.empty() && line.back() == '\r') line.pop_back();
-            std::istringstream words(line);
-            std::vector<std::string> w;
-            for (std::string x; words >> x;) w.push_back(x);
-            auto bad = [&] {
-                std::string shown = line.substr(0, 60);  // control characters shown as '?': one line
-                for (char& ch : shown)
-                    if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e) ch = '?';
-                throw_input_error(
-                    path, "",
-                    "PLY header line " + std::to_string(number) + " is not a PLY header line: '" + shown + "'");
-            };
-            // Words of printable ASCII between spaces or tabs: Assimp ends a header line at a line
-            // break only ("end_header\v": fuzz/regressions/mesh/assimp-ply-header-vtab).
-            if (std::any_of(line.begin(), line.end(),
-                            [](unsigned char ch) { return ch != '\t' && (ch < 0x20 || ch > 0x7e); }))
-                bad();
-            if (number == 1) {
-                if (line != "ply")
-                    throw_input_error(path, "",
-                                      "not a PLY file: its first line is '" + line.substr(0, 60) + "', expected 'ply'");
-                continue;
-            }
-            if (w.empty()) bad();
-            if (w[0] == "end_header") {
-                if (w.size() != 1) bad();
-                ended = true;
-                break;
-            }
-            if (w[0] == "comment" || w[0] == "obj_info") continue;
-            if (w[0] == "format") {
-                if (w.size() != 3 || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
-                    bad();
-                format = w[1];
-            } else if (w[0] == "element") {
-                // A name that starts with a digit is read as the count by Assimp (an unknown element's
-                // name is not skipped: fuzz/regressions/mesh/assimp-ply-digit-name).
-                if (w.size() != 3 || w[2].find_first_not_of("0123456789") != std::string::npos ||
-                    !(std::isalpha(static_cast<unsigned char>(w[1][0])) || w[1][0] == '_'))
-                    bad();
-                if (too_many(w[2])) refuse(w[1] + " elements", w[2]);
-                elements.push_back({w[1], std::stoull(w[2]), {}});
-            } else if (w[0] == "property") {
-                // A list's count of an integer type (Assimp converts a float count to any length).
-                const bool list = w.size() == 5 && w[1] == "list" && is_type(w[2]) && is_type(w[3]) &&
-                                  w[2].find("float") == std::string::npos && w[2] != "double";
-                if (!list && !(w.size() == 3 && is_type(w[1]))) bad();
-                if (elements.empty()) bad();  // a property before any element
-                elements.back().properties.push_back(list ? PlyProperty{w[4], w[3], w[2]}
-                                                          : PlyProperty{w[2], w[1], ""});
-            } else {
-                bad();
-            }
+    static const std::vector<std::string> kTypes = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                                                    "float", "double", "int8",    "uint8",  "int16", "uint16",
+                                                    "int32", "uint32", "float32", "float64"};
+    auto is_type = [&](const std::string& t) { return std::find(kTypes.begin(), kTypes.end(), t) != kTypes.end(); };
+    int number = 0;
+    bool ended = false;
+    std::size_t body = 0;  // the body's offset: after end_header's line
+    std::string format;
+    std::vector<PlyElement> elements;
+    while (std::getline(lines, line)) {
+        ++number;
+        body += line.size() + 1;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        std::istringstream words(line);
+        std::vector<std::string> w;
+        for (std::string x; words >> x;) w.push_back(x);
+        auto bad = [&] {
+            std::string shown = line.substr(0, 60);  // control characters shown as '?': one line
+            for (char& ch : shown)
+                if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e) ch = '?';
+            throw_input_error(
+                path, "", "PLY header line " + std::to_string(number) + " is not a PLY header line: '" + shown + "'");
+        };
+        // Words of printable ASCII between spaces or tabs: Assimp ends a header line at a line
+        // break only ("end_header\v": fuzz/regressions/mesh/assimp-ply-header-vtab).
+        if (std::any_of(line.begin(), line.end(),
+                        [](unsigned char ch) { return ch != '\t' && (ch < 0x20 || ch > 0x7e); }))
+            bad();
+        if (number == 1) {
+            if (line != "ply")
+                throw_input_error(path, "",
+                                  "not a PLY file: its first line is '" + line.substr(0, 60) + "', expected 'ply'");
+            continue;
         }
-        if (!ended) throw_input_error(path, "", "PLY header without end_header in its first 64 KiB");
-        if (format.empty()) throw_input_error(path, "", "PLY header without a format line");
-        std::ifstream whole(path, std::ios::binary);
-        const std::string data((std::istreambuf_iterator<char>(whole)), std::istreambuf_iterator<char>());
-        check_ply_body(path, data, std::min(body, data.size()), format, number, elements);
-        return;
+        if (w.empty()) bad();
+        if (w[0] == "end_header") {
+            if (w.size() != 1) bad();
+            ended = true;
+            break;
+        }
+        if (w[0] == "comment" || w[0] == "obj_info") continue;
+        if (w[0] == "format") {
+            if (w.size() != 3 || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
+                bad();
+            format = w[1];
+        } else if (w[0] == "element") {
+            // A name that starts with a digit is read as the count by Assimp (an unknown element's
+            // name is not skipped: fuzz/regressions/mesh/assimp-ply-digit-name).
+            if (w.size() != 3 || w[2].find_first_not_of("0123456789") != std::string::npos ||
+                !(std::isalpha(static_cast<unsigned char>(w[1][0])) || w[1][0] == '_'))
+                bad();
+            if (counts.too_many(w[2])) counts.refuse(w[1] + " elements", w[2]);
+            elements.push_back({w[1], std::stoull(w[2]), {}});
+        } else if (w[0] == "property") {
+            // A list's count of an integer type (Assimp converts a float count to any length).
+            const bool list = w.size() == 5 && w[1] == "list" && is_type(w[2]) && is_type(w[3]) &&
+                              w[2].find("float") == std::string::npos && w[2] != "double";
+            if (!list && !(w.size() == 3 && is_type(w[1]))) bad();
+            if (elements.empty()) bad();  // a property before any element
+            elements.back().properties.push_back(list ? PlyProperty{w[4], w[3], w[2]} : PlyProperty{w[2], w[1], ""});
+        } else {
+            bad();
+        }
     }
-    // OFF, read as Assimp 5.2's OFF reader reads it (code/AssetLib/OFF/OFFLoader.cpp): blanks and
-    // '#' comments skipped (a comment ends at '\n', '\r' or NUL: assimp-off-comment-cr), an optional
-    // keyword of the letters ST, C, N, 4, n in that order and then OFF, glued to what follows it or
-    // not (nOFF: a dimension first), then the vertex and face counts as strtoul10 reads them, the
-    // digits at the cursor whatever follows them. Reading whole words instead let "OFF4 4444...4$4"
-    // through (fuzz/regressions/mesh/assimp-off-glued-count).
-    const bool off_extension = ext == ".off";
+    if (!ended) throw_input_error(path, "", "PLY header without end_header in its first 64 KiB");
+    if (format.empty()) throw_input_error(path, "", "PLY header without a format line");
+    std::ifstream whole(path, std::ios::binary);
+    const std::string data((std::istreambuf_iterator<char>(whole)), std::istreambuf_iterator<char>());
+    check_ply_body(path, data, std::min(body, data.size()), format, number, elements);
+}
+
+// OFF, read as Assimp 5.2's OFF reader reads it (code/AssetLib/OFF/OFFLoader.cpp): blanks and
+// '#' comments skipped (a comment ends at '\n', '\r' or NUL: assimp-off-comment-cr), an optional
+// keyword of the letters ST, C, N, 4, n in that order and then OFF, glued to what follows it or
+// not (nOFF: a dimension first), then the vertex and face counts as strtoul10 reads them, the
+// digits at the cursor whatever follows them. Reading whole words instead let "OFF4 4444...4$4"
+// through (fuzz/regressions/mesh/assimp-off-glued-count).
+void check_off(const std::string& head, bool off_extension, const DeclaredCounts& counts) {
     std::size_t at = 0;
     auto skip = [&] {
         for (;;) {
@@ -342,8 +341,31 @@ void check_declared_counts(const std::string& path) {
     const std::string vertices = digits();
     skip();
     const std::string faces = digits();
-    if (too_many(vertices)) refuse("vertices", vertices);
-    if (too_many(faces)) refuse("faces", faces);
+    if (counts.too_many(vertices)) counts.refuse("vertices", vertices);
+    if (counts.too_many(faces)) counts.refuse("faces", faces);
+}
+
+// Assimp allocates the element counts a PLY or OFF header declares before it reads a single
+// element (Assimp 5.2: an OFF header of 10^37 vertices is one allocation of that size, which ends
+// the process; found by fuzz_mesh, fuzz/regressions/mesh/assimp-off-count-oom), and its PLY reader
+// hangs on some malformed headers: both are refused before Assimp sees the file (the PLY checks
+// strictly, the OFF counts as Assimp reads them). Other formats size their arrays by what they read.
+void check_declared_counts(const std::string& path) {
+    std::error_code ec;
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    if (ec) return;  // Assimp reports what it cannot read
+    std::ifstream in(path, std::ios::binary);
+    std::string head(65536, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(in.gcount()));
+    const DeclaredCounts counts{path, bytes};
+    const std::string ext = lower_extension(path);
+    std::string magic = head.substr(0, 3);
+    std::transform(magic.begin(), magic.end(), magic.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext == ".ply" || magic == "ply")
+        check_ply(head, counts);
+    else
+        check_off(head, ext == ".off", counts);
 }
 
 }  // namespace
