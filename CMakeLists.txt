@@ -43,6 +43,9 @@ if(MATFIT_FUZZ)
     message(FATAL_ERROR "MATFIT_FUZZ needs clang (CC=clang CXX=clang++): libFuzzer is part of clang")
   endif()
   set(MATFIT_SANITIZE "address,undefined,fuzzer-no-link")
+  # Source paths relative to the checkout (__FILE__ in messages): the same binary, hence the same
+  # inputs tried by scripts/fuzz.sh ci, wherever the checkout lies.
+  add_compile_options(-ffile-prefix-map=${CMAKE_SOURCE_DIR}/=)
 endif()
 
 # Sanitizer builds (.ci/run, docs/reliability.md): any report fails the test that caused it.

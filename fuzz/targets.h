@@ -31,7 +31,10 @@ inline void scene(const std::uint8_t* data, std::size_t size) {
 // The material parser (inline JSON, presets, components).
 inline void material(const std::uint8_t* data, std::size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);
-    if (text.find('{') == std::string::npos) return;  // anything else is read as a file name
+    // Inline JSON only: anything else is read as a file name, which would fuzz the file system
+    // around the process (different on every machine: scripts/fuzz.sh ci wants the same inputs).
+    const auto first = text.find_first_not_of(" \t\r\n");
+    if (first == std::string::npos || text[first] != '{') return;
     try {
         load_material(text);
     } catch (const InputError&) {}
@@ -40,8 +43,12 @@ inline void material(const std::uint8_t* data, std::size_t size) {
 // Writes the input after its first byte to a temporary file whose extension the first byte picks.
 inline std::string as_file(const std::uint8_t* data, std::size_t size, const char* const* ext, int n_ext,
                            const char* tag) {
-    const std::string path =
-        "/tmp/matfit_fuzz_" + std::string(tag) + "_" + std::to_string(getpid()) + ext[data[0] % n_ext];
+    // The process id at a fixed width: the path's length and form do not change from run to run,
+    // so neither does the code it takes (libFuzzer's coverage, hence which inputs it keeps and
+    // mutates: scripts/fuzz.sh ci relies on the same inputs on every machine).
+    char pid[16];
+    std::snprintf(pid, sizeof pid, "%010d", static_cast<int>(getpid()));
+    const std::string path = "/tmp/matfit_fuzz_" + std::string(tag) + "_" + pid + ext[data[0] % n_ext];
     std::ofstream(path, std::ios::binary)
         .write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
     return path;

@@ -11,6 +11,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 declare -A ci_runs=([scene]=500000 [material]=500000 [image]=12000 [mesh]=30000)
+# Address-space randomisation off where the system allows it: libFuzzer learns from the values
+# the code compares, pointers among them, so with ASLR two runs of the same inputs diverge (checked).
+launch=()
+if [ "$seconds" = ci ] && setarch "$(uname -m)" -R true 2> /dev/null; then launch=(setarch "$(uname -m)" -R); fi
 # A fixed seed by default: CI explores the same inputs from the same corpus each run, so a run
 # fails only for a change of ours, not by the luck of the draw. FUZZ_SEED=0: libFuzzer picks one
 # (long exploratory runs: FUZZ_SEED=0 scripts/fuzz.sh 3600).
@@ -31,13 +35,15 @@ for target in scene material image mesh; do
   if [ "$seconds" = ci ]; then
     # The time limit only guards against a much slower machine: the inputs come in the same order
     # everywhere (the seed fixed), so a run it cuts short has tried a prefix of this machine's.
-    budget=(-runs="${ci_runs[$target]}" -max_total_time=120)
+    # -reload=0: libFuzzer otherwise rereads its corpus folder every second, and what it finds
+    # there depends on timing; with it off two runs keep and mutate the same inputs (checked).
+    budget=(-runs="${ci_runs[$target]}" -max_total_time=120 -reload=0)
     echo "fuzz: $target: ${ci_runs[$target]} inputs"
   else
     budget=(-max_total_time="$seconds")
     echo "fuzz: $target: ${seconds}s"
   fi
-  "$build/fuzz/fuzz_$target" "${budget[@]}" -rss_limit_mb=4096 -timeout=20 -seed="$seed" -print_final_stats=1 \
+  "${launch[@]}" "$build/fuzz/fuzz_$target" "${budget[@]}" -rss_limit_mb=4096 -timeout=20 -seed="$seed" -print_final_stats=1 \
     -artifact_prefix="$build/artifacts/$target-" "$work" "fuzz/corpus/$target" 2>&1 | tail -n 12
   test "${PIPESTATUS[0]}" -eq 0
 done

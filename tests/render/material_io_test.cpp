@@ -35,6 +35,12 @@ TEST(MaterialIo, ErrorsNameTheField) {
     EXPECT_NE(msg.find("unknown model 'ward'"), std::string::npos);
     msg = testing::message_of<InputError>([] { load_material("/nonexistent/m.json"); });
     EXPECT_EQ(msg, "/nonexistent/m.json: file not found");
+    // A name longer than the system allows is a missing file, not an exception from the file
+    // system (found by fuzz_material: fuzz/regressions/material/name-too-long, replayed there
+    // no longer since that target fuzzes inline JSON only).
+    const std::string long_name(5000, 'm');
+    msg = testing::message_of<InputError>([&] { load_material(long_name); });
+    EXPECT_NE(msg.find(": file not found"), std::string::npos) << msg.substr(0, 100);
 }
 
 // The plastic model's file: every field, ks 1 by default, the range checks named by field.
