@@ -50,22 +50,30 @@ void single_pad(std::size_t n, std::size_t n_pad, float* __restrict dk, float* _
 MATFIT_TARGET_CLONES
 void single_integrals(const float* dk, const float* hk, const float* gk, const float* inv_dh, std::size_t n_pad,
                       const float* sigma_t, double* out) {
+    // The three channels in one pass over the nodes, each with its own partial sums (the same
+    // additions in the same order as channel by channel, so the same bits): a record has a few
+    // dozen nodes, and one channel's chain of additions alone left the loop waiting on latency.
+    float st[3], inv_st[3];
     for (int c = 0; c < 3; ++c) {
-        const float st = sigma_t[c], inv_st = 1.0f / st;
-        float ek[kMaxNodes + 1];
-        for (std::size_t k = 0; k < n_pad; k += 8)
+        st[c] = sigma_t[c];
+        inv_st[c] = 1.0f / st[c];
+    }
+    float ek[3][kMaxNodes + 1];
+    for (std::size_t k = 0; k < n_pad; k += 8)
+        for (int c = 0; c < 3; ++c)
             for (std::size_t i = 0; i < 8; ++i) {
-                const float x = st * hk[k + i];
-                ek[k + i] = zero_if(x > 40, fast_expf(-x));
+                const float x = st[c] * hk[k + i];
+                ek[c][k + i] = zero_if(x > 40, fast_expf(-x));
             }
-        ek[n_pad] = ek[n_pad - 1];  // node n_pad - 1 is the last node or a copy of it
-        float acc[8] = {};          // independent partial sums: vectorised without reassociating
-        for (std::size_t k = 0; k < n_pad; k += 8)
+    for (int c = 0; c < 3; ++c) ek[c][n_pad] = ek[c][n_pad - 1];  // node n_pad - 1 is the last node or a copy of it
+    float acc[3][8] = {};  // independent partial sums: vectorised without reassociating
+    for (std::size_t k = 0; k < n_pad; k += 8)
+        for (int c = 0; c < 3; ++c)
             for (std::size_t i = 0; i < 8; ++i) {
                 const std::size_t a = k + i;
-                const float kappa = st * (hk[a + 1] - hk[a]), ea = ek[a], eb = ek[a + 1];
+                const float kappa = st[c] * (hk[a + 1] - hk[a]), ea = ek[c][a], eb = ek[c][a + 1];
                 const bool small = std::abs(kappa) < 0.1f;
-                const float inv = inv_dh[a] * inv_st;  // 1 / kappa, used where |kappa| >= 0.1
+                const float inv = inv_dh[a] * inv_st[c];  // 1 / kappa, used where |kappa| >= 0.1
                 const float phi1 =
                     small ? ea * (1 + kappa * (-0.5f + kappa * (1.f / 6 + kappa * (-1.f / 24 + kappa * (1.f / 120)))))
                           : (ea - eb) * inv;
@@ -73,12 +81,12 @@ void single_integrals(const float* dk, const float* hk, const float* gk, const f
                     small ? ea * (0.5f +
                                   kappa * (-1.f / 3 + kappa * (1.f / 8 + kappa * (-1.f / 30 + kappa * (1.f / 144)))))
                           : (ea - eb * (1 + kappa)) * inv * inv;
-                acc[i] += dk[a] * (gk[a] * phi1 + (gk[a + 1] - gk[a]) * phi2);
+                acc[c][i] += dk[a] * (gk[a] * phi1 + (gk[a + 1] - gk[a]) * phi2);
             }
-        double sum = 0;
-        for (float x : acc) sum += x;
-        out[c] = sum;
-    }
+    double sum[3] = {};
+    for (std::size_t i = 0; i < 8; ++i)
+        for (int c = 0; c < 3; ++c) sum[c] += acc[c][i];
+    for (int c = 0; c < 3; ++c) out[c] = sum[c];
 }
 
 namespace {
