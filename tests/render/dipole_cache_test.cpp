@@ -6,6 +6,7 @@
 #include "matfit/core/parallel.h"
 #include "matfit/core/rng.h"
 #include "matfit/render/bssrdf.h"
+#include "matfit/render/dipole_cache.h"
 #include "matfit/render/dipole_kernels.h"
 #include "matfit/render/renderer.h"
 #include "matfit/scene/scene_io.h"
@@ -263,6 +264,60 @@ TEST(DipoleCache, SetUpIsTheSameWhateverTheThreadCount) {
             sum += one.at(p).r + one.at(p).g + one.at(p).b;
         }
         EXPECT_GT(sum, 0) << name;
+    }
+}
+
+// Records sharing one octree descent (DipoleCacheOptions::cut_group_radius), at a size where
+// neighbours are close enough to share (128 x 128: the pixels a fraction of the 1 mm point
+// spacing on the sphere, about one on the bunny): far fewer descents than records, and multiple
+// scattering within the bound of MatchesTheReferenceRendererAcrossTheBounds against the reference
+// renderer at random materials, as close to it as with a cut per record (within a tenth of that
+// bound: the shared cut refines each record's own); the same bits with one thread as with two.
+TEST(DipoleCache, SharedCutDescentsMatchTheReferenceRenderer) {
+    Scene sphere = sphere_scene(), bunny = small_bunny();
+    sphere.camera.width = sphere.camera.height = 128;
+    bunny.camera.width = bunny.camera.height = 128;
+    for (const auto& [name, scene] : {CacheCase{"sphere", sphere}, CacheCase{"bunny", bunny}}) {
+        const RayScene rays(scene);
+        const auto pixels = visible_pixels(scene, rays);
+        RenderOptions opt = cache_test_options();
+        const DipoleCache counted(scene, rays, pixels, 1, opt.dipole, opt.dipole_cache);
+        const ShadingCache shared(scene, rays, pixels, DipoleMaterial{}, opt);
+        opt.dipole_cache.cut_group_radius = 0;
+        const DipoleCache unshared_count(scene, rays, pixels, 1, opt.dipole, opt.dipole_cache);
+        const ShadingCache own(scene, rays, pixels, DipoleMaterial{}, opt);
+        std::printf("%s: %zu descents for %zu records (%zu with a cut each)\n", name, counted.cut_groups(),
+                    pixels.size(), unshared_count.cut_groups());
+        EXPECT_EQ(unshared_count.cut_groups(), pixels.size()) << name;
+        EXPECT_LT(counted.cut_groups(), pixels.size() / 2) << name;
+        Rng rng(17, 0, 0, 0);
+        {
+            DipoleMaterial m = random_material(rng);
+            RenderOptions grouped = cache_test_options();
+            Image one, two;
+            {
+                const ThreadLimit limit(1);
+                one = ShadingCache(scene, rays, pixels, DipoleMaterial{}, grouped).image(m);
+            }
+            {
+                const ThreadLimit limit(2);
+                two = ShadingCache(scene, rays, pixels, DipoleMaterial{}, grouped).image(m);
+            }
+            for (std::uint32_t p : pixels)
+                for (int c = 0; c < 3; ++c) ASSERT_EQ(one.at(p)[c], two.at(p)[c]) << name << " pixel " << p;
+        }
+        for (int trial = 0; trial < 4; ++trial) {
+            DipoleMaterial m = random_material(rng);
+            m.single = m.specular = false;
+            const Image want = render(scene, rays, m, cache_test_options());
+            const double err_shared = rms_relative(shared.image(m), want, pixels);
+            const double err_own = rms_relative(own.image(m), want, pixels);
+            const double apart = rms_relative(shared.image(m), own.image(m), pixels);
+            std::printf("%s trial %d: multiple scattering against the reference %.2e shared, %.2e own; %.2e apart\n",
+                        name, trial, err_shared, err_own, apart);
+            EXPECT_LT(err_shared, 0.005) << name << " trial " << trial;
+            EXPECT_LT(apart, 5e-4) << name << " trial " << trial;
+        }
     }
 }
 

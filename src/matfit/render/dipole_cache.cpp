@@ -44,6 +44,8 @@ constexpr double kSingleDepthMfp = 30;
 // Records set up together: the full single-scattering tables of a chunk exist at once (2,048
 // records x 6 eta nodes x 3 lights x 33 nodes x 4 floats: 19 MiB).
 constexpr std::size_t kChunk = 2048;
+// At most this many records share a cut (collect_cut; DipoleCacheOptions::cut_group_radius).
+constexpr std::size_t kCutGroupMax = 16;
 
 }  // namespace
 
@@ -547,47 +549,79 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     std::vector<float> full(std::min(nr, kChunk) * full_len);
     std::vector<std::uint64_t> chunk_keep(std::min(nr, kChunk) * L);
     std::vector<float> chunk_scale(std::min(nr, kChunk) * L);  // the factor of field 3 (|I_l(x_o)| or 1)
+    // Neighbouring records (consecutive, within cut_group_radius point spacings of the first) share
+    // one descent of the octree (collect_cut): the cut that serves each of them.
+    const double group_radius = opt.cut_group_radius * m_spacing_mm / mm;
+    std::vector<std::size_t> group_begin;
     for (std::size_t r0 = 0; r0 < nr; r0 += kChunk) {
         const std::size_t r1 = std::min(nr, r0 + kChunk);
         std::fill(full.begin(), full.end(), 0.f);
         std::fill(chunk_keep.begin(), chunk_keep.end(), 0);
+        group_begin.clear();
+        for (std::size_t r = r0; r < r1;) {
+            group_begin.push_back(r - r0);
+            const Vec3& first = records[r]->hit->position;
+            std::size_t e = r + 1;
+            while (e < r1 && e - r < kCutGroupMax && length(records[e]->hit->position - first) <= group_radius) ++e;
+            r = e;
+        }
+        group_begin.push_back(r1 - r0);
+        m_cut_groups += group_begin.size() - 1;
+        auto setup_record = [&](std::size_t rc, const CutEntries& cut) {
+            const std::size_t r = r0 + rc;
+            float* tab = full.data() + rc * full_len;  // empty without lights (ambient light alone)
+            const SurfaceHit& hit = *records[r]->hit;
+            const Vec3& to_eye = records[r]->to_eye;
+            const double cos_o = dot(hit.normal, to_eye);
+            m_cos_o[r] = static_cast<float>(std::max(0.0, cos_o));
+
+            // Lights at the shading point (highlight, control variate, single-scattering ratios).
+            std::vector<bool> lit(L);
+            std::vector<Rgb> i_here(L);
+            store_lights(scene, rays, r, hit, to_eye, lit, i_here, chunk_scale.data() + rc * L);
+
+            // Multiple scattering: the fixed cut, binned onto the radii. The buffers are the
+            // worker's, kept from record to record (a cut has thousands of entries); safe, as
+            // nothing in this body waits on other tasks, so a worker never interleaves two.
+            thread_local std::vector<double> acc;  // per bin: W_bm (row_len values), then the binned dA
+            thread_local std::vector<float> cut_t;
+            acc.assign(B * S, 0.0);
+            (S == 8    ? bin_entries<8>
+             : S == 16 ? bin_entries<16>
+                       : bin_entries<24>)(cut, hit.position, binning, cut_t, acc.data());
+            store_binned_cut(r, acc, S);
+            if (ambient) store_ambient(r, ambient_geometry(scene, rays, hit, to_eye, ambient_rays));
+
+            // Single scattering: the refracted view ray and the light paths, per eta node.
+            if (cos_o <= 0) return;
+            const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
+            fill_single_table(geo, hit, to_eye, cos_o, lit, i_here, tab, &m_single_exit[r * J]);
+            // Prune the nodes linear interpolation reproduces.
+            for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);
+        };
         parallel_for(
-            r1 - r0,
-            [&](std::size_t rc) {
-                const std::size_t r = r0 + rc;
-                float* tab = full.data() + rc * full_len;  // empty without lights (ambient light alone)
-                const SurfaceHit& hit = *records[r]->hit;
-                const Vec3& to_eye = records[r]->to_eye;
-                const double cos_o = dot(hit.normal, to_eye);
-                m_cos_o[r] = static_cast<float>(std::max(0.0, cos_o));
-
-                // Lights at the shading point (highlight, control variate, single-scattering ratios).
-                std::vector<bool> lit(L);
-                std::vector<Rgb> i_here(L);
-                store_lights(scene, rays, r, hit, to_eye, lit, i_here, chunk_scale.data() + rc * L);
-
-                // Multiple scattering: the fixed cut, binned onto the radii. The buffers are the
-                // worker's, kept from record to record (a cut has thousands of entries); safe, as
-                // nothing in this body waits on other tasks, so a worker never interleaves two.
-                thread_local std::vector<double> acc;  // per bin: W_bm (row_len values), then the binned dA
-                thread_local std::vector<float> cut_t;
-                thread_local std::vector<const float*> cut_rows;
-                acc.assign(B * S, 0.0);
-                (S == 8    ? bin_cut<8>
-                 : S == 16 ? bin_cut<16>
-                           : bin_cut<24>)(tree, hit.position, options.max_solid_angle, point_q.data(), node_q.data(),
-                                          binning, cut_t, cut_rows, acc.data());
-                store_binned_cut(r, acc, S);
-                if (ambient) store_ambient(r, ambient_geometry(scene, rays, hit, to_eye, ambient_rays));
-
-                // Single scattering: the refracted view ray and the light paths, per eta node.
-                if (cos_o <= 0) return;
-                const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
-                fill_single_table(geo, hit, to_eye, cos_o, lit, i_here, tab, &m_single_exit[r * J]);
-                // Prune the nodes linear interpolation reproduces.
-                for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);
+            group_begin.size() - 1,
+            [&](std::size_t gi) {
+                const std::size_t g0 = group_begin[gi], g1 = group_begin[gi + 1];
+                // The group's centre and radius (one record: its point, 0: its own cut exactly).
+                Vec3 centre = records[r0 + g0]->hit->position;
+                double radius = 0;
+                if (g1 - g0 > 1) {
+                    centre = Vec3(0, 0, 0);
+                    for (std::size_t rc = g0; rc < g1; ++rc) centre += records[r0 + rc]->hit->position;
+                    centre = centre / static_cast<double>(g1 - g0);
+                    for (std::size_t rc = g0; rc < g1; ++rc)
+                        radius = std::max(radius, length(records[r0 + rc]->hit->position - centre));
+                }
+                // The worker's buffers (see acc in setup_record).
+                thread_local CutEntries cut;
+                (S == 8    ? collect_cut<8>
+                 : S == 16 ? collect_cut<16>
+                           : collect_cut<24>)(tree, centre, radius, options.max_solid_angle, point_q.data(),
+                                              node_q.data(), cut);
+                for (std::size_t rc = g0; rc < g1; ++rc) setup_record(rc, cut);
             },
-            16);
+            4);
         append_single_nodes(r0, r1, full, chunk_keep, chunk_scale);
     }
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);

@@ -49,6 +49,10 @@ struct DipoleCacheOptions {
     double min_distance_mm = 1e-3;        // first node after 0
     int radius_bins = 64;                 // B, a multiple of 8
     double max_mib = 8192;                // refuse (InputError) when the tables could exceed this
+    // Consecutive records (at most 16) within this many point spacings of the first share one octree
+    // descent, each binning the cut that serves them all (0: every record its own cut). 4: the
+    // bunny's set-up 0.85x at 256 x 256, 0.75x at 1024 x 1024 (docs/performance.md).
+    double cut_group_radius = 4.0;
 };
 
 class DipoleCache {
@@ -77,6 +81,8 @@ public:
     // Single scattering's depth levels: 2^(v - 4) mm for v < kDepthLevels (m_single_depth below).
     static constexpr int kDepthLevels = 14;
     std::size_t bytes() const;  // memory held by the tables
+    // How many octree descents the records' cuts took (DipoleCacheOptions::cut_group_radius).
+    std::size_t cut_groups() const { return m_cut_groups; }
 
 private:
     void store_lights(const Scene& scene, const RayScene& rays, std::size_t r, const SurfaceHit& hit,
@@ -147,6 +153,7 @@ private:
     std::vector<float> m_single_h_min;
     float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768
     std::vector<float> m_single_exit;
+    std::size_t m_cut_groups = 0;
 };
 
 }  // namespace matfit

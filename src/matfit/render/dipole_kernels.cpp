@@ -202,44 +202,48 @@ void add_cut_rows_24(const float* t, const float* const* rows, std::size_t n, st
     add_cut_rows<24>(t, rows, n, bins, acc);
 }
 
-// One shading point's fixed cut binned onto the radii: each entry's row (S floats: dA I_l c V_m(c),
-// then dA, then zeros) is added to bins i - 1, i, i + 1 (i the nearest bin, kept inside [1, B - 2])
-// with quadratic Lagrange weights in t, so sum_k w_k f(r_k) ~ sum_b W_b f(r_b) to third order in the
-// bin width. acc: B x S, zeroed by the caller. In three passes: the descent collects the entries,
-// then their bin positions are computed together, then added (the descent's branches would
-// otherwise stall on each logarithm).
 template <std::size_t S>
-void bin_cut(const IrradianceOctree& tree, const Vec3& x, double max_solid_angle, const float* point_rows,
-             const float* node_rows, const CutBinning& bin, std::vector<float>& t, std::vector<const float*>& rows,
-             double* acc) {
-    t.clear();
-    rows.clear();
-    tree.visit_cut(
-        x, max_solid_angle, [](const IrradianceOctree::Node& n) -> const Vec3& { return n.area_centroid; },
-        [&](std::uint32_t n, double d2) {
-            t.push_back(static_cast<float>(d2));
-            rows.push_back(node_rows + n * S);
-            __builtin_prefetch(rows.back());  // read in the last pass
-        },
-        [&](std::uint32_t k, double d2) {
-            t.push_back(static_cast<float>(d2));
-            rows.push_back(point_rows + k * S);
-            __builtin_prefetch(rows.back());
-        });
-    cut_bin_positions(t.data(), t.size(), bin);
-    if constexpr (S == 8)
-        add_cut_rows_8(t.data(), rows.data(), t.size(), bin.bins, acc);
-    else if constexpr (S == 16)
-        add_cut_rows_16(t.data(), rows.data(), t.size(), bin.bins, acc);
-    else
-        add_cut_rows_24(t.data(), rows.data(), t.size(), bin.bins, acc);
+void collect_cut(const IrradianceOctree& tree, const Vec3& centre, double radius, double max_solid_angle,
+                 const float* point_rows, const float* node_rows, CutEntries& out) {
+    out.x.clear(), out.y.clear(), out.z.clear(), out.rows.clear();
+    const auto& nodes = tree.nodes();
+    const auto& pos = tree.leaf_positions();
+    auto add = [&](const Vec3& p, const float* row) {
+        out.x.push_back(p.x), out.y.push_back(p.y), out.z.push_back(p.z);
+        out.rows.push_back(row);
+        __builtin_prefetch(row);  // read when binned
+    };
+    tree.visit_cut_group(
+        centre, radius, max_solid_angle, [](const IrradianceOctree::Node& n) -> const Vec3& { return n.area_centroid; },
+        [&](std::uint32_t n, double) { add(nodes[n].area_centroid, node_rows + n * S); },
+        [&](std::uint32_t k, double) { add(pos[k], point_rows + k * S); });
 }
 
-template void bin_cut<8>(const IrradianceOctree&, const Vec3&, double, const float*, const float*, const CutBinning&,
-                         std::vector<float>&, std::vector<const float*>&, double*);
-template void bin_cut<16>(const IrradianceOctree&, const Vec3&, double, const float*, const float*, const CutBinning&,
-                          std::vector<float>&, std::vector<const float*>&, double*);
-template void bin_cut<24>(const IrradianceOctree&, const Vec3&, double, const float*, const float*, const CutBinning&,
-                          std::vector<float>&, std::vector<const float*>&, double*);
+template <std::size_t S>
+void bin_entries(const CutEntries& e, const Vec3& x, const CutBinning& bin, std::vector<float>& t, double* acc) {
+    const std::size_t n = e.rows.size();
+    t.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const double dx = x.x - e.x[k], dy = x.y - e.y[k], dz = x.z - e.z[k];
+        t[k] = static_cast<float>(dx * dx + dy * dy + dz * dz);
+    }
+    cut_bin_positions(t.data(), n, bin);
+    if constexpr (S == 8)
+        add_cut_rows_8(t.data(), e.rows.data(), n, bin.bins, acc);
+    else if constexpr (S == 16)
+        add_cut_rows_16(t.data(), e.rows.data(), n, bin.bins, acc);
+    else
+        add_cut_rows_24(t.data(), e.rows.data(), n, bin.bins, acc);
+}
+
+template void collect_cut<8>(const IrradianceOctree&, const Vec3&, double, double, const float*, const float*,
+                             CutEntries&);
+template void collect_cut<16>(const IrradianceOctree&, const Vec3&, double, double, const float*, const float*,
+                              CutEntries&);
+template void collect_cut<24>(const IrradianceOctree&, const Vec3&, double, double, const float*, const float*,
+                              CutEntries&);
+template void bin_entries<8>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, double*);
+template void bin_entries<16>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, double*);
+template void bin_entries<24>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, double*);
 
 }  // namespace matfit::dipole_kernels

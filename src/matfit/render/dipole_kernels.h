@@ -132,15 +132,25 @@ struct CutBinning {
 // vectorised and cloned like the other kernels.
 void cut_bin_positions(float* d2, std::size_t n, const CutBinning& bin);
 
-// One shading point's fixed cut binned onto the radii: each entry's row (S = 8, 16 or 24 floats:
-// dA I_l c V_m(c), then dA, then with ambient light dA A_m, then zeros) is added to bins i - 1, i, i + 1 (i the nearest
-// bin, kept inside [1, B - 2]) with quadratic Lagrange weights in t, so sum_k w_k f(r_k) ~ sum_b W_b f(r_b) to third
-// order in the bin width. acc: B x S, zeroed by the caller. In three passes: the descent collects the entries, then
-// their bin positions are computed together, then added (the descent's branches would otherwise stall on each
-// logarithm).
+// The fixed cut of a shading point, or of several neighbouring ones at once
+// (IrradianceOctree::visit_cut_group: the cut that serves each of them), as its entries: per
+// entry the point its distance is measured to (a node's area centroid, a point's position) and
+// its row (S = 8, 16 or 24 floats: dA I_l c V_m(c), then dA, then with ambient light dA A_m,
+// then zeros).
+struct CutEntries {
+    std::vector<double> x, y, z;
+    std::vector<const float*> rows;
+};
+// The cut for every shading point within `radius` of `centre` (radius 0: centre's own cut).
 template <std::size_t S>
-void bin_cut(const IrradianceOctree& tree, const Vec3& x, double max_solid_angle, const float* point_rows,
-             const float* node_rows, const CutBinning& bin, std::vector<float>& t, std::vector<const float*>& rows,
-             double* acc);
+void collect_cut(const IrradianceOctree& tree, const Vec3& centre, double radius, double max_solid_angle,
+                 const float* point_rows, const float* node_rows, CutEntries& out);
+// Those entries binned onto the radii seen from x: each row is added to bins i - 1, i, i + 1 (i
+// the nearest bin, kept inside [1, B - 2]) with quadratic Lagrange weights in t, so sum_k w_k
+// f(r_k) ~ sum_b W_b f(r_b) to third order in the bin width. acc: B x S, zeroed by the caller.
+// The descent collects first, the bin positions are computed together, then added (the
+// descent's branches would otherwise stall on each logarithm).
+template <std::size_t S>
+void bin_entries(const CutEntries& e, const Vec3& x, const CutBinning& bin, std::vector<float>& t, double* acc);
 
 }  // namespace matfit::dipole_kernels

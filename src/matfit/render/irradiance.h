@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -77,6 +78,8 @@ public:
     const std::vector<Node>& nodes() const { return m_nodes; }
     // Point ids in leaf order: node n holds order()[first_point, first_point + point_count).
     const std::vector<std::uint32_t>& order() const { return m_order; }
+    // Point positions in leaf order (on_point's k).
+    const std::vector<Vec3>& leaf_positions() const { return m_pos; }
 
     // The Jensen-Buhler descent from x: a node whose box does not contain x and that subtends less
     // than max_solid_angle (area / |x - centroid(node)|^2) is used whole, on_node(node, d^2);
@@ -87,8 +90,20 @@ public:
     void visit_cut(const Vec3& x, double max_solid_angle, Centroid&& centroid, OnNode&& on_node,
                    OnPoint&& on_point) const;
 
+    // The same descent for every point within `radius` of x at once (neighbouring shading points):
+    // a node is used whole where it would be for each of them, its box grown by radius not
+    // containing x and area < max_solid_angle (|x - centroid| - radius)^2 (the squared distances
+    // passed on are x's). For each of those points the result refines its own cut (the same
+    // entries or finer ones); radius 0 is visit_cut.
+    template <class Centroid, class OnNode, class OnPoint>
+    void visit_cut_group(const Vec3& x, double radius, double max_solid_angle, Centroid&& centroid, OnNode&& on_node,
+                         OnPoint&& on_point) const;
+
 private:
-    static bool box_contains(const Node& n, const Vec3& x) {
+    static bool box_contains(const Node& n, const Vec3& x, double grow = 0) {
+        if (grow > 0)
+            return x.x >= n.lo.x - grow && x.x <= n.hi.x + grow && x.y >= n.lo.y - grow && x.y <= n.hi.y + grow &&
+                   x.z >= n.lo.z - grow && x.z <= n.hi.z + grow;
         return x.x >= n.lo.x && x.x <= n.hi.x && x.y >= n.lo.y && x.y <= n.hi.y && x.z >= n.lo.z && x.z <= n.hi.z;
     }
     void build(std::uint32_t self, std::uint32_t begin, std::uint32_t end, int depth);
@@ -102,6 +117,12 @@ private:
 template <class Centroid, class OnNode, class OnPoint>
 void IrradianceOctree::visit_cut(const Vec3& x, double max_solid_angle, Centroid&& centroid, OnNode&& on_node,
                                  OnPoint&& on_point) const {
+    visit_cut_group(x, 0.0, max_solid_angle, centroid, on_node, on_point);
+}
+
+template <class Centroid, class OnNode, class OnPoint>
+void IrradianceOctree::visit_cut_group(const Vec3& x, double radius, double max_solid_angle, Centroid&& centroid,
+                                       OnNode&& on_node, OnPoint&& on_point) const {
     std::uint32_t stack[256];
     int top = 0;
     stack[top++] = 0;
@@ -114,9 +135,14 @@ void IrradianceOctree::visit_cut(const Vec3& x, double max_solid_angle, Centroid
                 on_point(k, length_squared(x - m_pos[k]));
             continue;
         }
-        if (max_solid_angle > 0 && !box_contains(node, x)) {
+        if (max_solid_angle > 0 && !box_contains(node, x, radius)) {
             const double d2 = length_squared(x - centroid(node));
-            if (node.area < max_solid_angle * d2) {  // the node subtends little: use it whole
+            double near2 = d2;  // the least squared distance from a point of the group
+            if (radius > 0) {
+                const double d = std::sqrt(d2) - radius;
+                near2 = d > 0 ? d * d : 0.0;
+            }
+            if (node.area < max_solid_angle * near2) {
                 on_node(id, d2);
                 continue;
             }
