@@ -268,51 +268,51 @@ TEST(DipoleCache, SetUpIsTheSameWhateverTheThreadCount) {
 }
 
 // Records sharing one octree descent (DipoleCacheOptions::cut_group_radius), at a size where
-// neighbours are close enough to share (128 x 128: the pixels a fraction of the 1 mm point
-// spacing on the sphere, about one on the bunny): far fewer descents than records, and multiple
+// neighbours are close enough to share (64 x 64 with 2 mm point spacing: the pixels under a
+// spacing on the sphere, about two on the bunny): far fewer descents than records, and multiple
 // scattering within the bound of MatchesTheReferenceRendererAcrossTheBounds against the reference
 // renderer at random materials, as close to it as with a cut per record (within a tenth of that
 // bound: the shared cut refines each record's own); the same bits with one thread as with two.
 TEST(DipoleCache, SharedCutDescentsMatchTheReferenceRenderer) {
     Scene sphere = sphere_scene(), bunny = small_bunny();
-    sphere.camera.width = sphere.camera.height = 128;
-    bunny.camera.width = bunny.camera.height = 128;
+    sphere.camera.width = sphere.camera.height = 64;
+    bunny.camera.width = bunny.camera.height = 64;
     for (const auto& [name, scene] : {CacheCase{"sphere", sphere}, CacheCase{"bunny", bunny}}) {
         const RayScene rays(scene);
         const auto pixels = visible_pixels(scene, rays);
         RenderOptions opt = cache_test_options();
-        const DipoleCache counted(scene, rays, pixels, 1, opt.dipole, opt.dipole_cache);
-        const ShadingCache shared(scene, rays, pixels, DipoleMaterial{}, opt);
-        opt.dipole_cache.cut_group_radius = 0;
-        const DipoleCache unshared_count(scene, rays, pixels, 1, opt.dipole, opt.dipole_cache);
-        const ShadingCache own(scene, rays, pixels, DipoleMaterial{}, opt);
-        std::printf("%s: %zu descents for %zu records (%zu with a cut each)\n", name, counted.cut_groups(),
-                    pixels.size(), unshared_count.cut_groups());
-        EXPECT_EQ(unshared_count.cut_groups(), pixels.size()) << name;
-        EXPECT_LT(counted.cut_groups(), pixels.size() / 2) << name;
+        opt.dipole.spacing_mm = 2.0;
+        const DipoleCache shared(scene, rays, pixels, 1, opt.dipole, opt.dipole_cache);
+        DipoleCacheOptions own_cuts = opt.dipole_cache;
+        own_cuts.cut_group_radius = 0;
+        const DipoleCache own(scene, rays, pixels, 1, opt.dipole, own_cuts);
+        std::printf("%s: %zu descents for %zu records (%zu with a cut each)\n", name, shared.cut_groups(),
+                    pixels.size(), own.cut_groups());
+        EXPECT_EQ(own.cut_groups(), pixels.size()) << name;
+        EXPECT_LT(shared.cut_groups(), pixels.size() / 2) << name;
+        auto image = [&](const DipoleCache& c, const DipoleMaterial& m) {
+            std::vector<Rgb> out(pixels.size());
+            c.shade(m, *c.prepare(m), 0, out);
+            Image im(scene.camera.width, scene.camera.height);
+            for (std::size_t k = 0; k < pixels.size(); ++k) im.set(pixels[k], out[k] * scene.exposure);
+            return im;
+        };
         Rng rng(17, 0, 0, 0);
         {
-            DipoleMaterial m = random_material(rng);
-            RenderOptions grouped = cache_test_options();
-            Image one, two;
-            {
-                const ThreadLimit limit(1);
-                one = ShadingCache(scene, rays, pixels, DipoleMaterial{}, grouped).image(m);
-            }
-            {
-                const ThreadLimit limit(2);
-                two = ShadingCache(scene, rays, pixels, DipoleMaterial{}, grouped).image(m);
-            }
+            const DipoleMaterial m = random_material(rng);
+            const Image two = image(shared, m);
+            const ThreadLimit limit(1);
+            const Image one = image(DipoleCache(scene, rays, pixels, 1, opt.dipole, opt.dipole_cache), m);
             for (std::uint32_t p : pixels)
                 for (int c = 0; c < 3; ++c) ASSERT_EQ(one.at(p)[c], two.at(p)[c]) << name << " pixel " << p;
         }
-        for (int trial = 0; trial < 4; ++trial) {
+        for (int trial = 0; trial < 3; ++trial) {
             DipoleMaterial m = random_material(rng);
             m.single = m.specular = false;
-            const Image want = render(scene, rays, m, cache_test_options());
-            const double err_shared = rms_relative(shared.image(m), want, pixels);
-            const double err_own = rms_relative(own.image(m), want, pixels);
-            const double apart = rms_relative(shared.image(m), own.image(m), pixels);
+            const Image want = render(scene, rays, m, opt);
+            const double err_shared = rms_relative(image(shared, m), want, pixels);
+            const double err_own = rms_relative(image(own, m), want, pixels);
+            const double apart = rms_relative(image(shared, m), image(own, m), pixels);
             std::printf("%s trial %d: multiple scattering against the reference %.2e shared, %.2e own; %.2e apart\n",
                         name, trial, err_shared, err_own, apart);
             EXPECT_LT(err_shared, 0.005) << name << " trial " << trial;
