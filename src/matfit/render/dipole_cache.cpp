@@ -603,16 +603,13 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             group_begin.size() - 1,
             [&](std::size_t gi) {
                 const std::size_t g0 = group_begin[gi], g1 = group_begin[gi + 1];
-                // The group's centre and radius (one record: its point, 0: its own cut exactly).
-                Vec3 centre = records[r0 + g0]->hit->position;
+                // The group's centre and radius (one record: exactly its point and 0, its own cut).
+                Vec3 centre(0, 0, 0);
+                for (std::size_t rc = g0; rc < g1; ++rc) centre += records[r0 + rc]->hit->position;
+                centre = centre / static_cast<double>(g1 - g0);
                 double radius = 0;
-                if (g1 - g0 > 1) {
-                    centre = Vec3(0, 0, 0);
-                    for (std::size_t rc = g0; rc < g1; ++rc) centre += records[r0 + rc]->hit->position;
-                    centre = centre / static_cast<double>(g1 - g0);
-                    for (std::size_t rc = g0; rc < g1; ++rc)
-                        radius = std::max(radius, length(records[r0 + rc]->hit->position - centre));
-                }
+                for (std::size_t rc = g0; rc < g1; ++rc)
+                    radius = std::max(radius, length(records[r0 + rc]->hit->position - centre));
                 // The worker's buffers (see acc in setup_record).
                 thread_local CutEntries cut;
                 (S == 8    ? collect_cut<8>

@@ -100,11 +100,9 @@ public:
                          OnPoint&& on_point) const;
 
 private:
-    static bool box_contains(const Node& n, const Vec3& x, double grow = 0) {
-        if (grow > 0)
-            return x.x >= n.lo.x - grow && x.x <= n.hi.x + grow && x.y >= n.lo.y - grow && x.y <= n.hi.y + grow &&
-                   x.z >= n.lo.z - grow && x.z <= n.hi.z + grow;
-        return x.x >= n.lo.x && x.x <= n.hi.x && x.y >= n.lo.y && x.y <= n.hi.y && x.z >= n.lo.z && x.z <= n.hi.z;
+    static bool box_contains(const Node& n, const Vec3& x, double grow = 0) {  // grow 0: exact (x -+ 0 = x)
+        return x.x >= n.lo.x - grow && x.x <= n.hi.x + grow && x.y >= n.lo.y - grow && x.y <= n.hi.y + grow &&
+               x.z >= n.lo.z - grow && x.z <= n.hi.z + grow;
     }
     void build(std::uint32_t self, std::uint32_t begin, std::uint32_t end, int depth);
     std::vector<Node> m_nodes;
