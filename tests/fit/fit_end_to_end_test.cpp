@@ -54,7 +54,7 @@ static void expect_batches_equal_one_at_a_time(const ImageObjective& f, const st
         for (std::size_t size : {std::size_t{1}, std::size_t{2}, xs.size()}) {
             std::vector<double> out(size);
             f.evaluate(std::span(xs).first(size), out);
-            for (std::size_t i = 0; i < size; ++i) EXPECT_EQ(out[i], one[i]) << threads << " threads, batch " << size;
+            for (std::size_t i = 0; i < size; ++i) EXPECT_EQ(out[i], one[i]) << threads << " threads, batch " << size << ", candidate " << i;
         }
     }
 }
@@ -77,34 +77,42 @@ TEST(Objective, BatchEvaluationEqualsOneAtATime) {
 // The same for the translucent model, whose batches shade each block for all candidates at once
 // (ShadingCache::shade_blocks_many): bit for bit the errors of one-at-a-time evaluation, at 1 and
 // 2 threads, with every component on and a target of another material.
+// The translucent model with 20 candidates: batches of 8 or more put candidates in single
+// scattering's lanes (one record at a time), smaller ones records (one candidate at a time), so
+// both ways must give a candidate the same bits; with white lights (one chromaticity: the tables
+// scalar) and coloured ones (per channel).
 TEST(Objective, TranslucentBatchEvaluationEqualsOneAtATime) {
-    Scene s;
-    s.camera.eye = {0, 0, 80};
-    s.camera.fov_y_deg = 35;
-    s.camera.width = s.camera.height = 32;
-    s.shapes.push_back(Sphere{{0, 0, 0}, 20});
-    s.lights.push_back(PointLight{{60, 40, 60}, Rgb(6000, 6000, 6000)});
-    s.lights.push_back(PointLight{{-50, 10, 40}, Rgb(2000, 2000, 2000)});
-    const RayScene rays(s);
-    RenderOptions opt;
-    opt.dipole.spacing_mm = 2.0;
-    const ShadingCache cache(s, rays, visible_pixels(s, rays), DipoleMaterial{}, opt);
-    DipoleMaterial truth;
-    truth.eta = 1.4;
-    truth.sigma_s = Rgb(2, 1.5, 1);
-    truth.sigma_a = Rgb(0.01, 0.02, 0.05);
-    const Target t{"t.exr", cache.image(truth), false};
-    const ParameterSpace space = ParameterSpace::dipole();
-    const ImageObjective f(cache, space, t);
-    std::vector<std::vector<double>> xs;
-    for (int i = 0; i < 5; ++i) {
-        DipoleMaterial m = truth;
-        m.eta = 1.1 + 0.15 * i;
-        m.g = -0.3 + 0.2 * i;
-        m.sigma_a = truth.sigma_a * (1.0 + 0.5 * i);
-        xs.push_back(space.from_material(m));
+    for (const bool coloured : {false, true}) {
+        Scene s;
+        s.camera.eye = {0, 0, 80};
+        s.camera.fov_y_deg = 35;
+        s.camera.width = s.camera.height = 32;
+        s.shapes.push_back(Sphere{{0, 0, 0}, 20});
+        s.lights.push_back(PointLight{{60, 40, 60}, Rgb(6000, 6000, 6000)});
+        s.lights.push_back(PointLight{{-50, 10, 40}, coloured ? Rgb(2000, 1000, 500) : Rgb(2000, 2000, 2000)});
+        const RayScene rays(s);
+        RenderOptions opt;
+        opt.dipole.spacing_mm = 2.0;
+        const ShadingCache cache(s, rays, visible_pixels(s, rays), DipoleMaterial{}, opt);
+        DipoleMaterial truth;
+        truth.eta = 1.4;
+        truth.sigma_s = Rgb(2, 1.5, 1);
+        truth.sigma_a = Rgb(0.01, 0.02, 0.05);
+        const Target t{"t.exr", cache.image(truth), false};
+        const ParameterSpace space = ParameterSpace::dipole();
+        const ImageObjective f(cache, space, t);
+        std::vector<std::vector<double>> xs;
+        for (int i = 0; i < 20; ++i) {
+            DipoleMaterial m = truth;
+            m.eta = 1.1 + 0.04 * i;
+            m.g = -0.6 + 0.06 * i;
+            m.sigma_a = truth.sigma_a * (1.0 + 0.5 * i);
+            m.sigma_s = truth.sigma_s * (i % 3 == 2 ? 40.0 : 1.0);  // some deep enough to leave nodes out
+            xs.push_back(space.from_material(m));
+        }
+        SCOPED_TRACE(coloured ? "coloured lights" : "white lights");
+        expect_batches_equal_one_at_a_time(f, xs);
     }
-    expect_batches_equal_one_at_a_time(f, xs);
 }
 
 // The same for the plastic model, each candidate with its own (alpha, eta), so that a batch's

@@ -12,7 +12,50 @@
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
 namespace matfit {
+
+namespace {
+
+// The caller's floating-point controls (x86's MXCSR: flush-to-zero, denormals-are-zero, rounding,
+// exception masks) on the worker for the length of a chunk, then the worker's own again. Embree's
+// BVH builds run as TBB tasks and leave FTZ and DAZ set on the workers they ran on, while the
+// calling thread keeps IEEE denormals: a block shaded on a worker then differed from the same block
+// on the caller wherever a value fell below 2^-126 (a deep medium's single scattering did), so a
+// result depended on where it ran (the serial and parallel paths of one fit: 2e-5 of an error).
+class CallerFpControls {
+public:
+#if defined(__SSE2__)
+    CallerFpControls() : m_control(_mm_getcsr() & ~kStatusFlags) {}
+    // Within a chunk on any thread.
+    class Scope {
+    public:
+        explicit Scope(const CallerFpControls& c) : m_saved(_mm_getcsr()) {
+            if ((m_saved & ~kStatusFlags) != c.m_control) _mm_setcsr(c.m_control | (m_saved & kStatusFlags));
+        }
+        ~Scope() { _mm_setcsr(m_saved); }
+        Scope(const Scope&) = delete;
+        Scope& operator=(const Scope&) = delete;
+
+    private:
+        unsigned m_saved;
+    };
+
+private:
+    static constexpr unsigned kStatusFlags = 0x3f;  // the sticky exception flags, not controls
+    unsigned m_control;
+#else
+    class Scope {  // other architectures: the workers' controls as they are
+    public:
+        explicit Scope(const CallerFpControls&) {}
+    };
+#endif
+};
+
+}  // namespace
 
 void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, std::size_t grain) {
     if (n == 0) return;
@@ -26,7 +69,9 @@ void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, s
     std::atomic<std::size_t> next{0};
     std::exception_ptr error;
     std::mutex error_mutex;
+    const CallerFpControls fp;
     auto work = [&] {
+        const CallerFpControls::Scope scope(fp);
         for (std::size_t c; (c = next.fetch_add(1)) < chunks;) {
             try {
                 for (std::size_t i = c * g; i < std::min(n, (c + 1) * g); ++i) body(i);
@@ -43,8 +88,10 @@ void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, s
     if (error) std::rethrow_exception(error);
     return;
 #endif
+    const CallerFpControls fp;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain ? grain : 1),
                       [&](const tbb::blocked_range<std::size_t>& r) {
+                          const CallerFpControls::Scope scope(fp);
                           for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
                       });
 }

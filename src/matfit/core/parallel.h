@@ -9,6 +9,8 @@
 namespace matfit {
 
 // Calls body(i) for i in [0, n), in parallel. Exceptions thrown by body propagate to the caller.
+// Every call of body runs under the caller's floating-point controls (on x86, flush-to-zero and
+// denormals-are-zero as the caller has them), whatever another library left on the workers.
 void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, std::size_t grain = 1);
 
 // Caps the worker threads for its lifetime (0 = all cores). Results never depend on the cap.
