@@ -459,6 +459,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     : m_opt(opt), m_fresnel(opt.eta_min, opt.eta_max) {
     MATFIT_CHECK(opt.eta_min >= 1.0 && opt.eta_max >= opt.eta_min);
     MATFIT_CHECK(opt.radius_bins >= 8 && opt.radius_bins % 8 == 0 && opt.distance_nodes >= 1 && opt.eta_nodes >= 1);
+    MATFIT_CHECK_LE(static_cast<std::size_t>(opt.eta_nodes), dipole_kernels::kMaxEtaNodes);
     const double mm = scene.unit_mm, mm2 = mm * mm;
     m_lights = scene.lights.size();
     m_bins = opt.radius_bins;
@@ -622,8 +623,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
         append_single_nodes(r0, r1, full, chunk_keep, chunk_scale);
     }
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);
-    // Eight more (zero) nodes past the last: single_nodes reads whole vectors.
-    for (SingleTable& t : m_single) t.resize(m_single_begin.back() + 8);
+    // Fifteen more (zero) nodes past the last: single_one reads whole vectors of 16.
+    for (SingleTable& t : m_single) t.resize(m_single_begin.back() + 15);
 }
 
 std::size_t DipoleCache::bytes() const {
@@ -641,8 +642,8 @@ std::size_t DipoleCache::bytes() const {
 // The vectorised, runtime-dispatched kernels it calls are above (single_nodes, single_integrals,
 // multiple_mono).
 inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc,
-                                      const Rgb& ambient, const float* terms, Rgb& out) const {
-    const std::size_t B = m_bins, L = m_lights, J = m_eta_nodes, row_len = kFresnelTerms * m_colours;
+                                      const Rgb& ambient, const float* terms, const float* single, Rgb& out) const {
+    const std::size_t B = m_bins, J = m_eta_nodes, row_len = kFresnelTerms * m_colours;
     const double cos_o = m_cos_o[r];
     if (m.multiple) {
         double e_here[3] = {}, s_area[3] = {}, s_e[3] = {};
@@ -692,73 +693,143 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
     }
     if (m.specular) out += Rgb(terms[0], terms[1], terms[2]);  // the highlight (record_terms)
     if (m.single && cos_o > 0) {
-        // The tables of the two eta nodes around eta, interpolated node by node, then integrated.
+        // single_scattering's integral over the lights, with Ft(eta, cos_o) interpolated like the tables.
         const std::size_t j0 = static_cast<std::size_t>(pc.eta_node), j1 = J > 1 ? j0 + 1 : j0;
         const float t = J > 1 ? static_cast<float>(pc.eta_t) : 0.f, u = 1 - t;
         const double ft_o = u * m_single_exit[r * J + j0] + t * m_single_exit[r * J + j1];
-        const float hg_c = static_cast<float>((1 - m.g) * (1 - m.g)), hg_b = static_cast<float>(2 * m.g);
-        const float hg_norm = static_cast<float>((1 - m.g * m.g) / (4 * kPi));
-        const float sigma_t[3] = {static_cast<float>(m.sigma_s.r + m.sigma_a.r),
-                                  static_cast<float>(m.sigma_s.g + m.sigma_a.g),
-                                  static_cast<float>(m.sigma_s.b + m.sigma_a.b)};
-        // The nodes a candidate needs of light l: all, or those its depth level asks for.
-        const std::uint32_t* begin = &m_single_begin[r * L];
-        const std::uint8_t* depth = m_single_depth.data() + r * L * kDepthLevels;
-        const float* h_min = m_single_h_min.data() + r * L;  // data(): no lights, no entries
-        auto nodes_of = [&](std::size_t l) -> std::size_t {
-            const std::size_t all = begin[l + 1] - begin[l];
-            if (all == 0 || h_min[l] > pc.path_limit_mm) return 0;  // nothing from this light within 30 mfp
-            return pc.depth_level < 0 ? all : depth[l * kDepthLevels + pc.depth_level];
-        };
-        // Lights [l0, l1)'s nodes one after another (n in all), interpolated, then integrated.
-        auto integrate = [&](std::size_t l0, std::size_t l1, std::size_t n, double* integral) {
-            // (a light's stored last node has ds = 0, so the contiguous runs need nothing between them)
-            float dk[kMaxNodes + 16], hk[kMaxNodes + 16], gk[kMaxNodes + 16], inv_dh[kMaxNodes + 8];
-            auto interpolate = [&](std::size_t first, std::size_t count, std::size_t at) {
-                auto nodes = [&](const SingleTable& tj) {
-                    return SingleNodes{&tj.ds[first], &tj.h[first], &tj.one_minus_cos[first], &tj.factor[first]};
-                };
-                single_nodes(nodes(m_single[j0]), nodes(m_single[j1]), count, u, t, kHalfScale * m_ds_unit, hg_c, hg_b,
-                             hg_norm, dk + at, hk + at, gk + at);
-            };
-            if (n == begin[l1] - begin[l0]) {
-                interpolate(begin[l0], n, 0);  // nothing left out: the lights' runs are contiguous, one call
-            } else {
-                std::size_t at = 0;
-                for (std::size_t l = l0; l < l1; ++l)
-                    if (const std::size_t n_l = nodes_of(l); n_l > 0) {
-                        interpolate(begin[l], n_l, at);
-                        at += n_l;
+        for (int c = 0; c < 3; ++c)
+            out[c] += m.sigma_s[c] * ft_o * (m_colours == 1 ? m_chroma[c] : 1.0) * single[c];
+    }
+}
+
+// Per record and candidate of the block, sum_l s_l int g exp(-sigma_t h) ds (dipole_kernels::
+// single_lanes; s_l = I_l(x_o) per channel, or 1 with one chromaticity, whose |I_l| is in the
+// tables) into out[3 (c nr + r - r0) ..], in lanes of (record, candidate) pairs: candidates at one
+// record when there are enough of them to fill the lanes, otherwise records of one candidate.
+void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
+                                    std::size_t r0, std::size_t nr, float* out) const {
+    using namespace dipole_kernels;
+    const std::size_t L = m_lights, J = static_cast<std::size_t>(m_eta_nodes), nc = ms.size();
+    std::fill(out, out + 3 * nc * nr, 0.f);
+    // Lane i's candidate and record (none: count 0 at every light).
+    struct Lane {
+        std::size_t c = 0, r = 0;
+        bool active = false;
+    };
+    thread_local SingleLanes nodes;
+    LaneConstants q{};
+    LaneWeights w{};
+    Lane lanes[kLanes];
+    std::int32_t count[kLanes];
+    float scale[3][kLanes], total[3][kLanes];
+    const float ds_scale = kHalfScale * m_ds_unit;
+    auto eta_weights = [&](const PerCandidate& pc, std::size_t& j0, std::size_t& j1, float& u, float& t) {
+        j0 = static_cast<std::size_t>(pc.eta_node), j1 = J > 1 ? j0 + 1 : j0;
+        t = J > 1 ? static_cast<float>(pc.eta_t) : 0.f, u = 1 - t;
+    };
+    // The lanes' candidates' constants.
+    auto set_constants = [&](std::size_t i, const DipoleMaterial& m) {
+        const float st[3] = {static_cast<float>(m.sigma_s.r + m.sigma_a.r), static_cast<float>(m.sigma_s.g + m.sigma_a.g),
+                             static_cast<float>(m.sigma_s.b + m.sigma_a.b)};
+        for (int c = 0; c < 3; ++c) {
+            q.sigma_t[c][i] = st[c];
+            q.inv_sigma_t[c][i] = 1.0f / st[c];
+        }
+        q.hg_c[i] = static_cast<float>((1 - m.g) * (1 - m.g));
+        q.hg_b[i] = static_cast<float>(2 * m.g);
+        q.hg_norm[i] = static_cast<float>((1 - m.g * m.g) / (4 * kPi));
+    };
+    for (std::size_t i = 0; i < kLanes; ++i) set_constants(i, *ms[0]);  // idle lanes: finite values
+    // The nodes lane i's candidate needs of light l at its record: all, or those its depth level asks for.
+    auto nodes_of = [&](const Lane& lane, std::size_t l) -> std::size_t {
+        if (!lane.active) return 0;
+        const DipoleMaterial& m = *ms[lane.c];
+        const PerCandidate& pc = *pcs[lane.c];
+        if (!m.single || !(m_cos_o[lane.r] > 0)) return 0;
+        const std::size_t rl = lane.r * L + l, all = m_single_begin[rl + 1] - m_single_begin[rl];
+        if (all == 0 || m_single_h_min[rl] > pc.path_limit_mm) return 0;  // nothing within 30 mfp
+        return pc.depth_level < 0 ? all : m_single_depth[rl * kDepthLevels + pc.depth_level];
+    };
+    auto light_scale = [&](const Lane& lane, std::size_t l, int c) {
+        return m_colours == 1 ? 1.0f : m_light[lane.r * L + l].intensity[c];
+    };
+    auto finish = [&]() {
+        for (std::size_t i = 0; i < kLanes; ++i)
+            if (lanes[i].active)
+                for (int c = 0; c < 3; ++c) out[3 * (lanes[i].c * nr + lanes[i].r - r0) + c] = total[c][i];
+    };
+    auto table_nodes = [&](std::size_t j, std::size_t first) {
+        const SingleTable& tj = m_single[j];
+        return SingleNodes{&tj.ds[first], &tj.h[first], &tj.one_minus_cos[first], &tj.factor[first]};
+    };
+    if (nc * 2 >= kLanes) {
+        // Candidates in the lanes, record by record: each node's tables broadcast to all of them.
+        for (std::size_t c0 = 0; c0 < nc; c0 += kLanes) {
+            std::size_t j_lo = J, j_hi = 0;
+            w = LaneWeights{};
+            for (std::size_t i = 0; i < kLanes; ++i) {
+                lanes[i] = Lane{c0 + i, 0, c0 + i < nc};
+                if (!lanes[i].active) continue;
+                set_constants(i, *ms[c0 + i]);
+                std::size_t j0, j1;
+                float u, t;
+                eta_weights(*pcs[c0 + i], j0, j1, u, t);
+                w.plain[j0][i] = u, w.ds[j0][i] = u * ds_scale, w.half[j0][i] = u * kHalfScale;
+                w.plain[j1][i] += t, w.ds[j1][i] += t * ds_scale, w.half[j1][i] += t * kHalfScale;
+                j_lo = std::min(j_lo, j0), j_hi = std::max(j_hi, j1);
+            }
+            SingleNodes tables[kMaxEtaNodes];
+            for (std::size_t r = r0; r < r0 + nr; ++r) {
+                for (Lane& lane : lanes) lane.r = r;
+                std::fill(&total[0][0], &total[0][0] + 3 * kLanes, 0.f);
+                for (std::size_t l = 0; l < L; ++l) {
+                    std::int32_t most = 0;
+                    for (std::size_t i = 0; i < kLanes; ++i) {
+                        count[i] = static_cast<std::int32_t>(nodes_of(lanes[i], l));
+                        most = std::max(most, count[i]);
+                        for (int c = 0; c < 3; ++c) scale[c][i] = light_scale(lanes[i], l, c);
                     }
-            }
-            const std::size_t n_pad = (n + 7) / 8 * 8;  // intervals 0..n-2 plus zero-length padding
-            single_pad(n, n_pad + 8, dk, hk, gk, inv_dh);
-            single_integrals(dk, hk, gk, inv_dh, n_pad, sigma_t, integral);
-        };
-        if (m_colours == 1) {
-            // One chromaticity: |I_l(x_o)| is in the tables, so whole lights are integrated together,
-            // as many as fit in kMaxNodes (one light has at most 64 nodes).
-            double sum[3] = {};
-            for (std::size_t l = 0; l < L;) {
-                std::size_t l1 = l + 1, n = nodes_of(l);
-                while (l1 < L && n + nodes_of(l1) <= kMaxNodes) n += nodes_of(l1++);
-                if (n >= 2) {
-                    double integral[3];
-                    integrate(l, l1, n, integral);
-                    for (int c = 0; c < 3; ++c) sum[c] += integral[c];
+                    if (most < 2) continue;
+                    const std::size_t first = m_single_begin[r * L + l], n = static_cast<std::size_t>(most);
+                    for (std::size_t j = j_lo; j <= j_hi; ++j) tables[j] = table_nodes(j, first);
+                    fill_candidate_lanes(tables, j_lo, j_hi, n, w, nodes);
+                    single_lanes(nodes, n, count, q, scale, total);
                 }
-                l = l1;
+                finish();
             }
-            for (int c = 0; c < 3; ++c) out[c] += m.sigma_s[c] * ft_o * m_chroma[c] * sum[c];
-        } else {
+        }
+        return;
+    }
+    // Fewer candidates: each at each record on its own, the nodes in whole vectors (single_one,
+    // the same bits as a lane).
+    for (std::size_t c = 0; c < nc; ++c) {
+        set_constants(0, *ms[c]);
+        OneConstants one;
+        for (int ch = 0; ch < 3; ++ch) one.sigma_t[ch] = q.sigma_t[ch][0], one.inv_sigma_t[ch] = q.inv_sigma_t[ch][0];
+        one.hg_c = q.hg_c[0], one.hg_b = q.hg_b[0], one.hg_norm = q.hg_norm[0];
+        std::size_t j0, j1;
+        float u, t;
+        eta_weights(*pcs[c], j0, j1, u, t);
+        const SingleNodes t0 = table_nodes(j0, 0), t1 = table_nodes(j1, 0);
+        for (std::size_t r = r0; r < r0 + nr; ++r) {
+            const Lane lane{c, r, true};
+            float sum[3] = {};
+            SingleRun runs[kMaxRunNodes / 2];
+            std::size_t run_count = 0, node_total = 0;
             for (std::size_t l = 0; l < L; ++l) {
-                const std::size_t n = nodes_of(l);
+                const std::size_t n = nodes_of(lane, l);
                 if (n < 2) continue;
-                double integral[3];
-                integrate(l, l + 1, n, integral);
-                const dipole_kernels::LightTerms& li = m_light[r * L + l];
-                for (int c = 0; c < 3; ++c) out[c] += m.sigma_s[c] * ft_o * li.intensity[c] * integral[c];
+                if (node_total + n > kMaxRunNodes) {  // as many lights as fit, in light order
+                    single_one(t0, t1, runs, run_count, u, t, ds_scale, one, sum);
+                    run_count = node_total = 0;
+                }
+                SingleRun& run = runs[run_count++];
+                run.first = m_single_begin[r * L + l], run.n = n;
+                for (int ch = 0; ch < 3; ++ch) run.scale[ch] = light_scale(lane, l, ch);
+                node_total += n;
             }
+            if (run_count > 0) single_one(t0, t1, runs, run_count, u, t, ds_scale, one, sum);
+            for (int ch = 0; ch < 3; ++ch) out[3 * (c * nr + r - r0) + ch] = sum[ch];
         }
     }
 }
@@ -839,14 +910,19 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
     for (std::size_t c = 0; c < ms.size() && nr > 0; ++c)
         record_terms(m_light.data() + r0 * m_lights, m_cos_o.data() + r0, nr, m_lights, static_cast<float>(ms[c]->eta),
                      static_cast<float>(pcs[c]->alpha), ms[c]->specular, terms.data() + 4 * nr * c);
+    // Single scattering of every record for every candidate, in lanes.
+    thread_local std::vector<float> single;
+    single.resize(3 * nr * ms.size());
+    if (nr > 0) single_scattering(ms, pcs, r0, nr, single.data());
     for (std::size_t k = 0; k < count; ++k) {
         const std::size_t p = begin + k;
         for (std::size_t c = 0; c < ms.size(); ++c) {  // the same sums as shade(), candidate by candidate
             Rgb sum;
             for (std::uint32_t r = m_pixel_begin[p]; r < m_pixel_begin[p + 1]; ++r) {
                 Rgb v;
-                shade_record(r, *ms[c], *pcs[c], ambient.empty() ? Rgb() : ambient[c], &terms[4 * (nr * c + r - r0)],
-                             v);
+                const std::size_t at = nr * c + r - r0;
+                shade_record(r, *ms[c], *pcs[c], ambient.empty() ? Rgb() : ambient[c], &terms[4 * at],
+                             &single[3 * at], v);
                 sum += v;
             }
             out[c * count + k] = sum * m_sample_weight;

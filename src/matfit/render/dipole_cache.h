@@ -91,9 +91,12 @@ private:
     void store_ambient(std::size_t r, const AmbientGeometry& g);
     void append_single_nodes(std::size_t r0, std::size_t r1, const std::vector<float>& full,
                              const std::vector<std::uint64_t>& chunk_keep, const std::vector<float>& chunk_scale);
-    // `terms`: the record's four values of dipole_kernels::record_terms for this candidate.
+    // `terms`: the record's four values of dipole_kernels::record_terms for this candidate,
+    // `single` its three of single_scattering.
     void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, const Rgb& ambient,
-                      const float* terms, Rgb& out) const;
+                      const float* terms, const float* single, Rgb& out) const;
+    void single_scattering(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
+                           std::size_t r0, std::size_t nr, float* out) const;
 
     DipoleCacheOptions m_opt;
     double m_spacing_mm = 0;

@@ -8,85 +8,140 @@
 
 namespace matfit::dipole_kernels {
 
-// The single-scattering tables of two eta nodes interpolated (dipole_kernels.h).
+// Candidate lanes: lane i's node k is sum_j w[j][i] X_j[k] over the eta nodes j in [j_lo, j_hi]
+// (the lane's two weights, zeros elsewhere: adding w X = 0 leaves a sum unchanged, so a lane gets
+// the value u X_j0 + t X_j1 of single_one below, in the same operations).
 MATFIT_TARGET_CLONES
-void single_nodes(const SingleNodes& n0, const SingleNodes& n1, std::size_t n, float u, float t, float ds_scale,
-                  float hg_c, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk,
-                  float* __restrict gk) {
-    const std::uint16_t* __restrict d0 = n0.ds, * __restrict d1 = n1.ds;
-    const std::uint16_t* __restrict w0 = n0.one_minus_cos, * __restrict w1 = n1.one_minus_cos;
-    const float* __restrict h0 = n0.h, * __restrict h1 = n1.h, * __restrict g0 = n0.factor, * __restrict g1 = n1.factor;
-    const float us = u * ds_scale, ts = t * ds_scale, uw = u * kHalfScale, tw = t * kHalfScale;
-    for (std::size_t k0 = 0; k0 < n; k0 += 8)  // whole vectors (the caller's buffers allow it)
-        for (std::size_t i = 0; i < 8; ++i) {
-            const std::size_t k = k0 + i;
-            dk[k] = us * half_bits_as_float(d0[k]) + ts * half_bits_as_float(d1[k]);
-            hk[k] = u * h0[k] + t * h1[k];
-            const float w = uw * half_bits_as_float(w0[k]) + tw * half_bits_as_float(w1[k]);  // 1 - cos
-            const float d = std::max(hg_c + hg_b * w, 1e-12f);
-            gk[k] = (u * g0[k] + t * g1[k]) * hg_norm / (d * std::sqrt(d));  // HG: (1 - g^2) / (4 pi d^1.5)
+void fill_candidate_lanes(const SingleNodes* tables, std::size_t j_lo, std::size_t j_hi, std::size_t n,
+                          const LaneWeights& w, SingleLanes& out) {
+    for (std::size_t k = 0; k < n; ++k) {
+        float d[kLanes] = {}, h[kLanes] = {}, o[kLanes] = {}, f[kLanes] = {};
+        for (std::size_t j = j_lo; j <= j_hi; ++j) {
+            const SingleNodes& tj = tables[j];
+            const float dj = half_bits_as_float(tj.ds[k]), hj = tj.h[k], oj = half_bits_as_float(tj.one_minus_cos[k]),
+                        fj = tj.factor[k];
+            for (std::size_t i = 0; i < kLanes; ++i) {
+                d[i] += w.ds[j][i] * dj;
+                h[i] += w.plain[j][i] * hj;
+                o[i] += w.half[j][i] * oj;
+                f[i] += w.plain[j][i] * fj;
+            }
         }
-    dk[n - 1] = 0;
+        for (std::size_t i = 0; i < kLanes; ++i) {
+            out.ds[k][i] = d[i];
+            out.h[k][i] = h[i];
+            out.one_minus_cos[k][i] = o[i];
+            out.factor[k][i] = f[i];
+        }
+    }
 }
 
-MATFIT_TARGET_CLONES
-void single_pad(std::size_t n, std::size_t n_pad, float* __restrict dk, float* __restrict hk, float* __restrict gk,
-                float* __restrict inv_dh) {
-    for (std::size_t k = n; k < n_pad + 1; ++k) {
-        dk[k] = 0;
-        hk[k] = hk[n - 1];
-        gk[k] = gk[n - 1];
-    }
-    for (std::size_t k = 0; k < n_pad; ++k) inv_dh[k] = 1.0f / (hk[k + 1] - hk[k]);  // inf where equal: unused
+namespace {
+
+// Interval a's share of one channel's integral: ds (g_a phi1 + (g_b - g_a) phi2) (single_lanes).
+[[gnu::always_inline]] inline float interval_term(float st, float inv_st, float ha, float hb, float ea, float eb,
+                                                  float inv_dh, float ds, float ga, float gb) {
+    const float kappa = st * (hb - ha);
+    const bool small = std::abs(kappa) < 0.1f;
+    const float inv = inv_dh * inv_st;  // 1 / kappa, used where |kappa| >= 0.1
+    const float phi1 = small ? ea * (1 + kappa * (-0.5f + kappa * (1.f / 6 + kappa * (-1.f / 24 + kappa * (1.f / 120)))))
+                             : (ea - eb) * inv;
+    const float phi2 =
+        small ? ea * (0.5f + kappa * (-1.f / 3 + kappa * (1.f / 8 + kappa * (-1.f / 30 + kappa * (1.f / 144)))))
+              : (ea - eb * (1 + kappa)) * inv * inv;
+    return ds * (ga * phi1 + (gb - ga) * phi2);
 }
 
-// Per channel c, int g(s) exp(-sigma_t[c] h(s)) ds over the nodes, g and h linear between them
-// (interval a from node a to a + 1, of length dk[a]):
-// per interval ds int_0^1 (g_a + (g_b - g_a) u) exp(-sigma_t (h_a + (h_b - h_a) u)) du =
-// ds (g_a phi1 + (g_b - g_a) phi2), phi1 = (e_a - e_b) / kappa, phi2 = (e_a - e_b (1 + kappa)) /
-// kappa^2, kappa = sigma_t (h_b - h_a); their Taylor series below |kappa| = 0.1 (truncation below
-// 1e-8). Nodes deeper than 40 mean free paths (exp < 5e-18) add nothing and are zeroed, not left
-// denormal (slow); where only one end of an interval is zeroed the interval holds < 5e-18 anyway.
+}  // namespace
+
+// Single scattering of kLanes (record, candidate) pairs at once (dipole_kernels.h).
 MATFIT_TARGET_CLONES
-void single_integrals(const float* dk, const float* hk, const float* gk, const float* inv_dh, std::size_t n_pad,
-                      const float* sigma_t, double* out) {
-    // The three channels in one pass over the nodes, each with its own partial sums (the same
-    // additions in the same order as channel by channel, so the same bits): a record has a few
-    // dozen nodes, and one channel's chain of additions alone left the loop waiting on latency.
-    float st[3], inv_st[3];
-    for (int c = 0; c < 3; ++c) {
-        st[c] = sigma_t[c];
-        inv_st[c] = 1.0f / st[c];
+void single_lanes(const SingleLanes& nd, std::size_t n, const std::int32_t* count, const LaneConstants& q,
+                  const float (*scale)[kLanes], float (*total)[kLanes]) {
+    float g[kMaxLightNodes][kLanes], e[3][kMaxLightNodes][kLanes];
+    for (std::size_t k = 0; k < n; ++k)
+        for (std::size_t i = 0; i < kLanes; ++i) {
+            const float d = std::max(q.hg_c[i] + q.hg_b[i] * nd.one_minus_cos[k][i], 1e-12f);
+            g[k][i] = nd.factor[k][i] * q.hg_norm[i] / (d * std::sqrt(d));  // HG: (1 - g^2) / (4 pi d^1.5)
+        }
+    for (std::size_t k = 0; k < n; ++k)
+        for (int c = 0; c < 3; ++c)
+            for (std::size_t i = 0; i < kLanes; ++i) {
+                const float x = q.sigma_t[c][i] * nd.h[k][i];
+                e[c][k][i] = zero_if(x > 40, fast_expf(-x));
+            }
+    float acc[3][kLanes] = {};
+    for (std::size_t a = 0; a + 1 < n; ++a) {
+        float inv_dh[kLanes];
+        for (std::size_t i = 0; i < kLanes; ++i) inv_dh[i] = 1.0f / (nd.h[a + 1][i] - nd.h[a][i]);  // inf: unused
+        for (int c = 0; c < 3; ++c)
+            for (std::size_t i = 0; i < kLanes; ++i) {
+                const float term = interval_term(q.sigma_t[c][i], q.inv_sigma_t[c][i], nd.h[a][i], nd.h[a + 1][i],
+                                                 e[c][a][i], e[c][a + 1][i], inv_dh[i], nd.ds[a][i], g[a][i],
+                                                 g[a + 1][i]);
+                acc[c][i] += pick(static_cast<std::int32_t>(a) + 1 < count[i], term, 0.0f);
+            }
     }
-    float ek[3][kMaxNodes + 1];
-    for (std::size_t k = 0; k < n_pad; k += 8)
-        for (int c = 0; c < 3; ++c)
-            for (std::size_t i = 0; i < 8; ++i) {
-                const float x = st[c] * hk[k + i];
-                ek[c][k + i] = zero_if(x > 40, fast_expf(-x));
-            }
-    for (int c = 0; c < 3; ++c) ek[c][n_pad] = ek[c][n_pad - 1];  // node n_pad - 1 is the last node or a copy of it
-    float acc[3][8] = {};  // independent partial sums: vectorised without reassociating
-    for (std::size_t k = 0; k < n_pad; k += 8)
-        for (int c = 0; c < 3; ++c)
-            for (std::size_t i = 0; i < 8; ++i) {
-                const std::size_t a = k + i;
-                const float kappa = st[c] * (hk[a + 1] - hk[a]), ea = ek[c][a], eb = ek[c][a + 1];
-                const bool small = std::abs(kappa) < 0.1f;
-                const float inv = inv_dh[a] * inv_st[c];  // 1 / kappa, used where |kappa| >= 0.1
-                const float phi1 =
-                    small ? ea * (1 + kappa * (-0.5f + kappa * (1.f / 6 + kappa * (-1.f / 24 + kappa * (1.f / 120)))))
-                          : (ea - eb) * inv;
-                const float phi2 =
-                    small ? ea * (0.5f +
-                                  kappa * (-1.f / 3 + kappa * (1.f / 8 + kappa * (-1.f / 30 + kappa * (1.f / 144)))))
-                          : (ea - eb * (1 + kappa)) * inv * inv;
-                acc[c][i] += dk[a] * (gk[a] * phi1 + (gk[a + 1] - gk[a]) * phi2);
-            }
-    double sum[3] = {};
-    for (std::size_t i = 0; i < 8; ++i)
-        for (int c = 0; c < 3; ++c) sum[c] += acc[c][i];
-    for (int c = 0; c < 3; ++c) out[c] = sum[c];
+    for (int c = 0; c < 3; ++c)
+        for (std::size_t i = 0; i < kLanes; ++i) total[c][i] += scale[c][i] * acc[c][i];
+}
+
+// One candidate at one record: single_lanes's operations for one lane, lights one after another
+// in whole vectors of nodes, then each light's intervals added in the lane's order (dipole_kernels.h).
+MATFIT_TARGET_CLONES
+void single_one(const SingleNodes& n0, const SingleNodes& n1, const SingleRun* runs, std::size_t run_count, float u,
+                float t, float ds_scale, const OneConstants& q, float* total) {
+    constexpr std::size_t P = kMaxRunNodes + 17;
+    float d[P], h[P], o[P], f[P], g[P], e[3][P], term[3][P];
+    const float us = u * ds_scale, ts = t * ds_scale, uh = u * kHalfScale, th = t * kHalfScale;
+    std::size_t at = 0;
+    for (std::size_t r = 0; r < run_count;) {
+        // Runs that follow each other in the tables (a record's lights, none cut short) in one span,
+        // 16 nodes at a time (the tables are padded); what a span writes past its nodes the next overwrites.
+        const std::size_t first = runs[r].first;
+        std::size_t n = runs[r].n;
+        for (++r; r < run_count && runs[r].first == first + n; ++r) n += runs[r].n;
+        const std::size_t n_pad = (n + 15) / 16 * 16;
+        for (std::size_t k = 0; k < n_pad; ++k) {
+            const std::size_t x = first + k, y = at + k;
+            d[y] = 0, h[y] = 0, o[y] = 0, f[y] = 0;  // as fill_candidate_lanes adds: from 0, the lower node first
+            d[y] += us * half_bits_as_float(n0.ds[x]);
+            h[y] += u * n0.h[x];
+            o[y] += uh * half_bits_as_float(n0.one_minus_cos[x]);
+            f[y] += u * n0.factor[x];
+            d[y] += ts * half_bits_as_float(n1.ds[x]);
+            h[y] += t * n1.h[x];
+            o[y] += th * half_bits_as_float(n1.one_minus_cos[x]);
+            f[y] += t * n1.factor[x];
+        }
+        at += n;
+    }
+    // Whole vectors: nodes up to n_pad (one more than the intervals' whole vectors need) finite, unused.
+    const std::size_t n_pad = (at + 15) / 16 * 16;
+    for (std::size_t k = at; k <= n_pad; ++k) d[k] = 0, h[k] = h[at - 1], o[k] = 0, f[k] = 0;
+    for (std::size_t k = 0; k <= n_pad; ++k) {
+        const float dd = std::max(q.hg_c + q.hg_b * o[k], 1e-12f);
+        g[k] = f[k] * q.hg_norm / (dd * std::sqrt(dd));
+    }
+    for (int c = 0; c < 3; ++c)
+        for (std::size_t k = 0; k <= n_pad; ++k) {
+            const float x = q.sigma_t[c] * h[k];
+            e[c][k] = zero_if(x > 40, fast_expf(-x));
+        }
+    for (int c = 0; c < 3; ++c)
+        for (std::size_t a = 0; a < n_pad; ++a) {
+            const float inv_dh = 1.0f / (h[a + 1] - h[a]);
+            term[c][a] = interval_term(q.sigma_t[c], q.inv_sigma_t[c], h[a], h[a + 1], e[c][a], e[c][a + 1], inv_dh,
+                                       d[a], g[a], g[a + 1]);
+        }
+    at = 0;
+    for (std::size_t r = 0; r < run_count; ++r) {
+        float acc[3] = {};
+        for (std::size_t a = at; a + 1 < at + runs[r].n; ++a)
+            for (int c = 0; c < 3; ++c) acc[c] += term[c][a];
+        for (int c = 0; c < 3; ++c) total[c] += runs[r].scale[c] * acc[c];
+        at += runs[r].n;
+    }
 }
 
 namespace {

@@ -60,37 +60,69 @@ struct SingleNodes {
     const float* factor;
 };
 
-// Single scattering kernels work on nodes padded to a multiple of 8 (the padding repeats the last
-// node with ds = 0), so that every loop is whole vectors; the nodes of several lights are
-// integrated in one call, at most kMaxNodes.
-inline constexpr std::size_t kMaxNodes = 128;
+// Single scattering is integrated for kLanes independent (record, candidate) pairs at once, lane
+// by lane the same operations whatever the others: the GA's generation puts its candidates in the
+// lanes (one record, the tables' values broadcast), one candidate at a time puts records there
+// (the values copied in); both give a lane the same bits. A light has at most kMaxLightNodes
+// nodes at a record (DipoleCache: K + 1 distance nodes, K <= 63).
+inline constexpr std::size_t kLanes = 16;
+inline constexpr std::size_t kMaxLightNodes = 64;
 
-// The single-scattering tables of two eta nodes interpolated with weights (u, t): per node ds
-// (times ds_scale = 2^112 ds_unit from the stored halves), the path length h and the phase-Fresnel
-// factor (Henyey-Greenstein times the stored factor), n >= 1 nodes of one light, in whole vectors
-// of 8: the tables are read, and dk, hk, gk written, up to 7 entries past n (the tables are padded
-// and the caller overwrites those entries); the last node's ds is set to 0 (nothing is integrated
-// past the nodes asked for: the light's next ones or the next light's). HG's denominator 1 + g^2 - 2 g cos = (1 - g)^2 + 2 g (1 - cos) = hg_c + hg_b (1 - cos),
-// from the stored 1 - cos (no cancellation near the forward peak). Straight-line float arithmetic:
-// vectorised, and compiled for the baseline, x86-64-v3 and x86-64-v4 (see above).
-void single_nodes(const SingleNodes& n0, const SingleNodes& n1, std::size_t n, float u, float t, float ds_scale,
-                  float hg_c, float hg_b, float hg_norm, float* __restrict dk, float* __restrict hk,
-                  float* __restrict gk);
+// One light's nodes in lanes, node by node, interpolated in eta: ds (mm), h = s + s'_i (mm), 1 -
+// the phase cosine, and the stored factor (Ft I_l(x_i) / I_l(x_o), see kSingleFields).
+struct SingleLanes {
+    float ds[kMaxLightNodes][kLanes];
+    float h[kMaxLightNodes][kLanes];
+    float one_minus_cos[kMaxLightNodes][kLanes];
+    float factor[kMaxLightNodes][kLanes];
+};
 
-// After the lights' nodes, n in all: padding to n_pad (a multiple of 8; ds = 0, the last node
-// repeated, one more past n_pad) and 1 / (h_{k+1} - h_k) for k < n_pad (inf where equal: unused).
-void single_pad(std::size_t n, std::size_t n_pad, float* __restrict dk, float* __restrict hk, float* __restrict gk,
-                float* __restrict inv_dh);
+// Per eta node j and lane, the lane's interpolation weight (u at its lower node, t at the upper,
+// 0 elsewhere), times the scale of the half-precision fields: ds (2^112 ds_unit) and 1 - cos (2^112).
+inline constexpr std::size_t kMaxEtaNodes = 32;
+struct LaneWeights {
+    float plain[kMaxEtaNodes][kLanes];
+    float ds[kMaxEtaNodes][kLanes];
+    float half[kMaxEtaNodes][kLanes];
+};
 
-// Per channel c, int g(s) exp(-sigma_t[c] h(s)) ds over the nodes, g and h linear between them
-// (interval a from node a to a + 1, of length dk[a]):
-// per interval ds int_0^1 (g_a + (g_b - g_a) u) exp(-sigma_t (h_a + (h_b - h_a) u)) du =
-// ds (g_a phi1 + (g_b - g_a) phi2), phi1 = (e_a - e_b) / kappa, phi2 = (e_a - e_b (1 + kappa)) /
-// kappa^2, kappa = sigma_t (h_b - h_a); their Taylor series below |kappa| = 0.1 (truncation below
-// 1e-8). Nodes deeper than 40 mean free paths (exp < 5e-18) add nothing and are zeroed, not left
-// denormal (slow); where only one end of an interval is zeroed the interval holds < 5e-18 anyway.
-void single_integrals(const float* dk, const float* hk, const float* gk, const float* inv_dh, std::size_t n_pad,
-                      const float* sigma_t, double* out);
+// Per lane, its candidate's: sigma_t and 1 / sigma_t per channel (mm^-1) and Henyey-Greenstein's
+// 1 + g^2 - 2 g cos = hg_c + hg_b (1 - cos) = (1 - g)^2 + 2 g (1 - cos) (no cancellation near the
+// forward peak) and hg_norm = (1 - g^2) / (4 pi).
+struct LaneConstants {
+    float sigma_t[3][kLanes], inv_sigma_t[3][kLanes];
+    float hg_c[kLanes], hg_b[kLanes], hg_norm[kLanes];
+};
+
+// Nodes [0, n) of one light at one record for candidates in the lanes: from the tables of eta
+// nodes j_lo..j_hi (each read at nodes 0..n-1), weighted by w (lanes without a candidate: 0).
+void fill_candidate_lanes(const SingleNodes* tables, std::size_t j_lo, std::size_t j_hi, std::size_t n,
+                          const LaneWeights& w, SingleLanes& out);
+// Per lane i and channel c, int g(s) exp(-sigma_t h(s)) ds over the intervals a < count[i] - 1 of
+// nodes [0, n), g (the phase function times the factor) and h linear between nodes (interval a
+// from node a to a + 1, of length ds_a): per interval ds int_0^1 (g_a + (g_b - g_a) u)
+// exp(-sigma_t (h_a + (h_b - h_a) u)) du = ds (g_a phi1 + (g_b - g_a) phi2), phi1 = (e_a - e_b) /
+// kappa, phi2 = (e_a - e_b (1 + kappa)) / kappa^2, kappa = sigma_t (h_b - h_a); their Taylor series
+// below |kappa| = 0.1 (truncation below 1e-8), exact on a flat slab. Nodes deeper than 40 mean free
+// paths (exp < 5e-18) are zeroed, not left denormal (slow). total[c][i] += scale[c][i] times it.
+void single_lanes(const SingleLanes& nodes, std::size_t n, const std::int32_t* count, const LaneConstants& q,
+                  const float (*scale)[kLanes], float (*total)[kLanes]);
+
+// What single_lanes computes for one lane, for one candidate (constants q) at one record: per run
+// (a light: its nodes [first, first + n) of the two eta nodes' tables, n >= 2, read up to 15 nodes
+// past: the tables are padded; at most kMaxRunNodes nodes in all) with weights u, t, total[c] +=
+// scale[c] times its integral, run after run, in the same bits as the lane.
+inline constexpr std::size_t kMaxRunNodes = 128;
+struct SingleRun {
+    std::size_t first = 0, n = 0;
+    float scale[3] = {};
+};
+struct OneConstants {
+    float sigma_t[3], inv_sigma_t[3];
+    float hg_c, hg_b, hg_norm;
+};
+void single_one(const SingleNodes& n0, const SingleNodes& n1, const SingleRun* runs, std::size_t run_count, float u,
+                float t, float ds_scale, const OneConstants& q, float* total);
 
 // Multiple scattering with one chromaticity: sum_b k_c(r_b) sum_m f_m W_bm and sum_b k_c(r_b) A_b
 // for the three channels over bins [first, B) (first a multiple of 8), W laid out [B / 8][M][8], k as [3][B]; eight
