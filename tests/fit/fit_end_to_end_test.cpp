@@ -77,12 +77,13 @@ TEST(Objective, BatchEvaluationEqualsOneAtATime) {
 // The same for the translucent model, whose batches shade each block for all candidates at once
 // (ShadingCache::shade_blocks_many): bit for bit the errors of one-at-a-time evaluation, at 1 and
 // 2 threads, with every component on and a target of another material.
-// The translucent model with 20 candidates: batches of 8 or more put candidates in single
-// scattering's lanes (one record at a time), smaller ones records (one candidate at a time), so
-// both ways must give a candidate the same bits; with white lights (one chromaticity: the tables
-// scalar) and coloured ones (per channel).
+// The translucent model with 20 candidates: batches of 8 or more put candidates in lanes (one
+// record at a time), smaller ones go candidate by candidate, so both ways must give a candidate
+// the same bits; with white lights (one chromaticity: the tables scalar), coloured ones (per
+// channel), and white lights with fitted ambient light.
 TEST(Objective, TranslucentBatchEvaluationEqualsOneAtATime) {
-    for (const bool coloured : {false, true}) {
+    for (const int variant : {0, 1, 2}) {
+        const bool coloured = variant == 1, with_ambient = variant == 2;
         Scene s;
         s.camera.eye = {0, 0, 80};
         s.camera.fov_y_deg = 35;
@@ -93,13 +94,16 @@ TEST(Objective, TranslucentBatchEvaluationEqualsOneAtATime) {
         const RayScene rays(s);
         RenderOptions opt;
         opt.dipole.spacing_mm = 2.0;
+        opt.ambient_terms = with_ambient;
+        opt.ambient_rays = 8;
         const ShadingCache cache(s, rays, visible_pixels(s, rays), DipoleMaterial{}, opt);
         DipoleMaterial truth;
         truth.eta = 1.4;
         truth.sigma_s = Rgb(2, 1.5, 1);
         truth.sigma_a = Rgb(0.01, 0.02, 0.05);
         const Target t{"t.exr", cache.image(truth), false};
-        const ParameterSpace space = ParameterSpace::dipole();
+        ParameterSpace space = ParameterSpace::dipole();
+        if (with_ambient) space.add_ambient(1e-3, 1e-4);
         const ImageObjective f(cache, space, t);
         std::vector<std::vector<double>> xs;
         for (int i = 0; i < 20; ++i) {
@@ -108,9 +112,12 @@ TEST(Objective, TranslucentBatchEvaluationEqualsOneAtATime) {
             m.g = -0.6 + 0.06 * i;
             m.sigma_a = truth.sigma_a * (1.0 + 0.5 * i);
             m.sigma_s = truth.sigma_s * (i % 3 == 2 ? 40.0 : 1.0);  // some deep enough to leave nodes out
-            xs.push_back(space.from_material(m));
+            std::vector<double> x = space.from_material(m);
+            if (with_ambient)  // the free vector ends with the ambient radiance (ambient_r, g, b)
+                for (int c = 0; c < 3; ++c) x[x.size() - 3 + c] = 1e-4 * (1 + i % 4) * (1 + c);
+            xs.push_back(x);
         }
-        SCOPED_TRACE(coloured ? "coloured lights" : "white lights");
+        SCOPED_TRACE(coloured ? "coloured lights" : with_ambient ? "white lights, ambient" : "white lights");
         expect_batches_equal_one_at_a_time(f, xs);
     }
 }

@@ -642,7 +642,8 @@ std::size_t DipoleCache::bytes() const {
 // The vectorised, runtime-dispatched kernels it calls are above (single_nodes, single_integrals,
 // multiple_mono).
 inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc,
-                                      const Rgb& ambient, const float* terms, const float* single, Rgb& out) const {
+                                      const Rgb& ambient, const float* terms, const float* single,
+                                      const double* multiple, Rgb& out) const {
     const std::size_t B = m_bins, J = m_eta_nodes, row_len = kFresnelTerms * m_colours;
     const double cos_o = m_cos_o[r];
     if (m.multiple) {
@@ -668,8 +669,12 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
             const float* q = &m_irradiance_here[r * row_len];
             double e = 0;
             for (int mi = 0; mi < kFresnelTerms; ++mi) e += pc.fresnel[mi] * q[mi];
-            multiple_mono(&m_binned_irradiance[r * B * row_len], wa, pc.fresnel_f32.data(), pc.rd_bins.data(), first, B,
-                          s_e, s_area);
+            if (multiple) {  // multiple_scattering's lanes: the same sums
+                for (int c = 0; c < 3; ++c) s_e[c] = multiple[c], s_area[c] = multiple[3 + c];
+            } else {
+                multiple_mono(&m_binned_irradiance[r * B * row_len], wa, pc.fresnel_f32.data(), pc.rd_bins.data(),
+                              first, B, s_e, s_area);
+            }
             for (int c = 0; c < 3; ++c) {
                 s_e[c] *= m_chroma[c];
                 e_here[c] = m_chroma[c] * e;
@@ -681,8 +686,12 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
             const float* q = &m_ambient_here[r * kFresnelTerms];
             double e = 0, s_amb[3], unused[3];
             for (int mi = 0; mi < kFresnelTerms; ++mi) e += pc.fresnel[mi] * q[mi];
-            multiple_mono(&m_binned_ambient[r * B * kFresnelTerms], wa, pc.fresnel_f32.data(), pc.rd_bins.data(), first,
-                          B, s_amb, unused);
+            if (multiple && m_colours == 1) {
+                for (int c = 0; c < 3; ++c) s_amb[c] = multiple[6 + c];
+            } else {
+                multiple_mono(&m_binned_ambient[r * B * kFresnelTerms], wa, pc.fresnel_f32.data(), pc.rd_bins.data(),
+                              first, B, s_amb, unused);
+            }
             for (int c = 0; c < 3; ++c) {
                 e_here[c] += ambient[c] * e;
                 s_e[c] += ambient[c] * s_amb[c];
@@ -834,6 +843,50 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
     }
 }
 
+// Per record and candidate of the block (one chromaticity), multiple_mono's sums in lanes of
+// candidates (dipole_kernels::multiple_lanes, the same bits): out[kMultipleSums (c nr + r - r0) ..]
+// = sum_b k_c(r_b) V_b and sum_b k_c(r_b) A_b per channel, then the ambient table's sum per channel
+// (0 without ambient light).
+void DipoleCache::multiple_scattering(std::span<const DipoleMaterial* const> ms,
+                                      std::span<const PerCandidate* const> pcs, std::span<const Rgb> ambient,
+                                      std::size_t r0, std::size_t nr, std::vector<double>& out) const {
+    using namespace dipole_kernels;
+    const std::size_t B = m_bins, nc = ms.size();
+    out.assign(kMultipleSums * nc * nr, 0.0);
+    thread_local std::vector<float> kc;
+    kc.resize(3 * B * kLanes);
+    float f[kFresnelTerms][kLanes];
+    double s_e[3][kLanes], s_area[3][kLanes];
+    for (std::size_t c0 = 0; c0 < nc; c0 += kLanes) {
+        const std::size_t n_lanes = std::min(kLanes, nc - c0);
+        bool any = false, any_ambient = false;
+        std::fill(kc.begin(), kc.end(), 0.f);
+        for (std::size_t i = 0; i < kLanes; ++i) {
+            const bool on = i < n_lanes && ms[c0 + i]->multiple;
+            for (int mi = 0; mi < kFresnelTerms; ++mi) f[mi][i] = on ? pcs[c0 + i]->fresnel_f32[mi] : 0.f;
+            if (!on) continue;
+            any = true;
+            any_ambient |= !ambient.empty() && !ambient[c0 + i].is_black() && has_ambient_terms();
+            for (int c = 0; c < 3; ++c)
+                for (std::size_t b = 0; b < B; ++b) kc[(c * B + b) * kLanes + i] = pcs[c0 + i]->rd_bins[c * B + b];
+        }
+        if (!any) continue;
+        for (std::size_t r = r0; r < r0 + nr; ++r) {
+            const float* wa = &m_binned_area[r * B];
+            const std::size_t first = m_first_bin[r];
+            multiple_lanes(&m_binned_irradiance[r * B * kFresnelTerms], wa, f, kc.data(), first, B, true, s_e, s_area);
+            for (std::size_t i = 0; i < n_lanes; ++i) {
+                double* o = &out[kMultipleSums * ((c0 + i) * nr + r - r0)];
+                for (int c = 0; c < 3; ++c) o[c] = s_e[c][i], o[3 + c] = s_area[c][i];
+            }
+            if (!any_ambient) continue;
+            multiple_lanes(&m_binned_ambient[r * B * kFresnelTerms], wa, f, kc.data(), first, B, false, s_e, s_area);
+            for (std::size_t i = 0; i < n_lanes; ++i)
+                for (int c = 0; c < 3; ++c) out[kMultipleSums * ((c0 + i) * nr + r - r0) + 6 + c] = s_e[c][i];
+        }
+    }
+}
+
 std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const DipoleMaterial& m) const {
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_dist_nodes), 64u);
     if (m.single && (m.eta < m_opt.eta_min - 1e-12 || m.eta > m_opt.eta_max + 1e-12)) {
@@ -914,6 +967,10 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
     thread_local std::vector<float> single;
     single.resize(3 * nr * ms.size());
     if (nr > 0) single_scattering(ms, pcs, r0, nr, single.data());
+    // Multiple scattering's sums, for a generation with one chromaticity, in lanes of candidates.
+    thread_local std::vector<double> multiple;
+    const bool lanes = nr > 0 && m_colours == 1 && ms.size() * 2 >= dipole_kernels::kLanes;
+    if (lanes) multiple_scattering(ms, pcs, ambient, r0, nr, multiple);
     for (std::size_t k = 0; k < count; ++k) {
         const std::size_t p = begin + k;
         for (std::size_t c = 0; c < ms.size(); ++c) {  // the same sums as shade(), candidate by candidate
@@ -922,7 +979,7 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
                 Rgb v;
                 const std::size_t at = nr * c + r - r0;
                 shade_record(r, *ms[c], *pcs[c], ambient.empty() ? Rgb() : ambient[c], &terms[4 * at],
-                             &single[3 * at], v);
+                             &single[3 * at], lanes ? &multiple[kMultipleSums * at] : nullptr, v);
                 sum += v;
             }
             out[c * count + k] = sum * m_sample_weight;

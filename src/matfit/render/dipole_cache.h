@@ -92,9 +92,14 @@ private:
     void append_single_nodes(std::size_t r0, std::size_t r1, const std::vector<float>& full,
                              const std::vector<std::uint64_t>& chunk_keep, const std::vector<float>& chunk_scale);
     // `terms`: the record's four values of dipole_kernels::record_terms for this candidate,
-    // `single` its three of single_scattering.
+    // `single` its three of single_scattering, `multiple` its kMultipleSums of multiple_scattering
+    // (nullptr: computed here).
     void shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc, const Rgb& ambient,
-                      const float* terms, const float* single, Rgb& out) const;
+                      const float* terms, const float* single, const double* multiple, Rgb& out) const;
+    static constexpr std::size_t kMultipleSums = 9;
+    void multiple_scattering(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
+                             std::span<const Rgb> ambient, std::size_t r0, std::size_t nr,
+                             std::vector<double>& out) const;
     void single_scattering(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
                            std::size_t r0, std::size_t nr, float* out) const;
 

@@ -205,6 +205,39 @@ void multiple_mono(const float* we, const float* wa, const float* f, const float
     }
 }
 
+// multiple_mono for kLanes candidates at one record (dipole_kernels.h): per bin residue j (the
+// eight accumulators of multiple_mono) a chain over the blocks of 8 bins, kept in registers.
+MATFIT_TARGET_CLONES
+void multiple_lanes(const float* we, const float* wa, const float (*f)[kLanes], const float* kc, std::size_t first,
+                    std::size_t B, bool area, double (*s_e)[kLanes], double (*s_area)[kLanes]) {
+    for (int c = 0; c < 3; ++c)
+        for (std::size_t i = 0; i < kLanes; ++i) s_e[c][i] = 0, s_area[c][i] = 0;
+    for (std::size_t j = 0; j < 8; ++j) {
+        float acc[3][kLanes] = {}, acc_area[3][kLanes] = {};
+        for (std::size_t b0 = first; b0 < B; b0 += 8) {
+            const std::size_t b = b0 + j;
+            const float* w = we + b0 * kFresnelTerms + j;  // W(b, m) = w[8 m]
+            float v[kLanes] = {};
+            for (int mi = 0; mi < kFresnelTerms; ++mi) {
+                const float wm = w[8 * mi];
+                for (std::size_t i = 0; i < kLanes; ++i) v[i] += f[mi][i] * wm;
+            }
+            const float a = wa[b];
+            for (int c = 0; c < 3; ++c) {
+                const float* k = kc + (static_cast<std::size_t>(c) * B + b) * kLanes;
+                for (std::size_t i = 0; i < kLanes; ++i) acc[c][i] += k[i] * v[i];
+                if (area)
+                    for (std::size_t i = 0; i < kLanes; ++i) acc_area[c][i] += k[i] * a;
+            }
+        }
+        for (int c = 0; c < 3; ++c)
+            for (std::size_t i = 0; i < kLanes; ++i) {
+                s_e[c][i] += acc[c][i];
+                s_area[c][i] += acc_area[c][i];
+            }
+    }
+}
+
 // t for n squared distances, in place: branch-free (fast_logf: t off by < 1e-5 bins), so
 // vectorised and cloned like the other kernels.
 MATFIT_TARGET_CLONES

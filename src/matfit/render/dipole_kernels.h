@@ -130,6 +130,11 @@ void single_one(const SingleNodes& n0, const SingleNodes& n1, const SingleRun* r
 void multiple_mono(const float* we, const float* wa, const float* f, const float* kc, std::size_t first, std::size_t B,
                    double* s_e, double* s_area);
 
+// multiple_mono for kLanes candidates at one record, the same bits per lane: f the lanes' Fresnel
+// coefficients [M][kLanes], kc their k_c(r_b) as [3][B][kLanes]; s_area only when `area` (else 0).
+void multiple_lanes(const float* we, const float* wa, const float (*f)[kLanes], const float* kc, std::size_t first,
+                    std::size_t B, bool area, double (*s_e)[kLanes], double (*s_area)[kLanes]);
+
 // What a record keeps of a light for the highlight: I_l(x_o) (RGB), N.L (0 where the light does
 // not reach x_o) and ln R.V (-inf where R.V <= 0), R the mirror direction of the light.
 struct LightTerms {
