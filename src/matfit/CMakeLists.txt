@@ -19,7 +19,7 @@ matfit_module(scene
   PRIVATE_DEPS assimp::assimp)
 
 matfit_module(render
-  SOURCES render/ambient.cpp render/dipole.cpp render/dipole_cache.cpp render/dipole_kernels.cpp render/dipole_model.cpp render/fresnel_basis.cpp render/irradiance.cpp render/material_io.cpp
+  SOURCES render/ambient.cpp render/dipole.cpp render/dipole_cache.cpp render/dipole_kernels.cpp render/dipole_model.cpp render/dipole_terms.cpp render/fresnel_basis.cpp render/irradiance.cpp render/material_io.cpp
           render/parameters.cpp render/phong.cpp render/phong_model.cpp render/plastic.cpp render/plastic_model.cpp render/presets.cpp
           render/ray_scene.cpp render/renderer.cpp render/single_scatter.cpp
   DEPS matfit::scene
@@ -28,6 +28,9 @@ matfit_module(render
 # and selects may be if-converted; matfit neither reads errno nor traps on floating-point
 # exceptions, so these change no result.
 target_compile_options(matfit_render PRIVATE -fno-math-errno -fno-trapping-math)
+# The highlight terms give the same bits vectorised over candidates and over records only when no
+# product is fused into an addition (render/dipole_terms.cpp).
+set_source_files_properties(render/dipole_terms.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 matfit_module(optim
   SOURCES optim/evolution.cpp optim/ga.cpp optim/local.cpp optim/objective.cpp optim/profile.cpp optim/scalar.cpp optim/trace.cpp

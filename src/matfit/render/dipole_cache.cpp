@@ -960,17 +960,38 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
     const std::size_t r0 = m_pixel_begin[begin], nr = m_pixel_begin[begin + count] - r0;
     thread_local std::vector<float> terms;
     terms.resize(4 * nr * ms.size());
-    for (std::size_t c = 0; c < ms.size() && nr > 0; ++c)
-        record_terms(m_light.data() + r0 * m_lights, m_cos_o.data() + r0, nr, m_lights, static_cast<float>(ms[c]->eta),
-                     static_cast<float>(pcs[c]->alpha), ms[c]->specular, terms.data() + 4 * nr * c);
+    const bool lanes = nr > 0 && ms.size() * 2 >= dipole_kernels::kLanes;  // a generation: candidates in lanes
+    if (lanes) {
+        using dipole_kernels::kLanes;
+        for (std::size_t c0 = 0; c0 < ms.size(); c0 += kLanes) {
+            const std::size_t n_lanes = std::min(kLanes, ms.size() - c0);
+            float eta[kLanes], alpha[kLanes], lane_terms[4][kLanes];
+            std::int32_t specular[kLanes];
+            for (std::size_t i = 0; i < kLanes; ++i) {
+                const std::size_t c = c0 + std::min(i, n_lanes - 1);  // idle lanes: a copy of the last
+                eta[i] = static_cast<float>(ms[c]->eta), alpha[i] = static_cast<float>(pcs[c]->alpha);
+                specular[i] = ms[c]->specular ? 1 : 0;
+            }
+            for (std::size_t r = r0; r < r0 + nr; ++r) {
+                record_terms_lanes(&m_light[r * m_lights], m_cos_o[r], m_lights, eta, alpha, specular, lane_terms);
+                for (std::size_t i = 0; i < n_lanes; ++i)
+                    for (int q = 0; q < 4; ++q) terms[4 * (nr * (c0 + i) + r - r0) + q] = lane_terms[q][i];
+            }
+        }
+    } else {
+        for (std::size_t c = 0; c < ms.size() && nr > 0; ++c)
+            record_terms(m_light.data() + r0 * m_lights, m_cos_o.data() + r0, nr, m_lights,
+                         static_cast<float>(ms[c]->eta), static_cast<float>(pcs[c]->alpha), ms[c]->specular,
+                         terms.data() + 4 * nr * c);
+    }
     // Single scattering of every record for every candidate, in lanes.
     thread_local std::vector<float> single;
     single.resize(3 * nr * ms.size());
     if (nr > 0) single_scattering(ms, pcs, r0, nr, single.data());
     // Multiple scattering's sums, for a generation with one chromaticity, in lanes of candidates.
     thread_local std::vector<double> multiple;
-    const bool lanes = nr > 0 && m_colours == 1 && ms.size() * 2 >= dipole_kernels::kLanes;
-    if (lanes) multiple_scattering(ms, pcs, ambient, r0, nr, multiple);
+    const bool multiple_in_lanes = lanes && m_colours == 1;
+    if (multiple_in_lanes) multiple_scattering(ms, pcs, ambient, r0, nr, multiple);
     for (std::size_t k = 0; k < count; ++k) {
         const std::size_t p = begin + k;
         for (std::size_t c = 0; c < ms.size(); ++c) {  // the same sums as shade(), candidate by candidate
@@ -979,7 +1000,7 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
                 Rgb v;
                 const std::size_t at = nr * c + r - r0;
                 shade_record(r, *ms[c], *pcs[c], ambient.empty() ? Rgb() : ambient[c], &terms[4 * at],
-                             &single[3 * at], lanes ? &multiple[kMultipleSums * at] : nullptr, v);
+                             &single[3 * at], multiple_in_lanes ? &multiple[kMultipleSums * at] : nullptr, v);
                 sum += v;
             }
             out[c * count + k] = sum * m_sample_weight;

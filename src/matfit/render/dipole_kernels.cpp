@@ -144,38 +144,6 @@ void single_one(const SingleNodes& n0, const SingleNodes& n1, const SingleRun* r
     }
 }
 
-namespace {
-
-// Fr(eta, c) in single precision (record_terms).
-inline float fresnel_fr_f(float eta, float c) {
-    c = std::min(1.0f, std::max(1e-6f, c));
-    const float inv_eta = 1.0f / eta;
-    const float sin_t2 = (1 - c * c) * inv_eta * inv_eta;  // < 1: no total internal reflection from outside
-    const float cos_t = std::sqrt(1 - sin_t2);
-    const float ns = c - eta * cos_t, ds = c + eta * cos_t, np = eta * c - cos_t, dp = eta * c + cos_t;
-    const float ds2 = ds * ds, dp2 = dp * dp;
-    return (ns * ns * dp2 + np * np * ds2) / (2.0f * ds2 * dp2);
-}
-
-}  // namespace
-
-MATFIT_TARGET_CLONES
-void record_terms(const LightTerms* lights, const float* cos_o, std::size_t n, std::size_t L, float eta, float alpha,
-                  bool specular, float* out) {
-    for (std::size_t k = 0; k < n; ++k) {
-        float s[3] = {0, 0, 0};
-        if (specular)
-            for (std::size_t l = 0; l < L; ++l) {
-                const LightTerms& li = lights[k * L + l];
-                const float w = zero_if(!(li.n_dot_l > 0), fresnel_fr_f(eta, li.n_dot_l) *
-                                                                fast_expf(std::max(-100.0f, alpha * li.log_r_dot_v)));
-                for (int c = 0; c < 3; ++c) s[c] += li.intensity[c] * w;
-            }
-        out[4 * k] = s[0], out[4 * k + 1] = s[1], out[4 * k + 2] = s[2];
-        out[4 * k + 3] = 1 - fresnel_fr_f(eta, cos_o[k]);
-    }
-}
-
 // Multiple scattering with one chromaticity: sum_b k_c(r_b) sum_m f_m W_bm and sum_b k_c(r_b) A_b
 // for the three channels over bins [first, B) (first a multiple of 8), W laid out [B / 8][M][8], k as [3][B]; eight
 // independent accumulators per sum (vectorised without reassociating), cloned like the single-scattering kernels.

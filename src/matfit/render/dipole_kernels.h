@@ -156,6 +156,12 @@ static_assert(sizeof(LightTerms) == 5 * sizeof(float));
 void record_terms(const LightTerms* lights, const float* cos_o, std::size_t n, std::size_t L, float eta, float alpha,
                   bool specular, float* out);
 
+// record_terms of one record (its L lights, its cos_o) for kLanes candidates (eta, alpha and
+// whether each has a highlight, per lane), into out[q][lane] for the four values q: the same bits
+// per lane as record_terms, vectorised over the lanes.
+void record_terms_lanes(const LightTerms* lights, float cos_o, std::size_t L, const float* eta, const float* alpha,
+                        const std::int32_t* specular, float (*out)[kLanes]);
+
 // Where a cut entry at squared distance d^2 (scene units^2) falls among the radius bins:
 // t = ln(r / r0) / log_step = ln(d^2) / (2 log_step) + offset, r clamped below at r0.
 struct CutBinning {
