@@ -59,6 +59,7 @@ private:
 
 void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, std::size_t grain) {
     if (n == 0) return;
+    const CallerFpControls fp;
 #ifdef MATFIT_STD_THREADS
     // ThreadSanitizer builds: plain threads, whose creation and joining TSan sees. Debian's oneTBB
     // is not instrumented, so TSan cannot see the ordering its scheduler provides and would report
@@ -69,7 +70,6 @@ void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, s
     std::atomic<std::size_t> next{0};
     std::exception_ptr error;
     std::mutex error_mutex;
-    const CallerFpControls fp;
     auto work = [&] {
         const CallerFpControls::Scope scope(fp);
         for (std::size_t c; (c = next.fetch_add(1)) < chunks;) {
@@ -88,7 +88,6 @@ void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, s
     if (error) std::rethrow_exception(error);
     return;
 #endif
-    const CallerFpControls fp;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain ? grain : 1),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           const CallerFpControls::Scope scope(fp);
