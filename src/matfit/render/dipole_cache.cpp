@@ -639,8 +639,8 @@ std::size_t DipoleCache::bytes() const {
            sizeof(std::uint16_t) * m_first_bin.size();
 }
 
-// The vectorised, runtime-dispatched kernels it calls are above (single_nodes, single_integrals,
-// multiple_mono).
+// The vectorised, runtime-dispatched kernels it calls are in dipole_kernels (multiple_mono; single
+// scattering and the highlight terms come precomputed from shade_many).
 inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc,
                                       const Rgb& ambient, const float* terms, const float* single,
                                       const double* multiple, Rgb& out) const {
@@ -726,8 +726,6 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
         bool active = false;
     };
     thread_local SingleLanes nodes;
-    LaneConstants q{};
-    LaneWeights w{};
     Lane lanes[kLanes];
     std::int32_t count[kLanes];
     float scale[3][kLanes], total[3][kLanes];
@@ -736,19 +734,18 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
         j0 = static_cast<std::size_t>(pc.eta_node), j1 = J > 1 ? j0 + 1 : j0;
         t = J > 1 ? static_cast<float>(pc.eta_t) : 0.f, u = 1 - t;
     };
-    // The lanes' candidates' constants.
-    auto set_constants = [&](std::size_t i, const DipoleMaterial& m) {
-        const float st[3] = {static_cast<float>(m.sigma_s.r + m.sigma_a.r), static_cast<float>(m.sigma_s.g + m.sigma_a.g),
-                             static_cast<float>(m.sigma_s.b + m.sigma_a.b)};
+    // A candidate's constants (sigma_t, its reciprocal, Henyey-Greenstein's terms).
+    auto constants_of = [](const DipoleMaterial& m) {
+        OneConstants k;
         for (int c = 0; c < 3; ++c) {
-            q.sigma_t[c][i] = st[c];
-            q.inv_sigma_t[c][i] = 1.0f / st[c];
+            k.sigma_t[c] = static_cast<float>(m.sigma_s[c] + m.sigma_a[c]);
+            k.inv_sigma_t[c] = 1.0f / k.sigma_t[c];
         }
-        q.hg_c[i] = static_cast<float>((1 - m.g) * (1 - m.g));
-        q.hg_b[i] = static_cast<float>(2 * m.g);
-        q.hg_norm[i] = static_cast<float>((1 - m.g * m.g) / (4 * kPi));
+        k.hg_c = static_cast<float>((1 - m.g) * (1 - m.g));
+        k.hg_b = static_cast<float>(2 * m.g);
+        k.hg_norm = static_cast<float>((1 - m.g * m.g) / (4 * kPi));
+        return k;
     };
-    for (std::size_t i = 0; i < kLanes; ++i) set_constants(i, *ms[0]);  // idle lanes: finite values
     // The nodes lane i's candidate needs of light l at its record: all, or those its depth level asks for.
     auto nodes_of = [&](const Lane& lane, std::size_t l) -> std::size_t {
         if (!lane.active) return 0;
@@ -773,13 +770,19 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
     };
     if (nc * 2 >= kLanes) {
         // Candidates in the lanes, record by record: each node's tables broadcast to all of them.
+        LaneConstants q{};
+        auto set_constants = [&](std::size_t i, const OneConstants& k) {
+            for (int c = 0; c < 3; ++c) q.sigma_t[c][i] = k.sigma_t[c], q.inv_sigma_t[c][i] = k.inv_sigma_t[c];
+            q.hg_c[i] = k.hg_c, q.hg_b[i] = k.hg_b, q.hg_norm[i] = k.hg_norm;
+        };
+        for (std::size_t i = 0; i < kLanes; ++i) set_constants(i, constants_of(*ms[0]));  // idle lanes: finite
         for (std::size_t c0 = 0; c0 < nc; c0 += kLanes) {
             std::size_t j_lo = J, j_hi = 0;
-            w = LaneWeights{};
+            LaneWeights w{};
             for (std::size_t i = 0; i < kLanes; ++i) {
                 lanes[i] = Lane{c0 + i, 0, c0 + i < nc};
                 if (!lanes[i].active) continue;
-                set_constants(i, *ms[c0 + i]);
+                set_constants(i, constants_of(*ms[c0 + i]));
                 std::size_t j0, j1;
                 float u, t;
                 eta_weights(*pcs[c0 + i], j0, j1, u, t);
@@ -812,10 +815,7 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
     // Fewer candidates: each at each record on its own, the nodes in whole vectors (single_one,
     // the same bits as a lane).
     for (std::size_t c = 0; c < nc; ++c) {
-        set_constants(0, *ms[c]);
-        OneConstants one;
-        for (int ch = 0; ch < 3; ++ch) one.sigma_t[ch] = q.sigma_t[ch][0], one.inv_sigma_t[ch] = q.inv_sigma_t[ch][0];
-        one.hg_c = q.hg_c[0], one.hg_b = q.hg_b[0], one.hg_norm = q.hg_norm[0];
+        const OneConstants one = constants_of(*ms[c]);
         std::size_t j0, j1;
         float u, t;
         eta_weights(*pcs[c], j0, j1, u, t);
