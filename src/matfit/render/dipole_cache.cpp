@@ -179,6 +179,22 @@ CutRows make_cut_rows(const IrradiancePoints& pts, const IrradianceOctree& tree,
     return rows;
 }
 
+// The single-scattering tables' eta nodes lie evenly in sqrt(eta - 1), not in eta. Near eta = 1
+// the Fresnel transmittance at grazing entry or exit is no smooth function of eta: Snell's law
+// gives cos_t = sqrt(1 - (1 - cos_i^2) / eta^2) ~ sqrt(2 (eta - 1)) at cos_i -> 0, so Ft changes
+// over cosines up to about sqrt(2 (eta - 1)), and between nodes 1.0 and 1.2 linear interpolation
+// missed the reference renderer by up to 6% RMS (eta 1.05, sphere; docs/models.md). Evenly in
+// sqrt(eta - 1) the nodes follow that scale: on [1, 2] with J = 6 they are 1, 1.04, 1.16, 1.36,
+// 1.64 and 2 (DipoleCache.SingleScatteringBetweenTheEtaNodes).
+double eta_coordinate(double eta) { return std::sqrt(std::max(0.0, eta - 1)); }
+double eta_at_node(const DipoleCacheOptions& opt, std::size_t j, std::size_t J) {
+    if (J == 1 || j == 0) return opt.eta_min;
+    if (j + 1 == J) return opt.eta_max;  // both ends exactly at the bounds
+    const double lo = eta_coordinate(opt.eta_min), hi = eta_coordinate(opt.eta_max);
+    const double v = lo + (hi - lo) * static_cast<double>(j) / static_cast<double>(J - 1);
+    return 1 + v * v;
+}
+
 // What the single-scattering tables of every record share.
 struct SingleGeometry {
     const Scene& scene;
@@ -189,12 +205,12 @@ struct SingleGeometry {
     const TriangleVisibility& visibility;
 };
 
-// One record's single-scattering table at full size, [J][L][K][kSingleFields] (ds still as s),
-// and Ft(eta_j, cos theta_o) into exit[j]: per eta node the refracted view ray, its distance
+// One record's single-scattering table at full size, [J][L][K][kSingleFields] (ds still as s):
+// per eta node the refracted view ray, its distance
 // nodes (0, then half evenly in log s from min_distance_mm, the mean free paths of dense media,
 // and half evenly in s, the geometry along the ray, merged in order) and each light's path to them.
-void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec3& to_eye, double cos_o,
-                       const std::vector<bool>& lit, const std::vector<Rgb>& i_here, float* tab, float* exit) {
+void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec3& to_eye,
+                       const std::vector<bool>& lit, const std::vector<Rgb>& i_here, float* tab) {
     // Named variables, not a structured binding: the lambdas below capture them (clang 14, the
     // fuzzers' compiler, cannot capture bindings).
     const Scene& scene = g.scene;
@@ -203,11 +219,10 @@ void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec
     const std::size_t J = g.J, L = g.L, K = g.K;
     const double mm = g.mm, diag_mm = g.diag_mm;
     for (std::size_t j = 0; j < J; ++j) {
-        const double eta = J == 1 ? opt.eta_min : opt.eta_min + (opt.eta_max - opt.eta_min) * j / (J - 1);
+        const double eta = eta_at_node(opt, j, J);
         const auto inward = refract(-to_eye, hit.normal, eta);
         if (!inward) continue;
         const Vec3 d = *inward;
-        exit[j] = static_cast<float>(fresnel_ft(eta, cos_o));
         double s_end = 2 * diag_mm;
         if (const auto back = rays.intersect(Ray{rays.offset_origin(hit, d), d})) s_end = std::min(s_end, back->t * mm);
         // Nodes: 0, then half evenly in log s from min_distance_mm (the mean free paths of dense
@@ -528,7 +543,6 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
         m_ambient_here.assign(nr * kFresnelTerms, 0.f);
     }
     m_light.assign(nr * L, dipole_kernels::LightTerms{});
-    m_single_exit.assign(nr * J, 0.f);
     m_single_begin.assign(nr * L + 1, 0);
     m_single_depth.assign(nr * L * kDepthLevels, 0);
     m_single_h_min.assign(nr * L, std::numeric_limits<float>::infinity());
@@ -596,7 +610,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             // Single scattering: the refracted view ray and the light paths, per eta node.
             if (cos_o <= 0) return;
             const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
-            fill_single_table(geo, hit, to_eye, cos_o, lit, i_here, tab, &m_single_exit[r * J]);
+            fill_single_table(geo, hit, to_eye, lit, i_here, tab);
             // Prune the nodes linear interpolation reproduces.
             for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);
         };
@@ -633,7 +647,7 @@ std::size_t DipoleCache::bytes() const {
     return single +
            sizeof(float) *
                (m_cos_o.size() + m_binned_area.size() + m_binned_irradiance.size() + m_irradiance_here.size() +
-                m_single_exit.size() + m_binned_ambient.size() + m_ambient_here.size() + m_single_h_min.size()) +
+                m_binned_ambient.size() + m_ambient_here.size() + m_single_h_min.size()) +
            sizeof(double) * m_ambient_basis.size() + sizeof(dipole_kernels::LightTerms) * m_light.size() +
            sizeof(std::uint32_t) * (m_single_begin.size() + m_pixel_begin.size()) + m_single_depth.size() +
            sizeof(std::uint16_t) * m_first_bin.size();
@@ -644,7 +658,7 @@ std::size_t DipoleCache::bytes() const {
 inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc,
                                       const Rgb& ambient, const float* terms, const float* single,
                                       const double* multiple, Rgb& out) const {
-    const std::size_t B = m_bins, J = m_eta_nodes, row_len = kFresnelTerms * m_colours;
+    const std::size_t B = m_bins, row_len = kFresnelTerms * m_colours;
     const double cos_o = m_cos_o[r];
     if (m.multiple) {
         double e_here[3] = {}, s_area[3] = {}, s_e[3] = {};
@@ -702,10 +716,11 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
     }
     if (m.specular) out += Rgb(terms[0], terms[1], terms[2]);  // the highlight (record_terms)
     if (m.single && cos_o > 0) {
-        // single_scattering's integral over the lights, with Ft(eta, cos_o) interpolated like the tables.
-        const std::size_t j0 = static_cast<std::size_t>(pc.eta_node), j1 = J > 1 ? j0 + 1 : j0;
-        const float t = J > 1 ? static_cast<float>(pc.eta_t) : 0.f, u = 1 - t;
-        const double ft_o = u * m_single_exit[r * J + j0] + t * m_single_exit[r * J + j1];
+        // single_scattering's integral over the lights, leaving through Ft(eta, cos_o) at the
+        // candidate's own eta (record_terms), not interpolated between eta nodes: near eta = 1 the
+        // exit transmittance at grazing views is no smooth function of eta (eta_at_node); the
+        // interpolated one left 3.1% RMS error at eta 1.002 on the sphere, the exact one 2.2%.
+        const double ft_o = terms[3];
         for (int c = 0; c < 3; ++c)
             out[c] += m.sigma_s[c] * ft_o * (m_colours == 1 ? m_chroma[c] : 1.0) * single[c];
     }
@@ -930,8 +945,9 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
     pc.exit_scale = (m.diffuse_entry ? 1.0 - diffuse_fresnel_reflectance(m.eta) : 1.0) / kPi;
     pc.alpha = phong_exponent(m.highlight_angle_deg);
     if (m_eta_nodes > 1) {
-        const double u =
-            std::clamp((m.eta - m_opt.eta_min) / (m_opt.eta_max - m_opt.eta_min), 0.0, 1.0) * (m_eta_nodes - 1);
+        // Linear in eta_coordinate between the two nodes around eta (eta_at_node).
+        const double lo = eta_coordinate(m_opt.eta_min), hi = eta_coordinate(m_opt.eta_max);
+        const double u = std::clamp((eta_coordinate(m.eta) - lo) / (hi - lo), 0.0, 1.0) * (m_eta_nodes - 1);
         pc.eta_node = std::min(m_eta_nodes - 2, static_cast<int>(u));
         pc.eta_t = u - pc.eta_node;
     }

@@ -160,7 +160,6 @@ private:
     // (infinite: none): a candidate skips the light where that is beyond 30 mean free paths.
     std::vector<float> m_single_h_min;
     float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768
-    std::vector<float> m_single_exit;
     std::size_t m_cut_groups = 0;
 };
 
