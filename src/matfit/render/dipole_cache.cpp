@@ -791,16 +791,28 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
             q.hg_c[i] = k.hg_c, q.hg_b[i] = k.hg_b, q.hg_norm[i] = k.hg_norm;
         };
         for (std::size_t i = 0; i < kLanes; ++i) set_constants(i, constants_of(*ms[0]));  // idle lanes: finite
+        // The candidates grouped into lanes by their lower eta node, then their depth: a group reads
+        // the eta nodes its candidates span (each lane weighting all of them) and integrates as many
+        // nodes as its deepest candidate asks for. Each lane's values are its own whatever the group
+        // (zero weights add nothing), so the grouping changes no bits.
+        std::vector<std::size_t> order(nc);
+        for (std::size_t c = 0; c < nc; ++c) order[c] = c;
+        auto depth_key = [&](std::size_t c) { return pcs[c]->depth_level < 0 ? kDepthLevels : pcs[c]->depth_level; };
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+            if (pcs[a]->eta_node != pcs[b]->eta_node) return pcs[a]->eta_node < pcs[b]->eta_node;
+            return depth_key(a) < depth_key(b);
+        });
         for (std::size_t c0 = 0; c0 < nc; c0 += kLanes) {
             std::size_t j_lo = J, j_hi = 0;
             LaneWeights w{};
             for (std::size_t i = 0; i < kLanes; ++i) {
-                lanes[i] = Lane{c0 + i, 0, c0 + i < nc};
+                lanes[i] = Lane{c0 + i < nc ? order[c0 + i] : 0, 0, c0 + i < nc};
                 if (!lanes[i].active) continue;
-                set_constants(i, constants_of(*ms[c0 + i]));
+                const std::size_t c = lanes[i].c;
+                set_constants(i, constants_of(*ms[c]));
                 std::size_t j0, j1;
                 float u, t;
-                eta_weights(*pcs[c0 + i], j0, j1, u, t);
+                eta_weights(*pcs[c], j0, j1, u, t);
                 w.plain[j0][i] = u, w.ds[j0][i] = u * ds_scale, w.half[j0][i] = u * kHalfScale;
                 w.plain[j1][i] += t, w.ds[j1][i] += t * ds_scale, w.half[j1][i] += t * kHalfScale;
                 j_lo = std::min(j_lo, j0), j_hi = std::max(j_hi, j1);
