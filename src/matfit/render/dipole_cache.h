@@ -11,10 +11,12 @@
 // (B x M x 3 multiply-adds).
 //
 // Single scattering. The refracted view ray, its exit and the light paths depend on eta only;
-// they are tabulated on J values of eta over the range the fit searches, at K+1 distances along
-// the ray (0, then evenly in log s up to where the ray leaves the object). Per candidate the
-// integral over s is exact for an exponent and a phase-Fresnel factor linear between nodes (exact
-// on a flat slab), and the result is interpolated linearly in eta between the two nearest nodes.
+// they are tabulated on J values of eta over the range the fit searches (evenly in sqrt(eta - 1):
+// the Fresnel transmittance at grazing angles changes fastest near eta = 1), at K+1 distances along
+// the ray (0, then half evenly in log s, half evenly in s, up to where the ray leaves the object).
+// Per candidate the two nearest eta nodes' tables are interpolated node by node, linearly in
+// sqrt(eta - 1), and the integral over s is exact for an exponent and a phase-Fresnel factor linear
+// between nodes (exact on a flat slab); the light leaves through Ft at the candidate's own eta.
 //
 // Highlight: per light, v I_l, N.L and R.V.
 //
