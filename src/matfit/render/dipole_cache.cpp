@@ -718,8 +718,9 @@ inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, co
     if (m.single && cos_o > 0) {
         // single_scattering's integral over the lights, leaving through Ft(eta, cos_o) at the
         // candidate's own eta (record_terms), not interpolated between eta nodes: near eta = 1 the
-        // exit transmittance at grazing views is no smooth function of eta (eta_at_node); the
-        // interpolated one left 3.1% RMS error at eta 1.002 on the sphere, the exact one 2.2%.
+        // exit transmittance at grazing views is no smooth function of eta (eta_at_node): with the
+        // interpolated one the sphere's single scattering was 3.1% RMS off at eta 1.002, with the
+        // exact one at most 2.2% near 1 (DipoleCache.SingleScatteringBetweenTheEtaNodes).
         const double ft_o = terms[3];
         for (int c = 0; c < 3; ++c)
             out[c] += m.sigma_s[c] * ft_o * (m_colours == 1 ? m_chroma[c] : 1.0) * single[c];
