@@ -197,6 +197,17 @@ TEST(DipoleCache, MatchesTheReferenceRendererAcrossTheBounds) {
 // where no interpolation in eta enters, and between two nodes (1.49) within the bound for each
 // medium (kClearMediumTolerance for the clear ones). The mixed case (two dense channels, one
 // clear) checks that the clear channel still sees every node it needs.
+// Single scattering alone (g 0.3) of the two single-scattering tests below.
+static DipoleMaterial single_only(double eta, const Rgb& sigma_s, const Rgb& sigma_a) {
+    DipoleMaterial m;
+    m.eta = eta;
+    m.g = 0.3;
+    m.sigma_s = sigma_s;
+    m.sigma_a = sigma_a;
+    m.multiple = m.specular = false;
+    return m;
+}
+
 TEST(DipoleCache, SingleScatteringAtEveryDepthOfTheMedium) {
     for (const auto& [name, scene] : {CacheCase{"sphere", sphere_scene()}, CacheCase{"bunny", small_bunny()}}) {
         const RayScene rays(scene);
@@ -206,12 +217,7 @@ TEST(DipoleCache, SingleScatteringAtEveryDepthOfTheMedium) {
         const Rgb sigma_s[] = {{0.01, 0.01, 0.01}, {1, 1, 1}, {20, 20, 20}, {100, 100, 100}, {100, 60, 0.05}};
         for (const Rgb& ss : sigma_s)
             for (const double eta : {1.36, 1.49}) {  // a node (1 + 0.6^2), and halfway to the next in sqrt(eta - 1)
-                DipoleMaterial m;
-                m.eta = eta;
-                m.g = 0.3;
-                m.sigma_s = ss;
-                m.sigma_a = {0.01, 0.02, 0.04};
-                m.multiple = m.specular = false;
+                const DipoleMaterial m = single_only(eta, ss, {0.01, 0.02, 0.04});
                 const double err = rms_relative(cache.image(m), render(scene, rays, m, opt), pixels);
                 EXPECT_LT(err, eta != 1.36 && clear_medium(m) ? kClearMediumTolerance : kSingleTolerance)
                     << name << " eta " << eta << " sigma_s " << ss.r << "," << ss.g << "," << ss.b;
@@ -236,12 +242,7 @@ TEST(DipoleCache, SingleScatteringBetweenTheEtaNodes) {
             double worst = 0, worst_eta = 0;
             // Near 1, then halfway between the nodes in sqrt(eta - 1) (1 + 0.1^2, 0.3^2, ...).
             for (const double eta : {1.002, 1.02, 1.05, 1.01, 1.09, 1.1, 1.25, 1.49, 1.81}) {
-                DipoleMaterial m;
-                m.eta = eta;
-                m.g = 0.3;
-                m.sigma_s = {sigma, 2 * sigma, 4 * sigma};
-                m.sigma_a = {0.01, 0.02, 0.05};
-                m.multiple = m.specular = false;
+                const DipoleMaterial m = single_only(eta, {sigma, 2 * sigma, 4 * sigma}, {0.01, 0.02, 0.05});
                 const double err = rms_relative(cache.image(m), render(scene, rays, m, opt), pixels);
                 EXPECT_LT(err, kSingleTolerance) << name << " sigma_s " << sigma << " eta " << eta;
                 if (err > worst) worst = err, worst_eta = eta;

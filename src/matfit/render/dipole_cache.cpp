@@ -784,7 +784,7 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
         const SingleTable& tj = m_single[j];
         return SingleNodes{&tj.ds[first], &tj.h[first], &tj.one_minus_cos[first], &tj.factor[first]};
     };
-    if (nc * 2 >= kLanes) {
+    if (candidates_in_lanes(nc)) {
         // Candidates in the lanes, record by record: each node's tables broadcast to all of them.
         LaneConstants q{};
         auto set_constants = [&](std::size_t i, const OneConstants& k) {
@@ -796,7 +796,8 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
         // the eta nodes its candidates span (each lane weighting all of them) and integrates as many
         // nodes as its deepest candidate asks for. Each lane's values are its own whatever the group
         // (zero weights add nothing), so the grouping changes no bits.
-        std::vector<std::size_t> order(nc);
+        thread_local std::vector<std::size_t> order;  // the worker's, as the tables' buffers (no allocation a block)
+        order.resize(nc);
         for (std::size_t c = 0; c < nc; ++c) order[c] = c;
         auto depth_key = [&](std::size_t c) { return pcs[c]->depth_level < 0 ? kDepthLevels : pcs[c]->depth_level; };
         std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -989,7 +990,7 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
     const std::size_t r0 = m_pixel_begin[begin], nr = m_pixel_begin[begin + count] - r0;
     thread_local std::vector<float> terms;
     terms.resize(4 * nr * ms.size());
-    const bool lanes = nr > 0 && ms.size() * 2 >= dipole_kernels::kLanes;  // a generation: candidates in lanes
+    const bool lanes = nr > 0 && dipole_kernels::candidates_in_lanes(ms.size());  // a generation
     if (lanes) {
         using dipole_kernels::kLanes;
         for (std::size_t c0 = 0; c0 < ms.size(); c0 += kLanes) {

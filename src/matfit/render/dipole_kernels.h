@@ -66,6 +66,9 @@ struct SingleNodes {
 // (the values copied in); both give a lane the same bits. A light has at most kMaxLightNodes
 // nodes at a record (DipoleCache: K + 1 distance nodes, K <= 63).
 inline constexpr std::size_t kLanes = 16;
+// Whether a batch of n candidates is evaluated with the candidates in the lanes (at least half of
+// them filled), else candidate by candidate; every kernel of a batch takes the same way.
+inline constexpr bool candidates_in_lanes(std::size_t n) { return n * 2 >= kLanes; }
 inline constexpr std::size_t kMaxLightNodes = 64;
 
 // One light's nodes in lanes, node by node, interpolated in eta: ds (mm), h = s + s'_i (mm), 1 -
