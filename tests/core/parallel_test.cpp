@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <stdexcept>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -19,6 +23,40 @@ TEST(Parallel, EveryIndexOnceAndExceptionsReachTheCaller) {
     for (const auto& s : seen) EXPECT_EQ(s.load(), 1);
     EXPECT_THROW(parallel_for(10, [](std::size_t i) { if (i == 3) throw std::runtime_error("three"); }),
                  std::runtime_error);
+}
+
+// Every body at once, on a thread of its own: eight bodies that each wait for all eight to have
+// started (which a pool of fewer workers would never see) all get through; the first exception by
+// index reaches the caller after every body has ended; none and one body work.
+TEST(Parallel, RunConcurrentlyRunsEveryBodyAtOnce) {
+    constexpr std::size_t n = 8;
+    std::mutex m;
+    std::condition_variable cv;
+    std::size_t arrived = 0;
+    std::vector<int> passed(n, 0);
+    run_concurrently(n, [&](std::size_t i) {
+        std::unique_lock lock(m);
+        ++arrived;
+        cv.notify_all();
+        passed[i] = cv.wait_for(lock, std::chrono::seconds(20), [&] { return arrived == n; }) ? 1 : -1;
+    });
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(passed[i], 1) << "body " << i << " did not see the others";
+    std::atomic<int> ended{0};
+    try {
+        run_concurrently(5, [&](std::size_t i) {
+            ++ended;
+            if (i == 4) throw std::runtime_error("four");
+            if (i == 2) throw std::logic_error("two");
+        });
+        ADD_FAILURE() << "no exception";
+    } catch (const std::logic_error& e) {
+        EXPECT_STREQ(e.what(), "two");
+    }
+    EXPECT_EQ(ended.load(), 5);
+    run_concurrently(0, [](std::size_t) { ADD_FAILURE(); });
+    int once = 0;
+    run_concurrently(1, [&](std::size_t i) { once += static_cast<int>(i) + 1; });
+    EXPECT_EQ(once, 1);
 }
 
 #if defined(__SSE2__)

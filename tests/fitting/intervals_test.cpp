@@ -2,9 +2,13 @@
 // path did not make, narrowness on its own exact renders, and the closed forms they rest on.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
+#include <vector>
 
+#include "matfit/core/parallel.h"
 #include "matfit/core/rng.h"
 #include "matfit/fitting/fit.h"
 #include "matfit/optim/profile.h"
@@ -47,6 +51,82 @@ TEST(ProfileIntervals, MatchTheClosedFormOfAQuadraticValley) {
     EXPECT_TRUE(cut[2].low);
     o.threshold = 0;
     EXPECT_THROW(optim::profile_intervals(f, b, {1, 2, 3}, 0.0, o), optim::InvalidArgument);
+}
+
+// The bowl, recording the batches the profiles hand it: the sides' evaluations go through
+// evaluate() in batches, one from each running side, and the batches change nothing (the same
+// intervals bit for bit as one evaluation at a time through operator(), at 1 and 2 threads). An
+// evaluation that throws ends every side and reaches the caller.
+class RecordingBowl final : public optim::Objective {
+public:
+    double operator()(std::span<const double> x) const override {
+        ++singles;
+        if (throw_after && evaluated.load() >= throw_after) throw optim::Interrupted();
+        return bowl(x);
+    }
+    void evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const override {
+        if (throw_after && evaluated.load() >= throw_after) throw optim::Interrupted();
+        {
+            const std::lock_guard lock(mutex);
+            batch_sizes.push_back(xs.size());
+        }
+        evaluated += xs.size();
+        for (std::size_t i = 0; i < xs.size(); ++i) out[i] = bowl(xs[i]);
+    }
+    Bowl bowl;
+    std::size_t throw_after = 0;
+    mutable std::atomic<std::size_t> evaluated{0}, singles{0};
+    mutable std::mutex mutex;
+    mutable std::vector<std::size_t> batch_sizes;
+};
+
+// One evaluation at a time, whatever the caller batches: the default evaluate() calls this.
+class OneAtATimeBowl final : public optim::Objective {
+public:
+    double operator()(std::span<const double> x) const override { return bowl(x); }
+    void evaluate(std::span<const std::vector<double>> xs, std::span<double> out) const override {
+        for (std::size_t i = 0; i < xs.size(); ++i) out[i] = (*this)(xs[i]);
+    }
+    Bowl bowl;
+};
+
+TEST(ProfileIntervals, TheSidesEvaluationsAreBatchedAndChangeNothing) {
+    const optim::BoxBounds b{{-10, -10, -10, -10}, {10, 10, 10, 0}, {}};  // x_3: not in the bowl, at its upper bound
+    optim::ProfileOptions o;
+    o.threshold = 1.0;
+    const std::vector<double> best{1, 2, 3, 0};
+    RecordingBowl batched;
+    const auto iv = optim::profile_intervals(batched, b, best, 0.0, o);
+    EXPECT_EQ(batched.singles.load(), 0u) << "every evaluation goes through evaluate()";
+    ASSERT_FALSE(batched.batch_sizes.empty());
+    // Seven sides evaluate (x_3's upper side has nothing to step into): the first batch holds the
+    // first evaluation of each.
+    EXPECT_EQ(batched.batch_sizes.front(), 7u);
+    std::size_t total = 0, largest = 0;
+    for (std::size_t n : batched.batch_sizes) total += n, largest = std::max(largest, n);
+    EXPECT_EQ(largest, 7u);
+    EXPECT_LT(batched.batch_sizes.size(), total / 2) << "the evaluations came in batches";
+    std::size_t reported = 0;
+    for (const auto& i : iv) reported += i.evaluations;
+    EXPECT_EQ(reported, total);
+
+    const OneAtATimeBowl plain;
+    for (int threads : {1, 2}) {
+        const ThreadLimit limit(threads);
+        const auto one = optim::profile_intervals(plain, b, best, 0.0, o);
+        ASSERT_EQ(one.size(), iv.size());
+        for (std::size_t j = 0; j < iv.size(); ++j) {
+            EXPECT_EQ(one[j].low, iv[j].low) << j << " at " << threads << " threads";
+            EXPECT_EQ(one[j].high, iv[j].high) << j << " at " << threads << " threads";
+            EXPECT_EQ(one[j].evaluations, iv[j].evaluations) << j;
+            EXPECT_EQ(one[j].lowest_x, iv[j].lowest_x) << j;
+        }
+    }
+
+    RecordingBowl failing;
+    failing.throw_after = 40;
+    EXPECT_THROW(optim::profile_intervals(failing, b, best, 0.0, o), optim::Interrupted);
+    EXPECT_LT(failing.evaluated.load(), 40u + 7u) << "no batch after the failed one";
 }
 
 Scene sphere(int size) { return testing::two_light_sphere(size); }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -93,6 +94,49 @@ void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, s
                           const CallerFpControls::Scope scope(fp);
                           for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
                       });
+}
+
+void run_concurrently(std::size_t n, const std::function<void(std::size_t)>& body) {
+    if (n == 0) return;
+    const CallerFpControls fp;
+    std::vector<std::exception_ptr> errors(n);
+    // Every thread waits until all exist (the bodies may wait on one another), or returns without
+    // running its body when one could not be started.
+    std::mutex gate_mutex;
+    std::condition_variable gate;
+    enum class Gate { closed, go, abort } state = Gate::closed;
+    auto task = [&](std::size_t i) {
+        {
+            std::unique_lock lock(gate_mutex);
+            gate.wait(lock, [&] { return state != Gate::closed; });
+            if (state == Gate::abort) return;
+        }
+        const CallerFpControls::Scope scope(fp);
+        try {
+            body(i);
+        } catch (...) {
+            errors[i] = std::current_exception();
+        }
+    };
+    auto open = [&](Gate s) {
+        const std::lock_guard lock(gate_mutex);
+        state = s;
+        gate.notify_all();
+    };
+    std::vector<std::thread> threads;
+    threads.reserve(n - 1);
+    try {
+        for (std::size_t i = 1; i < n; ++i) threads.emplace_back(task, i);
+    } catch (...) {
+        open(Gate::abort);
+        for (auto& t : threads) t.join();
+        throw;
+    }
+    open(Gate::go);
+    task(0);
+    for (auto& t : threads) t.join();
+    for (const auto& e : errors)
+        if (e) std::rethrow_exception(e);
 }
 
 struct ThreadLimit::Impl {

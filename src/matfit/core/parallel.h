@@ -13,6 +13,13 @@ namespace matfit {
 // denormals-are-zero as the caller has them), whatever another library left on the workers.
 void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, std::size_t grain = 1);
 
+// Calls body(i) for i in [0, n), each on a thread of its own, all at once; returns when every one
+// has ended. For tasks that wait on one another (sequential methods whose evaluations are gathered
+// into one batch: optim/profile.cpp), which parallel_for's worker_threads() could not all hold at
+// once; their heavy work goes through parallel_for. The same contract as parallel_for: the caller's
+// floating-point controls, and the first exception (by index) rethrown once all have ended.
+void run_concurrently(std::size_t n, const std::function<void(std::size_t)>& body);
+
 // Caps the worker threads for its lifetime (0 = all cores). Results never depend on the cap.
 class ThreadLimit {
 public:

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
 #include <string>
 
 #include "matfit/core/parallel.h"
@@ -9,6 +12,91 @@
 
 namespace matfit::optim {
 namespace {
+
+// The sides' evaluations gathered into batches (Objective::evaluate): each side is a sequence of
+// local refits, one evaluation at a time, but the sides run concurrently, so a batch can hold one
+// evaluation of every side still running; an objective that shades a batch more cheaply per
+// candidate than one at a time (fit/objective.cpp: each pixel block's tables read once for all
+// of them) then serves the profiles at its generation speed. A batch forms once every running
+// side has asked (the k-th evaluation of every side that makes k goes into the k-th batch), in
+// side order; evaluate() gives each candidate what operator() would (its contract), so the
+// profiles do not depend on the batching or the thread count.
+class Batches {
+public:
+    Batches(const Objective& inner, std::size_t sides) : m_inner(inner), m_running(sides) {}
+
+    double evaluate(std::size_t side, std::span<const double> x) {
+        std::unique_lock lock(m_mutex);
+        if (m_error) std::rethrow_exception(m_error);  // a batch failed (an interruption): end every side
+        Request request{side, std::vector<double>(x.begin(), x.end())};
+        m_waiting.push_back(&request);
+        if (m_waiting.size() == m_running)
+            run(lock);
+        else
+            m_ready.wait(lock, [&] { return request.done; });
+        if (request.error) std::rethrow_exception(request.error);
+        return request.value;
+    }
+    // A side has ended (also by an exception): the others' batch need not wait for it.
+    void finished() {
+        std::unique_lock lock(m_mutex);
+        --m_running;
+        if (m_running > 0 && m_waiting.size() == m_running) run(lock);
+    }
+
+private:
+    struct Request {
+        std::size_t side;
+        std::vector<double> x;
+        double value = 0;
+        bool done = false;
+        std::exception_ptr error;
+    };
+    // Evaluates the waiting requests (the lock held on entry and exit, released meanwhile: every
+    // running side is waiting, so none asks again until this batch is done).
+    void run(std::unique_lock<std::mutex>& lock) {
+        std::vector<Request*> batch;
+        batch.swap(m_waiting);
+        std::sort(batch.begin(), batch.end(), [](const Request* a, const Request* b) { return a->side < b->side; });
+        lock.unlock();
+        std::vector<std::vector<double>> xs;
+        xs.reserve(batch.size());
+        for (const Request* r : batch) xs.push_back(r->x);
+        std::vector<double> out(batch.size());
+        std::exception_ptr error;
+        try {
+            m_inner.evaluate(xs, out);
+        } catch (...) {
+            error = std::current_exception();
+        }
+        lock.lock();
+        for (std::size_t i = 0; i < batch.size(); ++i) {
+            batch[i]->value = out[i];
+            batch[i]->error = error;
+            batch[i]->done = true;
+        }
+        if (error && !m_error) m_error = error;
+        m_ready.notify_all();
+    }
+
+    const Objective& m_inner;
+    std::mutex m_mutex;
+    std::condition_variable m_ready;
+    std::size_t m_running;
+    std::vector<Request*> m_waiting;
+    std::exception_ptr m_error;
+};
+
+// What one side's refits see: its evaluations go into the batches.
+class SideObjective final : public Objective {
+public:
+    SideObjective(Batches& batches, std::size_t side) : m_batches(batches), m_side(side) {}
+    double operator()(std::span<const double> x) const override { return m_batches.evaluate(m_side, x); }
+
+private:
+    Batches& m_batches;
+    std::size_t m_side;
+};
 
 // The objective with coordinate j held at a value: what a profile point refits.
 class HeldCoordinate final : public Objective {
@@ -125,15 +213,24 @@ std::vector<ProfileInterval> profile_intervals(const Objective& objective, const
     if (!(o.threshold > 0) || !std::isfinite(o.threshold))
         throw InvalidArgument("profile_intervals: threshold must be > 0, found " + std::to_string(o.threshold));
     std::vector<Side> sides(2 * n);
-    // The 2n sides are independent; each is sequential (its refits start from its previous point).
-    parallel_for(2 * n, [&](std::size_t task) {
-        const std::size_t j = task / 2;
+    // The 2n sides are independent; each is sequential (its refits start from its previous point),
+    // and their evaluations are batched across the sides (Batches).
+    std::vector<std::size_t> running;
+    for (std::size_t task = 0; task < 2 * n; ++task)
+        if (bounds.upper[task / 2] - bounds.lower[task / 2] > 0) running.push_back(task);
+    Batches batches(objective, running.size());
+    run_concurrently(running.size(), [&](std::size_t k) {
+        struct Finished {
+            Batches& b;
+            ~Finished() { b.finished(); }
+        } finished{batches};
+        const std::size_t task = running[k], j = task / 2;
         const int dir = task % 2 == 0 ? -1 : 1;
         const double width = bounds.upper[j] - bounds.lower[j];
         double step = j < o.first_steps.size() && o.first_steps[j] > 0 ? o.first_steps[j] : 0.05 * width;
         step = std::clamp(step, 1e-6 * width, width);
-        if (width <= 0) return;
-        sides[task] = profile_side(objective, bounds, best, best_error, j, dir, step, o);
+        const SideObjective side(batches, k);
+        sides[task] = profile_side(side, bounds, best, best_error, j, dir, step, o);
     });
     std::vector<ProfileInterval> out(n);
     for (std::size_t j = 0; j < n; ++j) {
