@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "matfit/core/fast_math.h"
 
@@ -38,6 +39,29 @@ TEST(FastMath, LogfStaysWithinItsStatedError) {
         worst = std::max(worst, std::abs(fast_logf(x) - std::log(static_cast<double>(x))));
     EXPECT_LT(worst, 1e-7);
     EXPECT_EQ(fast_logf(1.0f), 0.0f);
+}
+
+// fast_inv_pow_1_5 and fast_reciprocal against double precision over every binade of their stated
+// ranges (a dense grid in each, both signs for the reciprocal): the relative error bounds in their
+// comments. The bounds are the ones that apply: three Newton steps, not two, are needed for them.
+TEST(FastMath, InversePowerAndReciprocalStayWithinTheirStatedErrors) {
+    double worst_pow = 0, worst_rcp = 0;
+    for (int e = -126; e <= 125; ++e)
+        for (int i = 0; i < 20'000; ++i) {
+            const float x = std::ldexp(1.0f + static_cast<float>(i) / 20'000.0f, e);
+            const double xd = x;
+            if (e >= -84 && e < 84) {
+                const double want = std::pow(xd, -1.5);
+                worst_pow = std::max(worst_pow, std::abs(fast_inv_pow_1_5(x) - want) / want);
+            }
+            for (const float v : {x, -x})
+                worst_rcp = std::max(worst_rcp, std::abs(fast_reciprocal(v) - 1.0 / v) * std::abs(v));
+        }
+    std::printf("fast_inv_pow_1_5: relative error %.3e; fast_reciprocal: %.3e\n", worst_pow, worst_rcp);
+    EXPECT_LT(worst_pow, 5e-7);
+    EXPECT_GT(worst_pow, 1e-8);
+    EXPECT_LT(worst_rcp, 3e-7);
+    EXPECT_LT(fast_reciprocal(-2.0f), 0.0f);  // the sign put back
 }
 
 }  // namespace matfit

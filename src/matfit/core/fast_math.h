@@ -93,4 +93,32 @@ inline float fast_logf(float x) {
     return f + y + 0.693359375f * fe;
 }
 
+// x^(-3/2) for x in [2^-84, 2^84] (relative error below 5e-7, tested against std::pow): the
+// exponent-bits guess of 1 / sqrt(x) (C. Lomont, "Fast inverse square root", 2003: within 3.5%),
+// three Newton steps r (3/2 - x r^2 / 2) (each squares the error), then r^3. Multiplies only: in a
+// vectorised loop it stays in the FMA units, where a vector square root and division take 10-16
+// cycles each (issue 20).
+inline float fast_inv_pow_1_5(float x) {
+    float r = std::bit_cast<float>(0x5f375a86u - (std::bit_cast<std::uint32_t>(x) >> 1));
+    const float hx = 0.5f * x;
+    r = r * (1.5f - hx * r * r);
+    r = r * (1.5f - hx * r * r);
+    r = r * (1.5f - hx * r * r);
+    return r * r * r;
+}
+
+// 1 / x for finite x with |x| in [2^-126, 2^125] (relative error below 3e-7, tested against
+// division), of either sign: the exponent-bits guess of 1 / |x| (within 12.5%), three Newton steps
+// r (2 - |x| r) (each squares the error), the sign put back. Zero and other inputs outside the
+// range give no useful value (NaN or a wrong one): callers select such lanes away.
+inline float fast_reciprocal(float x) {
+    const std::uint32_t bits = std::bit_cast<std::uint32_t>(x), sign = bits & 0x80000000u;
+    const float a = std::bit_cast<float>(bits ^ sign);
+    float r = std::bit_cast<float>(0x7ef311c3u - (bits ^ sign));
+    r = r * (2.0f - a * r);
+    r = r * (2.0f - a * r);
+    r = r * (2.0f - a * r);
+    return std::bit_cast<float>(std::bit_cast<std::uint32_t>(r) | sign);
+}
+
 }  // namespace matfit

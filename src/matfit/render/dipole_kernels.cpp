@@ -62,7 +62,7 @@ void single_lanes(const SingleLanes& nd, std::size_t n, const std::int32_t* coun
     for (std::size_t k = 0; k < n; ++k)
         for (std::size_t i = 0; i < kLanes; ++i) {
             const float d = std::max(q.hg_c[i] + q.hg_b[i] * nd.one_minus_cos[k][i], 1e-12f);
-            g[k][i] = nd.factor[k][i] * q.hg_norm[i] / (d * std::sqrt(d));  // HG: (1 - g^2) / (4 pi d^1.5)
+            g[k][i] = nd.factor[k][i] * q.hg_norm[i] * fast_inv_pow_1_5(d);  // HG: (1 - g^2) / (4 pi d^1.5)
         }
     for (std::size_t k = 0; k < n; ++k)
         for (int c = 0; c < 3; ++c)
@@ -73,7 +73,7 @@ void single_lanes(const SingleLanes& nd, std::size_t n, const std::int32_t* coun
     float acc[3][kLanes] = {};
     for (std::size_t a = 0; a + 1 < n; ++a) {
         float inv_dh[kLanes];
-        for (std::size_t i = 0; i < kLanes; ++i) inv_dh[i] = 1.0f / (nd.h[a + 1][i] - nd.h[a][i]);  // inf: unused
+        for (std::size_t i = 0; i < kLanes; ++i) inv_dh[i] = fast_reciprocal(nd.h[a + 1][i] - nd.h[a][i]);  // 0 (padding): unused
         for (int c = 0; c < 3; ++c)
             for (std::size_t i = 0; i < kLanes; ++i) {
                 const float term = interval_term(q.sigma_t[c][i], q.inv_sigma_t[c][i], nd.h[a][i], nd.h[a + 1][i],
@@ -121,7 +121,7 @@ void single_one(const SingleNodes& n0, const SingleNodes& n1, const SingleRun* r
     for (std::size_t k = at; k <= n_pad; ++k) d[k] = 0, h[k] = h[at - 1], o[k] = 0, f[k] = 0;
     for (std::size_t k = 0; k <= n_pad; ++k) {
         const float dd = std::max(q.hg_c + q.hg_b * o[k], 1e-12f);
-        g[k] = f[k] * q.hg_norm / (dd * std::sqrt(dd));
+        g[k] = f[k] * q.hg_norm * fast_inv_pow_1_5(dd);
     }
     for (int c = 0; c < 3; ++c)
         for (std::size_t k = 0; k <= n_pad; ++k) {
@@ -130,7 +130,7 @@ void single_one(const SingleNodes& n0, const SingleNodes& n1, const SingleRun* r
         }
     for (int c = 0; c < 3; ++c)
         for (std::size_t a = 0; a < n_pad; ++a) {
-            const float inv_dh = 1.0f / (h[a + 1] - h[a]);
+            const float inv_dh = fast_reciprocal(h[a + 1] - h[a]);
             term[c][a] = interval_term(q.sigma_t[c], q.inv_sigma_t[c], h[a], h[a + 1], e[c][a], e[c][a + 1], inv_dh,
                                        d[a], g[a], g[a + 1]);
         }
