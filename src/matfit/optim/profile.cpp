@@ -125,9 +125,32 @@ struct Point {
     std::vector<double> x;  // the full point (others refitted)
 };
 
-// The profile at x_j = c, the others refitted from `from` (a full point).
+// Remembers one evaluation, so that a refit starting where the caller already evaluated does not
+// pay for it twice (where the refit's first point is that one to the last bit), and counts the
+// evaluations it passes on. One side's refit at a time calls it.
+class Remembered final : public Objective {
+public:
+    Remembered(const Objective& inner, std::vector<double> y, double value)
+        : m_inner(inner), m_y(std::move(y)), m_value(value) {}
+    double operator()(std::span<const double> y) const override {
+        if (std::equal(y.begin(), y.end(), m_y.begin(), m_y.end())) return m_value;
+        ++m_passed;
+        return m_inner(y);
+    }
+    std::size_t passed() const { return m_passed; }
+
+private:
+    const Objective& m_inner;
+    std::vector<double> m_y;
+    double m_value;
+    mutable std::size_t m_passed = 0;
+};
+
+// The profile at x_j = c, the others refitted from `from` (a full point), or from `predicted` (the
+// others extrapolated along the valley) where that starts lower.
 Point profile_point(const Objective& f, const BoxBounds& bounds, std::size_t j, double c,
-                    const std::vector<double>& from, const ProfileOptions& o, std::size_t& evaluations) {
+                    const std::vector<double>& from, const std::optional<std::vector<double>>& predicted,
+                    const ProfileOptions& o, std::size_t& evaluations) {
     const std::size_t n = bounds.dimension();
     const HeldCoordinate held(f, j, c, n);
     Point p{c, 0, {}};
@@ -138,22 +161,45 @@ Point profile_point(const Objective& f, const BoxBounds& bounds, std::size_t j, 
         return p;
     }
     BoxBounds sub;
-    std::vector<double> start;
+    std::vector<double> start, guess;
     for (std::size_t i = 0; i < n; ++i) {
         if (i == j) continue;
         sub.lower.push_back(bounds.lower[i]);
         sub.upper.push_back(bounds.upper[i]);
         sub.log_scale.push_back(bounds.is_log(i));
         start.push_back(from[i]);
+        if (predicted) guess.push_back((*predicted)[i]);
     }
     LocalOptions lo;
     lo.max_evaluations = o.refit_evaluations;
     lo.initial_step = 0.01;  // the previous point is close (smaller first steps stall BOBYQA early)
+    if (predicted && guess != start) {
+        const double at_start = held(start), at_guess = held(guess);
+        evaluations += 2;
+        const bool take_guess = at_guess < at_start;
+        if (take_guess) start = guess;
+        const Remembered remembered(held, start, take_guess ? at_guess : at_start);
+        const LocalResult r = refine_local(remembered, sub, start, lo);
+        evaluations += remembered.passed();
+        p.value = r.best_error;
+        p.x = held.full(r.best);
+        return p;
+    }
     const LocalResult r = refine_local(held, sub, start, lo);
     evaluations += r.evaluations;
     p.value = r.best_error;
     p.x = held.full(r.best);
     return p;
+}
+
+// The others at c extrapolated linearly from profile points a and b (the valley followed along
+// its direction; between them, interpolated), clamped into the box.
+std::vector<double> along_the_valley(const BoxBounds& bounds, double c, const Point& a, const Point& b) {
+    std::vector<double> x = b.x;
+    const double t = (c - b.c) / (b.c - a.c);
+    for (std::size_t i = 0; i < x.size(); ++i)
+        x[i] = std::clamp(b.x[i] + t * (b.x[i] - a.x[i]), bounds.lower[i], bounds.upper[i]);
+    return x;
 }
 
 struct Side {
@@ -176,21 +222,26 @@ Side profile_side(const Objective& f, const BoxBounds& bounds, const std::vector
     auto note = [&](const Point& p) {
         if (p.value < side.lowest.value) side.lowest = p;
     };
-    std::optional<Point> outside;
+    std::optional<Point> outside, previous;
     for (int k = 0; k <= o.max_expansions && inside.c != edge; ++k) {
         double c = best[j] + dir * step * std::ldexp(1.0, k);
         if (dir * (c - edge) > 0 || k == o.max_expansions) c = edge;
-        const Point p = profile_point(f, bounds, j, c, inside.x, o, side.evaluations);
+        std::optional<std::vector<double>> predicted;
+        if (previous) predicted = along_the_valley(bounds, c, *previous, inside);
+        const Point p = profile_point(f, bounds, j, c, inside.x, predicted, o, side.evaluations);
         note(p);
         if (p.value > level) {
             outside = p;
             break;
         }
+        previous = inside;
         inside = p;
     }
     if (!outside) return side;  // below the level up to the box: unbounded on this side
     for (int b = 0; b < o.bisections; ++b) {
-        const Point p = profile_point(f, bounds, j, 0.5 * (inside.c + outside->c), inside.x, o, side.evaluations);
+        const double c = 0.5 * (inside.c + outside->c);
+        const Point p =
+            profile_point(f, bounds, j, c, inside.x, along_the_valley(bounds, c, *outside, inside), o, side.evaluations);
         note(p);
         if (p.value > level)
             outside = p;

@@ -21,7 +21,11 @@ struct ProfileOptions {
     std::vector<double> first_steps;
     int max_expansions = 8;               // step doublings per side before the box bound is taken
     int bisections = 3;                   // halvings of the bracket around the crossing
-    std::size_t refit_evaluations = 100;  // BOBYQA evaluations per profile point (the others refitted)
+    // BOBYQA evaluations per profile point (the others refitted). 100 left the translucent model's
+    // refits short of their minimum along its flat valleys, and its intervals too narrow (marble at
+    // 128x128: sigma_s_r's upper end 5.4 where 200 and 400 give 15.6); 200, each refit started
+    // along the valley, gives 400's ends within 0.2% (docs/models.md, "Intervals").
+    std::size_t refit_evaluations = 200;
 };
 
 struct ProfileInterval {
