@@ -2,7 +2,9 @@
 // path did not make, narrowness on its own exact renders, and the closed forms they rest on.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <iterator>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -51,6 +53,59 @@ TEST(ProfileIntervals, MatchTheClosedFormOfAQuadraticValley) {
     EXPECT_TRUE(cut[2].low);
     o.threshold = 0;
     EXPECT_THROW(optim::profile_intervals(f, b, {1, 2, 3}, 0.0, o), optim::InvalidArgument);
+}
+
+// A long narrow valley in four dimensions: f = (x - m)^T H (x - m) with H = B^T D B, B mixing
+// the coordinates and D spanning four decades, so that profiling one coordinate moves the others
+// far along the valley. The profile of x_j is (c - m_j)^2 / (H^-1)_jj (a quadratic's closed form),
+// so the interval at threshold t is m_j +- sqrt(t (H^-1)_jj), with H^-1 = B^-1 D^-1 B^-T by hand
+// (B unit lower triangular). Refits of 100 evaluations from the previous point (before session
+// 18) ended x_3's lower end 1.7% inside; the defaults' ends must be within 0.5%.
+class Valley final : public optim::Objective {
+public:
+    double operator()(std::span<const double> x) const override {
+        double y[4];
+        for (int i = 0; i < 4; ++i) {
+            y[i] = x[i] - m[i];
+            for (int k = 0; k < i; ++k) y[i] -= l[i][k] * (x[k] - m[k]);
+        }
+        double f = 0;
+        for (int i = 0; i < 4; ++i) f += d[i] * y[i] * y[i];
+        return f;
+    }
+    // B = I - L (L strictly lower): y = B (x - m).
+    static constexpr double m[4] = {1, -2, 3, 0.5};
+    static constexpr double l[4][4] = {{0, 0, 0, 0}, {1.9, 0, 0, 0}, {-1.5, 2.8, 0, 0}, {1.3, -2.6, 1.9, 0}};
+    static constexpr double d[4] = {1e-1, 1e5, 1e3, 1e4};
+};
+
+TEST(ProfileIntervals, FollowALongNarrowValley) {
+    // B^-1 by forward substitution (B unit lower triangular), then (H^-1)_jj = sum_i (B^-1)_ji^2 / d_i.
+    double binv[4][4] = {};
+    for (int c = 0; c < 4; ++c)
+        for (int i = 0; i < 4; ++i) {
+            double v = i == c ? 1.0 : 0.0;
+            for (int k = 0; k < i; ++k) v += Valley::l[i][k] * binv[k][c];
+            binv[i][c] = v;
+        }
+    const Valley f;
+    const optim::BoxBounds b{{-30, -30, -30, -30}, {30, 30, 30, 30}, {}};
+    optim::ProfileOptions o;
+    o.threshold = 1.0;
+    o.bisections = 8;
+    const std::vector<double> best(std::begin(Valley::m), std::end(Valley::m));
+    const auto iv = optim::profile_intervals(f, b, best, 0.0, o);
+    double worst = 0;
+    for (int j = 0; j < 4; ++j) {
+        double h = 0;
+        for (int i = 0; i < 4; ++i) h += binv[j][i] * binv[j][i] / Valley::d[i];
+        const double w = std::sqrt(o.threshold * h);
+        ASSERT_TRUE(iv[j].low && iv[j].high) << j;
+        EXPECT_NEAR(*iv[j].low, Valley::m[j] - w, 0.005 * w) << j;
+        EXPECT_NEAR(*iv[j].high, Valley::m[j] + w, 0.005 * w) << j;
+        worst = std::max({worst, std::abs(*iv[j].low - (Valley::m[j] - w)) / w, std::abs(*iv[j].high - (Valley::m[j] + w)) / w});
+    }
+    std::printf("long narrow valley: interval ends within %.2e of the closed form (relative to the half-width)\n", worst);
 }
 
 // The bowl, recording the batches the profiles hand it: the sides' evaluations go through
