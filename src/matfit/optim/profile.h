@@ -40,8 +40,10 @@ struct ProfileInterval {
 };
 
 // One interval per coordinate of `best` (an optimum of `objective` inside `bounds`, of error
-// `best_error`). The profiles of the coordinates' two sides run in parallel, each a sequence of
-// local refits from its previous point: the result does not depend on the thread count.
+// `best_error`). The profiles of the coordinates' two sides run concurrently, each a sequence of
+// local refits from its previous point (or from the others extrapolated along the valley, where
+// that starts lower), their evaluations handed to `objective.evaluate` in batches of one from each
+// running side: the result depends neither on the batching nor on the thread count.
 // Throws InvalidArgument for a threshold <= 0 or sizes that do not match.
 std::vector<ProfileInterval> profile_intervals(const Objective& objective, const BoxBounds& bounds,
                                                const std::vector<double>& best, double best_error,
