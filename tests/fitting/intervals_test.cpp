@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <atomic>
-#include <iterator>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <mutex>
 #include <vector>
 
@@ -56,7 +56,7 @@ TEST(ProfileIntervals, MatchTheClosedFormOfAQuadraticValley) {
 }
 
 // A long narrow valley in four dimensions: f = (x - m)^T H (x - m) with H = B^T D B, B mixing
-// the coordinates and D spanning four decades, so that profiling one coordinate moves the others
+// the coordinates and D spanning six decades, so that profiling one coordinate moves the others
 // far along the valley. The profile of x_j is (c - m_j)^2 / (H^-1)_jj (a quadratic's closed form),
 // so the interval at threshold t is m_j +- sqrt(t (H^-1)_jj), with H^-1 = B^-1 D^-1 B^-T by hand
 // (B unit lower triangular). Refits of 100 evaluations from the previous point (before session

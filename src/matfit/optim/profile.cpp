@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "matfit/core/parallel.h"
@@ -173,20 +174,16 @@ Point profile_point(const Objective& f, const BoxBounds& bounds, std::size_t j, 
     LocalOptions lo;
     lo.max_evaluations = o.refit_evaluations;
     lo.initial_step = 0.01;  // the previous point is close (smaller first steps stall BOBYQA early)
+    std::optional<Remembered> remembered;  // where both starts were evaluated: the one taken
     if (predicted && guess != start) {
         const double at_start = held(start), at_guess = held(guess);
         evaluations += 2;
         const bool take_guess = at_guess < at_start;
         if (take_guess) start = guess;
-        const Remembered remembered(held, start, take_guess ? at_guess : at_start);
-        const LocalResult r = refine_local(remembered, sub, start, lo);
-        evaluations += remembered.passed();
-        p.value = r.best_error;
-        p.x = held.full(r.best);
-        return p;
+        remembered.emplace(held, start, take_guess ? at_guess : at_start);
     }
-    const LocalResult r = refine_local(held, sub, start, lo);
-    evaluations += r.evaluations;
+    const LocalResult r = remembered ? refine_local(*remembered, sub, start, lo) : refine_local(held, sub, start, lo);
+    evaluations += remembered ? remembered->passed() : r.evaluations;
     p.value = r.best_error;
     p.x = held.full(r.best);
     return p;
@@ -264,8 +261,8 @@ std::vector<ProfileInterval> profile_intervals(const Objective& objective, const
     if (!(o.threshold > 0) || !std::isfinite(o.threshold))
         throw InvalidArgument("profile_intervals: threshold must be > 0, found " + std::to_string(o.threshold));
     std::vector<Side> sides(2 * n);
-    // The 2n sides are independent; each is sequential (its refits start from its previous point),
-    // and their evaluations are batched across the sides (Batches).
+    // The 2n sides are independent; each is sequential (its refits start from its own earlier
+    // points), and their evaluations are batched across the sides (Batches).
     std::vector<std::size_t> running;
     for (std::size_t task = 0; task < 2 * n; ++task)
         if (bounds.upper[task / 2] - bounds.lower[task / 2] > 0) running.push_back(task);
