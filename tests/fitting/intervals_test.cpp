@@ -36,15 +36,17 @@ TEST(ProfileIntervals, MatchTheClosedFormOfAQuadraticValley) {
     optim::BoxBounds b{{-10, -10, -10}, {10, 10, 10}, {}};
     optim::ProfileOptions o;
     o.threshold = 1.0;
-    o.bisections = 12;
     const auto iv = optim::profile_intervals(f, b, {1, 2, 3}, 0.0, o);
     // x_0 = 1 + (u - v): its profile minimises u^2/0.04 + v^2/0.09 with u - v = d, = d^2 / 0.13.
     // x_2 alone: 0.1. x_1 = 2 + v with u free: v^2 / 0.09, 0.3.
     const double w[3] = {std::sqrt(0.13), 0.3, 0.1}, c[3] = {1, 2, 3};
     for (int j = 0; j < 3; ++j) {
         ASSERT_TRUE(iv[j].low && iv[j].high) << j;
-        EXPECT_NEAR(*iv[j].low, c[j] - w[j], 2e-3 * w[j]) << j;
-        EXPECT_NEAR(*iv[j].high, c[j] + w[j], 2e-3 * w[j]) << j;
+        // Exact from any bracket: the crossing is interpolated linearly in sqrt(P - f_min).
+        EXPECT_NEAR(*iv[j].low, c[j] - w[j], 1e-6 * w[j]) << j;
+        EXPECT_NEAR(*iv[j].high, c[j] + w[j], 1e-6 * w[j]) << j;
+        std::printf("quadratic valley, x_%d: ends within %.2e and %.2e of the closed form (relative to the half-width)\n",
+                    j, std::abs(*iv[j].low - (c[j] - w[j])) / w[j], std::abs(*iv[j].high - (c[j] + w[j])) / w[j]);
     }
     // A bound inside the interval: unbounded on that side.
     b.upper[2] = 3.05;
@@ -53,6 +55,49 @@ TEST(ProfileIntervals, MatchTheClosedFormOfAQuadraticValley) {
     EXPECT_TRUE(cut[2].low);
     o.threshold = 0;
     EXPECT_THROW(optim::profile_intervals(f, b, {1, 2, 3}, 0.0, o), optim::InvalidArgument);
+}
+
+// Profiles that are no quadratic, where sqrt(P - f_min) is not linear in the coordinate and the
+// default two refinements must close in on the crossing (one dimension, so the profile is the
+// function; d = |x - 1|, threshold t = 0.5): P = d^p for p = 1, 3 and 4, crossing at d = t^(1/p),
+// and P = d^2 + d^4, quadratic near the optimum and quartic beyond, crossing at d^2 = (sqrt(1 +
+// 4t) - 1) / 2 (0.605). Each within 0.1% of the half-width. Three bisections of the first bracket
+// [0, 1] with linear interpolation, the method before session 19, miss d^3 by 0.54%, d^4 by 0.69%
+// and d^2 + d^4 by 0.56% (by hand; the last from the bracket [0.5, 0.625], P 0.3125 and 0.5432,
+// interpolated at 0.6016). And a flat valley with a steep wall, 500 d^12, crossing at 0.562 (as
+// plastic's ks on the bunny: the profile stays far below the level until it rises at once),
+// where false position keeps landing inside (the quadratic's estimate from [0, 1] is 0.03) until
+// the side bisects, and the crossing comes from the power law through the bracket's ends (its
+// exponent far from 2); three bisections miss it by 6% (0.5285).
+class Polynomial final : public optim::Objective {
+public:
+    Polynomial(double scale, double p, double quartic) : m_scale(scale), m_p(p), m_quartic(quartic) {}
+    double operator()(std::span<const double> x) const override {
+        const double d = std::abs(x[0] - 1);
+        return m_scale * std::pow(d, m_p) + m_quartic * std::pow(d, 4);
+    }
+
+private:
+    double m_scale, m_p, m_quartic;
+};
+
+TEST(ProfileIntervals, CloseInOnTheCrossingOfProfilesThatAreNoQuadratic) {
+    const optim::BoxBounds b{{-10}, {10}, {}};
+    optim::ProfileOptions o;
+    o.threshold = 0.5;
+    struct Case {
+        double scale, p, quartic;
+    };
+    for (const auto& [scale, p, quartic] : {Case{1, 1, 0}, {1, 3, 0}, {1, 4, 0}, {1, 2, 1}, {500, 12, 0}}) {
+        const auto iv = optim::profile_intervals(Polynomial(scale, p, quartic), b, {1}, 0.0, o);
+        const double w = quartic == 0 ? std::pow(o.threshold / scale, 1 / p)
+                                      : std::sqrt(0.5 * (std::sqrt(1 + 4 * o.threshold) - 1));
+        ASSERT_TRUE(iv[0].low && iv[0].high) << p;
+        const double worst = std::max(std::abs(*iv[0].low - (1 - w)), std::abs(*iv[0].high - (1 + w))) / w;
+        std::printf("%g d^%g + %g d^4: interval ends within %.2e of the closed form (relative to the half-width)\n",
+                    scale, p, quartic, worst);
+        EXPECT_LT(worst, 1e-3) << p;
+    }
 }
 
 // A long narrow valley in four dimensions: f = (x - m)^T H (x - m) with H = B^T D B, B mixing
@@ -92,7 +137,6 @@ TEST(ProfileIntervals, FollowALongNarrowValley) {
     const optim::BoxBounds b{{-30, -30, -30, -30}, {30, 30, 30, 30}, {}};
     optim::ProfileOptions o;
     o.threshold = 1.0;
-    o.bisections = 8;
     const std::vector<double> best(std::begin(Valley::m), std::end(Valley::m));
     const auto iv = optim::profile_intervals(f, b, best, 0.0, o);
     double worst = 0;

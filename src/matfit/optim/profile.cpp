@@ -199,6 +199,11 @@ std::vector<double> along_the_valley(const BoxBounds& bounds, double c, const Po
     return x;
 }
 
+// Bisections of a side's bracket where its profile met a value below f_min, and the most
+// refinements of one otherwise (profile_side).
+constexpr int kStoppedShortBisections = 3;
+constexpr int kMaxRefinements = 6;
+
 struct Side {
     std::optional<double> crossing;
     std::size_t evaluations = 0;
@@ -206,8 +211,8 @@ struct Side {
 };
 
 // One side (dir = +1 or -1) of coordinate j's profile: steps out (doubling) until the profile
-// rises past the level or the box ends, then bisects the bracket; the crossing is interpolated
-// linearly between the bracket's ends.
+// rises past the level or the box ends, then refines the bracket by false position in
+// sqrt(P - f_min) and interpolates the crossing the same way from the final ends (`crossing`).
 Side profile_side(const Objective& f, const BoxBounds& bounds, const std::vector<double>& best, double best_error,
                   std::size_t j, int dir, double step, const ProfileOptions& o) {
     const double level =
@@ -235,18 +240,95 @@ Side profile_side(const Objective& f, const BoxBounds& bounds, const std::vector
         inside = p;
     }
     if (!outside) return side;  // below the level up to the box: unbounded on this side
-    for (int b = 0; b < o.bisections; ++b) {
-        const double c = 0.5 * (inside.c + outside->c);
+    // Where the profile P crosses the level between the bracket's ends, in u = sqrt(P - f_min),
+    // which is linear in the distance d from the optimum wherever P is quadratic about it (as a
+    // profile is near the optimum, and a least-squares one asymptotically: Raue et al. 2009,
+    // Bioinformatics 25(15), sec. 2.3): d linear in u between the ends, so that a quadratic's
+    // crossing comes out exact from any bracket; once a third point is known (the end replaced
+    // last), d quadratic in u through the three (inverse quadratic interpolation, as in Brent's
+    // method), where that lands inside the bracket. Where the exponent p of P ~ d^p through the
+    // two ends is outside [1, 4] (a flat valley ending in a wall: plastic's ks on the bunny), that
+    // power law itself. (Fitted to every bracket, the power law moved the dipole demo's ends by up
+    // to 0.7%: between close points near a quadratic its exponent follows the refits' own error.)
+    // Where the inside end is the optimum itself: the two outside ends once there are two,
+    // through their power law (a kink's p = 1 as well as a quadratic's), else the quadratic
+    // through the optimum and the outside end.
+    const double rise = level - best_error, u_level = std::sqrt(rise);
+    std::optional<Point> farther;  // the outside end before the present one, once it moved in
+    std::optional<Point> third;    // the end replaced last
+    auto crossing = [&] {
+        const double d_in = std::abs(inside.c - best[j]), d_out = std::abs(outside->c - best[j]);
+        const double p_in = inside.value - best_error, p_out = outside->value - best_error;
+        double d = d_out * std::sqrt(rise / p_out);
+        if (p_in > 0 && d_in > 0) {
+            const double u_in = std::sqrt(p_in), u_out = std::sqrt(p_out);
+            d = d_in + (d_out - d_in) * (u_level - u_in) / (u_out - u_in);
+            const double p_est = std::log(p_out / p_in) / std::log(d_out / d_in);
+            if (!(p_est >= 1 && p_est <= 4)) {
+                d = d_in * std::exp(std::log(d_out / d_in) * std::log(rise / p_in) / std::log(p_out / p_in));
+            } else if (third && third->value > best_error) {
+                const double d_3 = std::abs(third->c - best[j]), u_3 = std::sqrt(third->value - best_error);
+                if (u_3 != u_in && u_3 != u_out) {  // Lagrange's form of d(u) at u_level
+                    const double q = d_in * (u_level - u_out) * (u_level - u_3) / ((u_in - u_out) * (u_in - u_3)) +
+                                     d_out * (u_level - u_in) * (u_level - u_3) / ((u_out - u_in) * (u_out - u_3)) +
+                                     d_3 * (u_level - u_in) * (u_level - u_out) / ((u_3 - u_in) * (u_3 - u_out));
+                    if (q > d_in && q < d_out) d = q;
+                }
+            }
+        } else if (farther) {
+            const double d_far = std::abs(farther->c - best[j]), p_far = farther->value - best_error;
+            if (p_far > p_out && d_far > d_out)
+                d = d_out * std::exp(std::log(d_far / d_out) * std::log(rise / p_out) / std::log(p_far / p_out));
+        }
+        return best[j] + dir * std::clamp(d, d_in, d_out);
+    };
+    // Where the side met a profile value below f_min, the fit's optimum is not the profile's
+    // minimum (the search stopped short; the fit warns) and P is no quadratic about it: there the
+    // bracket is bisected (kStoppedShortBisections in all) and the crossing interpolated linearly
+    // in P, which assumes nothing of the minimum. (Phong's GA and CMA-ES golden fits, stopped at 20
+    // generations and 300 evaluations, moved by up to 22% of a half-width with the quadratic's
+    // interpolation; bisection agrees with ten refinements within 0.7%.)
+    auto stopped_short = [&] { return side.lowest.value < best_error; };
+    // False position, safeguarded (as Dekker's and Brent's root finders are): each refinement
+    // refits at the estimated crossing (kept off the ends, so the bracket shrinks by a tenth at
+    // least), which becomes the end on its side; after two on the same side (the other end stuck:
+    // the interpolation's model is off) it bisects instead. Past o.refinements it goes on, up to
+    // kMaxRefinements, until the crossing is pinned: the last refit's u within 10% of the level's,
+    // or the bracket an eighth of the first (what three bisections leave).
+    const double first_width = std::abs(outside->c - inside.c);
+    int same_side = 0;  // consecutive refinements that landed on the same side
+    bool last_out = false, pinned = false;
+    for (int b = 0;; ++b) {
+        if (stopped_short() ? b >= kStoppedShortBisections
+                            : b >= kMaxRefinements ||
+                                  (b >= o.refinements && (pinned || std::abs(outside->c - inside.c) <= first_width / 8)))
+            break;
+        const double t = stopped_short() || same_side >= 2
+                             ? 0.5
+                             : std::clamp((crossing() - inside.c) / (outside->c - inside.c), 0.1, 0.9);
+        const double c = inside.c + t * (outside->c - inside.c);
         const Point p =
             profile_point(f, bounds, j, c, inside.x, along_the_valley(bounds, c, *outside, inside), o, side.evaluations);
         note(p);
-        if (p.value > level)
+        const bool out = p.value > level;
+        same_side = b > 0 && out == last_out ? same_side + 1 : 1;
+        last_out = out;
+        if (out) {
+            farther = outside;
+            third = outside;
             outside = p;
-        else
+        } else {
+            third = inside;
             inside = p;
+        }
+        pinned = std::abs(std::sqrt(std::max(0.0, p.value - best_error)) - u_level) <= 0.1 * u_level;
     }
-    const double t = std::clamp((level - inside.value) / std::max(outside->value - inside.value, 1e-300), 0.0, 1.0);
-    side.crossing = inside.c + t * (outside->c - inside.c);
+    if (stopped_short()) {
+        const double t = std::clamp((level - inside.value) / std::max(outside->value - inside.value, 1e-300), 0.0, 1.0);
+        side.crossing = inside.c + t * (outside->c - inside.c);
+    } else {
+        side.crossing = crossing();
+    }
     return side;
 }
 

@@ -20,7 +20,13 @@ struct ProfileOptions {
     // is expected to cross (the caller's quadratic model); <= 0 or missing: 5% of the box width.
     std::vector<double> first_steps;
     int max_expansions = 8;               // step doublings per side before the box bound is taken
-    int bisections = 3;                   // halvings of the bracket around the crossing
+    // Refinements of the bracket around the crossing, each a refit where false position on
+    // sqrt(profile - f_min) puts it (profile_side, docs/models.md "The crossing"). Two give the
+    // dipole demo's ends within 0.13% of eight refinements' (three bisections, before session 19:
+    // 0.9%, with 30% more evaluations); a side takes more, up to six, until the crossing is
+    // pinned (the refit's value near the level, or the bracket an eighth of the first). A side
+    // whose profile meets a value below f_min bisects three times instead.
+    int refinements = 2;
     // BOBYQA evaluations per profile point (the others refitted). 100 left the translucent model's
     // refits short of their minimum along its flat valleys, and its intervals too narrow (marble at
     // 128x128: sigma_s_r's upper end 5.4 where 200 and 400 give 15.6); 200, each refit started
