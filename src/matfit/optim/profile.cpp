@@ -4,6 +4,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -292,16 +293,18 @@ Side profile_side(const Objective& f, const BoxBounds& bounds, const std::vector
     // False position, safeguarded (as Dekker's and Brent's root finders are): each refinement
     // refits at the estimated crossing (kept off the ends, so the bracket shrinks by a tenth at
     // least), which becomes the end on its side; after two on the same side (the other end stuck:
-    // the interpolation's model is off) it bisects instead. Past o.refinements it goes on, up to
-    // kMaxRefinements, until the crossing is pinned: the last refit's u within 10% of the level's,
-    // or the bracket an eighth of the first (what three bisections leave).
+    // the interpolation's model is off) it bisects instead. A refinement whose refit lands within
+    // 5% of the level in u has confirmed the estimate, and the side ends there, after one; else
+    // past o.refinements it goes on, up to kMaxRefinements, until the last refit's u is within 10%
+    // of the level's or the bracket is an eighth of the first (what three bisections leave).
     const double first_width = std::abs(outside->c - inside.c);
     int same_side = 0;  // consecutive refinements that landed on the same side
-    bool last_out = false, pinned = false;
+    bool last_out = false;
+    double miss = std::numeric_limits<double>::infinity();  // the last refinement's |u - u_level| / u_level
     for (int b = 0;; ++b) {
         if (stopped_short() ? b >= kStoppedShortBisections
-                            : b >= kMaxRefinements ||
-                                  (b >= o.refinements && (pinned || std::abs(outside->c - inside.c) <= first_width / 8)))
+                            : b >= kMaxRefinements || miss <= 0.05 ||
+                                  (b >= o.refinements && (miss <= 0.1 || std::abs(outside->c - inside.c) <= first_width / 8)))
             break;
         const double t = stopped_short() || same_side >= 2
                              ? 0.5
@@ -321,7 +324,7 @@ Side profile_side(const Objective& f, const BoxBounds& bounds, const std::vector
             third = inside;
             inside = p;
         }
-        pinned = std::abs(std::sqrt(std::max(0.0, p.value - best_error)) - u_level) <= 0.1 * u_level;
+        miss = std::abs(std::sqrt(std::max(0.0, p.value - best_error)) - u_level) / u_level;
     }
     if (stopped_short()) {
         const double t = std::clamp((level - inside.value) / std::max(outside->value - inside.value, 1e-300), 0.0, 1.0);

@@ -23,9 +23,10 @@ struct ProfileOptions {
     // Refinements of the bracket around the crossing, each a refit where false position on
     // sqrt(profile - f_min) puts it (profile_side, docs/models.md "The crossing"). Two give the
     // dipole demo's ends within 0.13% of eight refinements' (three bisections, before session 19:
-    // 0.9%, with 30% more evaluations); a side takes more, up to six, until the crossing is
-    // pinned (the refit's value near the level, or the bracket an eighth of the first). A side
-    // whose profile meets a value below f_min bisects three times instead.
+    // 0.9%, with 43% more evaluations); a side takes one where its refit confirms the estimate
+    // (within 5% of the level in sqrt(P - f_min)), more, up to six, until the crossing is pinned
+    // (the refit's value near the level, or the bracket an eighth of the first). A side whose
+    // profile meets a value below f_min bisects three times instead.
     int refinements = 2;
     // BOBYQA evaluations per profile point (the others refitted). 100 left the translucent model's
     // refits short of their minimum along its flat valleys, and its intervals too narrow (marble at
