@@ -58,7 +58,7 @@ TEST(ProfileIntervals, MatchTheClosedFormOfAQuadraticValley) {
 }
 
 // Profiles that are no quadratic, where sqrt(P - f_min) is not linear in the coordinate and the
-// default two refinements must close in on the crossing (one dimension, so the profile is the
+// default refinements must close in on the crossing (one dimension, so the profile is the
 // function; d = |x - 1|, threshold t = 0.5): P = d^p for p = 1, 3 and 4, crossing at d = t^(1/p),
 // and P = d^2 + d^4, quadratic near the optimum and quartic beyond, crossing at d^2 = (sqrt(1 +
 // 4t) - 1) / 2 (0.605). Each within 0.1% of the half-width. Three bisections of the first bracket

@@ -205,6 +205,12 @@ std::vector<double> along_the_valley(const BoxBounds& bounds, double c, const Po
 constexpr int kStoppedShortBisections = 3;
 constexpr int kMaxRefinements = 6;
 
+// The distance at which the power law P = a d^p through (d_a, p_a) and (d_b, p_b) reaches
+// `rise` (ln P linear in ln d; p_a, p_b and rise > 0, d_a != d_b, p_a != p_b).
+double power_law_crossing(double d_a, double p_a, double d_b, double p_b, double rise) {
+    return d_a * std::exp(std::log(d_b / d_a) * std::log(rise / p_a) / std::log(p_b / p_a));
+}
+
 struct Side {
     std::optional<double> crossing;
     std::size_t evaluations = 0;
@@ -255,20 +261,23 @@ Side profile_side(const Objective& f, const BoxBounds& bounds, const std::vector
     // through their power law (a kink's p = 1 as well as a quadratic's), else the quadratic
     // through the optimum and the outside end.
     const double rise = level - best_error, u_level = std::sqrt(rise);
-    std::optional<Point> farther;  // the outside end before the present one, once it moved in
-    std::optional<Point> third;    // the end replaced last
+    auto distance = [&](const Point& p) { return std::abs(p.c - best[j]); };
+    auto u = [&](const Point& p) { return std::sqrt(std::max(0.0, p.value - best_error)); };
+    // The end replaced last. While the inside end is still the optimum, every refinement landed
+    // outside, so it is the outside end before the present one.
+    std::optional<Point> third;
     auto crossing = [&] {
-        const double d_in = std::abs(inside.c - best[j]), d_out = std::abs(outside->c - best[j]);
+        const double d_in = distance(inside), d_out = distance(*outside);
         const double p_in = inside.value - best_error, p_out = outside->value - best_error;
         double d = d_out * std::sqrt(rise / p_out);
         if (p_in > 0 && d_in > 0) {
-            const double u_in = std::sqrt(p_in), u_out = std::sqrt(p_out);
+            const double u_in = u(inside), u_out = u(*outside);
             d = d_in + (d_out - d_in) * (u_level - u_in) / (u_out - u_in);
             const double p_est = std::log(p_out / p_in) / std::log(d_out / d_in);
             if (!(p_est >= 1 && p_est <= 4)) {
-                d = d_in * std::exp(std::log(d_out / d_in) * std::log(rise / p_in) / std::log(p_out / p_in));
+                d = power_law_crossing(d_in, p_in, d_out, p_out, rise);
             } else if (third && third->value > best_error) {
-                const double d_3 = std::abs(third->c - best[j]), u_3 = std::sqrt(third->value - best_error);
+                const double d_3 = distance(*third), u_3 = u(*third);
                 if (u_3 != u_in && u_3 != u_out) {  // Lagrange's form of d(u) at u_level
                     const double q = d_in * (u_level - u_out) * (u_level - u_3) / ((u_in - u_out) * (u_in - u_3)) +
                                      d_out * (u_level - u_in) * (u_level - u_3) / ((u_out - u_in) * (u_out - u_3)) +
@@ -276,10 +285,8 @@ Side profile_side(const Objective& f, const BoxBounds& bounds, const std::vector
                     if (q > d_in && q < d_out) d = q;
                 }
             }
-        } else if (farther) {
-            const double d_far = std::abs(farther->c - best[j]), p_far = farther->value - best_error;
-            if (p_far > p_out && d_far > d_out)
-                d = d_out * std::exp(std::log(d_far / d_out) * std::log(rise / p_out) / std::log(p_far / p_out));
+        } else if (third && third->value - best_error > p_out && distance(*third) > d_out) {
+            d = power_law_crossing(d_out, p_out, distance(*third), third->value - best_error, rise);
         }
         return best[j] + dir * std::clamp(d, d_in, d_out);
     };
@@ -317,14 +324,13 @@ Side profile_side(const Objective& f, const BoxBounds& bounds, const std::vector
         same_side = b > 0 && out == last_out ? same_side + 1 : 1;
         last_out = out;
         if (out) {
-            farther = outside;
             third = outside;
             outside = p;
         } else {
             third = inside;
             inside = p;
         }
-        miss = std::abs(std::sqrt(std::max(0.0, p.value - best_error)) - u_level) / u_level;
+        miss = std::abs(u(p) - u_level) / u_level;
     }
     if (stopped_short()) {
         const double t = std::clamp((level - inside.value) / std::max(outside->value - inside.value, 1e-300), 0.0, 1.0);
