@@ -13,7 +13,7 @@ function(matfit_test name)
 endfunction()
 
 matfit_test(core_test SOURCES core/color_test.cpp core/fast_math_test.cpp core/image_test.cpp core/json_reader_test.cpp
-            core/rng_test.cpp core/parallel_test.cpp
+            core/rng_test.cpp core/parallel_test.cpp core/huge_pages_test.cpp
             DEPS matfit::core TBB::tbb)
 matfit_test(scene_test SOURCES scene/camera_test.cpp scene/scene_io_test.cpp scene/mesh_io_test.cpp
             DEPS matfit::scene)

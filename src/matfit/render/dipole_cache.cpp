@@ -284,11 +284,11 @@ struct CameraSample {
 };
 
 // samples_per_pixel samples of each pixel (R2 pattern, as the reference renderer), pixel by pixel.
-std::vector<CameraSample> camera_samples(const Scene& scene, const RayScene& rays,
+LargeVector<CameraSample> camera_samples(const Scene& scene, const RayScene& rays,
                                          std::span<const std::uint32_t> pixels, int samples_per_pixel) {
     const int spp = std::max(1, samples_per_pixel);
     const CameraFrame frame = camera_frame(scene.camera);
-    std::vector<CameraSample> samples(pixels.size() * spp);
+    LargeVector<CameraSample> samples(pixels.size() * spp);
     parallel_for(
         pixels.size(),
         [&](std::size_t p) {
@@ -408,7 +408,7 @@ void DipoleCache::store_ambient(std::size_t r, const AmbientGeometry& g) {
     }
 }
 
-void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std::vector<float>& full,
+void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const LargeVector<float>& full,
                                       const std::vector<std::uint64_t>& chunk_keep,
                                       const std::vector<float>& chunk_scale) {
     const std::size_t L = m_lights, J = static_cast<std::size_t>(m_eta_nodes),
@@ -418,7 +418,7 @@ void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const std:
         for (std::size_t l = 0; l < L; ++l)
             m_single_begin[r * L + l + 1] =
                 m_single_begin[r * L + l] + static_cast<std::uint32_t>(std::popcount(chunk_keep[(r - r0) * L + l]));
-    for (SingleTable& t : m_single) t.resize(m_single_begin[r1 * L]);
+    for (SingleTable& t : m_single) t.resize(m_single_begin[r1 * L]);  // unwritten: every node is written below
     parallel_for(
         r1 - r0,
         [&](std::size_t rc) {
@@ -521,9 +521,10 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
 
     // Camera samples that hit the object: the records.
     m_sample_weight = 1.0 / std::max(1, samples_per_pixel);
-    const std::vector<CameraSample> samples = camera_samples(scene, rays, pixels, samples_per_pixel);
+    const LargeVector<CameraSample> samples = camera_samples(scene, rays, pixels, samples_per_pixel);
     m_pixel_begin.assign(pixels.size() + 1, 0);
-    std::vector<const CameraSample*> records;
+    LargeVector<const CameraSample*> records;
+    records.reserve(samples.size());
     const std::size_t spp = static_cast<std::size_t>(std::max(1, samples_per_pixel));
     for (std::size_t p = 0; p < pixels.size(); ++p) {
         for (std::size_t s = 0; s < spp; ++s)
@@ -534,12 +535,14 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     const std::size_t J = m_eta_nodes, K = m_dist_nodes;
     check_table_size(scene, opt, nr, B, row_len, L, J, K, ambient);
     m_cos_o.assign(nr, 0.f);
-    m_binned_area.assign(nr * B, 0.f);
+    // The binned tables are left unwritten here: store_binned_cut writes every record's rows, on
+    // the workers, which then touch their pages first (huge_pages.h).
+    m_binned_area.resize(nr * B);
     m_first_bin.assign(nr, 0);
-    m_binned_irradiance.assign(nr * B * row_len, 0.f);
+    m_binned_irradiance.resize(nr * B * row_len);
     m_irradiance_here.assign(nr * row_len, 0.f);
     if (ambient) {
-        m_binned_ambient.assign(nr * B * kFresnelTerms, 0.f);
+        m_binned_ambient.resize(nr * B * kFresnelTerms);
         m_ambient_here.assign(nr * kFresnelTerms, 0.f);
     }
     m_light.assign(nr * L, dipole_kernels::LightTerms{});
@@ -561,7 +564,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     // Records are set up in chunks: the single-scattering tables of a chunk are built at full
     // size, pruned, then appended compacted, so the full tables never exist all at once.
     const std::size_t full_len = J * L * K * kSingleFields;
-    std::vector<float> full(std::min(nr, kChunk) * full_len);
+    LargeVector<float> full(std::min(nr, kChunk) * full_len);
     std::vector<std::uint64_t> chunk_keep(std::min(nr, kChunk) * L);
     std::vector<float> chunk_scale(std::min(nr, kChunk) * L);  // the factor of field 3 (|I_l(x_o)| or 1)
     // Neighbouring records (consecutive, within cut_group_radius point spacings of the first) share
@@ -638,7 +641,14 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     }
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);
     // Fifteen more (zero) nodes past the last: single_one reads whole vectors of 16.
-    for (SingleTable& t : m_single) t.resize(m_single_begin.back() + 15);
+    for (SingleTable& t : m_single) {
+        const std::size_t n = m_single_begin.back();
+        t.resize(n + 15);
+        std::fill(t.ds.begin() + n, t.ds.end(), std::uint16_t{0});
+        std::fill(t.one_minus_cos.begin() + n, t.one_minus_cos.end(), std::uint16_t{0});
+        std::fill(t.h.begin() + n, t.h.end(), 0.f);
+        std::fill(t.factor.begin() + n, t.factor.end(), 0.f);
+    }
 }
 
 std::size_t DipoleCache::bytes() const {

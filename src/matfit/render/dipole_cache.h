@@ -33,6 +33,7 @@
 #include <span>
 #include <vector>
 
+#include "matfit/core/huge_pages.h"
 #include "matfit/render/ambient.h"
 #include "matfit/render/dipole.h"
 #include "matfit/render/dipole_kernels.h"
@@ -91,7 +92,7 @@ private:
                       const Vec3& to_eye, std::vector<bool>& lit, std::vector<Rgb>& i_here, float* scale);
     void store_binned_cut(std::size_t r, const std::vector<double>& acc, std::size_t stride);
     void store_ambient(std::size_t r, const AmbientGeometry& g);
-    void append_single_nodes(std::size_t r0, std::size_t r1, const std::vector<float>& full,
+    void append_single_nodes(std::size_t r0, std::size_t r1, const LargeVector<float>& full,
                              const std::vector<std::uint64_t>& chunk_keep, const std::vector<float>& chunk_scale);
     // `terms`: the record's four values of dipole_kernels::record_terms for this candidate,
     // `single` its three of single_scattering, `multiple` its kMultipleSums of multiple_scattering
@@ -116,24 +117,24 @@ private:
 
     // A record is one camera sample that hits the object; pixel p owns records
     // [m_pixel_begin[p], m_pixel_begin[p + 1]), each of weight 1 / samples_per_pixel.
-    std::vector<std::uint32_t> m_pixel_begin;
+    LargeVector<std::uint32_t> m_pixel_begin;
     double m_sample_weight = 1;
-    std::vector<float> m_cos_o;              // per record
-    std::vector<float> m_binned_area;        // per record, B: binned dA (mm^2)
-    std::vector<std::uint16_t> m_first_bin;  // per record: bins below it (a multiple of 8) are zero
+    LargeVector<float> m_cos_o;              // per record
+    LargeBuffer<float> m_binned_area;        // per record, B: binned dA (mm^2)
+    LargeVector<std::uint16_t> m_first_bin;  // per record: bins below it (a multiple of 8) are zero
     // Per record, binned dA I_l c V_m(c): with one chromaticity laid out in blocks of 8 bins,
     // [B / 8][M][8] (so the Fresnel sum of 8 bins is one vector multiply-add per node), otherwise
     // [B][M][3].
-    std::vector<float> m_binned_irradiance;
-    std::vector<float> m_irradiance_here;  // per record, M x colours: the shading point's own I_l c V_m(c)
+    LargeBuffer<float> m_binned_irradiance;
+    LargeVector<float> m_irradiance_here;  // per record, M x colours: the shading point's own I_l c V_m(c)
     // Ambient light (empty without it): per bin and basis function, mean_b(V_m) (row b: M values);
     // per record the binned dA A_m, laid out [B / 8][M][8] like the one-chromaticity table, and
     // the shading point's own A_m (M values).
     std::vector<double> m_ambient_basis;
-    std::vector<float> m_binned_ambient;
-    std::vector<float> m_ambient_here;
+    LargeBuffer<float> m_binned_ambient;
+    LargeVector<float> m_ambient_here;
     // What the highlight and single scattering need of a light at a shading point, per record and light.
-    std::vector<dipole_kernels::LightTerms> m_light;
+    LargeVector<dipole_kernels::LightTerms> m_light;
     // Single scattering. Per record and light, the distance nodes that linear interpolation needs
     // (none where no light arrives at any eta node), nodes [m_single_begin[r L + l],
     // m_single_begin[r L + l + 1]) (a record's lights follow each other); per eta node j one
@@ -142,10 +143,10 @@ private:
     // last), s + s'_i (mm), 1 - the phase cosine (half precision), and Ft(eta_j, cos theta_i)
     // I_l(x_i) / I_l(x_o), times |I_l(x_o)| when the lights share one chromaticity (a record's
     // lights are then integrated in one pass). Per record and eta node Ft(eta_j, cos theta_o).
-    std::vector<std::uint32_t> m_single_begin;
+    LargeVector<std::uint32_t> m_single_begin;
     struct SingleTable {
-        std::vector<std::uint16_t> ds, one_minus_cos;
-        std::vector<float> h, factor;
+        LargeBuffer<std::uint16_t> ds, one_minus_cos;  // resize() leaves new nodes unwritten
+        LargeBuffer<float> h, factor;
         void reserve(std::size_t n) { ds.reserve(n), h.reserve(n), one_minus_cos.reserve(n), factor.reserve(n); }
         void resize(std::size_t n) { ds.resize(n), h.resize(n), one_minus_cos.resize(n), factor.resize(n); }
         std::size_t bytes() const {
@@ -157,10 +158,10 @@ private:
     // Per record and light, for each depth level v (kDepthLevels: 2^(v - 4) mm, 1/16 mm to 512 mm)
     // how many of its nodes a candidate needs when nothing beyond that depth along the view ray can
     // reach the eye: the nodes shallower than it at every eta node, and the first one past it.
-    std::vector<std::uint8_t> m_single_depth;
+    LargeVector<std::uint8_t> m_single_depth;
     // Per record and light, the least path length s + s'_i (mm) of its nodes at any eta node
     // (infinite: none): a candidate skips the light where that is beyond 30 mean free paths.
-    std::vector<float> m_single_h_min;
+    LargeVector<float> m_single_h_min;
     float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768
     std::size_t m_cut_groups = 0;
 };
