@@ -78,9 +78,10 @@ TEST(Objective, BatchEvaluationEqualsOneAtATime) {
 // (ShadingCache::shade_blocks_many): bit for bit the errors of one-at-a-time evaluation, at 1 and
 // 2 threads, with every component on and a target of another material.
 // The translucent model with 20 candidates: batches of 8 or more put candidates in lanes (one
-// record at a time), smaller ones go candidate by candidate, so both ways must give a candidate
-// the same bits; with white lights (one chromaticity: the tables scalar), coloured ones (per
-// channel), and white lights with fitted ambient light.
+// record at a time), smaller ones go candidate by candidate, and the batch of 20 does both (16 in
+// lanes, the last 4 on their own, as the profile intervals' rounds of 17-18), so both ways must
+// give a candidate the same bits; with white lights (one chromaticity: the tables scalar),
+// coloured ones (per channel), and white lights with fitted ambient light.
 TEST(Objective, TranslucentBatchEvaluationEqualsOneAtATime) {
     for (const int variant : {0, 1, 2}) {
         const bool coloured = variant == 1, with_ambient = variant == 2;

@@ -996,13 +996,26 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
     for (std::size_t c = 0; c < ambient.size(); ++c)
         if (!ambient[c].is_black() && !has_ambient_terms())
             throw InternalError("DipoleCache: ambient light, but the tables were built without it");
+    // A batch a few candidates past a whole number of lane groups (the profile intervals' rounds:
+    // one candidate from each of the 2n sides, 17-18 for the dipole) would spend a whole group of
+    // lanes on those few: they are shaded on their own, record by record (each candidate's values
+    // are its own either way: the same bits).
+    using dipole_kernels::kLanes;
+    if (const std::size_t tail = ms.size() % kLanes;
+        ms.size() > kLanes && tail > 0 && !dipole_kernels::candidates_in_lanes(tail)) {
+        const std::size_t head = ms.size() - tail;
+        shade_many(ms.first(head), pcs.first(head), begin, count, out.first(head * count),
+                   ambient.empty() ? ambient : ambient.first(head));
+        shade_many(ms.subspan(head), pcs.subspan(head), begin, count, out.subspan(head * count),
+                   ambient.empty() ? ambient : ambient.subspan(head));
+        return;
+    }
     // Per candidate, what its eta and highlight need of the block's records, vectorised.
     const std::size_t r0 = m_pixel_begin[begin], nr = m_pixel_begin[begin + count] - r0;
     thread_local std::vector<float> terms;
     terms.resize(4 * nr * ms.size());
     const bool lanes = nr > 0 && dipole_kernels::candidates_in_lanes(ms.size());  // a generation
     if (lanes) {
-        using dipole_kernels::kLanes;
         for (std::size_t c0 = 0; c0 < ms.size(); c0 += kLanes) {
             const std::size_t n_lanes = std::min(kLanes, ms.size() - c0);
             float eta[kLanes], alpha[kLanes], lane_terms[4][kLanes];
