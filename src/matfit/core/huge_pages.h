@@ -3,8 +3,8 @@
 // page fault: about 8 us each in the virtual machine measured (docs/performance.md, session
 // 20), 0.5 GB/s, serial where a table is zero-filled or resized on one thread. Allocations of at
 // least kHugePage bytes are aligned to 2 MiB and marked MADV_HUGEPAGE, so that where the kernel's
-// transparent huge pages are in `madvise` mode (as on that machine) a
-// fault maps 2 MiB; in `always` mode it changes nothing, in `never` mode the advice is ignored.
+// transparent huge pages are in `madvise` mode (as on that machine) a fault maps 2 MiB; in
+// `always` mode it changes nothing, in `never` mode the advice is ignored.
 // Only the page size changes: the contents, and every result, are the same.
 #pragma once
 

@@ -641,14 +641,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     }
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);
     // Fifteen more (zero) nodes past the last: single_one reads whole vectors of 16.
-    for (SingleTable& t : m_single) {
-        const std::size_t n = m_single_begin.back();
-        t.resize(n + 15);
-        std::fill(t.ds.begin() + n, t.ds.end(), std::uint16_t{0});
-        std::fill(t.one_minus_cos.begin() + n, t.one_minus_cos.end(), std::uint16_t{0});
-        std::fill(t.h.begin() + n, t.h.end(), 0.f);
-        std::fill(t.factor.begin() + n, t.factor.end(), 0.f);
-    }
+    for (SingleTable& t : m_single) t.pad_with_zeros(m_single_begin.back(), 15);
 }
 
 std::size_t DipoleCache::bytes() const {

@@ -149,6 +149,12 @@ private:
         LargeBuffer<float> h, factor;
         void reserve(std::size_t n) { ds.reserve(n), h.reserve(n), one_minus_cos.reserve(n), factor.reserve(n); }
         void resize(std::size_t n) { ds.resize(n), h.resize(n), one_minus_cos.resize(n), factor.resize(n); }
+        // `extra` more nodes past the first n, written as zeros.
+        void pad_with_zeros(std::size_t n, std::size_t extra) {
+            ds.resize(n), h.resize(n), one_minus_cos.resize(n), factor.resize(n);
+            ds.insert(ds.end(), extra, 0), one_minus_cos.insert(one_minus_cos.end(), extra, 0);
+            h.insert(h.end(), extra, 0.f), factor.insert(factor.end(), extra, 0.f);
+        }
         std::size_t bytes() const {
             return sizeof(std::uint16_t) * (ds.size() + one_minus_cos.size()) +
                    sizeof(float) * (h.size() + factor.size());
