@@ -219,7 +219,7 @@ void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec
     const std::size_t J = g.J, L = g.L, K = g.K;
     const double mm = g.mm, diag_mm = g.diag_mm;
     for (std::size_t j = 0; j < J; ++j) {
-        const double eta = eta_at_node(opt, j, J);
+        const double eta = eta_at_node(opt, j, J), inv_eta = 1 / eta;
         const auto inward = refract(-to_eye, hit.normal, eta);
         if (!inward) continue;
         const Vec3 d = *inward;
@@ -235,7 +235,7 @@ void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec
         for (std::size_t i = 1; i <= n_lin; ++i) s_nodes.push_back(s_end * double(i) / double(n_lin));
         std::sort(s_nodes.begin(), s_nodes.end());
         for (std::size_t l = 0; l < L; ++l) {
-            const double i_sum = i_here[l].r + i_here[l].g + i_here[l].b;
+            const double i_sum = i_here[l].r + i_here[l].g + i_here[l].b, inv_i_sum = 1 / i_sum;
             auto node = [&](std::size_t k) { return &tab[(((j * L + l) * K) + k) * kSingleFields]; };
             auto trace = [&](std::size_t k) {
                 const double s_mm = s_nodes[k];
@@ -244,12 +244,21 @@ void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec
                 out[1] = static_cast<float>(s_mm);
                 const LightEntry e = light_entry(scene, rays, hit, d, s_mm / mm, l, lit[l], &g.visibility);
                 if (!e.found || i_sum <= 0) return;
-                const auto w_i = refract(-e.to_light, e.normal, eta);
-                if (!w_i) return;
-                out[1] = static_cast<float>(s_mm + refracted_distance(e.straight * mm, e.cos_i, eta));
-                out[2] = static_cast<float>(dot(*w_i, -d));
-                out[3] = static_cast<float>(fresnel_ft(eta, e.cos_i) * (e.intensity.r + e.intensity.g + e.intensity.b) /
-                                            i_sum);
+                // The light refracted into the medium at x_i, its refracted-distance correction and
+                // Ft, as refract, refracted_distance and fresnel_ft (the reference renderer's) compute
+                // them, from one transmitted cosine cos_t = sqrt(1 - (1 - cos_i^2) / eta^2):
+                //   w_i = -to_light / eta + (cos_i / eta - cos_t) n_i,  s'_i = s_i cos_i / cos_t,
+                //   rs = (cos_i - eta cos_t) / (cos_i + eta cos_t),  rp = (eta cos_i - cos_t) / (eta cos_i + cos_t).
+                const double c = std::min(1.0, e.cos_i);
+                const double sin2_t = inv_eta * inv_eta * (1 - c * c);
+                if (sin2_t >= 1) return;  // total internal reflection (eta < 1 only): as refract
+                const double cos_t = std::sqrt(1 - sin2_t);
+                const double phase_cos = -inv_eta * dot(e.to_light, -d) + (inv_eta * c - cos_t) * dot(e.normal, -d);
+                const double rs = (c - eta * cos_t) / (c + eta * cos_t), rp = (eta * c - cos_t) / (eta * c + cos_t);
+                const double ft = 1 - 0.5 * (rs * rs + rp * rp);
+                out[1] = static_cast<float>(s_mm + e.straight * mm * c / cos_t);
+                out[2] = static_cast<float>(phase_cos);
+                out[3] = static_cast<float>(ft * (e.intensity.r + e.intensity.g + e.intensity.b) * inv_i_sum);
             };
             if ((K - 1) % kCoarseStep != 0) {
                 for (std::size_t k = 0; k < K; ++k) trace(k);
@@ -822,18 +831,45 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
                 w.plain[j1][i] += t, w.ds[j1][i] += t * ds_scale, w.half[j1][i] += t * kHalfScale;
                 j_lo = std::min(j_lo, j0), j_hi = std::max(j_hi, j1);
             }
+            // What nodes_of and light_scale ask of each lane, hoisted out of the record loop (the
+            // lanes share their record): whether it integrates single scattering, its depth level
+            // (-1: every node) and its path limit.
+            bool lane_single[kLanes];
+            int lane_level[kLanes];
+            float lane_limit[kLanes];
+            for (std::size_t i = 0; i < kLanes; ++i) {
+                lane_single[i] = lanes[i].active && ms[lanes[i].c]->single;
+                lane_level[i] = lane_single[i] ? pcs[lanes[i].c]->depth_level : -1;
+                lane_limit[i] = lane_single[i] ? pcs[lanes[i].c]->path_limit_mm : 0.f;
+            }
             SingleNodes tables[kMaxEtaNodes];
             for (std::size_t r = r0; r < r0 + nr; ++r) {
                 for (Lane& lane : lanes) lane.r = r;
                 std::fill(&total[0][0], &total[0][0] + 3 * kLanes, 0.f);
+                if (!(m_cos_o[r] > 0)) {  // nodes_of: no lane integrates anything here
+                    finish();
+                    continue;
+                }
                 for (std::size_t l = 0; l < L; ++l) {
+                    // nodes_of for every lane at once: all of the record's nodes of light l, none
+                    // where nothing lies within the lane's 30 mean free paths, else its depth level's.
+                    const std::size_t rl = r * L + l, all = m_single_begin[rl + 1] - m_single_begin[rl];
+                    if (all < 2) continue;  // every lane's count would be below 2
+                    const float h_min = m_single_h_min[rl];
+                    const std::uint8_t* depth = &m_single_depth[rl * kDepthLevels];
                     std::int32_t most = 0;
                     for (std::size_t i = 0; i < kLanes; ++i) {
-                        count[i] = static_cast<std::int32_t>(nodes_of(lanes[i], l));
+                        const std::size_t n = !lane_single[i] || h_min > lane_limit[i] ? 0
+                                              : lane_level[i] < 0                   ? all
+                                                                                    : depth[lane_level[i]];
+                        count[i] = static_cast<std::int32_t>(n);
                         most = std::max(most, count[i]);
-                        for (int c = 0; c < 3; ++c) scale[c][i] = light_scale(lanes[i], l, c);
                     }
                     if (most < 2) continue;
+                    for (int c = 0; c < 3; ++c) {  // light_scale: the lanes' record's, the same for all
+                        const float v = m_colours == 1 ? 1.0f : m_light[rl].intensity[c];
+                        for (std::size_t i = 0; i < kLanes; ++i) scale[c][i] = v;
+                    }
                     const std::size_t first = m_single_begin[r * L + l], n = static_cast<std::size_t>(most);
                     for (std::size_t j = j_lo; j <= j_hi; ++j) tables[j] = table_nodes(j, first);
                     fill_candidate_lanes(tables, j_lo, j_hi, n, w, nodes);

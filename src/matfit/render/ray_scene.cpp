@@ -45,6 +45,7 @@ RayScene::RayScene(const Scene& scene) : m_impl(std::make_unique<Impl>()), m_sce
     for (int i = 0; i < 3; ++i) extent = std::max({extent, std::abs(b.lo[i]), std::abs(b.hi[i])});
     m_epsilon = 1e-5 * extent;
 
+    m_face_normals.resize(scene.shapes.size());
     for (std::size_t s = 0; s < scene.shapes.size(); ++s) {
         if (std::holds_alternative<NormalMap>(scene.shapes[s])) {  // a textured plane: intersected here, exactly
             m_normal_maps.push_back(static_cast<int>(s));
@@ -60,6 +61,13 @@ RayScene::RayScene(const Scene& scene) : m_impl(std::make_unique<Impl>()), m_sce
             auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                                                        3 * sizeof(unsigned), mesh->triangle_count()));
             std::copy(mesh->indices.begin(), mesh->indices.end(), idx);
+            std::vector<Vec3>& face = m_face_normals[s];
+            face.resize(mesh->triangle_count());
+            for (std::size_t t = 0; t < face.size(); ++t) {
+                const std::uint32_t* tri = &mesh->indices[3 * t];
+                const Vec3 &p0 = mesh->positions[tri[0]], &p1 = mesh->positions[tri[1]], &p2 = mesh->positions[tri[2]];
+                face[t] = normalize(cross(p1 - p0, p2 - p0));
+            }
         } else {
             const auto& sp = std::get<Sphere>(scene.shapes[s]);
             geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
@@ -183,9 +191,10 @@ std::optional<SurfaceHit> RayScene::intersect(const Ray& ray, double tmax) const
         const double u = rh.hit.u, v = rh.hit.v, w = 1.0 - u - v;
         const Vec3 &a = mesh->positions[tri[0]], &b = mesh->positions[tri[1]], &c = mesh->positions[tri[2]];
         hit.position = w * a + u * b + v * c;  // barycentric point, in double
-        hit.geometric_normal = normalize(cross(b - a, c - a));
+        hit.geometric_normal = m_face_normals[static_cast<std::size_t>(hit.shape)][static_cast<std::size_t>(hit.primitive)];
         const Vec3 n = w * mesh->normals[tri[0]] + u * mesh->normals[tri[1]] + v * mesh->normals[tri[2]];
-        hit.normal = length(n) > 0 ? normalize(n) : hit.geometric_normal;
+        const double n_length = length(n);
+        hit.normal = n_length > 0 ? n / n_length : hit.geometric_normal;
         hit.t = dot(hit.position - ray.origin, ray.direction);
     } else {
         // Refine the sphere hit in double precision: |o + t d - c|^2 = r^2, nearest root ahead.

@@ -51,6 +51,9 @@ private:
     const Scene* m_scene;
     double m_epsilon;
     std::vector<int> m_normal_maps;  // indices of the NormalMap shapes
+    // Per mesh shape, each triangle's unit geometric normal normalize(cross(b - a, c - a)), computed
+    // once (a hit would otherwise take a square root and a division for it); empty for other shapes.
+    std::vector<std::vector<Vec3>> m_face_normals;
 };
 
 }  // namespace matfit

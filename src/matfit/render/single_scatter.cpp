@@ -78,7 +78,9 @@ LightEntry light_entry(const Scene& scene, const RayScene& rays, const SurfaceHi
     SurfaceHit xi = *exit;
     xi.normal = -xi.normal;  // the hit faces x (inside): flip to the outward side
     xi.geometric_normal = -xi.geometric_normal;
-    const Incidence inc = incidence(light, xi.position);
+    // x_i lies on the ray from x towards the light: the same direction, the light exit->t nearer.
+    Incidence inc{to.to_light, to.intensity, to.distance - exit->t};
+    if (const auto* pl = std::get_if<PointLight>(&light)) inc.intensity = pl->intensity * (1.0 / (inc.distance * inc.distance));
     e.cos_i = dot(xi.normal, inc.to_light);
     if (e.cos_i <= 0) return e;
     const TriangleVisibility::State known =
