@@ -666,10 +666,13 @@ std::size_t DipoleCache::bytes() const {
 }
 
 // The vectorised, runtime-dispatched kernels it calls are in dipole_kernels (multiple_mono; single
-// scattering and the highlight terms come precomputed from shade_many).
-inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m, const PerCandidate& pc,
-                                      const Rgb& ambient, const float* terms, const float* single,
-                                      const double* multiple, Rgb& out) const {
+// scattering and the highlight terms come precomputed from shade_many). Always inlined: GCC had
+// kept it a call in shade_many's loop over (pixel, candidate), and inlined there the candidate's
+// branches and the record's loads fold into the loop (a generation's GA 0.9x, the same bits).
+[[gnu::always_inline]] inline void DipoleCache::shade_record(std::size_t r, const DipoleMaterial& m,
+                                                             const PerCandidate& pc, const Rgb& ambient,
+                                                             const float* terms, const float* single,
+                                                             const double* multiple, Rgb& out) const {
     const std::size_t B = m_bins, row_len = kFresnelTerms * m_colours;
     const double cos_o = m_cos_o[r];
     if (m.multiple) {
