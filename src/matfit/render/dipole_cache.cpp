@@ -385,28 +385,28 @@ void DipoleCache::store_lights(const Scene& scene, const RayScene& rays, std::si
     for (std::size_t j = 0; j < row_len; ++j) m_irradiance_here[r * row_len + j] = static_cast<float>(q_here[j]);
 }
 
-void DipoleCache::store_binned_cut(std::size_t r, const std::vector<double>& acc, std::size_t S) {
+void DipoleCache::store_binned_cut(std::size_t r, const std::vector<float>& acc, std::size_t S) {
     const std::size_t B = static_cast<std::size_t>(m_bins), colours = static_cast<std::size_t>(m_colours),
                       row_len = kFresnelTerms * colours;
-    for (std::size_t b = 0; b < B; ++b) m_binned_area[r * B + b] = static_cast<float>(acc[b * S + row_len]);
+    for (std::size_t b = 0; b < B; ++b) m_binned_area[r * B + b] = acc[b * S + row_len];
     std::size_t first = 0;  // bins below the nearest cut entry are zero: skipped per candidate
-    while (first + 8 < B && std::all_of(&acc[first * S], &acc[(first + 8) * S], [](double w) { return w == 0; }))
+    while (first + 8 < B && std::all_of(&acc[first * S], &acc[(first + 8) * S], [](float w) { return w == 0; }))
         first += 8;
     m_first_bin[r] = static_cast<std::uint16_t>(first);
     float* w_e = &m_binned_irradiance[r * B * row_len];
     if (colours == 3) {
         for (std::size_t b = 0; b < B; ++b)
-            for (std::size_t j = 0; j < row_len; ++j) w_e[b * row_len + j] = static_cast<float>(acc[b * S + j]);
+            for (std::size_t j = 0; j < row_len; ++j) w_e[b * row_len + j] = acc[b * S + j];
     } else {
         for (std::size_t b = 0; b < B; ++b)
             for (int m = 0; m < kFresnelTerms; ++m)
-                w_e[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = static_cast<float>(acc[b * S + m]);
+                w_e[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = acc[b * S + m];
     }
     if (m_binned_ambient.empty()) return;
     float* w_a = &m_binned_ambient[r * B * kFresnelTerms];
     for (std::size_t b = 0; b < B; ++b)
         for (int m = 0; m < kFresnelTerms; ++m)
-            w_a[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = static_cast<float>(acc[b * S + row_len + 1 + m]);
+            w_a[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = acc[b * S + row_len + 1 + m];
 }
 
 void DipoleCache::store_ambient(std::size_t r, const AmbientGeometry& g) {
@@ -610,9 +610,9 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             // Multiple scattering: the fixed cut, binned onto the radii. The buffers are the
             // worker's, kept from record to record (a cut has thousands of entries); safe, as
             // nothing in this body waits on other tasks, so a worker never interleaves two.
-            thread_local std::vector<double> acc;  // per bin: W_bm (row_len values), then the binned dA
+            thread_local std::vector<float> acc;  // per bin: W_bm (row_len values), then the binned dA
             thread_local std::vector<float> cut_t;
-            acc.assign(B * S, 0.0);
+            acc.assign(B * S, 0.0f);
             (S == 8    ? bin_entries<8>
              : S == 16 ? bin_entries<16>
                        : bin_entries<24>)(cut, hit.position, binning, cut_t, acc.data());

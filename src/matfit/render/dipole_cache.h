@@ -90,7 +90,7 @@ public:
 private:
     void store_lights(const Scene& scene, const RayScene& rays, std::size_t r, const SurfaceHit& hit,
                       const Vec3& to_eye, std::vector<bool>& lit, std::vector<Rgb>& i_here, float* scale);
-    void store_binned_cut(std::size_t r, const std::vector<double>& acc, std::size_t stride);
+    void store_binned_cut(std::size_t r, const std::vector<float>& acc, std::size_t stride);
     void store_ambient(std::size_t r, const AmbientGeometry& g);
     void append_single_nodes(std::size_t r0, std::size_t r1, const LargeVector<float>& full,
                              const std::vector<std::uint64_t>& chunk_keep, const std::vector<float>& chunk_scale);

@@ -217,27 +217,26 @@ void cut_bin_positions(float* d2, std::size_t n, const CutBinning& bin) {
     }
 }
 
-using Double8 = double __attribute__((vector_size(64)));
+using Float8 = float __attribute__((vector_size(32)));
 
 // acc[i - 1 .. i + 1] += w(u) row for each entry (t, row), i the nearest bin kept inside [1, B - 2],
-// u = t - i, w the quadratic Lagrange weights; in double.
+// u = t - i, w the quadratic Lagrange weights; in float (bin_entries).
 template <std::size_t S>
-inline void add_cut_rows(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+inline void add_cut_rows(const float* t, const float* const* rows, std::size_t n, std::size_t bins, float* acc) {
     const int i_max = static_cast<int>(bins) - 2;
     for (std::size_t e = 0; e < n; ++e) {
         const int i = std::clamp(static_cast<int>(t[e] + 0.5f), 1, i_max);
-        const double u = static_cast<double>(t[e]) - i;
-        const double w[3] = {0.5 * u * (u - 1), 1 - u * u, 0.5 * u * (u + 1)};
+        const float u = t[e] - static_cast<float>(i);
+        const float w[3] = {0.5f * u * (u - 1), 1 - u * u, 0.5f * u * (u + 1)};
         const float* __restrict row = rows[e];
-        double* __restrict a = acc + static_cast<std::size_t>(i - 1) * S;
-        // In GCC's vectors of eight doubles (one AVX-512 register, two AVX2 ones, four SSE2 ones:
-        // elementwise, so every clone rounds as the scalar loop would); its vectoriser had left
-        // the loop scalar.
+        float* __restrict a = acc + static_cast<std::size_t>(i - 1) * S;
+        // In GCC's vectors of eight floats (one AVX2 register, two SSE2 ones: elementwise, so the
+        // AVX2 and AVX-512 clones round alike); its vectoriser leaves the plain loop scalar.
         for (std::size_t j0 = 0; j0 < S; j0 += 8) {
-            Double8 r;
-            for (int j = 0; j < 8; ++j) r[j] = row[j0 + j];
+            Float8 r;
+            std::memcpy(&r, row + j0, sizeof r);
             for (int o = 0; o < 3; ++o) {
-                Double8 v;
+                Float8 v;
                 std::memcpy(&v, a + o * S + j0, sizeof v);
                 v += w[o] * r;
                 std::memcpy(a + o * S + j0, &v, sizeof v);
@@ -246,15 +245,15 @@ inline void add_cut_rows(const float* t, const float* const* rows, std::size_t n
     }
 }
 MATFIT_TARGET_CLONES
-void add_cut_rows_8(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+void add_cut_rows_8(const float* t, const float* const* rows, std::size_t n, std::size_t bins, float* acc) {
     add_cut_rows<8>(t, rows, n, bins, acc);
 }
 MATFIT_TARGET_CLONES
-void add_cut_rows_16(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+void add_cut_rows_16(const float* t, const float* const* rows, std::size_t n, std::size_t bins, float* acc) {
     add_cut_rows<16>(t, rows, n, bins, acc);
 }
 MATFIT_TARGET_CLONES
-void add_cut_rows_24(const float* t, const float* const* rows, std::size_t n, std::size_t bins, double* acc) {
+void add_cut_rows_24(const float* t, const float* const* rows, std::size_t n, std::size_t bins, float* acc) {
     add_cut_rows<24>(t, rows, n, bins, acc);
 }
 
@@ -276,7 +275,7 @@ void collect_cut(const IrradianceOctree& tree, const Vec3& centre, double radius
 }
 
 template <std::size_t S>
-void bin_entries(const CutEntries& e, const Vec3& x, const CutBinning& bin, std::vector<float>& t, double* acc) {
+void bin_entries(const CutEntries& e, const Vec3& x, const CutBinning& bin, std::vector<float>& t, float* acc) {
     const std::size_t n = e.rows.size();
     t.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
@@ -298,8 +297,8 @@ template void collect_cut<16>(const IrradianceOctree&, const Vec3&, double, doub
                               CutEntries&);
 template void collect_cut<24>(const IrradianceOctree&, const Vec3&, double, double, const float*, const float*,
                               CutEntries&);
-template void bin_entries<8>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, double*);
-template void bin_entries<16>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, double*);
-template void bin_entries<24>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, double*);
+template void bin_entries<8>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, float*);
+template void bin_entries<16>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, float*);
+template void bin_entries<24>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, float*);
 
 }  // namespace matfit::dipole_kernels

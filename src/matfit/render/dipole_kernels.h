@@ -193,10 +193,12 @@ void collect_cut(const IrradianceOctree& tree, const Vec3& centre, double radius
                  const float* point_rows, const float* node_rows, CutEntries& out);
 // Those entries binned onto the radii seen from x: each row is added to bins i - 1, i, i + 1 (i
 // the nearest bin, kept inside [1, B - 2]) with quadratic Lagrange weights in t, so sum_k w_k
-// f(r_k) ~ sum_b W_b f(r_b) to third order in the bin width. acc: B x S, zeroed by the caller.
+// f(r_k) ~ sum_b W_b f(r_b) to third order in the bin width. acc: B x S, zeroed by the caller; in
+// single precision, as the tables it becomes (a cut's few thousand entries rounded in float sums:
+// relative 1e-4 at worst, against the 0.5% the cache is held to).
 // The descent collects first, the bin positions are computed together, then added (the
 // descent's branches would otherwise stall on each logarithm).
 template <std::size_t S>
-void bin_entries(const CutEntries& e, const Vec3& x, const CutBinning& bin, std::vector<float>& t, double* acc);
+void bin_entries(const CutEntries& e, const Vec3& x, const CutBinning& bin, std::vector<float>& t, float* acc);
 
 }  // namespace matfit::dipole_kernels
