@@ -75,19 +75,24 @@ LightEntry light_entry(const Scene& scene, const RayScene& rays, const SurfaceHi
     const Incidence to = incidence(light, x);
     const auto exit = rays.intersect(Ray{x, to.to_light}, to.distance);
     if (!exit) return e;  // through a hole, or the light is inside: no entry point
-    SurfaceHit xi = *exit;
-    xi.normal = -xi.normal;  // the hit faces x (inside): flip to the outward side
-    xi.geometric_normal = -xi.geometric_normal;
+    // The hit faces x (inside): its normals flipped to the outward side. (Read through the optional,
+    // not copied: the copy's unaligned reloads of just-written halves stalled on store forwarding.)
+    const Vec3 n_i = -exit->normal;
     // x_i lies on the ray from x towards the light: the same direction, the light exit->t nearer.
     Incidence inc{to.to_light, to.intensity, to.distance - exit->t};
     if (const auto* pl = std::get_if<PointLight>(&light)) inc.intensity = pl->intensity * (1.0 / (inc.distance * inc.distance));
-    e.cos_i = dot(xi.normal, inc.to_light);
+    e.cos_i = dot(n_i, inc.to_light);
     if (e.cos_i <= 0) return e;
     const TriangleVisibility::State known =
-        visibility ? visibility->at(xi.shape, xi.primitive, l) : TriangleVisibility::kMixed;
-    if (known == TriangleVisibility::kShadowed || (known == TriangleVisibility::kMixed && !visible(rays, xi, inc)))
-        return e;
-    e.normal = xi.normal;
+        visibility ? visibility->at(exit->shape, exit->primitive, l) : TriangleVisibility::kMixed;
+    if (known == TriangleVisibility::kShadowed) return e;
+    if (known == TriangleVisibility::kMixed) {
+        SurfaceHit xi = *exit;
+        xi.normal = n_i;
+        xi.geometric_normal = -exit->geometric_normal;
+        if (!visible(rays, xi, inc)) return e;
+    }
+    e.normal = n_i;
     e.to_light = inc.to_light;
     e.straight = exit->t;
     e.intensity = inc.intensity;
