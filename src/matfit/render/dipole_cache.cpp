@@ -1018,6 +1018,69 @@ void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::si
     shade_many(ms, pcs, begin, out.size(), out, as);
 }
 
+// shade_many for a generation (candidates in lanes, one chromaticity, no ambient light): single
+// scattering first, as shade_many has it; then record by record the lanes' highlight terms
+// (record_terms_lanes) and multiple scattering's sums (multiple_lanes), combined at once by
+// shade_record, so that those sums never go through the [candidate][record] arrays (the same
+// values as shade_many's way, which wrote them there for a later loop: 0.95x a generation).
+void DipoleCache::shade_generation(std::span<const DipoleMaterial* const> ms,
+                                   std::span<const PerCandidate* const> pcs, std::size_t begin, std::size_t count,
+                                   std::span<Rgb> out) const {
+    using namespace dipole_kernels;
+    const std::size_t r0 = m_pixel_begin[begin], nr = m_pixel_begin[begin + count] - r0, nc = ms.size();
+    const std::size_t B = m_bins;
+    thread_local std::vector<float> single;
+    single.resize(3 * nr * nc);
+    single_scattering(ms, pcs, r0, nr, single.data());
+    thread_local std::vector<float> kc;
+    kc.resize(3 * B * kLanes);
+    for (std::size_t c0 = 0; c0 < nc; c0 += kLanes) {
+        const std::size_t n_lanes = std::min(kLanes, nc - c0);
+        // The lanes' constants: record_terms_lanes's (idle lanes a copy of the last candidate),
+        // multiple_lanes's (idle or without multiple scattering: zeros).
+        float eta[kLanes], alpha[kLanes], f[kFresnelTerms][kLanes];
+        std::int32_t specular[kLanes];
+        bool any_multiple = false;
+        std::fill(kc.begin(), kc.end(), 0.f);
+        for (std::size_t i = 0; i < kLanes; ++i) {
+            const std::size_t c = c0 + std::min(i, n_lanes - 1);
+            const DipoleMaterial& m = *ms[c];
+            const PerCandidate& pc = *pcs[c];
+            eta[i] = static_cast<float>(m.eta), alpha[i] = static_cast<float>(pc.alpha);
+            specular[i] = m.specular ? 1 : 0;
+            const bool on = i < n_lanes && m.multiple;
+            for (int mi = 0; mi < kFresnelTerms; ++mi) f[mi][i] = on ? pc.fresnel_f32[mi] : 0.f;
+            if (on) {
+                any_multiple = true;
+                for (int ch = 0; ch < 3; ++ch)
+                    for (std::size_t b = 0; b < B; ++b) kc[(ch * B + b) * kLanes + i] = pc.rd_bins[ch * B + b];
+            }
+        }
+        float terms[4][kLanes];
+        double s_e[3][kLanes] = {}, s_area[3][kLanes] = {};
+        Rgb sum[kLanes];
+        for (std::size_t p = begin; p < begin + count; ++p) {
+            for (std::size_t i = 0; i < n_lanes; ++i) sum[i] = Rgb();
+            for (std::uint32_t r = m_pixel_begin[p]; r < m_pixel_begin[p + 1]; ++r) {
+                record_terms_lanes(&m_light[r * m_lights], m_cos_o[r], m_lights, eta, alpha, specular, terms);
+                if (any_multiple)
+                    multiple_lanes(&m_binned_irradiance[r * B * kFresnelTerms], &m_binned_area[r * B], f, kc.data(),
+                                   m_first_bin[r], B, true, s_e, s_area);
+                for (std::size_t i = 0; i < n_lanes; ++i) {
+                    const std::size_t c = c0 + i;
+                    const float t[4] = {terms[0][i], terms[1][i], terms[2][i], terms[3][i]};
+                    const double sums[kMultipleSums] = {s_e[0][i],    s_e[1][i],    s_e[2][i], s_area[0][i], s_area[1][i],
+                                                        s_area[2][i], 0,            0,         0};
+                    Rgb v;
+                    shade_record(r, *ms[c], *pcs[c], Rgb(), t, &single[3 * (nr * c + r - r0)], sums, v);
+                    sum[i] += v;
+                }
+            }
+            for (std::size_t i = 0; i < n_lanes; ++i) out[(c0 + i) * count + p - begin] = sum[i] * m_sample_weight;
+        }
+    }
+}
+
 void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
                              std::size_t begin, std::size_t count, std::span<Rgb> out,
                              std::span<const Rgb> ambient) const {
@@ -1044,6 +1107,11 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
     }
     // Per candidate, what its eta and highlight need of the block's records, vectorised.
     const std::size_t r0 = m_pixel_begin[begin], nr = m_pixel_begin[begin + count] - r0;
+    const bool no_ambient = std::all_of(ambient.begin(), ambient.end(), [](const Rgb& a) { return a.is_black(); });
+    if (nr > 0 && dipole_kernels::candidates_in_lanes(ms.size()) && m_colours == 1 && no_ambient) {
+        shade_generation(ms, pcs, begin, count, out);
+        return;
+    }
     thread_local std::vector<float> terms;
     terms.resize(4 * nr * ms.size());
     const bool lanes = nr > 0 && dipole_kernels::candidates_in_lanes(ms.size());  // a generation
