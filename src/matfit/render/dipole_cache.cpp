@@ -1041,6 +1041,9 @@ void DipoleCache::shade_generation(std::span<const DipoleMaterial* const> ms,
         float eta[kLanes], alpha[kLanes], f[kFresnelTerms][kLanes];
         std::int32_t specular[kLanes];
         bool any_multiple = false;
+        // shade_record's per-candidate values, per lane.
+        double k_fresnel[kFresnelTerms][kLanes], k_exit[kLanes], k_rd[3][kLanes], k_sigma_s[3][kLanes];
+        bool k_multiple[kLanes], k_specular[kLanes], k_single[kLanes];
         std::fill(kc.begin(), kc.end(), 0.f);
         for (std::size_t i = 0; i < kLanes; ++i) {
             const std::size_t c = c0 + std::min(i, n_lanes - 1);
@@ -1055,6 +1058,10 @@ void DipoleCache::shade_generation(std::span<const DipoleMaterial* const> ms,
                 for (int ch = 0; ch < 3; ++ch)
                     for (std::size_t b = 0; b < B; ++b) kc[(ch * B + b) * kLanes + i] = pc.rd_bins[ch * B + b];
             }
+            for (int mi = 0; mi < kFresnelTerms; ++mi) k_fresnel[mi][i] = pc.fresnel[mi];
+            k_exit[i] = pc.exit_scale;
+            for (int ch = 0; ch < 3; ++ch) k_rd[ch][i] = pc.rd_total[ch], k_sigma_s[ch][i] = m.sigma_s[ch];
+            k_multiple[i] = m.multiple, k_specular[i] = m.specular, k_single[i] = m.single;
         }
         float terms[4][kLanes];
         double s_e[3][kLanes] = {}, s_area[3][kLanes] = {};
@@ -1066,13 +1073,26 @@ void DipoleCache::shade_generation(std::span<const DipoleMaterial* const> ms,
                 if (any_multiple)
                     multiple_lanes(&m_binned_irradiance[r * B * kFresnelTerms], &m_binned_area[r * B], f, kc.data(),
                                    m_first_bin[r], B, true, s_e, s_area);
+                // shade_record's sum for one chromaticity, no ambient light and the sums above, its
+                // operations in its order (the same bits: the golden fits and
+                // Objective.TranslucentBatchEvaluationEqualsOneAtATime hold them to it), with the
+                // candidate's values from the lanes' arrays instead of through its pointers.
+                const float* q = &m_irradiance_here[r * kFresnelTerms];
+                const bool lit = m_cos_o[r] > 0;
                 for (std::size_t i = 0; i < n_lanes; ++i) {
-                    const std::size_t c = c0 + i;
-                    const float t[4] = {terms[0][i], terms[1][i], terms[2][i], terms[3][i]};
-                    const double sums[kMultipleSums] = {s_e[0][i],    s_e[1][i],    s_e[2][i], s_area[0][i], s_area[1][i],
-                                                        s_area[2][i], 0,            0,         0};
+                    double e = 0;
+                    for (int mi = 0; mi < kFresnelTerms; ++mi) e += k_fresnel[mi][i] * q[mi];
+                    const double scale = terms[3][i] * k_exit[i], ft_o = terms[3][i];
+                    const float* one = &single[3 * (nr * (c0 + i) + r - r0)];
                     Rgb v;
-                    shade_record(r, *ms[c], *pcs[c], Rgb(), t, &single[3 * (nr * c + r - r0)], sums, v);
+                    for (int ch = 0; ch < 3; ++ch) {
+                        if (k_multiple[i]) {
+                            const double s = s_e[ch][i] * m_chroma[ch], e_here = m_chroma[ch] * e;
+                            v[ch] += std::max(0.0, e_here * (k_rd[ch][i] - s_area[ch][i]) + s) * scale;
+                        }
+                        if (k_specular[i]) v[ch] += terms[ch][i];
+                        if (k_single[i] && lit) v[ch] += k_sigma_s[ch][i] * ft_o * m_chroma[ch] * one[ch];
+                    }
                     sum[i] += v;
                 }
             }
