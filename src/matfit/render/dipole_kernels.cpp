@@ -8,12 +8,54 @@
 
 namespace matfit::dipole_kernels {
 
+namespace {
+
+// fill_candidate_lanes over S eta nodes from j_lo (S known at compile time: the loop over them
+// unrolled, so each node's weights stay in registers across the nodes instead of being reloaded).
+template <std::size_t S>
+[[gnu::always_inline]] inline void fill_span(const SingleNodes* tables, std::size_t j_lo, std::size_t n,
+                                             const LaneWeights& w, SingleLanes& out) {
+    for (std::size_t k = 0; k < n; ++k) {
+        float d[kLanes] = {}, h[kLanes] = {}, o[kLanes] = {}, f[kLanes] = {};
+        for (std::size_t s = 0; s < S; ++s) {
+            const std::size_t j = j_lo + s;
+            const SingleNodes& tj = tables[j];
+            const float dj = half_bits_as_float(tj.ds[k]), hj = tj.h[k], oj = half_bits_as_float(tj.one_minus_cos[k]),
+                        fj = tj.factor[k];
+            for (std::size_t i = 0; i < kLanes; ++i) {
+                d[i] += w.ds[j][i] * dj;
+                h[i] += w.plain[j][i] * hj;
+                o[i] += w.half[j][i] * oj;
+                f[i] += w.plain[j][i] * fj;
+            }
+        }
+        for (std::size_t i = 0; i < kLanes; ++i) {
+            out.ds[k][i] = d[i];
+            out.h[k][i] = h[i];
+            out.one_minus_cos[k][i] = o[i];
+            out.factor[k][i] = f[i];
+        }
+    }
+}
+
+}  // namespace
+
 // Candidate lanes: lane i's node k is sum_j w[j][i] X_j[k] over the eta nodes j in [j_lo, j_hi]
 // (the lane's two weights, zeros elsewhere: adding w X = 0 leaves a sum unchanged, so a lane gets
-// the value u X_j0 + t X_j1 of single_one below, in the same operations).
+// the value u X_j0 + t X_j1 of single_one below, in the same operations). Spans of up to six eta
+// nodes (the default J) unrolled, the same operations in the same order.
 MATFIT_TARGET_CLONES
 void fill_candidate_lanes(const SingleNodes* tables, std::size_t j_lo, std::size_t j_hi, std::size_t n,
                           const LaneWeights& w, SingleLanes& out) {
+    switch (j_hi - j_lo + 1) {
+        case 1: return fill_span<1>(tables, j_lo, n, w, out);
+        case 2: return fill_span<2>(tables, j_lo, n, w, out);
+        case 3: return fill_span<3>(tables, j_lo, n, w, out);
+        case 4: return fill_span<4>(tables, j_lo, n, w, out);
+        case 5: return fill_span<5>(tables, j_lo, n, w, out);
+        case 6: return fill_span<6>(tables, j_lo, n, w, out);
+        default: break;
+    }
     for (std::size_t k = 0; k < n; ++k) {
         float d[kLanes] = {}, h[kLanes] = {}, o[kLanes] = {}, f[kLanes] = {};
         for (std::size_t j = j_lo; j <= j_hi; ++j) {
