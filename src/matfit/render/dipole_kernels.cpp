@@ -10,14 +10,16 @@ namespace matfit::dipole_kernels {
 
 namespace {
 
-// fill_candidate_lanes over S eta nodes from j_lo (S known at compile time: the loop over them
-// unrolled, so each node's weights stay in registers across the nodes instead of being reloaded).
+// fill_candidate_lanes over the `span` eta nodes from j_lo; S > 0: the span known at compile time
+// (S = span), the loop over the eta nodes unrolled, so that each one's lane weights stay in
+// registers across the distance nodes instead of being reloaded for each.
 template <std::size_t S>
-[[gnu::always_inline]] inline void fill_span(const SingleNodes* tables, std::size_t j_lo, std::size_t n,
-                                             const LaneWeights& w, SingleLanes& out) {
+[[gnu::always_inline]] inline void fill_span(const SingleNodes* tables, std::size_t j_lo, std::size_t span,
+                                             std::size_t n, const LaneWeights& w, SingleLanes& out) {
+    const std::size_t m = S > 0 ? S : span;
     for (std::size_t k = 0; k < n; ++k) {
         float d[kLanes] = {}, h[kLanes] = {}, o[kLanes] = {}, f[kLanes] = {};
-        for (std::size_t s = 0; s < S; ++s) {
+        for (std::size_t s = 0; s < m; ++s) {
             const std::size_t j = j_lo + s;
             const SingleNodes& tj = tables[j];
             const float dj = half_bits_as_float(tj.ds[k]), hj = tj.h[k], oj = half_bits_as_float(tj.one_minus_cos[k]),
@@ -47,34 +49,15 @@ template <std::size_t S>
 MATFIT_TARGET_CLONES
 void fill_candidate_lanes(const SingleNodes* tables, std::size_t j_lo, std::size_t j_hi, std::size_t n,
                           const LaneWeights& w, SingleLanes& out) {
-    switch (j_hi - j_lo + 1) {
-        case 1: return fill_span<1>(tables, j_lo, n, w, out);
-        case 2: return fill_span<2>(tables, j_lo, n, w, out);
-        case 3: return fill_span<3>(tables, j_lo, n, w, out);
-        case 4: return fill_span<4>(tables, j_lo, n, w, out);
-        case 5: return fill_span<5>(tables, j_lo, n, w, out);
-        case 6: return fill_span<6>(tables, j_lo, n, w, out);
-        default: break;
-    }
-    for (std::size_t k = 0; k < n; ++k) {
-        float d[kLanes] = {}, h[kLanes] = {}, o[kLanes] = {}, f[kLanes] = {};
-        for (std::size_t j = j_lo; j <= j_hi; ++j) {
-            const SingleNodes& tj = tables[j];
-            const float dj = half_bits_as_float(tj.ds[k]), hj = tj.h[k], oj = half_bits_as_float(tj.one_minus_cos[k]),
-                        fj = tj.factor[k];
-            for (std::size_t i = 0; i < kLanes; ++i) {
-                d[i] += w.ds[j][i] * dj;
-                h[i] += w.plain[j][i] * hj;
-                o[i] += w.half[j][i] * oj;
-                f[i] += w.plain[j][i] * fj;
-            }
-        }
-        for (std::size_t i = 0; i < kLanes; ++i) {
-            out.ds[k][i] = d[i];
-            out.h[k][i] = h[i];
-            out.one_minus_cos[k][i] = o[i];
-            out.factor[k][i] = f[i];
-        }
+    const std::size_t span = j_hi - j_lo + 1;
+    switch (span) {
+        case 1: return fill_span<1>(tables, j_lo, span, n, w, out);
+        case 2: return fill_span<2>(tables, j_lo, span, n, w, out);
+        case 3: return fill_span<3>(tables, j_lo, span, n, w, out);
+        case 4: return fill_span<4>(tables, j_lo, span, n, w, out);
+        case 5: return fill_span<5>(tables, j_lo, span, n, w, out);
+        case 6: return fill_span<6>(tables, j_lo, span, n, w, out);
+        default: return fill_span<0>(tables, j_lo, span, n, w, out);
     }
 }
 
