@@ -1020,9 +1020,10 @@ void DipoleCache::shade(const DipoleMaterial& m, const PerCandidate& pc, std::si
 
 // shade_many for a generation (candidates in lanes, one chromaticity, no ambient light): single
 // scattering first, as shade_many has it; then record by record the lanes' highlight terms
-// (record_terms_lanes) and multiple scattering's sums (multiple_lanes), combined at once by
-// shade_record, so that those sums never go through the [candidate][record] arrays (the same
-// values as shade_many's way, which wrote them there for a later loop: 0.95x a generation).
+// (record_terms_lanes) and multiple scattering's sums (multiple_lanes), combined at once with
+// shade_record's operations written out per lane, so that those sums never go through the
+// [candidate][record] arrays and the candidates' values come from arrays, not through their
+// pointers (the same values as shade_many's way: a generation 0.93x).
 void DipoleCache::shade_generation(std::span<const DipoleMaterial* const> ms,
                                    std::span<const PerCandidate* const> pcs, std::size_t begin, std::size_t count,
                                    std::span<Rgb> out) const {

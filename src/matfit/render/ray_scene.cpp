@@ -34,6 +34,21 @@ struct RayScene::Impl {
 };
 
 RayScene::RayScene(const Scene& scene) : m_impl(std::make_unique<Impl>()), m_scene(&scene) {
+    // The meshes' face normals first, before Embree starts its worker threads: computed between
+    // the device's creation and the BVH build, this loop pushed Embree's own writes out of
+    // ThreadSanitizer's history, so that its reports on them lost the stacks scripts/tsan.supp
+    // recognises them by.
+    m_face_normals.resize(scene.shapes.size());
+    for (std::size_t s = 0; s < scene.shapes.size(); ++s)
+        if (const auto* mesh = std::get_if<TriangleMesh>(&scene.shapes[s])) {
+            std::vector<Vec3>& face = m_face_normals[s];
+            face.resize(mesh->triangle_count());
+            for (std::size_t t = 0; t < face.size(); ++t) {
+                const std::uint32_t* tri = &mesh->indices[3 * t];
+                const Vec3 &p0 = mesh->positions[tri[0]], &p1 = mesh->positions[tri[1]], &p2 = mesh->positions[tri[2]];
+                face[t] = normalize(cross(p1 - p0, p2 - p0));
+            }
+        }
     m_impl->device = rtcNewDevice(nullptr);
     if (!m_impl->device) throw InternalError("cannot create the Embree device");
     rtcSetDeviceErrorFunction(m_impl->device, embree_error, &m_impl->error);
@@ -45,7 +60,6 @@ RayScene::RayScene(const Scene& scene) : m_impl(std::make_unique<Impl>()), m_sce
     for (int i = 0; i < 3; ++i) extent = std::max({extent, std::abs(b.lo[i]), std::abs(b.hi[i])});
     m_epsilon = 1e-5 * extent;
 
-    m_face_normals.resize(scene.shapes.size());
     for (std::size_t s = 0; s < scene.shapes.size(); ++s) {
         if (std::holds_alternative<NormalMap>(scene.shapes[s])) {  // a textured plane: intersected here, exactly
             m_normal_maps.push_back(static_cast<int>(s));
@@ -61,13 +75,6 @@ RayScene::RayScene(const Scene& scene) : m_impl(std::make_unique<Impl>()), m_sce
             auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                                                        3 * sizeof(unsigned), mesh->triangle_count()));
             std::copy(mesh->indices.begin(), mesh->indices.end(), idx);
-            std::vector<Vec3>& face = m_face_normals[s];
-            face.resize(mesh->triangle_count());
-            for (std::size_t t = 0; t < face.size(); ++t) {
-                const std::uint32_t* tri = &mesh->indices[3 * t];
-                const Vec3 &p0 = mesh->positions[tri[0]], &p1 = mesh->positions[tri[1]], &p2 = mesh->positions[tri[2]];
-                face[t] = normalize(cross(p1 - p0, p2 - p0));
-            }
         } else {
             const auto& sp = std::get<Sphere>(scene.shapes[s]);
             geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
