@@ -347,6 +347,42 @@ struct DipoleCandidate {
     double eta_t = 0;
 };
 
+namespace {
+
+using dipole_kernels::kLanes;
+
+// record_terms_lanes's inputs for the lane group of candidates [c0, c0 + n_lanes): each lane's eta,
+// highlight exponent and whether it has a highlight (idle lanes a copy of the last candidate).
+void highlight_lanes(std::span<const DipoleMaterial* const> ms, std::span<const DipoleCandidate* const> pcs,
+                     std::size_t c0, std::size_t n_lanes, float* eta, float* alpha, std::int32_t* specular) {
+    for (std::size_t i = 0; i < kLanes; ++i) {
+        const std::size_t c = c0 + std::min(i, n_lanes - 1);
+        eta[i] = static_cast<float>(ms[c]->eta), alpha[i] = static_cast<float>(pcs[c]->alpha);
+        specular[i] = ms[c]->specular ? 1 : 0;
+    }
+}
+
+// multiple_lanes's inputs for the same group: each lane's Fresnel coefficients and Rd at the B bin
+// radii ([3][B][kLanes]), zeros for idle lanes and candidates without multiple scattering; whether
+// any lane has it.
+bool multiple_lane_inputs(std::span<const DipoleMaterial* const> ms, std::span<const DipoleCandidate* const> pcs,
+                          std::size_t c0, std::size_t n_lanes, std::size_t B,
+                          float (*f)[kLanes], std::vector<float>& kc) {
+    bool any = false;
+    kc.assign(3 * B * kLanes, 0.f);
+    for (std::size_t i = 0; i < kLanes; ++i) {
+        const bool on = i < n_lanes && ms[c0 + i]->multiple;
+        for (int mi = 0; mi < dipole_kernels::kFresnelTerms; ++mi) f[mi][i] = on ? pcs[c0 + i]->fresnel_f32[mi] : 0.f;
+        if (!on) continue;
+        any = true;
+        for (int c = 0; c < 3; ++c)
+            for (std::size_t b = 0; b < B; ++b) kc[(c * B + b) * kLanes + i] = pcs[c0 + i]->rd_bins[c * B + b];
+    }
+    return any;
+}
+
+}  // namespace
+
 // Appends records [r0, r1)'s kept single-scattering nodes in record order, compacted: their
 // positions first, then filled in parallel (the same tables whatever the thread count). ds, the
 // distance to the light's next kept node, replaces s; field 3 takes the light's scale.
@@ -778,14 +814,21 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
         return k;
     };
     // The nodes lane i's candidate needs of light l at its record: all, or those its depth level asks for.
+    // How many of light l's `all` nodes at a record (rl = r L + l; h_min their least s + s'_i) a
+    // candidate integrates: none without single scattering or where nothing lies within its 30
+    // mean free paths (path limit), else all of them or as many as its depth level asks for.
+    auto node_count = [&](std::size_t rl, std::size_t all, float h_min, bool single, int level,
+                          float limit) -> std::size_t {
+        if (!single || all == 0 || h_min > limit) return 0;
+        return level < 0 ? all : m_single_depth[rl * kDepthLevels + level];
+    };
+    // The same for lane i's candidate at its record.
     auto nodes_of = [&](const Lane& lane, std::size_t l) -> std::size_t {
-        if (!lane.active) return 0;
-        const DipoleMaterial& m = *ms[lane.c];
+        if (!lane.active || !(m_cos_o[lane.r] > 0)) return 0;
         const PerCandidate& pc = *pcs[lane.c];
-        if (!m.single || !(m_cos_o[lane.r] > 0)) return 0;
-        const std::size_t rl = lane.r * L + l, all = m_single_begin[rl + 1] - m_single_begin[rl];
-        if (all == 0 || m_single_h_min[rl] > pc.path_limit_mm) return 0;  // nothing within 30 mfp
-        return pc.depth_level < 0 ? all : m_single_depth[rl * kDepthLevels + pc.depth_level];
+        const std::size_t rl = lane.r * L + l;
+        return node_count(rl, m_single_begin[rl + 1] - m_single_begin[rl], m_single_h_min[rl], ms[lane.c]->single,
+                          pc.depth_level, pc.path_limit_mm);
     };
     auto light_scale = [&](const Lane& lane, std::size_t l, int c) {
         return m_colours == 1 ? 1.0f : m_light[lane.r * L + l].intensity[c];
@@ -854,18 +897,14 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
                     continue;
                 }
                 for (std::size_t l = 0; l < L; ++l) {
-                    // nodes_of for every lane at once: all of the record's nodes of light l, none
-                    // where nothing lies within the lane's 30 mean free paths, else its depth level's.
+                    // nodes_of for every lane at once, from the record's values read once.
                     const std::size_t rl = r * L + l, all = m_single_begin[rl + 1] - m_single_begin[rl];
                     if (all < 2) continue;  // every lane's count would be below 2
                     const float h_min = m_single_h_min[rl];
-                    const std::uint8_t* depth = &m_single_depth[rl * kDepthLevels];
                     std::int32_t most = 0;
                     for (std::size_t i = 0; i < kLanes; ++i) {
-                        const std::size_t n = !lane_single[i] || h_min > lane_limit[i] ? 0
-                                              : lane_level[i] < 0                   ? all
-                                                                                    : depth[lane_level[i]];
-                        count[i] = static_cast<std::int32_t>(n);
+                        count[i] = static_cast<std::int32_t>(
+                            node_count(rl, all, h_min, lane_single[i], lane_level[i], lane_limit[i]));
                         most = std::max(most, count[i]);
                     }
                     if (most < 2) continue;
@@ -873,7 +912,7 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
                         const float v = m_colours == 1 ? 1.0f : m_light[rl].intensity[c];
                         for (std::size_t i = 0; i < kLanes; ++i) scale[c][i] = v;
                     }
-                    const std::size_t first = m_single_begin[r * L + l], n = static_cast<std::size_t>(most);
+                    const std::size_t first = m_single_begin[rl], n = static_cast<std::size_t>(most);
                     for (std::size_t j = j_lo; j <= j_hi; ++j) tables[j] = table_nodes(j, first);
                     fill_candidate_lanes(tables, j_lo, j_hi, n, w, nodes);
                     single_lanes(nodes, n, count, q, scale, total);
@@ -925,23 +964,14 @@ void DipoleCache::multiple_scattering(std::span<const DipoleMaterial* const> ms,
     const std::size_t B = m_bins, nc = ms.size();
     out.assign(kMultipleSums * nc * nr, 0.0);
     thread_local std::vector<float> kc;
-    kc.resize(3 * B * kLanes);
     float f[kFresnelTerms][kLanes];
     double s_e[3][kLanes], s_area[3][kLanes];
     for (std::size_t c0 = 0; c0 < nc; c0 += kLanes) {
         const std::size_t n_lanes = std::min(kLanes, nc - c0);
-        bool any = false, any_ambient = false;
-        std::fill(kc.begin(), kc.end(), 0.f);
-        for (std::size_t i = 0; i < kLanes; ++i) {
-            const bool on = i < n_lanes && ms[c0 + i]->multiple;
-            for (int mi = 0; mi < kFresnelTerms; ++mi) f[mi][i] = on ? pcs[c0 + i]->fresnel_f32[mi] : 0.f;
-            if (!on) continue;
-            any = true;
-            any_ambient |= !ambient.empty() && !ambient[c0 + i].is_black() && has_ambient_terms();
-            for (int c = 0; c < 3; ++c)
-                for (std::size_t b = 0; b < B; ++b) kc[(c * B + b) * kLanes + i] = pcs[c0 + i]->rd_bins[c * B + b];
-        }
-        if (!any) continue;
+        if (!multiple_lane_inputs(ms, pcs, c0, n_lanes, B, f, kc)) continue;
+        bool any_ambient = false;
+        for (std::size_t i = 0; i < n_lanes; ++i)
+            any_ambient |= ms[c0 + i]->multiple && !ambient.empty() && !ambient[c0 + i].is_black() && has_ambient_terms();
         for (std::size_t r = r0; r < r0 + nr; ++r) {
             const float* wa = &m_binned_area[r * B];
             const std::size_t first = m_first_bin[r];
@@ -1034,31 +1064,20 @@ void DipoleCache::shade_generation(std::span<const DipoleMaterial* const> ms,
     single.resize(3 * nr * nc);
     single_scattering(ms, pcs, r0, nr, single.data());
     thread_local std::vector<float> kc;
-    kc.resize(3 * B * kLanes);
     for (std::size_t c0 = 0; c0 < nc; c0 += kLanes) {
         const std::size_t n_lanes = std::min(kLanes, nc - c0);
-        // The lanes' constants: record_terms_lanes's (idle lanes a copy of the last candidate),
-        // multiple_lanes's (idle or without multiple scattering: zeros).
+        // The lanes' inputs to record_terms_lanes and multiple_lanes, and shade_record's
+        // per-candidate values, per lane.
         float eta[kLanes], alpha[kLanes], f[kFresnelTerms][kLanes];
         std::int32_t specular[kLanes];
-        bool any_multiple = false;
-        // shade_record's per-candidate values, per lane.
+        highlight_lanes(ms, pcs, c0, n_lanes, eta, alpha, specular);
+        const bool any_multiple = multiple_lane_inputs(ms, pcs, c0, n_lanes, B, f, kc);
         double k_fresnel[kFresnelTerms][kLanes], k_exit[kLanes], k_rd[3][kLanes], k_sigma_s[3][kLanes];
         bool k_multiple[kLanes], k_specular[kLanes], k_single[kLanes];
-        std::fill(kc.begin(), kc.end(), 0.f);
         for (std::size_t i = 0; i < kLanes; ++i) {
             const std::size_t c = c0 + std::min(i, n_lanes - 1);
             const DipoleMaterial& m = *ms[c];
             const PerCandidate& pc = *pcs[c];
-            eta[i] = static_cast<float>(m.eta), alpha[i] = static_cast<float>(pc.alpha);
-            specular[i] = m.specular ? 1 : 0;
-            const bool on = i < n_lanes && m.multiple;
-            for (int mi = 0; mi < kFresnelTerms; ++mi) f[mi][i] = on ? pc.fresnel_f32[mi] : 0.f;
-            if (on) {
-                any_multiple = true;
-                for (int ch = 0; ch < 3; ++ch)
-                    for (std::size_t b = 0; b < B; ++b) kc[(ch * B + b) * kLanes + i] = pc.rd_bins[ch * B + b];
-            }
             for (int mi = 0; mi < kFresnelTerms; ++mi) k_fresnel[mi][i] = pc.fresnel[mi];
             k_exit[i] = pc.exit_scale;
             for (int ch = 0; ch < 3; ++ch) k_rd[ch][i] = pc.rd_total[ch], k_sigma_s[ch][i] = m.sigma_s[ch];
@@ -1141,11 +1160,7 @@ void DipoleCache::shade_many(std::span<const DipoleMaterial* const> ms, std::spa
             const std::size_t n_lanes = std::min(kLanes, ms.size() - c0);
             float eta[kLanes], alpha[kLanes], lane_terms[4][kLanes];
             std::int32_t specular[kLanes];
-            for (std::size_t i = 0; i < kLanes; ++i) {
-                const std::size_t c = c0 + std::min(i, n_lanes - 1);  // idle lanes: a copy of the last
-                eta[i] = static_cast<float>(ms[c]->eta), alpha[i] = static_cast<float>(pcs[c]->alpha);
-                specular[i] = ms[c]->specular ? 1 : 0;
-            }
+            highlight_lanes(ms, pcs, c0, n_lanes, eta, alpha, specular);
             for (std::size_t r = r0; r < r0 + nr; ++r) {
                 record_terms_lanes(&m_light[r * m_lights], m_cos_o[r], m_lights, eta, alpha, specular, lane_terms);
                 for (std::size_t i = 0; i < n_lanes; ++i)
