@@ -5,10 +5,13 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
+#include <vector>
 #include <span>
 #include <string>
 #include <utility>
 
+#include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
 #include "matfit/optim/ga.h"
 #include "matfit/render/renderer.h"
@@ -109,15 +112,50 @@ inline void setup(benchmark::State& state, FitFixture& f) {
     }
 }
 
+// A fixed workload that is none of matfit's code, timed in the same process as a bound's
+// benchmark so that the figure can be read against the machine's speed at the time (this VM's
+// speed drifts by 10% within a session: docs/performance.md, session 23): three passes over 128
+// MiB of floats, each element read, a square root and a few multiply-adds, written back, on every
+// core (parallel_for). Seconds.
+inline double machine_reference_seconds() {
+    constexpr std::size_t kChunk = std::size_t{1} << 16;
+    static std::vector<float> values(std::size_t{1} << 25, 1.0f);
+    std::vector<float> sums(values.size() / kChunk, 0.0f);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int pass = 0; pass < 3; ++pass)
+        parallel_for(sums.size(), [&](std::size_t c) {
+            float s = 0;
+            for (std::size_t k = c * kChunk; k < (c + 1) * kChunk; ++k) {
+                const float x = values[k] * 1.0001f + 0.5f;
+                s += std::sqrt(x) * x;
+                values[k] = x * 0.5f;
+            }
+            sums[c] += s;
+        });
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(sums.data());
+    return std::chrono::duration<double>(t1 - t0).count();
+}
+
 // A whole fit with the paper's settings (40 individuals, 50 generations, probabilities 0.8,
-// Table 2 start), set-up included; the individuals of a generation run in parallel.
+// Table 2 start), set-up included; the individuals of a generation run in parallel. Counters: the
+// machine's reference workload just before each fit (reference_ms) and the fit's time over it
+// (fit_over_reference), which moves with the code but not with the machine's speed of the day.
 inline void paper_fit(benchmark::State& state, FitFixture& f) {
+    double reference = 0, fit = 0;
     for (auto _ : state) {
+        state.PauseTiming();  // not part of the fit's figure
+        reference += machine_reference_seconds();
+        state.ResumeTiming();
+        const auto t0 = std::chrono::steady_clock::now();
         const ShadingCache cache(f.scene, f.rays, f.pixels, f.truth);
         const ImageObjective objective(cache, f.space, f.target);
         benchmark::DoNotOptimize(
             optim::run_ga(objective, f.space.free_bounds(), f.space.free_paper_initial(), {}).best_error);
+        fit += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
+    state.counters["reference_ms"] = 1e3 * reference / static_cast<double>(state.iterations());
+    state.counters["fit_over_reference"] = fit / reference;
 }
 
 }  // namespace matfit::bench
