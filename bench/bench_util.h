@@ -6,10 +6,10 @@
 
 #include <chrono>
 #include <cmath>
-#include <vector>
 #include <span>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"

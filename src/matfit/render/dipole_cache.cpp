@@ -813,7 +813,6 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
         k.hg_norm = static_cast<float>((1 - m.g * m.g) / (4 * kPi));
         return k;
     };
-    // The nodes lane i's candidate needs of light l at its record: all, or those its depth level asks for.
     // How many of light l's `all` nodes at a record (rl = r L + l; h_min their least s + s'_i) a
     // candidate integrates: none without single scattering or where nothing lies within its 30
     // mean free paths (path limit), else all of them or as many as its depth level asks for.
