@@ -191,7 +191,7 @@ TEST(DipoleCache, MatchesTheReferenceRendererAcrossTheBounds) {
 }
 
 // Single scattering of media from nearly transparent to dense, where the fit path integrates only
-// as deep as 30 mean free paths of the least extinguished channel (from all the nodes for sigma_t
+// as deep as 20 mean free paths of the least extinguished channel (from all the nodes for sigma_t
 // 0.02 per mm to the shallowest few for 110 per mm), against the reference renderer's stratified
 // estimate: within the 3% bound of MatchesTheReferenceRendererAcrossTheBounds at an eta node (1.36),
 // where no interpolation in eta enters, and between two nodes (1.49) within the bound for each
@@ -224,6 +224,40 @@ TEST(DipoleCache, SingleScatteringAtEveryDepthOfTheMedium) {
                 std::printf("%s, eta %.2f, sigma_s %g,%g,%g: single scattering RMS relative error %.4f\n", name, eta,
                             ss.r, ss.g, ss.b, err);
             }
+    }
+}
+
+// What the depth truncation leaves out (DipoleCacheOptions::single_depth_mfp): the fit path's
+// images at the default depth against the same tables integrated to every node, for media from
+// nearly transparent to dense and random materials across the bounds, a check that needs no
+// reference renderer's noise. Past the depth each node's exponent is below exp(-20); what moves
+// more is the path limit's skipping of a light whose lit nodes all lie beyond the depth, which
+// also drops what a candidate's linear interpolation between such a node and an unlit one adds
+// (the interpolation's error, not the medium's light). Both within a thirtieth of the bounds
+// against the reference renderer (MatchesTheReferenceRendererAcrossTheBounds: 3% single
+// scattering, 0.5% the whole model); measured 8e-5 and 9e-7 (bunny).
+TEST(DipoleCache, SingleScatteringDepthTruncationIsFarWithinTheCachesBounds) {
+    for (const auto& [name, scene] : {CacheCase{"sphere", sphere_scene()}, CacheCase{"bunny", small_bunny()}}) {
+        const RayScene rays(scene);
+        const auto pixels = visible_pixels(scene, rays);
+        RenderOptions opt = cache_test_options();
+        const ShadingCache cache(scene, rays, pixels, DipoleMaterial{}, opt);
+        opt.dipole_cache.single_depth_mfp = INFINITY;
+        const ShadingCache every_node(scene, rays, pixels, DipoleMaterial{}, opt);
+        std::vector<DipoleMaterial> ms;
+        for (const Rgb& ss : {Rgb{0.01, 0.01, 0.01}, Rgb{1, 1, 1}, Rgb{20, 20, 20}, Rgb{100, 100, 100}, Rgb{100, 60, 0.05}})
+            ms.push_back(single_only(1.49, ss, {0.01, 0.02, 0.04}));
+        Rng rng(11, 0, 0, 0);
+        for (int trial = 0; trial < 6; ++trial) ms.push_back(random_material(rng));
+        double worst_single = 0, worst_all = 0;
+        for (const DipoleMaterial& m : ms) {
+            const double err = rms_relative(cache.image(m), every_node.image(m), pixels);
+            (m.multiple ? worst_all : worst_single) = std::max(m.multiple ? worst_all : worst_single, err);
+        }
+        EXPECT_LT(worst_single, 1e-3) << name;
+        EXPECT_LT(worst_all, 1e-5) << name;
+        std::printf("%s: the depth truncation's RMS relative change: single scattering alone %.2e, the whole model %.2e\n",
+                    name, worst_single, worst_all);
     }
 }
 

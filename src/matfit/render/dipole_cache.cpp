@@ -37,10 +37,6 @@ constexpr double kPruneTolerance = 1e-2;
 // within half the pruning's tolerance (those nodes would be pruned).
 constexpr std::size_t kCoarseStep = 4;
 constexpr double kCoarseTolerance = 0.5 * kPruneTolerance;
-// How deep along the view ray (mean free paths of the least extinguished channel, h >= s) a
-// candidate integrates single scattering: exp(-30) = 9e-14 relative to the surface, below what
-// the float sums resolve (DipoleCache::m_single_depth).
-constexpr double kSingleDepthMfp = 30;
 // Records set up together: the full single-scattering tables of a chunk exist at once (2,048
 // records x 6 eta nodes x 3 lights x 33 nodes x 4 floats: 19 MiB).
 constexpr std::size_t kChunk = 2048;
@@ -243,21 +239,28 @@ void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec
                 out[0] = static_cast<float>(s_mm);
                 out[1] = static_cast<float>(s_mm);
                 const LightEntry e = light_entry(scene, rays, hit, d, s_mm / mm, l, lit[l], &g.visibility);
-                if (!e.found || i_sum <= 0) return;
+                const bool lit_path = e.found && i_sum > 0;
+                if (!lit_path && !e.has_path) return;
                 // The light refracted into the medium at x_i, its refracted-distance correction and
                 // Ft, as refract, refracted_distance and fresnel_ft (the reference renderer's) compute
                 // them, from one transmitted cosine cos_t = sqrt(1 - (1 - cos_i^2) / eta^2):
                 //   w_i = -to_light / eta + (cos_i / eta - cos_t) n_i,  s'_i = s_i cos_i / cos_t,
                 //   rs = (cos_i - eta cos_t) / (cos_i + eta cos_t),  rp = (eta cos_i - cos_t) / (eta cos_i + cos_t).
-                const double c = std::min(1.0, e.cos_i);
+                // A node whose x_i is not lit adds nothing (factor 0) but keeps its path's length and
+                // phase cosine (cos_i clamped at 0: the limit of a path lit at grazing), which the
+                // candidate's interpolation to its lit neighbours reads: left at h = s, beside a
+                // node whose light crosses the body it made a small exponent where the
+                // interpolated factor was not zero.
+                const double c = std::clamp(e.cos_i, 0.0, 1.0);
                 const double sin2_t = inv_eta * inv_eta * (1 - c * c);
                 if (sin2_t >= 1) return;  // total internal reflection (eta < 1 only): as refract
                 const double cos_t = std::sqrt(1 - sin2_t);
                 const double phase_cos = -inv_eta * dot(e.to_light, -d) + (inv_eta * c - cos_t) * dot(e.normal, -d);
-                const double rs = (c - eta * cos_t) / (c + eta * cos_t), rp = (eta * c - cos_t) / (eta * c + cos_t);
-                const double ft = 1 - 0.5 * (rs * rs + rp * rp);
                 out[1] = static_cast<float>(s_mm + e.straight * mm * c / cos_t);
                 out[2] = static_cast<float>(phase_cos);
+                if (!lit_path) return;
+                const double rs = (c - eta * cos_t) / (c + eta * cos_t), rp = (eta * c - cos_t) / (eta * c + cos_t);
+                const double ft = 1 - 0.5 * (rs * rs + rp * rp);
                 out[3] = static_cast<float>(ft * (e.intensity.r + e.intensity.g + e.intensity.b) * inv_i_sum);
             };
             if ((K - 1) % kCoarseStep != 0) {
@@ -484,7 +487,7 @@ void DipoleCache::append_single_nodes(std::size_t r0, std::size_t r1, const Larg
                 const int n_kept = std::popcount(keep);
                 int shallower = 0;  // the depths increase, and so do the levels' limits
                 for (int v = 0; v < kDepthLevels; ++v) {
-                    const float limit = std::ldexp(1.0f, v - 4);
+                    const float limit = depth_limit_mm(v);
                     while (shallower < n_kept && depth[shallower] < limit) ++shallower;
                     m_single_depth[(r * L + l) * kDepthLevels + v] =
                         static_cast<std::uint8_t>(std::min(n_kept, shallower + 1));
@@ -814,8 +817,9 @@ void DipoleCache::single_scattering(std::span<const DipoleMaterial* const> ms, s
         return k;
     };
     // How many of light l's `all` nodes at a record (rl = r L + l; h_min their least s + s'_i) a
-    // candidate integrates: none without single scattering or where nothing lies within its 30
-    // mean free paths (path limit), else all of them or as many as its depth level asks for.
+    // candidate integrates: none without single scattering or where nothing lies within its depth
+    // (path limit: single_depth_mfp mean free paths), else all of them or as many as its depth
+    // level asks for.
     auto node_count = [&](std::size_t rl, std::size_t all, float h_min, bool single, int level,
                           float limit) -> std::size_t {
         if (!single || all == 0 || h_min > limit) return 0;
@@ -1017,13 +1021,15 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
                 for (int c = 0; c < 3; ++c)
                     pc.rd_fresnel[(b * kFresnelTerms + mi) * 3 + c] =
                         static_cast<float>(pc.rd_bins[c * B + b] * pc.fresnel[mi]);
-    // Single scattering from deeper than 30 mean free paths of the least extinguished channel
-    // (exp(-30) = 9e-14 of the surface's) is below single precision: those nodes are left out.
+    // Single scattering from deeper along the view ray than single_depth_mfp mean free paths of the
+    // least extinguished channel is left out (DipoleCacheOptions::single_depth_mfp).
     const double sigma_t_min =
         std::min({m.sigma_s.r + m.sigma_a.r, m.sigma_s.g + m.sigma_a.g, m.sigma_s.b + m.sigma_a.b});
-    if (sigma_t_min > 0) {
-        const double depth_mm = kSingleDepthMfp / sigma_t_min;
-        const int v = static_cast<int>(std::ceil(std::log2(depth_mm))) + 4;  // 2^(v - 4) >= depth_mm
+    const double depth_mm = m_opt.single_depth_mfp / sigma_t_min;
+    if (sigma_t_min > 0 && std::isfinite(depth_mm)) {
+        // The first level at or beyond depth_mm.
+        int v = static_cast<int>(std::ceil(kDepthLevelsPerOctave * (std::log2(depth_mm) + 4)));
+        while (v < kDepthLevels && depth_limit_mm(v) < depth_mm) ++v;
         pc.depth_level = v < kDepthLevels ? std::max(v, 0) : -1;
         pc.path_limit_mm = static_cast<float>(depth_mm);  // and so along the whole light path
     }

@@ -28,6 +28,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -52,6 +53,12 @@ struct DipoleCacheOptions {
     double min_distance_mm = 1e-3;        // first node after 0
     int radius_bins = 64;                 // B, a multiple of 8
     double max_mib = 8192;                // refuse (InputError) when the tables could exceed this
+    // How deep along the view ray a candidate integrates single scattering, in mean free paths of
+    // its least extinguished channel (infinity: every node). Since s + s'_i >= s, what lies deeper
+    // is at most exp(-20) = 2e-9 of the integrand's scale at the surface for the same light-path
+    // factor, 30 times below single precision's 2^-24 (6e-8); a light whose nodes all have
+    // s + s'_i beyond it is skipped. 30 until session 24 (docs/performance.md).
+    double single_depth_mfp = 20;
     // Consecutive records (at most 16) within this many point spacings of the first share one octree
     // descent, each binning the cut that serves them all (0: every record its own cut). 4: the
     // bunny's set-up 0.85x at 256 x 256, 0.75x at 1024 x 1024 (docs/performance.md).
@@ -81,8 +88,11 @@ public:
     bool has_ambient_terms() const { return !m_ambient_here.empty(); }
 
     std::size_t pixel_count() const { return m_pixel_begin.size() - 1; }
-    // Single scattering's depth levels: 2^(v - 4) mm for v < kDepthLevels (m_single_depth below).
-    static constexpr int kDepthLevels = 14;
+    // Single scattering's depth levels (m_single_depth below): depth_limit_mm(v) = 2^(v / q - 4) mm
+    // for v < kDepthLevels, q = kDepthLevelsPerOctave levels an octave from 1/16 mm to 512 mm.
+    static constexpr int kDepthLevelsPerOctave = 2;
+    static constexpr int kDepthLevels = 13 * kDepthLevelsPerOctave + 1;
+    static float depth_limit_mm(int v) { return std::exp2(static_cast<float>(v) / kDepthLevelsPerOctave - 4.0f); }
     std::size_t bytes() const;  // memory held by the tables
     // How many octree descents the records' cuts took (DipoleCacheOptions::cut_group_radius).
     std::size_t cut_groups() const { return m_cut_groups; }
@@ -163,12 +173,13 @@ private:
         }
     };
     std::vector<SingleTable> m_single;
-    // Per record and light, for each depth level v (kDepthLevels: 2^(v - 4) mm, 1/16 mm to 512 mm)
+    // Per record and light, for each depth level v (depth_limit_mm(v), 1/16 mm to 512 mm)
     // how many of its nodes a candidate needs when nothing beyond that depth along the view ray can
     // reach the eye: the nodes shallower than it at every eta node, and the first one past it.
     LargeVector<std::uint8_t> m_single_depth;
     // Per record and light, the least path length s + s'_i (mm) of its nodes at any eta node
-    // (infinite: none): a candidate skips the light where that is beyond 30 mean free paths.
+    // (infinite: none): a candidate skips the light where that is beyond its depth
+    // (DipoleCacheOptions::single_depth_mfp).
     LargeVector<float> m_single_h_min;
     float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768
     std::size_t m_cut_groups = 0;

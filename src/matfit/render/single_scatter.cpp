@@ -81,7 +81,11 @@ LightEntry light_entry(const Scene& scene, const RayScene& rays, const SurfaceHi
     // x_i lies on the ray from x towards the light: the same direction, the light exit->t nearer.
     Incidence inc{to.to_light, to.intensity, to.distance - exit->t};
     if (const auto* pl = std::get_if<PointLight>(&light)) inc.intensity = pl->intensity * (1.0 / (inc.distance * inc.distance));
+    e.normal = n_i;
+    e.to_light = inc.to_light;
     e.cos_i = dot(n_i, inc.to_light);
+    e.straight = exit->t;
+    e.has_path = true;
     if (e.cos_i <= 0) return e;
     const TriangleVisibility::State known =
         visibility ? visibility->at(exit->shape, exit->primitive, l) : TriangleVisibility::kMixed;
@@ -92,9 +96,6 @@ LightEntry light_entry(const Scene& scene, const RayScene& rays, const SurfaceHi
         xi.geometric_normal = -exit->geometric_normal;
         if (!visible(rays, xi, inc)) return e;
     }
-    e.normal = n_i;
-    e.to_light = inc.to_light;
-    e.straight = exit->t;
     e.intensity = inc.intensity;
     e.found = true;
     return e;

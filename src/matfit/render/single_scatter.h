@@ -44,9 +44,13 @@ struct LightEntry {
     bool found = false;   // false: shadowed at x_i, leaves through a hole, or the light is inside
     Vec3 normal;          // n_i, outward
     Vec3 to_light;        // unit, from x_i
-    double cos_i = 0;     // n_i . to_light > 0
+    double cos_i = 0;     // n_i . to_light, > 0 where found
     double straight = 0;  // |x - x_i|, scene units
     Rgb intensity;        // I_l at x_i
+    // The path's geometry (normal, to_light, cos_i, which may be <= 0, and straight) is also set
+    // where x_i is found but not lit (shadowed, or the light behind its normal): the fit path's
+    // tables keep the path length of such nodes (dipole_cache.cpp, fill_single_table).
+    bool has_path = false;
 };
 
 // Whether each light reaches each mesh triangle throughout, tested on a lattice of points on it no
