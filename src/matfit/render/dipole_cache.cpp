@@ -523,6 +523,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     MATFIT_CHECK(opt.eta_min >= 1.0 && opt.eta_max >= opt.eta_min);
     MATFIT_CHECK(opt.radius_bins >= 8 && opt.radius_bins % 8 == 0 && opt.distance_nodes >= 1 && opt.eta_nodes >= 1);
     MATFIT_CHECK_LE(static_cast<std::size_t>(opt.eta_nodes), dipole_kernels::kMaxEtaNodes);
+    MATFIT_CHECK(opt.single_depth_mfp > 0);  // infinity: every node
     const double mm = scene.unit_mm, mm2 = mm * mm;
     m_lights = scene.lights.size();
     m_bins = opt.radius_bins;
@@ -1025,8 +1026,8 @@ std::shared_ptr<const DipoleCache::PerCandidate> DipoleCache::prepare(const Dipo
     // least extinguished channel is left out (DipoleCacheOptions::single_depth_mfp).
     const double sigma_t_min =
         std::min({m.sigma_s.r + m.sigma_a.r, m.sigma_s.g + m.sigma_a.g, m.sigma_s.b + m.sigma_a.b});
-    const double depth_mm = m_opt.single_depth_mfp / sigma_t_min;
-    if (sigma_t_min > 0 && std::isfinite(depth_mm)) {
+    const double depth_mm = sigma_t_min > 0 ? m_opt.single_depth_mfp / sigma_t_min : INFINITY;
+    if (std::isfinite(depth_mm)) {
         // The first level at or beyond depth_mm.
         int v = static_cast<int>(std::ceil(kDepthLevelsPerOctave * (std::log2(depth_mm) + 4)));
         while (v < kDepthLevels && depth_limit_mm(v) < depth_mm) ++v;
