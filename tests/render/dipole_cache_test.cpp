@@ -232,8 +232,9 @@ TEST(DipoleCache, SingleScatteringAtEveryDepthOfTheMedium) {
 // nearly transparent to dense and random materials across the bounds, a check that needs no
 // reference renderer's noise. Past the depth each node's exponent is below exp(-20); what moves
 // more is the path limit's skipping of a light whose lit nodes all lie beyond the depth, which
-// also drops what a candidate's linear interpolation between such a node and an unlit one adds
-// (the interpolation's error, not the medium's light). Both within a thirtieth of the bounds
+// also drops what a candidate's linear interpolation between such a node and an unlit one adds:
+// next to a node lit from behind its normal the path length falls steeply towards s (a grazing
+// entry), light the nodes do not resolve either way. Both within a thirtieth of the bounds
 // against the reference renderer (MatchesTheReferenceRendererAcrossTheBounds: 3% single
 // scattering, 0.5% the whole model); measured 8e-5 and 9e-7 (bunny).
 TEST(DipoleCache, SingleScatteringDepthTruncationIsFarWithinTheCachesBounds) {
