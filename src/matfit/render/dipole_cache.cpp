@@ -94,9 +94,18 @@ std::uint64_t kept_single_nodes(const float* tab, std::size_t l, std::size_t J, 
     for (std::size_t j = 0; j < J && !lit_any; ++j)
         for (std::size_t k = 0; k < K && !lit_any; ++k) lit_any = tab[((j * L + l) * K + k) * kSingleFields + 3] > 0;
     if (!lit_any) return 0;
+    // Unlit at every eta node (factor 0). An interval between two such nodes adds exactly 0 however
+    // its path lengths run, so a node inside such a run is dropped without a test (the unlit nodes'
+    // path lengths are not linear in s, and the test would keep them).
+    auto dark = [&](std::size_t k) {
+        for (std::size_t j = 0; j < J; ++j)
+            if (tab[((j * L + l) * K + k) * kSingleFields + 3] > 0) return false;
+        return true;
+    };
     std::uint64_t keep = 1 | (std::uint64_t{1} << (K - 1));
     std::size_t a = 0;  // last kept node
     for (std::size_t k = 1; k + 1 < K; ++k) {
+        if (dark(a) && dark(k) && dark(k + 1)) continue;
         bool needed = false;
         for (std::size_t j = 0; j < J && !needed; ++j) {
             const float* base = &tab[((j * L + l) * K) * kSingleFields];
