@@ -90,18 +90,15 @@ void interpolate_single_node(const float* fa, const float* fb, double s_mm, floa
 // nothing but cost. A light that reaches no node at any eta node keeps none (0). `tab`: the
 // record's full table, [J][L][K][kSingleFields].
 std::uint64_t kept_single_nodes(const float* tab, std::size_t l, std::size_t J, std::size_t L, std::size_t K) {
-    bool lit_any = false;
-    for (std::size_t j = 0; j < J && !lit_any; ++j)
-        for (std::size_t k = 0; k < K && !lit_any; ++k) lit_any = tab[((j * L + l) * K + k) * kSingleFields + 3] > 0;
-    if (!lit_any) return 0;
-    // Unlit at every eta node (factor 0). An interval between two such nodes adds exactly 0 however
-    // its path lengths run, so a node inside such a run is dropped without a test (the unlit nodes'
-    // path lengths are not linear in s, and the test would keep them).
-    auto dark = [&](std::size_t k) {
-        for (std::size_t j = 0; j < J; ++j)
-            if (tab[((j * L + l) * K + k) * kSingleFields + 3] > 0) return false;
-        return true;
-    };
+    // The nodes unlit at every eta node (factor 0), one bit each. An interval between two of them
+    // adds exactly 0 however its path lengths run, so a node inside such a run is dropped without
+    // the test (the unlit nodes' path lengths are not linear in s, and the test would keep them).
+    std::uint64_t lit = 0;
+    for (std::size_t j = 0; j < J; ++j)
+        for (std::size_t k = 0; k < K; ++k)
+            if (tab[((j * L + l) * K + k) * kSingleFields + 3] > 0) lit |= std::uint64_t{1} << k;
+    if (lit == 0) return 0;
+    auto dark = [&](std::size_t k) { return !(lit >> k & 1); };
     std::uint64_t keep = 1 | (std::uint64_t{1} << (K - 1));
     std::size_t a = 0;  // last kept node
     for (std::size_t k = 1; k + 1 < K; ++k) {
