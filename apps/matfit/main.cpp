@@ -46,7 +46,9 @@ void add_dipole_options(CLI::App* cmd, RenderOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"matfit: measure a material from one photograph (Phong or Jensen dipole BSSRDF, genetic algorithm)"};
+    CLI::App app{
+        "matfit: measure a material from one photograph or several (Phong, plastic or the Jensen dipole BSSRDF; "
+        "the paper's genetic algorithm and other optimisers)"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "matfit 0.1.0");
 

@@ -417,9 +417,12 @@ TEST_F(Cli, DipoleFitReportsUnusedParametersAndTheLocalStage) {
     const auto out = dir / "out";
     const CliRun r =
         run("fit " + scene + " " + target + " -o " + out.string() + " --model dipole --components multiple,single" +
-            " --population 6 --generations 2 --optimizer ga+nelder-mead --max-evaluations 40 -q --truth " + mat);
+            " --population 6 --generations 2 --optimizer ga+nelder-mead --max-evaluations 40 --truth " + mat);
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("b_deg           unused"), std::string::npos) << r.out;
+    // Said before the tables' set-up, which takes seconds.
+    EXPECT_NE(r.out.find("tabulating the translucent model for "), std::string::npos) << r.out;
+    EXPECT_LT(r.out.find("tabulating the translucent model for "), r.out.find("generation 0/2")) << r.out;
     const Json res = Json::parse(read(out / "result.json"));
     EXPECT_EQ(res["unused"], Json::array({"b_deg"}));
     EXPECT_FALSE(res["percent_error"].contains("b_deg"));
