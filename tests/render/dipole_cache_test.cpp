@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -353,6 +354,39 @@ TEST(DipoleCache, SetUpIsTheSameWhateverTheThreadCount) {
     }
 }
 
+// The fit path's image of a material straight from a DipoleCache (exposure applied).
+static Image cache_image(const DipoleCache& c, const Scene& scene, std::span<const std::uint32_t> pixels,
+                         const DipoleMaterial& m) {
+    std::vector<Rgb> out(pixels.size());
+    c.shade(m, *c.prepare(m), 0, out);
+    Image im(scene.camera.width, scene.camera.height);
+    for (std::size_t k = 0; k < pixels.size(); ++k) im.set(pixels[k], out[k] * scene.exposure);
+    return im;
+}
+
+// `cache`, set up on two threads, against the same set-up on one: the same bits.
+static void expect_same_bits_with_one_thread(const DipoleCache& cache, const Scene& scene, const RayScene& rays,
+                                             std::span<const std::uint32_t> pixels, const RenderOptions& opt,
+                                             const DipoleMaterial& m, const char* name) {
+    const Image two = cache_image(cache, scene, pixels, m);
+    const ThreadLimit limit(1);
+    const Image one = cache_image(DipoleCache(scene, rays, pixels, 1, opt.dipole, opt.dipole_cache), scene, pixels, m);
+    for (std::uint32_t p : pixels)
+        for (int c = 0; c < 3; ++c) ASSERT_EQ(one.at(p)[c], two.at(p)[c]) << name << " pixel " << p;
+}
+
+// Multiple scattering alone of m (its other components off) from two caches `a` and `b`: the RMS
+// relative error of each against the reference renderer, and of a against b.
+static std::array<double, 3> multiple_scattering_errors(const DipoleCache& a, const DipoleCache& b, const Scene& scene,
+                                                        const RayScene& rays, std::span<const std::uint32_t> pixels,
+                                                        const RenderOptions& opt, DipoleMaterial m) {
+    m.single = m.specular = false;
+    const Image want = render(scene, rays, m, opt), image_a = cache_image(a, scene, pixels, m),
+                image_b = cache_image(b, scene, pixels, m);
+    return {rms_relative(image_a, want, pixels), rms_relative(image_b, want, pixels),
+            rms_relative(image_a, image_b, pixels)};
+}
+
 // Records sharing one octree descent (DipoleCacheOptions::cut_group_radius), at a size where
 // neighbours are close enough to share (64 x 64 with 2 mm point spacing: the pixels under a
 // spacing on the sphere, about two on the bunny): far fewer descents than records, and multiple
@@ -376,34 +410,62 @@ TEST(DipoleCache, SharedCutDescentsMatchTheReferenceRenderer) {
                     pixels.size(), own.cut_groups());
         EXPECT_EQ(own.cut_groups(), pixels.size()) << name;
         EXPECT_LT(shared.cut_groups(), pixels.size() / 2) << name;
-        auto image = [&](const DipoleCache& c, const DipoleMaterial& m) {
-            std::vector<Rgb> out(pixels.size());
-            c.shade(m, *c.prepare(m), 0, out);
-            Image im(scene.camera.width, scene.camera.height);
-            for (std::size_t k = 0; k < pixels.size(); ++k) im.set(pixels[k], out[k] * scene.exposure);
-            return im;
-        };
         Rng rng(17, 0, 0, 0);
-        {
-            const DipoleMaterial m = random_material(rng);
-            const Image two = image(shared, m);
-            const ThreadLimit limit(1);
-            const Image one = image(DipoleCache(scene, rays, pixels, 1, opt.dipole, opt.dipole_cache), m);
-            for (std::uint32_t p : pixels)
-                for (int c = 0; c < 3; ++c) ASSERT_EQ(one.at(p)[c], two.at(p)[c]) << name << " pixel " << p;
-        }
+        expect_same_bits_with_one_thread(shared, scene, rays, pixels, opt, random_material(rng), name);
         for (int trial = 0; trial < 3; ++trial) {
-            DipoleMaterial m = random_material(rng);
-            m.single = m.specular = false;
-            const Image want = render(scene, rays, m, opt);
-            const double err_shared = rms_relative(image(shared, m), want, pixels);
-            const double err_own = rms_relative(image(own, m), want, pixels);
-            const double apart = rms_relative(image(shared, m), image(own, m), pixels);
+            const auto [err_shared, err_own, apart] =
+                multiple_scattering_errors(shared, own, scene, rays, pixels, opt, random_material(rng));
             std::printf("%s trial %d: multiple scattering against the reference %.2e shared, %.2e own; %.2e apart\n",
                         name, trial, err_shared, err_own, apart);
             EXPECT_LT(err_shared, 0.005) << name << " trial " << trial;
             EXPECT_LT(apart, 5e-4) << name << " trial " << trial;
         }
+    }
+}
+
+}  // namespace matfit
+
+namespace matfit {
+
+// Multiple scattering's far field shared between neighbouring pixels
+// (DipoleCacheOptions::shared_bins_radius), at sizes where the pixels are finer than the irradiance
+// points, as a photograph's are under the fit's 1 mm points from 512 x 512 up (the sphere at 96 x
+// 96 and the bunny at 128 x 128, with 2 and 4 mm points): most records share; multiple scattering
+// within the bound of MatchesTheReferenceRendererAcrossTheBounds against the reference renderer
+// at random materials, and close to the tables binned whole record by record.
+TEST(DipoleCache, FarFieldSharedBetweenFinePixels) {
+    Scene sphere = sphere_scene(), bunny = small_bunny();
+    sphere.camera.width = sphere.camera.height = 96;
+    bunny.camera.width = bunny.camera.height = 128;
+    for (const auto& [name, scene, spacing] : {std::tuple{"sphere", sphere, 2.0}, std::tuple{"bunny", bunny, 4.0}}) {
+        const RayScene rays(scene);
+        const auto pixels = visible_pixels(scene, rays);
+        RenderOptions opt = cache_test_options();
+        opt.dipole.spacing_mm = spacing;
+        const DipoleCache shared(scene, rays, pixels, 1, opt.dipole, opt.dipole_cache);
+        DipoleCacheOptions whole = opt.dipole_cache;
+        whole.shared_bins_radius = 0;
+        const DipoleCache own(scene, rays, pixels, 1, opt.dipole, whole);
+        std::printf("%s: %zu of %zu records share their neighbours' far field\n", name, shared.shared_bin_records(),
+                    pixels.size());
+        EXPECT_EQ(own.shared_bin_records(), 0u) << name;
+        EXPECT_GT(shared.shared_bin_records(), pixels.size() / 3) << name;
+        Rng rng(23, 0, 0, 0);
+        expect_same_bits_with_one_thread(shared, scene, rays, pixels, opt, random_material(rng), name);
+        double worst_shared = 0, worst_own = 0, worst_apart = 0;
+        for (int trial = 0; trial < 6; ++trial) {
+            const auto [err_shared, err_own, apart] =
+                multiple_scattering_errors(shared, own, scene, rays, pixels, opt, random_material(rng));
+            worst_shared = std::max(worst_shared, err_shared);
+            worst_own = std::max(worst_own, err_own);
+            worst_apart = std::max(worst_apart, apart);
+            EXPECT_LT(err_shared, 0.005) << name << " trial " << trial;
+            // Within a tenth of that bound of the whole-cut tables.
+            EXPECT_LT(apart, 5e-4) << name << " trial " << trial;
+        }
+        std::printf("%s: multiple scattering's worst RMS relative error against the reference %.2e shared, %.2e "
+                    "binned whole; %.2e apart\n",
+                    name, worst_shared, worst_own, worst_apart);
     }
 }
 

@@ -323,6 +323,52 @@ LargeVector<CameraSample> camera_samples(const Scene& scene, const RayScene& ray
     return samples;
 }
 
+// Which records take their multiple scattering's far field from neighbours (DipoleCacheOptions::
+// shared_bins_radius): per record up to four records (pixels on even rows and columns) whose far
+// fields it averages, count 0 for a record that bins its whole cut. Only with one record a pixel.
+struct SharedBins {
+    std::vector<std::array<std::uint32_t, 4>> from;
+    std::vector<std::uint8_t> count;
+};
+
+SharedBins shared_bins(const Scene& scene, std::span<const std::uint32_t> pixels, int samples_per_pixel,
+                       const LargeVector<const CameraSample*>& records, double radius) {
+    SharedBins out;
+    out.from.resize(records.size());
+    out.count.assign(records.size(), 0);
+    if (!(radius > 0) || samples_per_pixel > 1 || records.size() != pixels.size()) return out;
+    const std::size_t w = static_cast<std::size_t>(scene.camera.width);
+    const std::size_t h = static_cast<std::size_t>(scene.camera.height);
+    std::vector<std::int32_t> record_at(w * h, -1);
+    for (std::size_t r = 0; r < records.size(); ++r) record_at[pixels[r]] = static_cast<std::int32_t>(r);
+    const double r2 = radius * radius, tol = 0.1 * radius;
+    parallel_for(
+        records.size(),
+        [&](std::size_t r) {
+            const std::size_t x = pixels[r] % w, y = pixels[r] / w;
+            if (x % 2 == 0 && y % 2 == 0) return;
+            // An odd column: left and right; an odd row: above and below; both: the four diagonal ones.
+            const std::size_t dx = x % 2, dy = y % 2;
+            if (x + dx >= w || y + dy >= h) return;  // x, y >= 1 where odd
+            const Vec3& p = records[r]->hit->position;
+            Vec3 mean(0, 0, 0);
+            std::size_t n = 0;
+            for (std::size_t v = y - dy; v <= y + dy; v += 2)
+                for (std::size_t u = x - dx; u <= x + dx; u += 2) {
+                    const std::int32_t q = record_at[v * w + u];
+                    if (q < 0) return;
+                    const Vec3& pq = records[static_cast<std::size_t>(q)]->hit->position;
+                    if (length_squared(pq - p) > r2) return;
+                    mean += pq;
+                    out.from[r][n++] = static_cast<std::uint32_t>(q);
+                }
+            if (length(mean / static_cast<double>(n) - p) > tol) return;  // a depth step between them
+            out.count[r] = static_cast<std::uint8_t>(n);
+        },
+        256);
+    return out;
+}
+
 // The tables' size before pruning (an upper bound), refused with the figure before allocating.
 void check_table_size(const Scene& scene, const DipoleCacheOptions& opt, std::size_t nr, std::size_t B,
                       std::size_t row_len, std::size_t L, std::size_t J, std::size_t K, bool ambient) {
@@ -454,6 +500,28 @@ void DipoleCache::store_binned_cut(std::size_t r, const std::vector<float>& acc,
             w_a[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = acc[b * S + row_len + 1 + m];
 }
 
+void DipoleCache::add_binned_rows(std::size_t r, const float* rows, std::size_t S, std::size_t b0) {
+    const std::size_t B = static_cast<std::size_t>(m_bins), colours = static_cast<std::size_t>(m_colours),
+                      row_len = kFresnelTerms * colours;
+    auto row = [&](std::size_t b) { return rows + (b - b0) * S; };
+    for (std::size_t b = b0; b < B; ++b) m_binned_area[r * B + b] += row(b)[row_len];
+    float* w_e = &m_binned_irradiance[r * B * row_len];
+    if (colours == 3) {
+        for (std::size_t b = b0; b < B; ++b)
+            for (std::size_t j = 0; j < row_len; ++j) w_e[b * row_len + j] += row(b)[j];
+    } else {
+        for (std::size_t b = b0; b < B; ++b)
+            for (int m = 0; m < kFresnelTerms; ++m) w_e[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] += row(b)[m];
+    }
+    // Bins below b0 keep what they had; those from b0's block of eight on may now hold weight.
+    m_first_bin[r] = std::min(m_first_bin[r], static_cast<std::uint16_t>(b0 / 8 * 8));
+    if (m_binned_ambient.empty()) return;
+    float* w_a = &m_binned_ambient[r * B * kFresnelTerms];
+    for (std::size_t b = b0; b < B; ++b)
+        for (int m = 0; m < kFresnelTerms; ++m)
+            w_a[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] += row(b)[row_len + 1 + m];
+}
+
 void DipoleCache::store_ambient(std::size_t r, const AmbientGeometry& g) {
     for (int m = 0; m < kFresnelTerms; ++m) {
         double a = 0;
@@ -530,6 +598,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     MATFIT_CHECK(opt.radius_bins >= 8 && opt.radius_bins % 8 == 0 && opt.distance_nodes >= 1 && opt.eta_nodes >= 1);
     MATFIT_CHECK_LE(static_cast<std::size_t>(opt.eta_nodes), dipole_kernels::kMaxEtaNodes);
     MATFIT_CHECK(opt.single_depth_mfp > 0);  // infinity: every node
+    MATFIT_CHECK(opt.shared_bins_near > 0);
     const double mm = scene.unit_mm, mm2 = mm * mm;
     m_lights = scene.lights.size();
     m_bins = opt.radius_bins;
@@ -625,6 +694,23 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     // Neighbouring records (consecutive, within cut_group_radius point spacings of the first) share
     // one descent of the octree (collect_cut): the cut that serves each of them.
     const double group_radius = opt.cut_group_radius * m_spacing_mm / mm;
+    // The far fields shared between neighbouring pixels: each record that some shared one reads
+    // (an anchor) keeps its far field's bins [far_b0, B) in far_rows, in record order.
+    const SharedBins shared =
+        shared_bins(scene, pixels, samples_per_pixel, records, opt.shared_bins_radius * m_spacing_mm / mm);
+    constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> anchor_slot(nr, kNoSlot);
+    std::uint32_t anchors = 0;
+    for (std::size_t r = 0; r < nr; ++r)
+        for (std::size_t i = 0; i < shared.count[r]; ++i)
+            if (anchor_slot[shared.from[r][i]] == kNoSlot) anchor_slot[shared.from[r][i]] = anchors++;
+    const double near_units = opt.shared_bins_near * m_spacing_mm / mm;
+    const NearField near{static_cast<float>(near_units * near_units), static_cast<float>(4 * near_units * near_units)};
+    // The lowest bin a far entry (d >= near_units) reaches: its nearest bin's lower neighbour.
+    const double t_near = std::clamp(double(binning.half_inv_step) * std::log(double(near.inner2)) + binning.offset,
+                                     0.0, static_cast<double>(B - 1));
+    const std::size_t far_b0 = static_cast<std::size_t>(std::max(0.0, std::floor(t_near - 0.01) - 1));
+    LargeVector<float> far_rows(static_cast<std::size_t>(anchors) * (B - far_b0) * S);
     std::vector<std::size_t> group_begin;
     for (std::size_t r0 = 0; r0 < nr; r0 += kChunk) {
         const std::size_t r1 = std::min(nr, r0 + kChunk);
@@ -640,7 +726,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
         }
         group_begin.push_back(r1 - r0);
         m_cut_groups += group_begin.size() - 1;
-        auto setup_record = [&](std::size_t rc, const CutEntries& cut) {
+        auto setup_record = [&](std::size_t rc, const CutEntries& cut, std::span<const std::uint32_t> candidates) {
             const std::size_t r = r0 + rc;
             float* tab = full.data() + rc * full_len;  // empty without lights (ambient light alone)
             const SurfaceHit& hit = *records[r]->hit;
@@ -657,11 +743,24 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             // worker's, kept from record to record (a cut has thousands of entries); safe, as
             // nothing in this body waits on other tasks, so a worker never interleaves two.
             thread_local std::vector<float> acc;  // per bin: W_bm (row_len values), then the binned dA
-            thread_local std::vector<float> cut_t;
+            thread_local std::vector<float> cut_t, near_acc;
+            thread_local SplitBuffers split;
             acc.assign(B * S, 0.0f);
-            (S == 8    ? bin_entries<8>
-             : S == 16 ? bin_entries<16>
-                       : bin_entries<24>)(cut, hit.position, binning, cut_t, acc.data());
+            auto bin_near = S == 8 ? bin_near_field<8> : S == 16 ? bin_near_field<16> : bin_near_field<24>;
+            if (shared.count[r] > 0) {
+                // The near field only; the far field is its neighbours', added once they are binned.
+                bin_near(cut, candidates, hit.position, binning, near, split, acc.data());
+            } else {
+                (S == 8    ? bin_entries<8>
+                 : S == 16 ? bin_entries<16>
+                           : bin_entries<24>)(cut, hit.position, binning, cut_t, acc.data());
+                if (anchor_slot[r] != kNoSlot) {  // its far field for its neighbours: the whole less the near
+                    near_acc.assign(B * S, 0.0f);
+                    bin_near(cut, candidates, hit.position, binning, near, split, near_acc.data());
+                    float* out = far_rows.data() + anchor_slot[r] * (B - far_b0) * S;
+                    for (std::size_t k = far_b0 * S; k < B * S; ++k) out[k - far_b0 * S] = acc[k] - near_acc[k];
+                }
+            }
             store_binned_cut(r, acc, S);
             if (ambient) store_ambient(r, ambient_geometry(scene, rays, hit, to_eye, ambient_rays));
 
@@ -689,11 +788,37 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                  : S == 16 ? collect_cut<16>
                            : collect_cut<24>)(tree, centre, radius, options.max_solid_angle, point_q.data(),
                                               node_q.data(), cut);
-                for (std::size_t rc = g0; rc < g1; ++rc) setup_record(rc, cut);
+                // The entries any record's near field can hold, where one of them shares.
+                thread_local std::vector<std::uint32_t> candidates;
+                candidates.clear();
+                bool split = false;
+                for (std::size_t rc = g0; rc < g1; ++rc)
+                    split = split || shared.count[r0 + rc] > 0 || anchor_slot[r0 + rc] != kNoSlot;
+                if (split) near_candidates(cut, centre, std::sqrt(double(near.outer2)) + radius, candidates);
+                for (std::size_t rc = g0; rc < g1; ++rc) setup_record(rc, cut, candidates);
             },
             4);
         append_single_nodes(r0, r1, full, chunk_keep, chunk_scale);
     }
+    // The shared far fields, now that every anchor is binned: the mean of the record's neighbours'.
+    parallel_for(
+        nr,
+        [&](std::size_t r) {
+            const std::size_t n = shared.count[r];
+            if (n == 0) return;
+            thread_local std::vector<float> mean;
+            mean.assign((B - far_b0) * S, 0.0f);
+            for (std::size_t i = 0; i < n; ++i) {
+                const float* src = far_rows.data() + anchor_slot[shared.from[r][i]] * (B - far_b0) * S;
+                for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += src[k];
+            }
+            const float w = 1.0f / static_cast<float>(n);  // 1/2 or 1/4: exact
+            for (float& v : mean) v *= w;
+            add_binned_rows(r, mean.data(), S, far_b0);
+        },
+        256);
+    m_shared_bin_records = static_cast<std::size_t>(
+        std::count_if(shared.count.begin(), shared.count.end(), [](std::uint8_t c) { return c > 0; }));
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);
     // Fifteen more (zero) nodes past the last: single_one reads whole vectors of 16.
     for (SingleTable& t : m_single) t.pad_with_zeros(m_single_begin.back(), 15);

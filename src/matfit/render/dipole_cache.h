@@ -63,6 +63,15 @@ struct DipoleCacheOptions {
     // descent, each binning the cut that serves them all (0: every record its own cut). 4: the
     // bunny's set-up 0.85x at 256 x 256, 0.75x at 1024 x 1024 (docs/performance.md).
     double cut_group_radius = 4.0;
+    // Multiple scattering's far field shared between neighbouring pixels where the pixels are finer
+    // than the irradiance points (one record a pixel): a pixel not on an even row and column bins
+    // only the near field of its cut, and takes the far field as the mean of its two (or four
+    // diagonal) even neighbours' when each lies within this many point spacings of it and their
+    // mean position within a tenth of that of its own (no depth step between them). The near field
+    // is the cut within shared_bins_near point spacings, blending into the far one out to twice that
+    // (dipole_kernels::NearField). 0: every record bins its whole cut. docs/models.md.
+    double shared_bins_radius = 0.5;
+    double shared_bins_near = 4.0;
 };
 
 class DipoleCache {
@@ -96,6 +105,8 @@ public:
     std::size_t bytes() const;  // memory held by the tables
     // How many octree descents the records' cuts took (DipoleCacheOptions::cut_group_radius).
     std::size_t cut_groups() const { return m_cut_groups; }
+    // How many records took their far field from their neighbours (shared_bins_radius).
+    std::size_t shared_bin_records() const { return m_shared_bin_records; }
 
 private:
     void store_lights(const Scene& scene, const RayScene& rays, std::size_t r, const SurfaceHit& hit,
@@ -104,6 +115,8 @@ private:
                           std::size_t begin, std::size_t count, std::span<Rgb> out) const;
     void store_binned_cut(std::size_t r, const std::vector<float>& acc, std::size_t stride);
     void store_ambient(std::size_t r, const AmbientGeometry& g);
+    // Adds rows (the cut's accumulator layout, stride S) of bins [b0, B) into record r's tables.
+    void add_binned_rows(std::size_t r, const float* rows, std::size_t S, std::size_t b0);
     void append_single_nodes(std::size_t r0, std::size_t r1, const LargeVector<float>& full,
                              const std::vector<std::uint64_t>& chunk_keep, const std::vector<float>& chunk_scale);
     // `terms`: the record's four values of dipole_kernels::record_terms for this candidate,
@@ -183,6 +196,7 @@ private:
     LargeVector<float> m_single_h_min;
     float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768
     std::size_t m_cut_groups = 0;
+    std::size_t m_shared_bin_records = 0;
 };
 
 }  // namespace matfit

@@ -245,14 +245,18 @@ void cut_bin_positions(float* d2, std::size_t n, const CutBinning& bin) {
 using Float8 = float __attribute__((vector_size(32)));
 
 // acc[i - 1 .. i + 1] += w(u) row for each entry (t, row), i the nearest bin kept inside [1, B - 2],
-// u = t - i, w the quadratic Lagrange weights; in float (bin_entries).
-template <std::size_t S>
-inline void add_cut_rows(const float* t, const float* const* rows, std::size_t n, std::size_t bins, float* acc) {
+// u = t - i, w the quadratic Lagrange weights (times scale[e] when kScaled: bin_near_field's
+// partition of unity); in float (bin_entries).
+template <std::size_t S, bool kScaled>
+inline void add_cut_rows(const float* t, const float* const* rows, const float* scale, std::size_t n,
+                         std::size_t bins, float* acc) {
     const int i_max = static_cast<int>(bins) - 2;
     for (std::size_t e = 0; e < n; ++e) {
         const int i = std::clamp(static_cast<int>(t[e] + 0.5f), 1, i_max);
         const float u = t[e] - static_cast<float>(i);
-        const float w[3] = {0.5f * u * (u - 1), 1 - u * u, 0.5f * u * (u + 1)};
+        float w[3] = {0.5f * u * (u - 1), 1 - u * u, 0.5f * u * (u + 1)};
+        if constexpr (kScaled)
+            for (float& x : w) x *= scale[e];
         const float* __restrict row = rows[e];
         float* __restrict a = acc + static_cast<std::size_t>(i - 1) * S;
         // In GCC's vectors of eight floats (one AVX2 register, two SSE2 ones: elementwise, so the
@@ -271,15 +275,30 @@ inline void add_cut_rows(const float* t, const float* const* rows, std::size_t n
 }
 MATFIT_TARGET_CLONES
 void add_cut_rows_8(const float* t, const float* const* rows, std::size_t n, std::size_t bins, float* acc) {
-    add_cut_rows<8>(t, rows, n, bins, acc);
+    add_cut_rows<8, false>(t, rows, nullptr, n, bins, acc);
 }
 MATFIT_TARGET_CLONES
 void add_cut_rows_16(const float* t, const float* const* rows, std::size_t n, std::size_t bins, float* acc) {
-    add_cut_rows<16>(t, rows, n, bins, acc);
+    add_cut_rows<16, false>(t, rows, nullptr, n, bins, acc);
 }
 MATFIT_TARGET_CLONES
 void add_cut_rows_24(const float* t, const float* const* rows, std::size_t n, std::size_t bins, float* acc) {
-    add_cut_rows<24>(t, rows, n, bins, acc);
+    add_cut_rows<24, false>(t, rows, nullptr, n, bins, acc);
+}
+MATFIT_TARGET_CLONES
+void add_cut_rows_scaled_8(const float* t, const float* const* rows, const float* scale, std::size_t n,
+                           std::size_t bins, float* acc) {
+    add_cut_rows<8, true>(t, rows, scale, n, bins, acc);
+}
+MATFIT_TARGET_CLONES
+void add_cut_rows_scaled_16(const float* t, const float* const* rows, const float* scale, std::size_t n,
+                            std::size_t bins, float* acc) {
+    add_cut_rows<16, true>(t, rows, scale, n, bins, acc);
+}
+MATFIT_TARGET_CLONES
+void add_cut_rows_scaled_24(const float* t, const float* const* rows, const float* scale, std::size_t n,
+                            std::size_t bins, float* acc) {
+    add_cut_rows<24, true>(t, rows, scale, n, bins, acc);
 }
 
 template <std::size_t S>
@@ -316,6 +335,48 @@ void bin_entries(const CutEntries& e, const Vec3& x, const CutBinning& bin, std:
         add_cut_rows_24(t.data(), e.rows.data(), n, bin.bins, acc);
 }
 
+float near_weight(float d2, const NearField& near) {
+    const float q = std::clamp((d2 - near.inner2) / (near.outer2 - near.inner2), 0.0f, 1.0f);
+    return 1 - q * q * (3 - 2 * q);  // smoothstep: C1 at both ends of the band
+}
+
+void near_candidates(const CutEntries& e, const Vec3& centre, double limit, std::vector<std::uint32_t>& out) {
+    out.clear();
+    const double limit2 = limit * limit;
+    for (std::size_t k = 0; k < e.rows.size(); ++k) {
+        const double dx = centre.x - e.x[k], dy = centre.y - e.y[k], dz = centre.z - e.z[k];
+        if (dx * dx + dy * dy + dz * dz < limit2) out.push_back(static_cast<std::uint32_t>(k));
+    }
+}
+
+template <std::size_t S>
+void bin_near_field(const CutEntries& e, std::span<const std::uint32_t> candidates, const Vec3& x,
+                    const CutBinning& bin, const NearField& near, SplitBuffers& b, float* acc) {
+    const std::size_t n = candidates.size();
+    b.t.resize(n), b.scale.resize(n), b.rows.resize(n);
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < n; ++i) {  // the entries of nonzero weight, compacted without branches
+        const std::uint32_t k = candidates[i];
+        const double dx = x.x - e.x[k], dy = x.y - e.y[k], dz = x.z - e.z[k];
+        const float d2 = static_cast<float>(dx * dx + dy * dy + dz * dz), w = near_weight(d2, near);
+        b.t[m] = d2, b.scale[m] = w, b.rows[m] = e.rows[k];
+        m += w > 0;
+    }
+    cut_bin_positions(b.t.data(), m, bin);
+    if constexpr (S == 8)
+        add_cut_rows_scaled_8(b.t.data(), b.rows.data(), b.scale.data(), m, bin.bins, acc);
+    else if constexpr (S == 16)
+        add_cut_rows_scaled_16(b.t.data(), b.rows.data(), b.scale.data(), m, bin.bins, acc);
+    else
+        add_cut_rows_scaled_24(b.t.data(), b.rows.data(), b.scale.data(), m, bin.bins, acc);
+}
+
+template void bin_near_field<8>(const CutEntries&, std::span<const std::uint32_t>, const Vec3&, const CutBinning&,
+                                const NearField&, SplitBuffers&, float*);
+template void bin_near_field<16>(const CutEntries&, std::span<const std::uint32_t>, const Vec3&, const CutBinning&,
+                                 const NearField&, SplitBuffers&, float*);
+template void bin_near_field<24>(const CutEntries&, std::span<const std::uint32_t>, const Vec3&, const CutBinning&,
+                                 const NearField&, SplitBuffers&, float*);
 template void collect_cut<8>(const IrradianceOctree&, const Vec3&, double, double, const float*, const float*,
                              CutEntries&);
 template void collect_cut<16>(const IrradianceOctree&, const Vec3&, double, double, const float*, const float*,

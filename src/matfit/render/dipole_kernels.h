@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "matfit/core/vec.h"
@@ -200,5 +201,28 @@ void collect_cut(const IrradianceOctree& tree, const Vec3& centre, double radius
 // descent's branches would otherwise stall on each logarithm).
 template <std::size_t S>
 void bin_entries(const CutEntries& e, const Vec3& x, const CutBinning& bin, std::vector<float>& t, float* acc);
+
+// A cut split into its near and far fields by a partition of unity in the distance d (tables
+// shared between neighbouring records, DipoleCacheOptions::shared_bins_radius): an entry weighs
+// phi(d) in the near field and 1 - phi(d) in the far one, phi = 1 - smoothstep over d^2 from
+// inner2 to outer2 (1 inside, 0 outside). The far field is then a smooth function of the
+// record's position at the scale of inner, and interpolates between neighbours where the near
+// field would not.
+struct NearField {
+    float inner2 = 0, outer2 = 0;  // squared, scene units
+};
+float near_weight(float d2, const NearField& near);
+// The indices of the entries nearer than `limit` to `centre` (a cut group's: every entry the near
+// field of a record within r of it can hold, for limit = outer + r).
+void near_candidates(const CutEntries& e, const Vec3& centre, double limit, std::vector<std::uint32_t>& out);
+struct SplitBuffers {  // a worker's, kept from record to record
+    std::vector<float> t, scale;
+    std::vector<const float*> rows;
+};
+// bin_entries of the near field seen from x (weights phi) over those candidates into acc (B x S,
+// zeroed by the caller).
+template <std::size_t S>
+void bin_near_field(const CutEntries& e, std::span<const std::uint32_t> candidates, const Vec3& x,
+                    const CutBinning& bin, const NearField& near, SplitBuffers& b, float* acc);
 
 }  // namespace matfit::dipole_kernels
