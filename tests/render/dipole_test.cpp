@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "matfit/core/error.h"
+#include "matfit/core/rng.h"
 #include "matfit/render/ambient.h"
 #include "matfit/render/dipole.h"
 #include "matfit/render/material_io.h"
@@ -233,6 +236,42 @@ TEST(DipoleHierarchy, EveryPointIsInExactlyOneLeafAndAggregatesAddUp) {
     for (const auto& n : tree.nodes())
         if (n.child_count == 0) in_leaves += n.point_count;
     EXPECT_EQ(in_leaves, pts.size());
+}
+
+// A cut group's descent bounded by a reach (the fit path's near fields, DipoleCache): the entries
+// within the reach of the group's centre are those of the whole cut, in the same order, and the
+// bounded descent reports fewer in all.
+TEST(DipoleHierarchy, ABoundedDescentKeepsTheWholeCutsEntriesWithinItsReach) {
+    const Scene s = lit_sphere(5);
+    const RayScene rays(s);
+    const IrradiancePoints pts = sample_irradiance_points(s, rays, 0.25, 1'000'000);
+    const IrradianceOctree tree(pts);
+    auto centroid = [](const IrradianceOctree::Node& n) -> const Vec3& { return n.area_centroid; };
+    Rng rng(5, 0, 0, 0);
+    for (int trial = 0; trial < 20; ++trial) {
+        const double u = rng.uniform(-1, 1), phi = rng.uniform(0, 2 * kPi), radius = rng.uniform(0, 0.5);
+        const double reach = rng.uniform(0.5, 4);
+        const Vec3 c = 5 * Vec3(std::sqrt(1 - u * u) * std::cos(phi), std::sqrt(1 - u * u) * std::sin(phi), u);
+        using Entry = std::pair<bool, std::uint32_t>;  // (node, id)
+        auto collect = [&](double bound, bool within) {
+            std::vector<Entry> out;
+            auto keep = [&](const Vec3& p) { return !within || length(p - c) < reach; };
+            tree.visit_cut_group(
+                c, radius, 0.02, centroid,
+                [&](std::uint32_t n, double) {
+                    if (keep(tree.nodes()[n].area_centroid)) out.emplace_back(true, n);
+                },
+                [&](std::uint32_t k, double) {
+                    if (keep(tree.leaf_positions()[k])) out.emplace_back(false, k);
+                },
+                bound);
+            return out;
+        };
+        const auto whole = collect(std::numeric_limits<double>::infinity(), true);
+        EXPECT_EQ(collect(reach, true), whole) << "trial " << trial;
+        EXPECT_LT(collect(reach, false).size(), collect(std::numeric_limits<double>::infinity(), false).size());
+        EXPECT_FALSE(whole.empty());
+    }
 }
 
 TEST(DipoleMaterialIo, PresetsWithOverridesAndReducedScattering) {

@@ -784,17 +784,23 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                     radius = std::max(radius, length(records[r0 + rc]->hit->position - centre));
                 // The worker's buffers (see acc in setup_record).
                 thread_local CutEntries cut;
+                thread_local std::vector<std::uint32_t> candidates;
+                // Where a record shares (or is an anchor), the entries any member's near field can
+                // hold; where every member shares, only those are collected (visit_cut_group's
+                // reach: the same entries in the same order).
+                bool split = false, near_only = true;
+                for (std::size_t rc = g0; rc < g1; ++rc) {
+                    split = split || shared.count[r0 + rc] > 0 || anchor_slot[r0 + rc] != kNoSlot;
+                    near_only = near_only && shared.count[r0 + rc] > 0;
+                }
+                const double reach = std::sqrt(double(near.outer2)) + radius;
                 (S == 8    ? collect_cut<8>
                  : S == 16 ? collect_cut<16>
                            : collect_cut<24>)(tree, centre, radius, options.max_solid_angle, point_q.data(),
-                                              node_q.data(), cut);
-                // The entries any record's near field can hold, where one of them shares.
-                thread_local std::vector<std::uint32_t> candidates;
+                                              node_q.data(), cut,
+                                              near_only ? reach : std::numeric_limits<double>::infinity());
                 candidates.clear();
-                bool split = false;
-                for (std::size_t rc = g0; rc < g1; ++rc)
-                    split = split || shared.count[r0 + rc] > 0 || anchor_slot[r0 + rc] != kNoSlot;
-                if (split) near_candidates(cut, centre, std::sqrt(double(near.outer2)) + radius, candidates);
+                if (split) near_candidates(cut, centre, reach, candidates);
                 for (std::size_t rc = g0; rc < g1; ++rc) setup_record(rc, cut, candidates);
             },
             4);

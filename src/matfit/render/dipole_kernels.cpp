@@ -303,7 +303,7 @@ void add_cut_rows_scaled_24(const float* t, const float* const* rows, const floa
 
 template <std::size_t S>
 void collect_cut(const IrradianceOctree& tree, const Vec3& centre, double radius, double max_solid_angle,
-                 const float* point_rows, const float* node_rows, CutEntries& out) {
+                 const float* point_rows, const float* node_rows, CutEntries& out, double reach) {
     out.x.clear(), out.y.clear(), out.z.clear(), out.rows.clear();
     const auto& nodes = tree.nodes();
     const auto& pos = tree.leaf_positions();
@@ -315,7 +315,7 @@ void collect_cut(const IrradianceOctree& tree, const Vec3& centre, double radius
     tree.visit_cut_group(
         centre, radius, max_solid_angle, [](const IrradianceOctree::Node& n) -> const Vec3& { return n.area_centroid; },
         [&](std::uint32_t n, double) { add(nodes[n].area_centroid, node_rows + n * S); },
-        [&](std::uint32_t k, double) { add(pos[k], point_rows + k * S); });
+        [&](std::uint32_t k, double) { add(pos[k], point_rows + k * S); }, reach);
 }
 
 template <std::size_t S>
@@ -378,11 +378,11 @@ template void bin_near_field<16>(const CutEntries&, std::span<const std::uint32_
 template void bin_near_field<24>(const CutEntries&, std::span<const std::uint32_t>, const Vec3&, const CutBinning&,
                                  const NearField&, SplitBuffers&, float*);
 template void collect_cut<8>(const IrradianceOctree&, const Vec3&, double, double, const float*, const float*,
-                             CutEntries&);
+                             CutEntries&, double);
 template void collect_cut<16>(const IrradianceOctree&, const Vec3&, double, double, const float*, const float*,
-                              CutEntries&);
+                              CutEntries&, double);
 template void collect_cut<24>(const IrradianceOctree&, const Vec3&, double, double, const float*, const float*,
-                              CutEntries&);
+                              CutEntries&, double);
 template void bin_entries<8>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, float*);
 template void bin_entries<16>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, float*);
 template void bin_entries<24>(const CutEntries&, const Vec3&, const CutBinning&, std::vector<float>&, float*);

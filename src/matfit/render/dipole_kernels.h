@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -188,10 +189,12 @@ struct CutEntries {
     std::vector<double> x, y, z;
     std::vector<const float*> rows;
 };
-// The cut for every shading point within `radius` of `centre` (radius 0: centre's own cut).
+// The cut for every shading point within `radius` of `centre` (radius 0: centre's own cut); with
+// a finite `reach`, only (at least) its entries within reach of centre (visit_cut_group).
 template <std::size_t S>
 void collect_cut(const IrradianceOctree& tree, const Vec3& centre, double radius, double max_solid_angle,
-                 const float* point_rows, const float* node_rows, CutEntries& out);
+                 const float* point_rows, const float* node_rows, CutEntries& out,
+                 double reach = std::numeric_limits<double>::infinity());
 // Those entries binned onto the radii seen from x: each row is added to bins i - 1, i, i + 1 (i
 // the nearest bin, kept inside [1, B - 2]) with quadratic Lagrange weights in t, so sum_k w_k
 // f(r_k) ~ sum_b W_b f(r_b) to third order in the bin width. acc: B x S, zeroed by the caller; in

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "matfit/core/error.h"
@@ -94,12 +95,19 @@ public:
     // a node is used whole where it would be for each of them, its box grown by radius not
     // containing x and area < max_solid_angle (|x - centroid| - radius)^2 (the squared distances
     // passed on are x's). For each of those points the result refines its own cut (the same
-    // entries or finer ones); radius 0 is visit_cut.
+    // entries or finer ones); radius 0 is visit_cut. With a finite `reach`, a node whose box lies
+    // wholly beyond it from x is skipped with all it holds: the entries within reach of x are then
+    // those of the whole cut, in the same order (an entry's centroid lies inside its node's box).
     template <class Centroid, class OnNode, class OnPoint>
     void visit_cut_group(const Vec3& x, double radius, double max_solid_angle, Centroid&& centroid, OnNode&& on_node,
-                         OnPoint&& on_point) const;
+                         OnPoint&& on_point, double reach = std::numeric_limits<double>::infinity()) const;
 
 private:
+    static double box_distance2(const Node& n, const Vec3& x) {  // 0 inside
+        auto gap = [](double v, double lo, double hi) { return v < lo ? lo - v : v > hi ? v - hi : 0.0; };
+        const double dx = gap(x.x, n.lo.x, n.hi.x), dy = gap(x.y, n.lo.y, n.hi.y), dz = gap(x.z, n.lo.z, n.hi.z);
+        return dx * dx + dy * dy + dz * dz;
+    }
     static bool box_contains(const Node& n, const Vec3& x, double grow = 0) {  // grow 0: exact (x -+ 0 = x)
         return x.x >= n.lo.x - grow && x.x <= n.hi.x + grow && x.y >= n.lo.y - grow && x.y <= n.hi.y + grow &&
                x.z >= n.lo.z - grow && x.z <= n.hi.z + grow;
@@ -120,14 +128,17 @@ void IrradianceOctree::visit_cut(const Vec3& x, double max_solid_angle, Centroid
 
 template <class Centroid, class OnNode, class OnPoint>
 void IrradianceOctree::visit_cut_group(const Vec3& x, double radius, double max_solid_angle, Centroid&& centroid,
-                                       OnNode&& on_node, OnPoint&& on_point) const {
+                                       OnNode&& on_node, OnPoint&& on_point, double reach) const {
     std::uint32_t stack[256];
     int top = 0;
     stack[top++] = 0;
+    const bool bounded = reach < std::numeric_limits<double>::infinity();
+    const double reach2 = reach * reach;
     while (top > 0) {
         const std::uint32_t id = stack[--top];
         const Node& node = m_nodes[id];
         if (node.point_count == 0) continue;
+        if (bounded && box_distance2(node, x) > reach2) continue;
         if (node.child_count == 0) {
             for (std::uint32_t k = node.first_point; k < node.first_point + node.point_count; ++k)
                 on_point(k, length_squared(x - m_pos[k]));
