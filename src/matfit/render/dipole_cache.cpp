@@ -476,50 +476,41 @@ void DipoleCache::store_lights(const Scene& scene, const RayScene& rays, std::si
     for (std::size_t j = 0; j < row_len; ++j) m_irradiance_here[r * row_len + j] = static_cast<float>(q_here[j]);
 }
 
-void DipoleCache::store_binned_cut(std::size_t r, const std::vector<float>& acc, std::size_t S) {
+template <bool kAdd>
+void DipoleCache::put_binned_rows(std::size_t r, const float* rows, std::size_t S, std::size_t b0) {
     const std::size_t B = static_cast<std::size_t>(m_bins), colours = static_cast<std::size_t>(m_colours),
                       row_len = kFresnelTerms * colours;
-    for (std::size_t b = 0; b < B; ++b) m_binned_area[r * B + b] = acc[b * S + row_len];
-    std::size_t first = 0;  // bins below the nearest cut entry are zero: skipped per candidate
-    while (first + 8 < B && std::all_of(&acc[first * S], &acc[(first + 8) * S], [](float w) { return w == 0; }))
-        first += 8;
-    m_first_bin[r] = static_cast<std::uint16_t>(first);
-    float* w_e = &m_binned_irradiance[r * B * row_len];
-    if (colours == 3) {
-        for (std::size_t b = 0; b < B; ++b)
-            for (std::size_t j = 0; j < row_len; ++j) w_e[b * row_len + j] = acc[b * S + j];
-    } else {
-        for (std::size_t b = 0; b < B; ++b)
-            for (int m = 0; m < kFresnelTerms; ++m)
-                w_e[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = acc[b * S + m];
-    }
-    if (m_binned_ambient.empty()) return;
-    float* w_a = &m_binned_ambient[r * B * kFresnelTerms];
-    for (std::size_t b = 0; b < B; ++b)
-        for (int m = 0; m < kFresnelTerms; ++m)
-            w_a[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] = acc[b * S + row_len + 1 + m];
-}
-
-void DipoleCache::add_binned_rows(std::size_t r, const float* rows, std::size_t S, std::size_t b0) {
-    const std::size_t B = static_cast<std::size_t>(m_bins), colours = static_cast<std::size_t>(m_colours),
-                      row_len = kFresnelTerms * colours;
+    auto put = [](float& to, float v) { to = kAdd ? to + v : v; };
     auto row = [&](std::size_t b) { return rows + (b - b0) * S; };
-    for (std::size_t b = b0; b < B; ++b) m_binned_area[r * B + b] += row(b)[row_len];
+    for (std::size_t b = b0; b < B; ++b) put(m_binned_area[r * B + b], row(b)[row_len]);
     float* w_e = &m_binned_irradiance[r * B * row_len];
     if (colours == 3) {
         for (std::size_t b = b0; b < B; ++b)
-            for (std::size_t j = 0; j < row_len; ++j) w_e[b * row_len + j] += row(b)[j];
+            for (std::size_t j = 0; j < row_len; ++j) put(w_e[b * row_len + j], row(b)[j]);
     } else {
         for (std::size_t b = b0; b < B; ++b)
-            for (int m = 0; m < kFresnelTerms; ++m) w_e[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] += row(b)[m];
+            for (int m = 0; m < kFresnelTerms; ++m) put(w_e[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8], row(b)[m]);
     }
-    // Bins below b0 keep what they had; those from b0's block of eight on may now hold weight.
-    m_first_bin[r] = std::min(m_first_bin[r], static_cast<std::uint16_t>(b0 / 8 * 8));
     if (m_binned_ambient.empty()) return;
     float* w_a = &m_binned_ambient[r * B * kFresnelTerms];
     for (std::size_t b = b0; b < B; ++b)
         for (int m = 0; m < kFresnelTerms; ++m)
-            w_a[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8] += row(b)[row_len + 1 + m];
+            put(w_a[(b / 8) * 8 * kFresnelTerms + m * 8 + b % 8], row(b)[row_len + 1 + m]);
+}
+
+void DipoleCache::store_binned_cut(std::size_t r, const std::vector<float>& acc, std::size_t S) {
+    put_binned_rows<false>(r, acc.data(), S, 0);
+    const std::size_t B = static_cast<std::size_t>(m_bins);
+    std::size_t first = 0;  // bins below the nearest cut entry are zero: skipped per candidate
+    while (first + 8 < B && std::all_of(&acc[first * S], &acc[(first + 8) * S], [](float w) { return w == 0; }))
+        first += 8;
+    m_first_bin[r] = static_cast<std::uint16_t>(first);
+}
+
+void DipoleCache::add_binned_rows(std::size_t r, const float* rows, std::size_t S, std::size_t b0) {
+    put_binned_rows<true>(r, rows, S, b0);
+    // Bins below b0 keep what they had; those from b0's block of eight on may now hold weight.
+    m_first_bin[r] = std::min(m_first_bin[r], static_cast<std::uint16_t>(b0 / 8 * 8));
 }
 
 void DipoleCache::store_ambient(std::size_t r, const AmbientGeometry& g) {
@@ -707,9 +698,9 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     const double near_units = opt.shared_bins_near * m_spacing_mm / mm;
     const NearField near{static_cast<float>(near_units * near_units), static_cast<float>(4 * near_units * near_units)};
     // The lowest bin a far entry (d >= near_units) reaches: its nearest bin's lower neighbour.
-    const double t_near = std::clamp(double(binning.half_inv_step) * std::log(double(near.inner2)) + binning.offset,
-                                     0.0, static_cast<double>(B - 1));
-    const std::size_t far_b0 = static_cast<std::size_t>(std::max(0.0, std::floor(t_near - 0.01) - 1));
+    float t_near = near.inner2;
+    cut_bin_positions(&t_near, 1, binning);  // the bin position of d^2 = inner2, as the entries get it
+    const std::size_t far_b0 = static_cast<std::size_t>(std::max(0.0f, std::floor(t_near - 0.01f) - 1));
     LargeVector<float> far_rows(static_cast<std::size_t>(anchors) * (B - far_b0) * S);
     std::vector<std::size_t> group_begin;
     for (std::size_t r0 = 0; r0 < nr; r0 += kChunk) {

@@ -115,7 +115,10 @@ private:
                           std::size_t begin, std::size_t count, std::span<Rgb> out) const;
     void store_binned_cut(std::size_t r, const std::vector<float>& acc, std::size_t stride);
     void store_ambient(std::size_t r, const AmbientGeometry& g);
-    // Adds rows (the cut's accumulator layout, stride S) of bins [b0, B) into record r's tables.
+    // Rows (the cut's accumulator layout, stride S) of bins [b0, B) into record r's tables: written,
+    // or added to what they hold (kAdd). add_binned_rows adds and widens the record's first bin.
+    template <bool kAdd>
+    void put_binned_rows(std::size_t r, const float* rows, std::size_t S, std::size_t b0);
     void add_binned_rows(std::size_t r, const float* rows, std::size_t S, std::size_t b0);
     void append_single_nodes(std::size_t r0, std::size_t r1, const LargeVector<float>& full,
                              const std::vector<std::uint64_t>& chunk_keep, const std::vector<float>& chunk_scale);

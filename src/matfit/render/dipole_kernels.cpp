@@ -335,10 +335,13 @@ void bin_entries(const CutEntries& e, const Vec3& x, const CutBinning& bin, std:
         add_cut_rows_24(t.data(), e.rows.data(), n, bin.bins, acc);
 }
 
+namespace {
+// phi(d^2) of NearField.
 float near_weight(float d2, const NearField& near) {
     const float q = std::clamp((d2 - near.inner2) / (near.outer2 - near.inner2), 0.0f, 1.0f);
     return 1 - q * q * (3 - 2 * q);  // smoothstep: C1 at both ends of the band
 }
+}  // namespace
 
 void near_candidates(const CutEntries& e, const Vec3& centre, double limit, std::vector<std::uint32_t>& out) {
     out.clear();

@@ -214,7 +214,6 @@ void bin_entries(const CutEntries& e, const Vec3& x, const CutBinning& bin, std:
 struct NearField {
     float inner2 = 0, outer2 = 0;  // squared, scene units
 };
-float near_weight(float d2, const NearField& near);
 // The indices of the entries nearer than `limit` to `centre` (a cut group's: every entry the near
 // field of a record within r of it can hold, for limit = outer + r).
 void near_candidates(const CutEntries& e, const Vec3& centre, double limit, std::vector<std::uint32_t>& out);
