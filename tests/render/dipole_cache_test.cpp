@@ -470,3 +470,58 @@ TEST(DipoleCache, FarFieldSharedBetweenFinePixels) {
 }
 
 }  // namespace matfit
+
+namespace matfit {
+
+// Single scattering's tables predicted node by node from the neighbouring pixels' where those
+// agree (DipoleCacheOptions::shared_single), where pixels are as fine as a 1024 x 1024 photograph's
+// of the bunny (most records predict): single scattering alone within the bounds of
+// MatchesTheReferenceRendererAcrossTheBounds against the reference renderer at random materials,
+// and close to the tables traced record by record; the same bits with one thread as with two.
+TEST(DipoleCache, SingleScatteringPredictedBetweenFinePixels) {
+    // Pixels 0.2 mm apart, as the bunny's at 1024 x 1024: narrow views of each, the sphere's across
+    // its rim.
+    Scene sphere = sphere_scene(), bunny = small_bunny();
+    sphere.camera.width = sphere.camera.height = 96;
+    sphere.camera.fov_y_deg = 13.7;
+    sphere.camera.look_at = {14, 6, 0};
+    bunny.camera.width = bunny.camera.height = 128;
+    bunny.camera.fov_y_deg = 3;
+    for (const auto& [name, scene] : {CacheCase{"sphere", sphere}, CacheCase{"bunny", bunny}}) {
+        const RayScene rays(scene);
+        const auto pixels = visible_pixels(scene, rays);
+        const RenderOptions opt = cache_test_options();  // 1 mm points: five pixels to a spacing
+        const DipoleCache predicted(scene, rays, pixels, 1, opt.dipole, opt.dipole_cache);
+        DipoleCacheOptions traced_options = opt.dipole_cache;
+        traced_options.shared_single = false;
+        const DipoleCache traced(scene, rays, pixels, 1, opt.dipole, traced_options);
+        const std::size_t nodes = pixels.size() * scene.lights.size() * static_cast<std::size_t>(
+                                      opt.dipole_cache.eta_nodes * (opt.dipole_cache.distance_nodes + 1));
+        std::printf("%s: %zu of %zu records predict, %zu of %zu nodes predicted\n", name,
+                    predicted.predicted_single_records(), pixels.size(), predicted.predicted_single_nodes(), nodes);
+        EXPECT_EQ(traced.predicted_single_records(), 0u) << name;
+        EXPECT_GT(predicted.predicted_single_records(), pixels.size() / 3) << name;
+        EXPECT_GT(predicted.predicted_single_nodes(), nodes / 5) << name;
+        Rng rng(29, 0, 0, 0);
+        expect_same_bits_with_one_thread(predicted, scene, rays, pixels, opt, random_material(rng), name);
+        double worst_predicted = 0, worst_traced = 0, worst_apart = 0;
+        for (int trial = 0; trial < 6; ++trial) {
+            DipoleMaterial m = random_material(rng);
+            m.multiple = m.specular = false;
+            const Image want = render(scene, rays, m, opt), image_p = cache_image(predicted, scene, pixels, m),
+                        image_t = cache_image(traced, scene, pixels, m);
+            const double err_p = rms_relative(image_p, want, pixels), err_t = rms_relative(image_t, want, pixels),
+                         apart = rms_relative(image_p, image_t, pixels);
+            worst_predicted = std::max(worst_predicted, err_p);
+            worst_traced = std::max(worst_traced, err_t);
+            worst_apart = std::max(worst_apart, apart);
+            EXPECT_LT(err_p, clear_medium(m) ? kClearMediumTolerance : kSingleTolerance) << name << " trial " << trial;
+            EXPECT_LT(apart, 0.1 * kSingleTolerance) << name << " trial " << trial;
+        }
+        std::printf("%s: single scattering's worst RMS relative error against the reference %.2e predicted, %.2e "
+                    "traced; %.2e apart\n",
+                    name, worst_predicted, worst_traced, worst_apart);
+    }
+}
+
+}  // namespace matfit

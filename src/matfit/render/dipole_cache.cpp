@@ -37,6 +37,9 @@ constexpr double kPruneTolerance = 1e-2;
 // within half the pruning's tolerance (those nodes would be pruned).
 constexpr std::size_t kCoarseStep = 4;
 constexpr double kCoarseTolerance = 0.5 * kPruneTolerance;
+// A node of a record whose neighbours' tables are at hand (DipoleCacheOptions::shared_single) is
+// their mean where they agree within the pruning's tolerance (predict_single_node), else traced.
+constexpr double kShareTolerance = kPruneTolerance;
 // Records set up together: the full single-scattering tables of a chunk exist at once (2,048
 // records x 6 eta nodes x 3 lights x 33 nodes x 4 floats: 19 MiB).
 constexpr std::size_t kChunk = 2048;
@@ -207,12 +210,48 @@ struct SingleGeometry {
     const TriangleVisibility& visibility;
 };
 
+// Node `offset` (into the tables, [J][L][K][kSingleFields]) of a record at depth s_mm from the same
+// node of its neighbours' tables `nb` (two or four pixels around it): where they agree, within
+// kShareTolerance of their mean in the path length s + s'_i (relative), the phase cosine
+// (absolute) and the factor (relative to `f_scale`, the largest of the neighbours' segment), their
+// mean, with s'_i (not s + s'_i: each record's nodes lie at its own s) and the rest averaged;
+// false where they do not (the node is traced). Where none of them is lit the node is unlit
+// whatever its path, and their mean path is taken.
+bool predict_single_node(std::span<const float* const> nb, std::size_t offset, double s_mm, float f_scale,
+                         float* out) {
+    const double n = static_cast<double>(nb.size());
+    double depth = 0, path = 0, cosine = 0, factor = 0;
+    for (const float* t : nb) {
+        const float* a = t + offset;
+        depth += a[0], path += a[1] - a[0], cosine += a[2], factor += a[3];
+    }
+    depth /= n, path /= n, cosine /= n, factor /= n;
+    if (std::abs(depth - s_mm) > kShareTolerance * s_mm) return false;
+    for (const float* t : nb) {
+        const float* a = t + offset;
+        if (!(a[3] > 0 || factor > 0)) continue;
+        if (std::abs(a[1] - a[0] - path) > kShareTolerance * std::max(1e-6, a[0] + path) ||
+            std::abs(a[2] - cosine) > kShareTolerance || std::abs(a[3] - factor) > kShareTolerance * f_scale)
+            return false;
+    }
+    out[0] = static_cast<float>(s_mm);
+    out[1] = static_cast<float>(s_mm + path);
+    out[2] = static_cast<float>(cosine);
+    out[3] = static_cast<float>(factor);
+    return true;
+}
+
 // One record's single-scattering table at full size, [J][L][K][kSingleFields] (ds still as s):
 // per eta node the refracted view ray, its distance
 // nodes (0, then half evenly in log s from min_distance_mm, the mean free paths of dense media,
 // and half evenly in s, the geometry along the ray, merged in order) and each light's path to them.
-void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec3& to_eye,
-                       const std::vector<bool>& lit, const std::vector<Rgb>& i_here, float* tab) {
+// With `neighbours` (their full tables), each node but the first (no ray) is predicted from theirs
+// where it can be (predict_single_node), else traced; without, traced coarse to fine.
+// Returns how many nodes were predicted.
+std::size_t fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec3& to_eye,
+                              const std::vector<bool>& lit, const std::vector<Rgb>& i_here, float* tab,
+                              std::span<const float* const> neighbours = {}) {
+    std::size_t predicted = 0;
     // Named variables, not a structured binding: the lambdas below capture them (clang 14, the
     // fuzzers' compiler, cannot capture bindings).
     const Scene& scene = g.scene;
@@ -269,6 +308,20 @@ void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec
                 const double ft = 1 - 0.5 * (rs * rs + rp * rp);
                 out[3] = static_cast<float>(ft * (e.intensity.r + e.intensity.g + e.intensity.b) * inv_i_sum);
             };
+            if (!neighbours.empty()) {
+                const std::size_t segment = ((j * L + l) * K) * kSingleFields;
+                float f_scale = 0;
+                for (const float* t : neighbours)
+                    for (std::size_t k = 0; k < K; ++k) f_scale = std::max(f_scale, t[segment + k * kSingleFields + 3]);
+                trace(0);
+                for (std::size_t k = 1; k < K; ++k) {
+                    if (predict_single_node(neighbours, segment + k * kSingleFields, s_nodes[k], f_scale, node(k)))
+                        ++predicted;
+                    else
+                        trace(k);  // predict_single_node left the node as it was: cleared
+                }
+                continue;
+            }
             if ((K - 1) % kCoarseStep != 0) {
                 for (std::size_t k = 0; k < K; ++k) trace(k);
                 continue;
@@ -293,6 +346,7 @@ void fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec
             }
         }
     }
+    return predicted;
 }
 
 // A camera sample of a pixel: where its ray hits the object (none: it misses) and towards the eye.
@@ -676,12 +730,6 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     // Shadow rays answered per triangle, resolved to the irradiance points' spacing.
     const TriangleVisibility visibility(scene, rays, m_spacing_mm / mm);
 
-    // Records are set up in chunks: the single-scattering tables of a chunk are built at full
-    // size, pruned, then appended compacted, so the full tables never exist all at once.
-    const std::size_t full_len = J * L * K * kSingleFields;
-    LargeVector<float> full(std::min(nr, kChunk) * full_len);
-    std::vector<std::uint64_t> chunk_keep(std::min(nr, kChunk) * L);
-    std::vector<float> chunk_scale(std::min(nr, kChunk) * L);  // the factor of field 3 (|I_l(x_o)| or 1)
     // Neighbouring records (consecutive, within cut_group_radius point spacings of the first) share
     // one descent of the octree (collect_cut): the cut that serves each of them.
     const double group_radius = opt.cut_group_radius * m_spacing_mm / mm;
@@ -702,9 +750,49 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     cut_bin_positions(&t_near, 1, binning);  // the bin position of d^2 = inner2, as the entries get it
     const std::size_t far_b0 = static_cast<std::size_t>(std::max(0.0f, std::floor(t_near - 0.01f) - 1));
     LargeVector<float> far_rows(static_cast<std::size_t>(anchors) * (B - far_b0) * S);
+    // The records that predict their single-scattering tables from their neighbours' (the same as
+    // share their far field; DipoleCacheOptions::shared_single), node by node where those agree.
+    // Their neighbours lie on the rows above and below, so the chunks then end after an even row
+    // and keep that row's tables (`carry`) for the next chunk's first row.
+    const std::size_t width = static_cast<std::size_t>(scene.camera.width);
+    std::vector<std::uint8_t> predicts(nr, 0);
+    if (opt.shared_single && std::is_sorted(pixels.begin(), pixels.end()))
+        for (std::size_t r = 0; r < nr; ++r) predicts[r] = shared.count[r] > 0;
+    const bool any_predicts = std::find(predicts.begin(), predicts.end(), 1) != predicts.end();
+    std::vector<std::size_t> chunk_end;  // each chunk's end record
+    if (!any_predicts) {
+        for (std::size_t r = kChunk; r < nr; r += kChunk) chunk_end.push_back(r);
+    } else {
+        auto row = [&](std::size_t r) { return pixels[r] / width; };
+        std::vector<std::size_t> after_even_row;  // where a chunk may end
+        for (std::size_t r = 1; r < nr; ++r)
+            if (row(r) != row(r - 1) && row(r - 1) % 2 == 0) after_even_row.push_back(r);
+        std::size_t r0 = 0;
+        for (std::size_t i = 0; i < after_even_row.size();) {
+            // The last end within kChunk records, or the first beyond (a pair of rows longer than that).
+            std::size_t e = i;
+            while (e + 1 < after_even_row.size() && after_even_row[e + 1] <= r0 + kChunk) ++e;
+            r0 = after_even_row[e];
+            chunk_end.push_back(r0);
+            i = e + 1;
+        }
+    }
+    chunk_end.push_back(nr);
+    std::size_t chunk_max = 0;
+    for (std::size_t c = 0, r0 = 0; c < chunk_end.size(); r0 = chunk_end[c++]) chunk_max = std::max(chunk_max, chunk_end[c] - r0);
+    // Records are set up in chunks: the single-scattering tables of a chunk are built at full
+    // size, pruned, then appended compacted, so the full tables never exist all at once.
+    const std::size_t full_len = J * L * K * kSingleFields;
+    LargeVector<float> full(chunk_max * full_len), carry;
+    std::size_t carry_begin = 0, carry_end = 0;  // the records whose tables `carry` holds
+    std::vector<std::uint64_t> chunk_keep(chunk_max * L);
+    std::vector<float> chunk_scale(chunk_max * L);  // the factor of field 3 (|I_l(x_o)| or 1)
+    std::vector<std::uint8_t> chunk_lit(any_predicts ? chunk_max * L : 0);
+    std::vector<Rgb> chunk_i_here(any_predicts ? chunk_max * L : 0);
+    std::vector<std::uint32_t> chunk_predicted(any_predicts ? chunk_max : 0);
     std::vector<std::size_t> group_begin;
-    for (std::size_t r0 = 0; r0 < nr; r0 += kChunk) {
-        const std::size_t r1 = std::min(nr, r0 + kChunk);
+    for (std::size_t c = 0, r0 = 0; c < chunk_end.size(); r0 = chunk_end[c++]) {
+        const std::size_t r1 = chunk_end[c];
         std::fill(full.begin(), full.end(), 0.f);
         std::fill(chunk_keep.begin(), chunk_keep.end(), 0);
         group_begin.clear();
@@ -755,8 +843,13 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             store_binned_cut(r, acc, S);
             if (ambient) store_ambient(r, ambient_geometry(scene, rays, hit, to_eye, ambient_rays));
 
-            // Single scattering: the refracted view ray and the light paths, per eta node.
+            // Single scattering: the refracted view ray and the light paths, per eta node (where the
+            // record predicts its table, once its neighbours' are filled: below).
             if (cos_o <= 0) return;
+            if (predicts[r]) {
+                for (std::size_t l = 0; l < L; ++l) chunk_lit[rc * L + l] = lit[l], chunk_i_here[rc * L + l] = i_here[l];
+                return;
+            }
             const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
             fill_single_table(geo, hit, to_eye, lit, i_here, tab);
             // Prune the nodes linear interpolation reproduces.
@@ -795,6 +888,46 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 for (std::size_t rc = g0; rc < g1; ++rc) setup_record(rc, cut, candidates);
             },
             4);
+        if (any_predicts) {
+            // The predicting records, now that their neighbours' tables are filled (each on an even
+            // row and column, so none predicts; in this chunk or on the last row of the one before).
+            parallel_for(
+                r1 - r0,
+                [&](std::size_t rc) {
+                    const std::size_t r = r0 + rc;
+                    const SurfaceHit& hit = *records[r]->hit;
+                    if (!predicts[r] || dot(hit.normal, records[r]->to_eye) <= 0) return;
+                    std::array<const float*, 4> nb{};
+                    std::size_t n = shared.count[r];
+                    for (std::size_t i = 0; i < n; ++i) {
+                        const std::size_t q = shared.from[r][i];
+                        nb[i] = q >= r0 && q < r1                    ? full.data() + (q - r0) * full_len
+                                : q >= carry_begin && q < carry_end ? carry.data() + (q - carry_begin) * full_len
+                                                                    : nullptr;
+                        if (!nb[i]) n = 0;  // not at hand (no row between chunks): traced
+                    }
+                    std::vector<bool> lit(L);
+                    std::vector<Rgb> i_here(L);
+                    for (std::size_t l = 0; l < L; ++l) lit[l] = chunk_lit[rc * L + l], i_here[l] = chunk_i_here[rc * L + l];
+                    float* tab = full.data() + rc * full_len;
+                    const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
+                    chunk_predicted[rc] = static_cast<std::uint32_t>(fill_single_table(
+                        geo, hit, records[r]->to_eye, lit, i_here, tab, std::span<const float* const>(nb.data(), n)));
+                    for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);
+                },
+                16);
+            for (std::size_t rc = 0; rc < r1 - r0; ++rc) {
+                m_predicted_single_nodes += chunk_predicted[rc];
+                m_predicted_single_records += chunk_predicted[rc] > 0;
+            }
+            std::fill(chunk_predicted.begin(), chunk_predicted.end(), 0u);
+            // The chunk's last row (even) for the next chunk's first.
+            std::size_t first = r1;
+            while (first > r0 && pixels[first - 1] / width == pixels[r1 - 1] / width) --first;
+            carry.resize((r1 - first) * full_len);
+            std::copy(full.begin() + (first - r0) * full_len, full.begin() + (r1 - r0) * full_len, carry.begin());
+            carry_begin = first, carry_end = r1;
+        }
         append_single_nodes(r0, r1, full, chunk_keep, chunk_scale);
     }
     // The shared far fields, now that every anchor is binned: the mean of the record's neighbours'.

@@ -72,6 +72,10 @@ struct DipoleCacheOptions {
     // (dipole_kernels::NearField). 0: every record bins its whole cut. docs/models.md.
     double shared_bins_radius = 0.5;
     double shared_bins_near = 4.0;
+    // The same records' single-scattering tables predicted from their neighbours' node by node:
+    // where the two (or four) neighbours' node agrees within the pruning's tolerance (1%: path
+    // length, phase cosine, factor) it is their mean, else it is traced (docs/models.md).
+    bool shared_single = true;
 };
 
 class DipoleCache {
@@ -107,6 +111,10 @@ public:
     std::size_t cut_groups() const { return m_cut_groups; }
     // How many records took their far field from their neighbours (shared_bins_radius).
     std::size_t shared_bin_records() const { return m_shared_bin_records; }
+    // How many records predicted some of their single-scattering table from their neighbours'
+    // (shared_single), and how many of their (eta node, light, distance) nodes were predicted.
+    std::size_t predicted_single_records() const { return m_predicted_single_records; }
+    std::size_t predicted_single_nodes() const { return m_predicted_single_nodes; }
 
 private:
     void store_lights(const Scene& scene, const RayScene& rays, std::size_t r, const SurfaceHit& hit,
@@ -200,6 +208,7 @@ private:
     float m_ds_unit = 1;  // a power of two: the stored ds values stay below 32,768
     std::size_t m_cut_groups = 0;
     std::size_t m_shared_bin_records = 0;
+    std::size_t m_predicted_single_records = 0, m_predicted_single_nodes = 0;
 };
 
 }  // namespace matfit
