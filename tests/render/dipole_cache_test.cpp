@@ -477,7 +477,9 @@ namespace matfit {
 // agree (DipoleCacheOptions::shared_single), where pixels are as fine as a 1024 x 1024 photograph's
 // of the bunny (most records predict): single scattering alone within the bounds of
 // MatchesTheReferenceRendererAcrossTheBounds against the reference renderer at random materials,
-// and close to the tables traced record by record; the same bits with one thread as with two.
+// no more than 0.1% (RMS, relative) further from it than the tables traced record by record, and
+// within a fifth of that bound of them (their coarse-to-fine tracing is itself up to 0.24% from
+// tracing every node, docs/performance.md); the same bits with one thread as with two.
 TEST(DipoleCache, SingleScatteringPredictedBetweenFinePixels) {
     // Pixels 0.2 mm apart, as the bunny's at 1024 x 1024: narrow views of each, the sphere's across
     // its rim.
@@ -516,7 +518,8 @@ TEST(DipoleCache, SingleScatteringPredictedBetweenFinePixels) {
             worst_traced = std::max(worst_traced, err_t);
             worst_apart = std::max(worst_apart, apart);
             EXPECT_LT(err_p, clear_medium(m) ? kClearMediumTolerance : kSingleTolerance) << name << " trial " << trial;
-            EXPECT_LT(apart, 0.1 * kSingleTolerance) << name << " trial " << trial;
+            EXPECT_LT(err_p, err_t + 1e-3) << name << " trial " << trial;
+            EXPECT_LT(apart, 0.2 * kSingleTolerance) << name << " trial " << trial;
         }
         std::printf("%s: single scattering's worst RMS relative error against the reference %.2e predicted, %.2e "
                     "traced; %.2e apart\n",

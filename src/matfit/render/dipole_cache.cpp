@@ -210,35 +210,51 @@ struct SingleGeometry {
     const TriangleVisibility& visibility;
 };
 
-// Node `offset` (into the tables, [J][L][K][kSingleFields]) of a record at depth s_mm from the same
-// node of its neighbours' tables `nb` (two or four pixels around it): where they agree, within
-// kShareTolerance of their mean in the path length s + s'_i (relative), the phase cosine
-// (absolute) and the factor (relative to `f_scale`, the largest of the neighbours' segment), their
-// mean, with s'_i (not s + s'_i: each record's nodes lie at its own s) and the rest averaged;
-// false where they do not (the node is traced). Where none of them is lit the node is unlit
-// whatever its path, and their mean path is taken.
-bool predict_single_node(std::span<const float* const> nb, std::size_t offset, double s_mm, float f_scale,
-                         float* out) {
-    const double n = static_cast<double>(nb.size());
-    double depth = 0, path = 0, cosine = 0, factor = 0;
+// Segment `segment` (into the tables, [J][L][K][kSingleFields]: one eta node and light) of a record
+// whose nodes lie at depths s_nodes, from the same segment of its neighbours' tables `nb` (two or
+// four pixels around it): node k >= 1 is predicted (bit k of the result, the node written to `out`)
+// where it lies within kShareTolerance of the neighbours' mean depth and they agree within
+// kShareTolerance of their mean in the path length s + s'_i (relative), the phase cosine (absolute)
+// and the factor (relative to the largest of their segment): their mean, with s'_i averaged (each
+// record's nodes lie at its own s), not s + s'_i. Where none of them is lit the node is unlit
+// whatever its path, and their mean path is taken. Single precision, as the tables.
+std::uint64_t predict_single_segment(std::span<const float* const> nb, std::size_t segment,
+                                     const std::vector<double>& s_nodes, float* out) {
+    constexpr std::size_t kMax = 64;
+    const std::size_t K = s_nodes.size();
+    const float tol = static_cast<float>(kShareTolerance), inv_n = 1.0f / static_cast<float>(nb.size());  // 1/2, 1/4: exact
+    float depth[kMax] = {}, path[kMax] = {}, cosine[kMax] = {}, factor[kMax] = {}, f_scale = 0;
     for (const float* t : nb) {
-        const float* a = t + offset;
-        depth += a[0], path += a[1] - a[0], cosine += a[2], factor += a[3];
+        const float* a = t + segment;
+        for (std::size_t k = 0; k < K; ++k, a += kSingleFields) {
+            depth[k] += a[0], path[k] += a[1] - a[0], cosine[k] += a[2], factor[k] += a[3];
+            f_scale = std::max(f_scale, a[3]);
+        }
     }
-    depth /= n, path /= n, cosine /= n, factor /= n;
-    if (std::abs(depth - s_mm) > kShareTolerance * s_mm) return false;
+    std::uint64_t ok = 0;
+    for (std::size_t k = 1; k < K; ++k) {
+        depth[k] *= inv_n, path[k] *= inv_n, cosine[k] *= inv_n, factor[k] *= inv_n;
+        const float s = static_cast<float>(s_nodes[k]);
+        ok |= std::uint64_t{std::abs(depth[k] - s) <= tol * s} << k;
+    }
+    const float f_tol = tol * f_scale;
     for (const float* t : nb) {
-        const float* a = t + offset;
-        if (!(a[3] > 0 || factor > 0)) continue;
-        if (std::abs(a[1] - a[0] - path) > kShareTolerance * std::max(1e-6, a[0] + path) ||
-            std::abs(a[2] - cosine) > kShareTolerance || std::abs(a[3] - factor) > kShareTolerance * f_scale)
-            return false;
+        const float* a = t + segment;
+        for (std::size_t k = 1; k < K; ++k) {
+            const float* f = a + k * kSingleFields;
+            const bool lit = f[3] > 0 || factor[k] > 0;
+            const bool off = std::abs(f[1] - f[0] - path[k]) > tol * std::max(1e-6f, f[0] + path[k]) ||
+                             std::abs(f[2] - cosine[k]) > tol || std::abs(f[3] - factor[k]) > f_tol;
+            ok &= ~(std::uint64_t{lit && off} << k);
+        }
     }
-    out[0] = static_cast<float>(s_mm);
-    out[1] = static_cast<float>(s_mm + path);
-    out[2] = static_cast<float>(cosine);
-    out[3] = static_cast<float>(factor);
-    return true;
+    for (std::uint64_t bits = ok; bits; bits &= bits - 1) {
+        const auto k = static_cast<std::size_t>(std::countr_zero(bits));
+        float* o = out + k * kSingleFields;
+        const float s = static_cast<float>(s_nodes[k]);
+        o[0] = s, o[1] = s + path[k], o[2] = cosine[k], o[3] = factor[k];
+    }
+    return ok;
 }
 
 // One record's single-scattering table at full size, [J][L][K][kSingleFields] (ds still as s):
@@ -309,17 +325,11 @@ std::size_t fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, co
                 out[3] = static_cast<float>(ft * (e.intensity.r + e.intensity.g + e.intensity.b) * inv_i_sum);
             };
             if (!neighbours.empty()) {
-                const std::size_t segment = ((j * L + l) * K) * kSingleFields;
-                float f_scale = 0;
-                for (const float* t : neighbours)
-                    for (std::size_t k = 0; k < K; ++k) f_scale = std::max(f_scale, t[segment + k * kSingleFields + 3]);
-                trace(0);
-                for (std::size_t k = 1; k < K; ++k) {
-                    if (predict_single_node(neighbours, segment + k * kSingleFields, s_nodes[k], f_scale, node(k)))
-                        ++predicted;
-                    else
-                        trace(k);  // predict_single_node left the node as it was: cleared
-                }
+                const std::uint64_t ok =
+                    predict_single_segment(neighbours, ((j * L + l) * K) * kSingleFields, s_nodes, node(0));
+                predicted += static_cast<std::size_t>(std::popcount(ok));
+                for (std::size_t k = 0; k < K; ++k)
+                    if (!(ok >> k & 1)) trace(k);  // node 0 always (no ray); the others left cleared
                 continue;
             }
             if ((K - 1) % kCoarseStep != 0) {
@@ -421,6 +431,38 @@ SharedBins shared_bins(const Scene& scene, std::span<const std::uint32_t> pixels
         },
         256);
     return out;
+}
+
+// The anchors of shared_bins (pixels on even rows and columns) that predict their single-scattering
+// tables in turn from the anchors two pixels to their left and right (DipoleCacheOptions::
+// shared_single): those in columns 2 mod 4, where both lie within `radius` of it and their mean
+// within a tenth of that of its own point, as shared_bins asks. Per record the two, or none.
+std::vector<std::array<std::uint32_t, 2>> row_anchors(const Scene& scene, std::span<const std::uint32_t> pixels,
+                                                     const LargeVector<const CameraSample*>& records, double radius,
+                                                     std::vector<std::uint8_t>& has) {
+    std::vector<std::array<std::uint32_t, 2>> from(records.size());
+    has.assign(records.size(), 0);
+    if (!(radius > 0) || records.size() != pixels.size()) return from;
+    const std::size_t w = static_cast<std::size_t>(scene.camera.width);
+    const double r2 = radius * radius, tol = 0.1 * radius;
+    for (std::size_t r = 0; r < records.size(); ++r) {
+        const std::size_t x = pixels[r] % w, y = pixels[r] / w;
+        if (y % 2 != 0 || x % 4 != 2 || x + 2 >= w) continue;
+        // Records are in pixel order: the pixels two columns away are at most two records away.
+        std::int64_t q[2] = {-1, -1};
+        for (std::size_t t = r >= 2 ? r - 2 : 0; t <= std::min(records.size() - 1, r + 2); ++t) {
+            if (pixels[t] + 2 == pixels[r]) q[0] = static_cast<std::int64_t>(t);
+            if (pixels[t] == pixels[r] + 2) q[1] = static_cast<std::int64_t>(t);
+        }
+        if (q[0] < 0 || q[1] < 0) continue;
+        const Vec3& p = records[r]->hit->position;
+        const Vec3& a = records[static_cast<std::size_t>(q[0])]->hit->position;
+        const Vec3& b = records[static_cast<std::size_t>(q[1])]->hit->position;
+        if (length_squared(a - p) > r2 || length_squared(b - p) > r2 || length((a + b) * 0.5 - p) > tol) continue;
+        from[r] = {static_cast<std::uint32_t>(q[0]), static_cast<std::uint32_t>(q[1])};
+        has[r] = 1;
+    }
+    return from;
 }
 
 // The tables' size before pruning (an upper bound), refused with the figure before allocating.
@@ -641,6 +683,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     : m_opt(opt), m_fresnel(opt.eta_min, opt.eta_max) {
     MATFIT_CHECK(opt.eta_min >= 1.0 && opt.eta_max >= opt.eta_min);
     MATFIT_CHECK(opt.radius_bins >= 8 && opt.radius_bins % 8 == 0 && opt.distance_nodes >= 1 && opt.eta_nodes >= 1);
+    MATFIT_CHECK_LE(opt.distance_nodes + 1, 64);  // a segment's nodes are bits of a 64-bit mask
     MATFIT_CHECK_LE(static_cast<std::size_t>(opt.eta_nodes), dipole_kernels::kMaxEtaNodes);
     MATFIT_CHECK(opt.single_depth_mfp > 0);  // infinity: every node
     MATFIT_CHECK(opt.shared_bins_near > 0);
@@ -737,12 +780,22 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     // (an anchor) keeps its far field's bins [far_b0, B) in far_rows, in record order.
     const SharedBins shared =
         shared_bins(scene, pixels, samples_per_pixel, records, opt.shared_bins_radius * m_spacing_mm / mm);
+    // Of those anchors, the ones in columns 2 mod 4 take theirs in turn from the anchors two pixels
+    // to their left and right (row_anchors), which bin their whole cut.
+    std::vector<std::uint8_t> in_row(nr, 0);
+    std::vector<std::array<std::uint32_t, 2>> row_from;
+    if (std::is_sorted(pixels.begin(), pixels.end()))
+        row_from = row_anchors(scene, pixels, records, opt.shared_bins_radius * m_spacing_mm / mm, in_row);
     constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
     std::vector<std::uint32_t> anchor_slot(nr, kNoSlot);
     std::uint32_t anchors = 0;
-    for (std::size_t r = 0; r < nr; ++r)
+    for (std::size_t r = 0; r < nr; ++r) {
         for (std::size_t i = 0; i < shared.count[r]; ++i)
             if (anchor_slot[shared.from[r][i]] == kNoSlot) anchor_slot[shared.from[r][i]] = anchors++;
+        if (in_row[r])
+            for (const std::uint32_t q : row_from[r])
+                if (anchor_slot[q] == kNoSlot) anchor_slot[q] = anchors++;
+    }
     const double near_units = opt.shared_bins_near * m_spacing_mm / mm;
     const NearField near{static_cast<float>(near_units * near_units), static_cast<float>(4 * near_units * near_units)};
     // The lowest bin a far entry (d >= near_units) reaches: its nearest bin's lower neighbour.
@@ -755,10 +808,12 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     // Their neighbours lie on the rows above and below, so the chunks then end after an even row
     // and keep that row's tables (`carry`) for the next chunk's first row.
     const std::size_t width = static_cast<std::size_t>(scene.camera.width);
+    // predicts: 0 traced, 1 from the even pixels around it (shared_bins), 2 an even pixel from those
+    // two pixels left and right of it in its row (row_anchors), which are traced.
     std::vector<std::uint8_t> predicts(nr, 0);
     if (opt.shared_single && std::is_sorted(pixels.begin(), pixels.end()))
-        for (std::size_t r = 0; r < nr; ++r) predicts[r] = shared.count[r] > 0;
-    const bool any_predicts = std::find(predicts.begin(), predicts.end(), 1) != predicts.end();
+        for (std::size_t r = 0; r < nr; ++r) predicts[r] = shared.count[r] > 0 ? 1 : in_row[r] ? 2 : 0;
+    const bool any_predicts = std::find_if(predicts.begin(), predicts.end(), [](std::uint8_t p) { return p != 0; }) != predicts.end();
     std::vector<std::size_t> chunk_end;  // each chunk's end record
     if (!any_predicts) {
         for (std::size_t r = kChunk; r < nr; r += kChunk) chunk_end.push_back(r);
@@ -826,7 +881,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             thread_local SplitBuffers split;
             acc.assign(B * S, 0.0f);
             auto bin_near = S == 8 ? bin_near_field<8> : S == 16 ? bin_near_field<16> : bin_near_field<24>;
-            if (shared.count[r] > 0) {
+            if (shared.count[r] > 0 || in_row[r]) {
                 // The near field only; the far field is its neighbours', added once they are binned.
                 bin_near(cut, candidates, hit.position, binning, near, split, acc.data());
             } else {
@@ -874,8 +929,9 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 // reach: the same entries in the same order).
                 bool split = false, near_only = true;
                 for (std::size_t rc = g0; rc < g1; ++rc) {
-                    split = split || shared.count[r0 + rc] > 0 || anchor_slot[r0 + rc] != kNoSlot;
-                    near_only = near_only && shared.count[r0 + rc] > 0;
+                    const bool shares = shared.count[r0 + rc] > 0 || in_row[r0 + rc];
+                    split = split || shares || anchor_slot[r0 + rc] != kNoSlot;
+                    near_only = near_only && shares;
                 }
                 const double reach = std::sqrt(double(near.outer2)) + radius;
                 (S == 8    ? collect_cut<8>
@@ -889,33 +945,35 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             },
             4);
         if (any_predicts) {
-            // The predicting records, now that their neighbours' tables are filled (each on an even
-            // row and column, so none predicts; in this chunk or on the last row of the one before).
-            parallel_for(
-                r1 - r0,
-                [&](std::size_t rc) {
-                    const std::size_t r = r0 + rc;
-                    const SurfaceHit& hit = *records[r]->hit;
-                    if (!predicts[r] || dot(hit.normal, records[r]->to_eye) <= 0) return;
-                    std::array<const float*, 4> nb{};
-                    std::size_t n = shared.count[r];
-                    for (std::size_t i = 0; i < n; ++i) {
-                        const std::size_t q = shared.from[r][i];
-                        nb[i] = q >= r0 && q < r1                    ? full.data() + (q - r0) * full_len
-                                : q >= carry_begin && q < carry_end ? carry.data() + (q - carry_begin) * full_len
-                                                                    : nullptr;
-                        if (!nb[i]) n = 0;  // not at hand (no row between chunks): traced
-                    }
-                    std::vector<bool> lit(L);
-                    std::vector<Rgb> i_here(L);
-                    for (std::size_t l = 0; l < L; ++l) lit[l] = chunk_lit[rc * L + l], i_here[l] = chunk_i_here[rc * L + l];
-                    float* tab = full.data() + rc * full_len;
-                    const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
-                    chunk_predicted[rc] = static_cast<std::uint32_t>(fill_single_table(
-                        geo, hit, records[r]->to_eye, lit, i_here, tab, std::span<const float* const>(nb.data(), n)));
-                    for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);
-                },
-                16);
+            // The predicting records, now that their neighbours' tables are filled: first the even
+            // pixels from their row's (traced), then the others from the even pixels around them
+            // (in this chunk or on the last row of the one before).
+            for (const std::uint8_t pass : {std::uint8_t{2}, std::uint8_t{1}})
+                parallel_for(
+                    r1 - r0,
+                    [&](std::size_t rc) {
+                        const std::size_t r = r0 + rc;
+                        const SurfaceHit& hit = *records[r]->hit;
+                        if (predicts[r] != pass || dot(hit.normal, records[r]->to_eye) <= 0) return;
+                        std::array<const float*, 4> nb{};
+                        std::size_t n = pass == 1 ? shared.count[r] : 2;
+                        for (std::size_t i = 0; i < n; ++i) {
+                            const std::size_t q = pass == 1 ? shared.from[r][i] : row_from[r][i];
+                            nb[i] = q >= r0 && q < r1                    ? full.data() + (q - r0) * full_len
+                                    : q >= carry_begin && q < carry_end ? carry.data() + (q - carry_begin) * full_len
+                                                                        : nullptr;
+                            if (!nb[i]) n = 0;  // not at hand (no row between chunks): traced
+                        }
+                        std::vector<bool> lit(L);
+                        std::vector<Rgb> i_here(L);
+                        for (std::size_t l = 0; l < L; ++l) lit[l] = chunk_lit[rc * L + l], i_here[l] = chunk_i_here[rc * L + l];
+                        float* tab = full.data() + rc * full_len;
+                        const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
+                        chunk_predicted[rc] = static_cast<std::uint32_t>(fill_single_table(
+                            geo, hit, records[r]->to_eye, lit, i_here, tab, std::span<const float* const>(nb.data(), n)));
+                        for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);
+                    },
+                    16);
             for (std::size_t rc = 0; rc < r1 - r0; ++rc) {
                 m_predicted_single_nodes += chunk_predicted[rc];
                 m_predicted_single_records += chunk_predicted[rc] > 0;
@@ -930,7 +988,24 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
         }
         append_single_nodes(r0, r1, full, chunk_keep, chunk_scale);
     }
-    // The shared far fields, now that every anchor is binned: the mean of the record's neighbours'.
+    // The shared far fields, now that every anchor is binned: the mean of the record's neighbours',
+    // first those of the anchors in columns 2 mod 4 (from anchors that bin their whole cut), kept
+    // where others read them, then the others'.
+    parallel_for(
+        nr,
+        [&](std::size_t r) {
+            if (!in_row[r]) return;
+            thread_local std::vector<float> mean;
+            mean.assign((B - far_b0) * S, 0.0f);
+            for (const std::uint32_t q : row_from[r]) {
+                const float* src = far_rows.data() + anchor_slot[q] * (B - far_b0) * S;
+                for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += src[k];
+            }
+            for (float& v : mean) v *= 0.5f;
+            add_binned_rows(r, mean.data(), S, far_b0);
+            if (anchor_slot[r] != kNoSlot) std::copy(mean.begin(), mean.end(), far_rows.data() + anchor_slot[r] * (B - far_b0) * S);
+        },
+        256);
     parallel_for(
         nr,
         [&](std::size_t r) {
@@ -947,8 +1022,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             add_binned_rows(r, mean.data(), S, far_b0);
         },
         256);
-    m_shared_bin_records = static_cast<std::size_t>(
-        std::count_if(shared.count.begin(), shared.count.end(), [](std::uint8_t c) { return c > 0; }));
+    for (std::size_t r = 0; r < nr; ++r) m_shared_bin_records += shared.count[r] > 0 || in_row[r];
     MATFIT_CHECK_LE(static_cast<std::size_t>(m_single_begin.back()), std::size_t{0xffffffffu} / kSingleFields);
     // Fifteen more (zero) nodes past the last: single_one reads whole vectors of 16.
     for (SingleTable& t : m_single) t.pad_with_zeros(m_single_begin.back(), 15);
