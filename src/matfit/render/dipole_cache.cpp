@@ -223,11 +223,14 @@ std::uint64_t predict_single_segment(std::span<const float* const> nb, std::size
     constexpr std::size_t kMax = 64;
     const std::size_t K = s_nodes.size();
     const float tol = static_cast<float>(kShareTolerance), inv_n = 1.0f / static_cast<float>(nb.size());  // 1/2, 1/4: exact
-    float depth[kMax] = {}, path[kMax] = {}, cosine[kMax] = {}, factor[kMax] = {}, f_scale = 0;
-    for (const float* t : nb) {
-        const float* a = t + segment;
+    float depth[kMax], path[kMax], cosine[kMax], factor[kMax], f_scale = 0;  // the first K written below
+    for (std::size_t i = 0; i < nb.size(); ++i) {
+        const float* a = nb[i] + segment;
         for (std::size_t k = 0; k < K; ++k, a += kSingleFields) {
-            depth[k] += a[0], path[k] += a[1] - a[0], cosine[k] += a[2], factor[k] += a[3];
+            if (i == 0)
+                depth[k] = a[0], path[k] = a[1] - a[0], cosine[k] = a[2], factor[k] = a[3];
+            else
+                depth[k] += a[0], path[k] += a[1] - a[0], cosine[k] += a[2], factor[k] += a[3];
             f_scale = std::max(f_scale, a[3]);
         }
     }
