@@ -497,8 +497,9 @@ TEST(DipoleCache, SingleScatteringPredictedBetweenFinePixels) {
         DipoleCacheOptions traced_options = opt.dipole_cache;
         traced_options.shared_single = false;
         const DipoleCache traced(scene, rays, pixels, 1, opt.dipole, traced_options);
-        const std::size_t nodes = pixels.size() * scene.lights.size() * static_cast<std::size_t>(
-                                      opt.dipole_cache.eta_nodes * (opt.dipole_cache.distance_nodes + 1));
+        const std::size_t nodes =
+            pixels.size() * scene.lights.size() *
+            static_cast<std::size_t>(opt.dipole_cache.eta_nodes * (opt.dipole_cache.distance_nodes + 1));
         std::printf("%s: %zu of %zu records predict, %zu of %zu nodes predicted\n", name,
                     predicted.predicted_single_records(), pixels.size(), predicted.predicted_single_nodes(), nodes);
         EXPECT_EQ(traced.predicted_single_records(), 0u) << name;

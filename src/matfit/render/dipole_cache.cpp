@@ -222,7 +222,8 @@ std::uint64_t predict_single_segment(std::span<const float* const> nb, std::size
                                      const std::vector<double>& s_nodes, float* out) {
     constexpr std::size_t kMax = 64;
     const std::size_t K = s_nodes.size();
-    const float tol = static_cast<float>(kShareTolerance), inv_n = 1.0f / static_cast<float>(nb.size());  // 1/2, 1/4: exact
+    const float tol = static_cast<float>(kShareTolerance);
+    const float inv_n = 1.0f / static_cast<float>(nb.size());  // 1/2 or 1/4: exact
     float depth[kMax], path[kMax], cosine[kMax], factor[kMax], f_scale = 0;  // the first K written below
     for (std::size_t i = 0; i < nb.size(); ++i) {
         const float* a = nb[i] + segment;
@@ -441,8 +442,8 @@ SharedBins shared_bins(const Scene& scene, std::span<const std::uint32_t> pixels
 // shared_single): those in columns 2 mod 4, where both lie within `radius` of it and their mean
 // within a tenth of that of its own point, as shared_bins asks. Per record the two, or none.
 std::vector<std::array<std::uint32_t, 2>> row_anchors(const Scene& scene, std::span<const std::uint32_t> pixels,
-                                                     const LargeVector<const CameraSample*>& records, double radius,
-                                                     std::vector<std::uint8_t>& has) {
+                                                      const LargeVector<const CameraSample*>& records, double radius,
+                                                      std::vector<std::uint8_t>& has) {
     std::vector<std::array<std::uint32_t, 2>> from(records.size());
     has.assign(records.size(), 0);
     if (!(radius > 0) || records.size() != pixels.size()) return from;
@@ -816,7 +817,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     std::vector<std::uint8_t> predicts(nr, 0);
     if (opt.shared_single && std::is_sorted(pixels.begin(), pixels.end()))
         for (std::size_t r = 0; r < nr; ++r) predicts[r] = shared.count[r] > 0 ? 1 : in_row[r] ? 2 : 0;
-    const bool any_predicts = std::find_if(predicts.begin(), predicts.end(), [](std::uint8_t p) { return p != 0; }) != predicts.end();
+    const bool any_predicts =
+        std::find_if(predicts.begin(), predicts.end(), [](std::uint8_t p) { return p != 0; }) != predicts.end();
     std::vector<std::size_t> chunk_end;  // each chunk's end record
     if (!any_predicts) {
         for (std::size_t r = kChunk; r < nr; r += kChunk) chunk_end.push_back(r);
@@ -837,7 +839,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     }
     chunk_end.push_back(nr);
     std::size_t chunk_max = 0;
-    for (std::size_t c = 0, r0 = 0; c < chunk_end.size(); r0 = chunk_end[c++]) chunk_max = std::max(chunk_max, chunk_end[c] - r0);
+    for (std::size_t c = 0, r0 = 0; c < chunk_end.size(); r0 = chunk_end[c++])
+        chunk_max = std::max(chunk_max, chunk_end[c] - r0);
     // Records are set up in chunks: the single-scattering tables of a chunk are built at full
     // size, pruned, then appended compacted, so the full tables never exist all at once.
     const std::size_t full_len = J * L * K * kSingleFields;
@@ -905,7 +908,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             // record predicts its table, once its neighbours' are filled: below).
             if (cos_o <= 0) return;
             if (predicts[r]) {
-                for (std::size_t l = 0; l < L; ++l) chunk_lit[rc * L + l] = lit[l], chunk_i_here[rc * L + l] = i_here[l];
+                for (std::size_t l = 0; l < L; ++l)
+                    chunk_lit[rc * L + l] = lit[l], chunk_i_here[rc * L + l] = i_here[l];
                 return;
             }
             const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
@@ -962,18 +966,20 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                         std::size_t n = pass == 1 ? shared.count[r] : 2;
                         for (std::size_t i = 0; i < n; ++i) {
                             const std::size_t q = pass == 1 ? shared.from[r][i] : row_from[r][i];
-                            nb[i] = q >= r0 && q < r1                    ? full.data() + (q - r0) * full_len
+                            nb[i] = q >= r0 && q < r1                   ? full.data() + (q - r0) * full_len
                                     : q >= carry_begin && q < carry_end ? carry.data() + (q - carry_begin) * full_len
                                                                         : nullptr;
                             if (!nb[i]) n = 0;  // not at hand (no row between chunks): traced
                         }
                         std::vector<bool> lit(L);
                         std::vector<Rgb> i_here(L);
-                        for (std::size_t l = 0; l < L; ++l) lit[l] = chunk_lit[rc * L + l], i_here[l] = chunk_i_here[rc * L + l];
+                        for (std::size_t l = 0; l < L; ++l)
+                            lit[l] = chunk_lit[rc * L + l], i_here[l] = chunk_i_here[rc * L + l];
                         float* tab = full.data() + rc * full_len;
                         const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
-                        chunk_predicted[rc] = static_cast<std::uint32_t>(fill_single_table(
-                            geo, hit, records[r]->to_eye, lit, i_here, tab, std::span<const float* const>(nb.data(), n)));
+                        chunk_predicted[rc] =
+                            static_cast<std::uint32_t>(fill_single_table(geo, hit, records[r]->to_eye, lit, i_here, tab,
+                                                                         std::span<const float* const>(nb.data(), n)));
                         for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);
                     },
                     16);
@@ -1006,7 +1012,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             }
             for (float& v : mean) v *= 0.5f;
             add_binned_rows(r, mean.data(), S, far_b0);
-            if (anchor_slot[r] != kNoSlot) std::copy(mean.begin(), mean.end(), far_rows.data() + anchor_slot[r] * (B - far_b0) * S);
+            if (anchor_slot[r] != kNoSlot)
+                std::copy(mean.begin(), mean.end(), far_rows.data() + anchor_slot[r] * (B - far_b0) * S);
         },
         256);
     parallel_for(

@@ -67,14 +67,17 @@ struct DipoleCacheOptions {
     // than the irradiance points (one record a pixel): a pixel not on an even row and column bins
     // only the near field of its cut, and takes the far field as the mean of its two (or four
     // diagonal) even neighbours' when each lies within this many point spacings of it and their
-    // mean position within a tenth of that of its own (no depth step between them). The near field
-    // is the cut within shared_bins_near point spacings, blending into the far one out to twice that
+    // mean position within a tenth of that of its own (no depth step between them); an even pixel
+    // in a column 2 mod 4 likewise from the even pixels two columns away. The near field is the cut
+    // within shared_bins_near point spacings, blending into the far one out to twice that
     // (dipole_kernels::NearField). 0: every record bins its whole cut. docs/models.md.
     double shared_bins_radius = 0.5;
     double shared_bins_near = 4.0;
     // The same records' single-scattering tables predicted from their neighbours' node by node:
-    // where the two (or four) neighbours' node agrees within the pruning's tolerance (1%: path
-    // length, phase cosine, factor) it is their mean, else it is traced (docs/models.md).
+    // where the two (or four) neighbours' node lies at the record's own depth and agrees within the
+    // pruning's tolerance (1%: path length, phase cosine, factor) it is their mean, else it is
+    // traced; the even pixels in columns 2 mod 4 predict theirs from the even pixels two columns
+    // away, before the others (docs/models.md).
     bool shared_single = true;
 };
 
