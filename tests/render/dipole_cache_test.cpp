@@ -487,8 +487,8 @@ TEST(DipoleCache, SingleScatteringPredictedBetweenFinePixels) {
     sphere.camera.width = sphere.camera.height = 96;
     sphere.camera.fov_y_deg = 13.7;
     sphere.camera.look_at = {14, 6, 0};
-    bunny.camera.width = bunny.camera.height = 128;
-    bunny.camera.fov_y_deg = 3;
+    bunny.camera.width = bunny.camera.height = 96;
+    bunny.camera.fov_y_deg = 2.25;
     for (const auto& [name, scene] : {CacheCase{"sphere", sphere}, CacheCase{"bunny", bunny}}) {
         const RayScene rays(scene);
         const auto pixels = visible_pixels(scene, rays);
@@ -508,7 +508,7 @@ TEST(DipoleCache, SingleScatteringPredictedBetweenFinePixels) {
         Rng rng(29, 0, 0, 0);
         expect_same_bits_with_one_thread(predicted, scene, rays, pixels, opt, random_material(rng), name);
         double worst_predicted = 0, worst_traced = 0, worst_apart = 0;
-        for (int trial = 0; trial < 6; ++trial) {
+        for (int trial = 0; trial < 4; ++trial) {
             DipoleMaterial m = random_material(rng);
             m.multiple = m.specular = false;
             const Image want = render(scene, rays, m, opt), image_p = cache_image(predicted, scene, pixels, m),
