@@ -38,7 +38,7 @@ constexpr double kPruneTolerance = 1e-2;
 constexpr std::size_t kCoarseStep = 4;
 constexpr double kCoarseTolerance = 0.5 * kPruneTolerance;
 // A node of a record whose neighbours' tables are at hand (DipoleCacheOptions::shared_single) is
-// their mean where they agree within the pruning's tolerance (predict_single_node), else traced.
+// their mean where they agree within the pruning's tolerance (predict_single_segment), else traced.
 constexpr double kShareTolerance = kPruneTolerance;
 // Records set up together: the full single-scattering tables of a chunk exist at once (2,048
 // records x 6 eta nodes x 3 lights x 33 nodes x 4 floats: 19 MiB).
@@ -266,10 +266,10 @@ std::uint64_t predict_single_segment(std::span<const float* const> nb, std::size
 // nodes (0, then half evenly in log s from min_distance_mm, the mean free paths of dense media,
 // and half evenly in s, the geometry along the ray, merged in order) and each light's path to them.
 // With `neighbours` (their full tables), each node but the first (no ray) is predicted from theirs
-// where it can be (predict_single_node), else traced; without, traced coarse to fine.
+// where it can be (predict_single_segment), else traced; without, traced coarse to fine.
 // Returns how many nodes were predicted.
 std::size_t fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, const Vec3& to_eye,
-                              const std::vector<bool>& lit, const std::vector<Rgb>& i_here, float* tab,
+                              std::span<const std::uint8_t> lit, std::span<const Rgb> i_here, float* tab,
                               std::span<const float* const> neighbours = {}) {
     std::size_t predicted = 0;
     // Named variables, not a structured binding: the lambdas below capture them (clang 14, the
@@ -303,7 +303,7 @@ std::size_t fill_single_table(const SingleGeometry& g, const SurfaceHit& hit, co
                 float* out = node(k);
                 out[0] = static_cast<float>(s_mm);
                 out[1] = static_cast<float>(s_mm);
-                const LightEntry e = light_entry(scene, rays, hit, d, s_mm / mm, l, lit[l], &g.visibility);
+                const LightEntry e = light_entry(scene, rays, hit, d, s_mm / mm, l, lit[l] != 0, &g.visibility);
                 const bool lit_path = e.found && i_sum > 0;
                 if (!lit_path && !e.has_path) return;
                 // The light refracted into the medium at x_i, its refracted-distance correction and
@@ -440,13 +440,18 @@ SharedBins shared_bins(const Scene& scene, std::span<const std::uint32_t> pixels
 // The anchors of shared_bins (pixels on even rows and columns) that predict their single-scattering
 // tables in turn from the anchors two pixels to their left and right (DipoleCacheOptions::
 // shared_single): those in columns 2 mod 4, where both lie within `radius` of it and their mean
-// within a tenth of that of its own point, as shared_bins asks. Per record the two, or none.
-std::vector<std::array<std::uint32_t, 2>> row_anchors(const Scene& scene, std::span<const std::uint32_t> pixels,
-                                                      const LargeVector<const CameraSample*>& records, double radius,
-                                                      std::vector<std::uint8_t>& has) {
-    std::vector<std::array<std::uint32_t, 2>> from(records.size());
-    has.assign(records.size(), 0);
-    if (!(radius > 0) || records.size() != pixels.size()) return from;
+// within a tenth of that of its own point, as shared_bins asks. Records in pixel order only.
+struct RowAnchors {
+    std::vector<std::array<std::uint32_t, 2>> from;  // x - 2, x + 2
+    std::vector<std::uint8_t> has;                   // 1 where `from` holds them
+};
+
+RowAnchors row_anchors(const Scene& scene, std::span<const std::uint32_t> pixels,
+                       const LargeVector<const CameraSample*>& records, double radius) {
+    RowAnchors out;
+    out.from.resize(records.size());
+    out.has.assign(records.size(), 0);
+    if (!(radius > 0) || records.size() != pixels.size() || !std::is_sorted(pixels.begin(), pixels.end())) return out;
     const std::size_t w = static_cast<std::size_t>(scene.camera.width);
     const double r2 = radius * radius, tol = 0.1 * radius;
     for (std::size_t r = 0; r < records.size(); ++r) {
@@ -463,10 +468,10 @@ std::vector<std::array<std::uint32_t, 2>> row_anchors(const Scene& scene, std::s
         const Vec3& a = records[static_cast<std::size_t>(q[0])]->hit->position;
         const Vec3& b = records[static_cast<std::size_t>(q[1])]->hit->position;
         if (length_squared(a - p) > r2 || length_squared(b - p) > r2 || length((a + b) * 0.5 - p) > tol) continue;
-        from[r] = {static_cast<std::uint32_t>(q[0]), static_cast<std::uint32_t>(q[1])};
-        has[r] = 1;
+        out.from[r] = {static_cast<std::uint32_t>(q[0]), static_cast<std::uint32_t>(q[1])};
+        out.has[r] = 1;
     }
-    return from;
+    return out;
 }
 
 // The tables' size before pruning (an upper bound), refused with the figure before allocating.
@@ -548,7 +553,7 @@ bool multiple_lane_inputs(std::span<const DipoleMaterial* const> ms, std::span<c
 // and its intensity there, and per light the factor of the single-scattering tables' last field
 // (|I_l(x_o)| with one chromaticity, else 1).
 void DipoleCache::store_lights(const Scene& scene, const RayScene& rays, std::size_t r, const SurfaceHit& hit,
-                               const Vec3& to_eye, std::vector<bool>& lit, std::vector<Rgb>& i_here, float* scale) {
+                               const Vec3& to_eye, std::uint8_t* lit, Rgb* i_here, float* scale) {
     const std::size_t L = m_lights, colours = static_cast<std::size_t>(m_colours), row_len = kFresnelTerms * colours;
     auto colour = [&](const Rgb& i, std::size_t ch) {
         return colours == 3 ? i[static_cast<int>(ch)] : i.r + i.g + i.b;
@@ -786,10 +791,9 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
         shared_bins(scene, pixels, samples_per_pixel, records, opt.shared_bins_radius * m_spacing_mm / mm);
     // Of those anchors, the ones in columns 2 mod 4 take theirs in turn from the anchors two pixels
     // to their left and right (row_anchors), which bin their whole cut.
-    std::vector<std::uint8_t> in_row(nr, 0);
-    std::vector<std::array<std::uint32_t, 2>> row_from;
-    if (std::is_sorted(pixels.begin(), pixels.end()))
-        row_from = row_anchors(scene, pixels, records, opt.shared_bins_radius * m_spacing_mm / mm, in_row);
+    const RowAnchors in_rows = row_anchors(scene, pixels, records, opt.shared_bins_radius * m_spacing_mm / mm);
+    const std::vector<std::uint8_t>& in_row = in_rows.has;
+    const std::vector<std::array<std::uint32_t, 2>>& row_from = in_rows.from;
     constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
     std::vector<std::uint32_t> anchor_slot(nr, kNoSlot);
     std::uint32_t anchors = 0;
@@ -806,7 +810,9 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     float t_near = near.inner2;
     cut_bin_positions(&t_near, 1, binning);  // the bin position of d^2 = inner2, as the entries get it
     const std::size_t far_b0 = static_cast<std::size_t>(std::max(0.0f, std::floor(t_near - 0.01f) - 1));
-    LargeVector<float> far_rows(static_cast<std::size_t>(anchors) * (B - far_b0) * S);
+    const std::size_t far_len = (B - far_b0) * S;  // an anchor's far field: bins [far_b0, B)
+    LargeVector<float> far_rows(static_cast<std::size_t>(anchors) * far_len);
+    auto far_of = [&](std::size_t q) { return far_rows.data() + anchor_slot[q] * far_len; };
     // The records that predict their single-scattering tables from their neighbours' (the same as
     // share their far field; DipoleCacheOptions::shared_single), node by node where those agree.
     // Their neighbours lie on the rows above and below, so the chunks then end after an even row
@@ -814,6 +820,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     const std::size_t width = static_cast<std::size_t>(scene.camera.width);
     // predicts: 0 traced, 1 from the even pixels around it (shared_bins), 2 an even pixel from those
     // two pixels left and right of it in its row (row_anchors), which are traced.
+    // (The chunks need the records in pixel order, as row_anchors does.)
     std::vector<std::uint8_t> predicts(nr, 0);
     if (opt.shared_single && std::is_sorted(pixels.begin(), pixels.end()))
         for (std::size_t r = 0; r < nr; ++r) predicts[r] = shared.count[r] > 0 ? 1 : in_row[r] ? 2 : 0;
@@ -848,8 +855,8 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     std::size_t carry_begin = 0, carry_end = 0;  // the records whose tables `carry` holds
     std::vector<std::uint64_t> chunk_keep(chunk_max * L);
     std::vector<float> chunk_scale(chunk_max * L);  // the factor of field 3 (|I_l(x_o)| or 1)
-    std::vector<std::uint8_t> chunk_lit(any_predicts ? chunk_max * L : 0);
-    std::vector<Rgb> chunk_i_here(any_predicts ? chunk_max * L : 0);
+    std::vector<std::uint8_t> chunk_lit(chunk_max * L);  // store_lights' answers, per record and light
+    std::vector<Rgb> chunk_i_here(chunk_max * L);
     std::vector<std::uint32_t> chunk_predicted(any_predicts ? chunk_max : 0);
     std::vector<std::size_t> group_begin;
     for (std::size_t c = 0, r0 = 0; c < chunk_end.size(); r0 = chunk_end[c++]) {
@@ -874,10 +881,11 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
             const double cos_o = dot(hit.normal, to_eye);
             m_cos_o[r] = static_cast<float>(std::max(0.0, cos_o));
 
-            // Lights at the shading point (highlight, control variate, single-scattering ratios).
-            std::vector<bool> lit(L);
-            std::vector<Rgb> i_here(L);
-            store_lights(scene, rays, r, hit, to_eye, lit, i_here, chunk_scale.data() + rc * L);
+            // Lights at the shading point (highlight, control variate, single-scattering ratios),
+            // kept for the chunk (a record that predicts its single scattering reads them below).
+            const std::span<std::uint8_t> lit(chunk_lit.data() + rc * L, L);
+            const std::span<Rgb> i_here(chunk_i_here.data() + rc * L, L);
+            store_lights(scene, rays, r, hit, to_eye, lit.data(), i_here.data(), chunk_scale.data() + rc * L);
 
             // Multiple scattering: the fixed cut, binned onto the radii. The buffers are the
             // worker's, kept from record to record (a cut has thousands of entries); safe, as
@@ -897,7 +905,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                 if (anchor_slot[r] != kNoSlot) {  // its far field for its neighbours: the whole less the near
                     near_acc.assign(B * S, 0.0f);
                     bin_near(cut, candidates, hit.position, binning, near, split, near_acc.data());
-                    float* out = far_rows.data() + anchor_slot[r] * (B - far_b0) * S;
+                    float* out = far_of(r);
                     for (std::size_t k = far_b0 * S; k < B * S; ++k) out[k - far_b0 * S] = acc[k] - near_acc[k];
                 }
             }
@@ -906,12 +914,7 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
 
             // Single scattering: the refracted view ray and the light paths, per eta node (where the
             // record predicts its table, once its neighbours' are filled: below).
-            if (cos_o <= 0) return;
-            if (predicts[r]) {
-                for (std::size_t l = 0; l < L; ++l)
-                    chunk_lit[rc * L + l] = lit[l], chunk_i_here[rc * L + l] = i_here[l];
-                return;
-            }
+            if (cos_o <= 0 || predicts[r]) return;
             const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
             fill_single_table(geo, hit, to_eye, lit, i_here, tab);
             // Prune the nodes linear interpolation reproduces.
@@ -971,15 +974,11 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
                                                                         : nullptr;
                             if (!nb[i]) n = 0;  // not at hand (no row between chunks): traced
                         }
-                        std::vector<bool> lit(L);
-                        std::vector<Rgb> i_here(L);
-                        for (std::size_t l = 0; l < L; ++l)
-                            lit[l] = chunk_lit[rc * L + l], i_here[l] = chunk_i_here[rc * L + l];
                         float* tab = full.data() + rc * full_len;
                         const SingleGeometry geo{scene, rays, opt, J, L, K, mm, diag_mm, visibility};
-                        chunk_predicted[rc] =
-                            static_cast<std::uint32_t>(fill_single_table(geo, hit, records[r]->to_eye, lit, i_here, tab,
-                                                                         std::span<const float* const>(nb.data(), n)));
+                        chunk_predicted[rc] = static_cast<std::uint32_t>(fill_single_table(
+                            geo, hit, records[r]->to_eye, {chunk_lit.data() + rc * L, L},
+                            {chunk_i_here.data() + rc * L, L}, tab, std::span<const float* const>(nb.data(), n)));
                         for (std::size_t l = 0; l < L; ++l) chunk_keep[rc * L + l] = kept_single_nodes(tab, l, J, L, K);
                     },
                     16);
@@ -1000,36 +999,31 @@ DipoleCache::DipoleCache(const Scene& scene, const RayScene& rays, std::span<con
     // The shared far fields, now that every anchor is binned: the mean of the record's neighbours',
     // first those of the anchors in columns 2 mod 4 (from anchors that bin their whole cut), kept
     // where others read them, then the others'.
+    // Record r's far field, the mean of the anchors `from` (two or four), added to its tables.
+    auto add_mean_far = [&](std::size_t r, std::span<const std::uint32_t> from) -> const std::vector<float>& {
+        thread_local std::vector<float> mean;
+        mean.assign(far_len, 0.0f);
+        for (const std::uint32_t q : from) {
+            const float* src = far_of(q);
+            for (std::size_t k = 0; k < far_len; ++k) mean[k] += src[k];
+        }
+        const float w = 1.0f / static_cast<float>(from.size());  // 1/2 or 1/4: exact
+        for (float& v : mean) v *= w;
+        add_binned_rows(r, mean.data(), S, far_b0);
+        return mean;
+    };
     parallel_for(
         nr,
         [&](std::size_t r) {
             if (!in_row[r]) return;
-            thread_local std::vector<float> mean;
-            mean.assign((B - far_b0) * S, 0.0f);
-            for (const std::uint32_t q : row_from[r]) {
-                const float* src = far_rows.data() + anchor_slot[q] * (B - far_b0) * S;
-                for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += src[k];
-            }
-            for (float& v : mean) v *= 0.5f;
-            add_binned_rows(r, mean.data(), S, far_b0);
-            if (anchor_slot[r] != kNoSlot)
-                std::copy(mean.begin(), mean.end(), far_rows.data() + anchor_slot[r] * (B - far_b0) * S);
+            const std::vector<float>& mean = add_mean_far(r, row_from[r]);
+            if (anchor_slot[r] != kNoSlot) std::copy(mean.begin(), mean.end(), far_of(r));
         },
         256);
     parallel_for(
         nr,
         [&](std::size_t r) {
-            const std::size_t n = shared.count[r];
-            if (n == 0) return;
-            thread_local std::vector<float> mean;
-            mean.assign((B - far_b0) * S, 0.0f);
-            for (std::size_t i = 0; i < n; ++i) {
-                const float* src = far_rows.data() + anchor_slot[shared.from[r][i]] * (B - far_b0) * S;
-                for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += src[k];
-            }
-            const float w = 1.0f / static_cast<float>(n);  // 1/2 or 1/4: exact
-            for (float& v : mean) v *= w;
-            add_binned_rows(r, mean.data(), S, far_b0);
+            if (shared.count[r] > 0) add_mean_far(r, {shared.from[r].data(), shared.count[r]});
         },
         256);
     for (std::size_t r = 0; r < nr; ++r) m_shared_bin_records += shared.count[r] > 0 || in_row[r];

@@ -121,7 +121,7 @@ public:
 
 private:
     void store_lights(const Scene& scene, const RayScene& rays, std::size_t r, const SurfaceHit& hit,
-                      const Vec3& to_eye, std::vector<bool>& lit, std::vector<Rgb>& i_here, float* scale);
+                      const Vec3& to_eye, std::uint8_t* lit, Rgb* i_here, float* scale);
     void shade_generation(std::span<const DipoleMaterial* const> ms, std::span<const PerCandidate* const> pcs,
                           std::size_t begin, std::size_t count, std::span<Rgb> out) const;
     void store_binned_cut(std::size_t r, const std::vector<float>& acc, std::size_t stride);
