@@ -183,35 +183,39 @@ TEST(Plastic, IsReciprocal) {
 
 // The fit path against the reference renderer, with shadows, two lights, ambient light and
 // several samples per pixel, at random materials across the bounds (as Phong's, 1e-5).
+// Both ways of summing a pixel's lights: lights of two colours (per channel), and lights of one
+// chromaticity (scalar sums, the magnitudes in the pairs' weights).
 TEST(Plastic, ShadingCacheMatchesTheReferenceRendererAtRandomMaterials) {
-    Scene s = sphere_scene(40);
-    s.shapes.push_back(Sphere{{0.9, 0.6, 0.9}, 0.3});  // casts a shadow and occludes ambient light
-    s.lights.push_back(PointLight{{3, 3, 4}, Rgb(20, 18, 15)});
-    s.lights.push_back(
-        DirectionalLight{normalize(Vec3{1, 0.2, -1}), Rgb(0.3, 0.4, 0.5)});  // unit, as scene files give it
-    s.exposure = 0.7;
-    const RayScene rays(s);
-    const auto px = visible_pixels(s, rays);
-    ASSERT_GT(px.size(), 400u);
-    for (double ambient : {0.0, 0.1}) {
-        s.ambient = Rgb(ambient, 0.8 * ambient, 0.6 * ambient);
-        for (int spp : {1, 3}) {
-            const RenderOptions options{.samples_per_pixel = spp};
-            const ShadingCache cache(s, rays, px, PlasticMaterial{}, options);
-            Rng rng(5, spp, ambient > 0);
-            for (int trial = 0; trial < 6; ++trial) {
-                const PlasticMaterial m{.kd = {rng.uniform(), rng.uniform(), rng.uniform()},
-                                        .alpha = std::exp(rng.uniform(std::log(0.005), 0.0)),
-                                        .eta = rng.uniform(1.01, 3),
-                                        .ks = rng.uniform(),
-                                        .nonlinear = trial % 2 == 1};
-                const Image ref = render(s, rays, m, options);
-                const Image fast = cache.image(m);
-                for (std::uint32_t p : px)
-                    for (int c = 0; c < 3; ++c)
-                        ASSERT_NEAR(fast.at(p)[c], ref.at(p)[c], 1e-5 * std::max(1e-3, ref.at(p)[c]))
-                            << p << " alpha " << m.alpha << " eta " << m.eta << " ambient " << ambient << " spp "
-                            << spp;
+    for (const bool one_chromaticity : {false, true}) {
+        Scene s = sphere_scene(40);
+        s.shapes.push_back(Sphere{{0.9, 0.6, 0.9}, 0.3});  // casts a shadow and occludes ambient light
+        s.lights.push_back(PointLight{{3, 3, 4}, Rgb(20, 18, 15)});
+        s.lights.push_back(DirectionalLight{normalize(Vec3{1, 0.2, -1}),  // unit, as scene files give it
+                                            one_chromaticity ? Rgb(0.4, 0.36, 0.3) : Rgb(0.3, 0.4, 0.5)});
+        s.exposure = 0.7;
+        const RayScene rays(s);
+        const auto px = visible_pixels(s, rays);
+        ASSERT_GT(px.size(), 400u);
+        for (double ambient : {0.0, 0.1}) {
+            s.ambient = Rgb(ambient, 0.8 * ambient, 0.6 * ambient);
+            for (int spp : {1, 3}) {
+                const RenderOptions options{.samples_per_pixel = spp};
+                const ShadingCache cache(s, rays, px, PlasticMaterial{}, options);
+                Rng rng(5, spp, ambient > 0);
+                for (int trial = 0; trial < 6; ++trial) {
+                    const PlasticMaterial m{.kd = {rng.uniform(), rng.uniform(), rng.uniform()},
+                                            .alpha = std::exp(rng.uniform(std::log(0.005), 0.0)),
+                                            .eta = rng.uniform(1.01, 3),
+                                            .ks = rng.uniform(),
+                                            .nonlinear = trial % 2 == 1};
+                    const Image ref = render(s, rays, m, options);
+                    const Image fast = cache.image(m);
+                    for (std::uint32_t p : px)
+                        for (int c = 0; c < 3; ++c)
+                            ASSERT_NEAR(fast.at(p)[c], ref.at(p)[c], 1e-5 * std::max(1e-3, ref.at(p)[c]))
+                                << p << " alpha " << m.alpha << " eta " << m.eta << " ambient " << ambient << " spp "
+                                << spp << " one chromaticity " << one_chromaticity;
+                }
             }
         }
     }

@@ -50,24 +50,6 @@ constexpr std::size_t kCutGroupMax = 16;
 
 namespace {
 
-// The chromaticity (intensity / the sum of its channels) every light of the scene shares, or none
-// when two differ (lights of zero intensity do not count; none lit: a neutral one).
-std::optional<Rgb> shared_chromaticity(const Scene& scene) {
-    Rgb first;
-    for (const Light& light : scene.lights) {
-        const Rgb i = std::holds_alternative<PointLight>(light) ? std::get<PointLight>(light).intensity
-                                                                : std::get<DirectionalLight>(light).irradiance;
-        const double sum = i.r + i.g + i.b;
-        if (sum <= 0) continue;
-        const Rgb chroma = i * (1.0 / sum);
-        if (first.r + first.g + first.b == 0)
-            first = chroma;
-        else if (std::abs(chroma.r - first.r) + std::abs(chroma.g - first.g) + std::abs(chroma.b - first.b) > 1e-12)
-            return std::nullopt;
-    }
-    return first.r + first.g + first.b > 0 ? first : Rgb(1.0 / 3, 1.0 / 3, 1.0 / 3);
-}
-
 // Whether node fk (fields s, h, phase cosine, factor) is what linear interpolation in s between
 // nodes fa and fb gives, within `tol` (h and the factor relative, the cosine absolute).
 bool single_nodes_linear(const float* fa, const float* fk, const float* fb, double tol) {

@@ -2,7 +2,9 @@
 // incident scale I_l at the point, and shadow-ray visibility (Embree occlusion query).
 #pragma once
 
+#include <cmath>
 #include <limits>
+#include <optional>
 
 #include "matfit/render/ray_scene.h"
 #include "matfit/scene/scene.h"
@@ -23,6 +25,30 @@ inline Incidence incidence(const Light& light, const Vec3& p) {
     }
     const auto& dl = std::get<DirectionalLight>(light);
     return {-dl.direction, dl.irradiance, std::numeric_limits<double>::infinity()};
+}
+
+// A light's RGB: a point light's intensity, a directional light's irradiance (what Incidence's
+// intensity scales by the falloff).
+inline Rgb light_colour(const Light& light) {
+    if (const auto* pl = std::get_if<PointLight>(&light)) return pl->intensity;
+    return std::get<DirectionalLight>(light).irradiance;
+}
+
+// The chromaticity (colour / the sum of its channels) every light of the scene shares, or none
+// when two differ (lights of zero intensity do not count; none lit: a neutral one).
+inline std::optional<Rgb> shared_chromaticity(const Scene& scene) {
+    Rgb first;
+    for (const Light& light : scene.lights) {
+        const Rgb i = light_colour(light);
+        const double sum = i.r + i.g + i.b;
+        if (sum <= 0) continue;
+        const Rgb chroma = i * (1.0 / sum);
+        if (first.r + first.g + first.b == 0)
+            first = chroma;
+        else if (std::abs(chroma.r - first.r) + std::abs(chroma.g - first.g) + std::abs(chroma.b - first.b) > 1e-12)
+            return std::nullopt;
+    }
+    return first.r + first.g + first.b > 0 ? first : Rgb(1.0 / 3, 1.0 / 3, 1.0 / 3);
 }
 
 // True when the light reaches the point (nothing blocks the shadow ray).

@@ -293,12 +293,8 @@ void lerp_table(const float* t, const float* d, const float* c, std::size_t n, f
 
 namespace {
 
-// A light's RGB (point: intensity; directional: irradiance) and the falloff its incident
-// intensity at a point carries on top of it, I_l = colour * falloff (lighting.h's incidence).
-Rgb light_colour(const Light& light) {
-    if (const auto* pl = std::get_if<PointLight>(&light)) return pl->intensity;
-    return std::get<DirectionalLight>(light).irradiance;
-}
+// The falloff a light's incident intensity at a point carries on top of its colour (lighting.h's
+// light_colour), I_l = colour * falloff (lighting.h's incidence).
 double light_falloff(const Light& light, const Incidence& inc) {
     return std::holds_alternative<PointLight>(light) ? 1.0 / (inc.distance * inc.distance) : 1.0;
 }
@@ -313,9 +309,19 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
     const CameraFrame frame = camera_frame(scene.camera);
     m_slots = static_cast<std::size_t>(n_samples) * scene.lights.size();
     m_pairs.resize(n * m_slots);  // pixel k's pairs at k * slots + sample * lights + light
+    // Lights of one chromaticity (the usual case): each pair's weight carries its light's
+    // magnitude (the sum of its channels), and a pixel's sums are scalars.
+    const std::optional<Rgb> chroma = shared_chromaticity(scene);
+    if (chroma) m_chroma = *chroma;
     for (std::size_t slot = 0; slot < m_slots; ++slot) {
         const Rgb c = light_colour(scene.lights[slot % scene.lights.size()]);
         m_slot_colour.insert(m_slot_colour.end(), {float(c.r), float(c.g), float(c.b)});
+    }
+    m_one_chroma = chroma.has_value();
+    std::vector<double> magnitude;
+    for (const Light& light : scene.lights) {
+        const Rgb c = light_colour(light);
+        magnitude.push_back(chroma ? c.r + c.g + c.b : 1.0);
     }
     m_coverage.assign(n, 0.0);
     std::vector<std::vector<AmbientSample>> local_ambient(ambient ? n : 0);
@@ -337,7 +343,8 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
                 m_coverage[k] += w;
                 const Vec3 to_eye = -ray.direction;
                 const double cos_i = dot(hit->normal, to_eye);
-                for (const Light& light : scene.lights) {
+                for (std::size_t l = 0; l < scene.lights.size(); ++l) {
+                    const Light& light = scene.lights[l];
                     const Incidence inc = incidence(light, hit->position);
                     const double cos_o = dot(hit->normal, inc.to_light);
                     if (cos_i <= 0 || cos_o <= 0 || !visible(rays, *hit, inc)) {
@@ -346,8 +353,8 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
                     }
                     const Vec3 h = normalize(to_eye + inc.to_light);
                     // sin^2 from the cross product: full precision for a half vector near the normal
-                    m_pairs.set(j++, w * light_falloff(light, inc), cos_i, cos_o, length_squared(cross(h, hit->normal)),
-                                dot(to_eye, h));
+                    m_pairs.set(j++, w * light_falloff(light, inc) * magnitude[l], cos_i, cos_o,
+                                length_squared(cross(h, hit->normal)), dot(to_eye, h));
                 }
                 if (ambient && cos_i > 0) {
                     const AmbientGeometry g = ambient_geometry(scene, rays, *hit, to_eye, ambient_rays);
@@ -382,6 +389,7 @@ MATFIT_TARGET_CLONES
 void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, float alpha, float eta,
                  const float* __restrict t_i, const float* __restrict t_o, float* __restrict spec,
                  float* __restrict diff) {
+    const float* __restrict weight = q.weight.data();
     const float a2 = alpha * alpha, inv_a2 = 1 / a2, inv_pi_a2 = 1 / (3.14159265358979f * a2);
     const float inv_eta2 = 1 / (eta * eta);
     const float* __restrict sin2 = q.sin2_h.data();
@@ -403,8 +411,8 @@ void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, f
         const float ds2 = ds * ds, dp2 = dp * dp;
         const float num = 0.5f * (ns * ns * dp2 + np * np * ds2) * inv_pi_a2 * c_o;
         const float den = ds2 * dp2 * (dt * dt) * ((c_i + q_i) * (c_o + q_o));
-        spec[j - j0] = num / den;
-        diff[j - j0] = t_i[j - j0] * t_o[j - j0] * c_o;
+        spec[j - j0] = weight[j] * (num / den);
+        diff[j - j0] = weight[j] * (t_i[j - j0] * t_o[j - j0] * c_o);
     }
 }
 
@@ -413,15 +421,15 @@ void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, f
 // relative), combined into its radiance ks spec + kd' diff / (pi eta^2) (`scale` = kd' / (pi
 // eta^2) per channel).
 template <int S>
-[[gnu::always_inline]] inline void sum_pairs(const float* __restrict w, const float* __restrict colour,
-                                             const float* __restrict sp, const float* __restrict df, std::size_t count,
-                                             int slots, double ks, const double* scale, Rgb* __restrict out) {
+[[gnu::always_inline]] inline void sum_pairs(const float* __restrict colour, const float* __restrict sp,
+                                             const float* __restrict df, std::size_t count, int slots, double ks,
+                                             const double* scale, Rgb* __restrict out) {
     const int n = S > 0 ? S : slots;
     for (std::size_t k = 0; k < count; ++k) {
         float s[3] = {0, 0, 0}, d[3] = {0, 0, 0};
         for (int l = 0; l < n; ++l) {
             const std::size_t j = k * static_cast<std::size_t>(n) + static_cast<std::size_t>(l);
-            const float ws = w[j] * sp[j], wd = w[j] * df[j];
+            const float ws = sp[j], wd = df[j];
             for (int c = 0; c < 3; ++c) {
                 s[c] += colour[3 * l + c] * ws;
                 d[c] += colour[3 * l + c] * wd;
@@ -431,17 +439,52 @@ template <int S>
     }
 }
 
+// The same with every light of one chromaticity (its magnitude in the pairs' weights): per pixel
+// the two scalar sums, then per channel chroma (ks spec + scale diff) (`scale` as above, `chroma`
+// the lights' chromaticity).
+template <int S>
+[[gnu::always_inline]] inline void sum_pairs_one_chroma(const float* __restrict sp, const float* __restrict df,
+                                                        std::size_t count, int slots, double ks, const double* scale,
+                                                        const double* chroma, Rgb* __restrict out) {
+    const int n = S > 0 ? S : slots;
+    const double ar = chroma[0] * scale[0], ag = chroma[1] * scale[1], ab = chroma[2] * scale[2];
+    const double sr = chroma[0] * ks, sg = chroma[1] * ks, sb = chroma[2] * ks;
+    for (std::size_t k = 0; k < count; ++k) {
+        float s = 0, d = 0;
+        for (int l = 0; l < n; ++l) {
+            const std::size_t j = k * static_cast<std::size_t>(n) + static_cast<std::size_t>(l);
+            s += sp[j];
+            d += df[j];
+        }
+        out[k] = Rgb(sr * s + ar * d, sg * s + ag * d, sb * s + ab * d);
+    }
+}
+
 // Every pixel of a block, the pair count a constant for the usual ones (inlined into each clone).
 MATFIT_TARGET_CLONES
-void sum_block(const float* w, const float* colour, const float* sp, const float* df, std::size_t count, int slots,
-               double ks, const double* scale, Rgb* out) {
+void sum_block(const float* colour, const float* sp, const float* df, std::size_t count, int slots, double ks,
+               const double* scale, Rgb* out) {
     // clang-format off
     switch (slots) {
-        case 1: sum_pairs<1>(w, colour, sp, df, count, slots, ks, scale, out); break;
-        case 2: sum_pairs<2>(w, colour, sp, df, count, slots, ks, scale, out); break;
-        case 3: sum_pairs<3>(w, colour, sp, df, count, slots, ks, scale, out); break;
-        case 4: sum_pairs<4>(w, colour, sp, df, count, slots, ks, scale, out); break;
-        default: sum_pairs<0>(w, colour, sp, df, count, slots, ks, scale, out); break;
+        case 1: sum_pairs<1>(colour, sp, df, count, slots, ks, scale, out); break;
+        case 2: sum_pairs<2>(colour, sp, df, count, slots, ks, scale, out); break;
+        case 3: sum_pairs<3>(colour, sp, df, count, slots, ks, scale, out); break;
+        case 4: sum_pairs<4>(colour, sp, df, count, slots, ks, scale, out); break;
+        default: sum_pairs<0>(colour, sp, df, count, slots, ks, scale, out); break;
+    }
+    // clang-format on
+}
+
+MATFIT_TARGET_CLONES
+void sum_block_one_chroma(const float* sp, const float* df, std::size_t count, int slots, double ks,
+                          const double* scale, const double* chroma, Rgb* out) {
+    // clang-format off
+    switch (slots) {
+        case 1: sum_pairs_one_chroma<1>(sp, df, count, slots, ks, scale, chroma, out); break;
+        case 2: sum_pairs_one_chroma<2>(sp, df, count, slots, ks, scale, chroma, out); break;
+        case 3: sum_pairs_one_chroma<3>(sp, df, count, slots, ks, scale, chroma, out); break;
+        case 4: sum_pairs_one_chroma<4>(sp, df, count, slots, ks, scale, chroma, out); break;
+        default: sum_pairs_one_chroma<0>(sp, df, count, slots, ks, scale, chroma, out); break;
     }
     // clang-format on
 }
@@ -467,8 +510,14 @@ void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMat
     shade_pairs(m_pairs, j0, j1, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_i.data(), t_o.data(),
                 spec.data(), diff.data());
     const double scale[3] = {base.r * diffuse_scale, base.g * diffuse_scale, base.b * diffuse_scale};
-    sum_block(m_pairs.weight.data() + j0, m_slot_colour.data(), spec.data(), diff.data(), out.size(),
-              static_cast<int>(m_slots), m.ks, scale, out.data());
+    if (m_one_chroma) {
+        const double chroma[3] = {m_chroma.r, m_chroma.g, m_chroma.b};
+        sum_block_one_chroma(spec.data(), diff.data(), out.size(), static_cast<int>(m_slots), m.ks, scale, chroma,
+                             out.data());
+    } else {
+        sum_block(m_slot_colour.data(), spec.data(), diff.data(), out.size(), static_cast<int>(m_slots), m.ks, scale,
+                  out.data());
+    }
     if (!with_ambient) return;
     for (std::size_t k = 0; k < out.size(); ++k) {
         const std::size_t p = begin + k;

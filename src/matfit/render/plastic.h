@@ -90,7 +90,7 @@ public:
 
     // Per pair, what the kernel reads (structure of arrays, 20 bytes a pair).
     struct Pairs {
-        std::vector<float> weight;   // sample weight x the light's falloff (1 / d^2 for a point light)
+        std::vector<float> weight;   // sample weight x falloff (1 / d^2) (x magnitude: one chromaticity)
         std::vector<float> cos_i;    // to the eye
         std::vector<float> cos_o;    // to the light
         std::vector<float> sin2_h;   // sin^2 of the half vector to the normal
@@ -111,6 +111,8 @@ private:
     std::vector<double> m_coverage;
     std::size_t m_slots = 0;           // pairs per pixel: samples x lights
     std::vector<float> m_slot_colour;  // per slot, its light's RGB
+    bool m_one_chroma = false;         // every light of chromaticity m_chroma: weights carry the magnitudes
+    Rgb m_chroma;
     Pairs m_pairs;
     std::vector<std::uint32_t> m_ambient_begin;  // CSR, empty without ambient terms
     std::vector<AmbientSample> m_ambient;
