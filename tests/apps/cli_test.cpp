@@ -780,6 +780,46 @@ TEST_F(Cli, JointFitOfThreeRealPhotosPredictsTheUnseenOnesBetterThanOne) {
     }
 }
 
+// When the profile intervals' refits meet an error below the search's end, a plan with a local
+// stage polishes from that point (result.json profile_polish) and reports a result no worse than
+// it, without the warning; the paper's GA alone warns and says what would polish it. The joint
+// fit with ambient light of three photographs is such a fit: ill-conditioned (the ambient trades
+// against ks and kd along a flat valley, where BOBYQA's step tolerance stops it; docs/real-data.md).
+TEST_F(Cli, AFitPolishesFromTheBetterPointItsProfilesMet) {
+    const std::string capture = (dir / "joint.json").string();
+    ASSERT_EQ(run("import-diligent " + diligent + " --image 019,052,091 -o " + capture).code, 0);
+    const CliRun f = run("fit --capture " + capture + " --model plastic --fit-ambient -q -o " + (dir / "jp").string());
+    ASSERT_EQ(f.code, 0) << f.out;
+    EXPECT_EQ(f.out.find("stopped short"), std::string::npos) << f.out;
+    const Json res = parse_json_file((dir / "jp/result.json").string());
+    ASSERT_TRUE(res["optimizer"].contains("profile_polish")) << res["optimizer"].dump();
+    const Json& pp = res["optimizer"]["profile_polish"];
+    const double start = pp["start_error"].get<double>(), met = pp["profile_error"].get<double>();
+    EXPECT_LT(met, start * (1 - 1e-3));
+    EXPECT_LE(res["final_error"].get<double>(), met);
+    EXPECT_EQ(res["final_error"].get<double>(), pp["final_error"].get<double>());
+    EXPECT_LE(res["evaluations"].get<std::size_t>(), 2000u);  // within the default budget
+    // The intervals were redone about the polished result: each bounded side brackets it.
+    for (const auto& [name, iv] : res["interval"]["parameters"].items()) {
+        const double v = res["parameters"][name].get<double>();
+        if (iv["low"].is_number()) {
+            EXPECT_LE(iv["low"].get<double>(), v) << name;
+        }
+        if (iv["high"].is_number()) {
+            EXPECT_GE(iv["high"].get<double>(), v) << name;
+        }
+    }
+
+    const CliRun ga = run("fit " + diligent_scene("052") + " " + diligent +
+                          "/052.png --target-encoding linear --model plastic --optimizer ga --generations 3 "
+                          "--population 8 -q -o " +
+                          (dir / "ga").string());
+    ASSERT_EQ(ga.code, 0) << ga.out;
+    EXPECT_NE(ga.out.find("stopped short"), std::string::npos) << ga.out;
+    EXPECT_NE(ga.out.find("a local stage"), std::string::npos) << ga.out;
+    EXPECT_FALSE(parse_json_file((dir / "ga/result.json").string())["optimizer"].contains("profile_polish"));
+}
+
 // The ball as the exact sphere of its mask's silhouette (import-diligent --shape sphere; the
 // normal map's rim is a sphere 0.44 px smaller: docs/real-data.md): plastic fitted to 052
 // predicts every unseen photograph better than on the normal map, each compared over the same

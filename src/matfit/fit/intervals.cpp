@@ -76,6 +76,7 @@ IntervalReport estimate_intervals(const ResidualObjective& objective, const Para
     const auto free = space.free_indices();
     const std::vector<double> full = space.expand(best);
     report.lowest_error = best_error;
+    report.lowest_x = best;
     for (std::size_t j = 0; j < best.size(); ++j) {
         const ParameterInfo& info = space.parameters()[free[j]];
         ParameterInterval iv;
@@ -87,7 +88,10 @@ IntervalReport estimate_intervals(const ResidualObjective& objective, const Para
         iv.wide = !iv.low || !iv.high || *iv.high - *iv.low > 0.1 * std::abs(iv.value);
         iv.noise_threshold = po.extra_thresholds[j];
         report.evaluations += prof[j].evaluations;
-        report.lowest_error = std::min(report.lowest_error, prof[j].lowest);
+        if (prof[j].lowest < report.lowest_error) {
+            report.lowest_error = prof[j].lowest;
+            report.lowest_x = prof[j].lowest_x;
+        }
         report.parameters.push_back(iv);
     }
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

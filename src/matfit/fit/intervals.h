@@ -47,6 +47,7 @@ struct IntervalReport {
     double model_threshold = 0;   // D(E)
     double noise_threshold = 0;   // 3.84 sigma^2 tr(T T^T) / (3 N): the noise term of a parameter without sigma_j
     double lowest_error = 0;      // the lowest error the profiles met (below the fit's: a better point)
+    std::vector<double> lowest_x;  // where, in search coordinates (the fit's optimum when none is lower)
     std::size_t evaluations = 0;  // the profiles' objective evaluations
     double seconds = 0;
     std::vector<ParameterInterval> parameters;  // the free ones, in the space's order

@@ -450,13 +450,16 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     if (!summary.interrupted()) fine_caches = refine(run, views, model_tag, result, summary, fine_objective);
     std::vector<const ShadingCache*> final_caches = caches;
     for (std::size_t v = 0; v < fine_caches.size(); ++v) final_caches[v] = fine_caches[v].get();
-    const MultiViewObjective& final_objective = fine_objective ? *fine_objective : objective;
+    MultiViewObjective& final_objective = fine_objective ? *fine_objective : objective;
 
     // How sure: the linearised covariance at the optimum (fit/uncertainty.h), noise only.
-    summary.uncertainty = estimate_uncertainty(final_objective, space, result.best,
-                                               opt.pixel_noise < 0 ? kEightBitNoise : opt.pixel_noise);
+    const double pixel_noise = opt.pixel_noise < 0 ? kEightBitNoise : opt.pixel_noise;
+    summary.uncertainty = estimate_uncertainty(final_objective, space, result.best, pixel_noise);
     // Intervals that hold under a stated model error: the profile likelihood (fit/intervals.h).
-    if (opt.profile && !summary.interrupted()) {
+    // Their refits can meet a point better than where the search ended (its local stage stopped in
+    // a flat valley): then, with a local stage and evaluations left, the fit is polished from that
+    // point and the uncertainty and the intervals are redone there, once.
+    for (int round = 0; opt.profile && !summary.interrupted(); ++round) {
         summary.intervals = estimate_intervals(final_objective, space, final_objective.views(), result.best,
                                                result.best_error, summary.uncertainty, opt.model_error);
         const IntervalReport& iv = *summary.intervals;
@@ -464,12 +467,50 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
                 format("profile intervals (model error %.3g): %zu evaluations, %.2f s", iv.model_error, iv.evaluations,
                        iv.seconds),
                 summary);
-        if (iv.lowest_error < result.best_error * (1 - 1e-3))
+        if (!(iv.lowest_error < result.best_error * (1 - 1e-3))) break;
+        const std::size_t n = result.best.size(), max_evals = run.plan.max_evaluations;
+        const std::size_t left =
+            max_evals > 0 ? (max_evals > result.evaluations ? max_evals - result.evaluations : 0) : kLocalBudget;
+        const char* why = round > 0         ? "even after a polish from the profiles' lowest point"
+                          : !run.plan.local ? "(an --optimizer with a local stage, such as ga+bobyqa, polishes from it)"
+                          : left < 2 * n + 2 ? "(no evaluations left to polish from it: raise --max-evaluations)"
+                                             : nullptr;
+        if (why) {
             run.say(Progress::Event::warning,
                     format("the profiles met an error of %.6e, below the fit's %.6e: the search stopped short of the "
-                           "minimum (raise --max-evaluations)",
-                           iv.lowest_error, result.best_error),
+                           "minimum %s",
+                           iv.lowest_error, result.best_error, why),
                     summary);
+            break;
+        }
+        optim::LocalOptions lo;
+        lo.method = *run.plan.local;
+        lo.max_evaluations = left;
+        lo.initial_step = 0.01;  // a polish: the point is already close
+        final_objective.set_parallel_pixels(true);
+        // Through the trace when the search's objective is the final one (trace.csv keeps counting).
+        const optim::Objective& polished = fine_objective ? static_cast<const optim::Objective&>(final_objective)
+                                                          : static_cast<const optim::Objective&>(traced);
+        const optim::LocalResult lr = refine_local(polished, space.free_bounds(), iv.lowest_x, lo);
+        final_objective.set_parallel_pixels(false);
+        run.say(Progress::Event::note,
+                format("the profiles met an error of %.6e, below the search's %.6e: polished from that point "
+                       "(%s, %zu evaluations, %s): %.6e",
+                       iv.lowest_error, result.best_error, optim::local_method_name(lo.method), lr.evaluations,
+                       lr.stop_reason.c_str(), lr.best_error),
+                summary);
+        result.evaluations += lr.evaluations;
+        result.seconds += lr.seconds;
+        summary.profile_polish = ProfilePolish{.start_error = result.best_error,
+                                               .profile_error = iv.lowest_error,
+                                               .evaluations = lr.evaluations,
+                                               .final_error = std::min(lr.best_error, result.best_error),
+                                               .stop_reason = lr.stop_reason};
+        if (lr.best_error < result.best_error) {
+            result.best = lr.best;
+            result.best_error = lr.best_error;
+        }
+        summary.uncertainty = estimate_uncertainty(final_objective, space, result.best, pixel_noise);
     }
 
     summary.space = space;

@@ -86,6 +86,16 @@ struct Refinement {
     std::string stop_reason;
 };
 
+// The polish from the profiles' lowest point, when their refits met a better one than the search's
+// end (fit.cpp; result.json "optimizer"."profile_polish").
+struct ProfilePolish {
+    double start_error = 0;    // the search's end
+    double profile_error = 0;  // the profiles' lowest, where the polish started
+    std::size_t evaluations = 0;
+    double final_error = 0;
+    std::string stop_reason;
+};
+
 // What a fit reports per view (result.json "views").
 struct ViewSummary {
     std::string scene_file, target_file, mask_file;
@@ -111,6 +121,7 @@ struct FitSummary {
     int evolution_runs = 0;  // CMA-ES / DE runs (restarts + 1)
     std::optional<optim::LocalResult> polish;
     std::optional<Refinement> refinement;
+    std::optional<ProfilePolish> profile_polish;
     UncertaintyReport uncertainty;               // noise only (linearised)
     std::optional<IntervalReport> intervals;     // profile likelihood (options.profile)
     std::vector<optim::GaGeneration> history;          // the GA's generations (best: free vector)

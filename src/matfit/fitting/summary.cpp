@@ -70,6 +70,12 @@ Json FitSummary::to_json() const {
             {"spacing_mm", refinement->spacing_mm},   {"setup_seconds", refinement->setup_seconds},
             {"evaluations", refinement->evaluations}, {"start_error", refinement->start_error},
             {"final_error", refinement->final_error}, {"stop_reason", refinement->stop_reason}};
+    if (profile_polish)
+        res["optimizer"]["profile_polish"] = {{"start_error", profile_polish->start_error},
+                                              {"profile_error", profile_polish->profile_error},
+                                              {"evaluations", profile_polish->evaluations},
+                                              {"final_error", profile_polish->final_error},
+                                              {"stop_reason", profile_polish->stop_reason}};
     if (polish)
         res["optimizer"]["local"] = {{"method", optim::local_method_name(*plan.local)},
                                      {"evaluations", polish->evaluations},
