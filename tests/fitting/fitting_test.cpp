@@ -220,6 +220,38 @@ TEST(Fit, PlasticVarproRecoversTheMaterialAndTheAmbientLight) {
     EXPECT_LT(r.final_error, 1e-8);
 }
 
+// A local stage that stops short (a loose step tolerance, from the Table 2 start) leaves its
+// budget unused; the profile intervals' refits then meet a lower error, and the fit polishes from
+// that point (fitting/fit.cpp): the result is no worse than what the profiles met, its reported
+// error is the polished one, and the uncertainty is recomputed there.
+TEST(Fit, PolishesFromTheBetterPointItsProfilesMet) {
+    Scene s = small_sphere(32);
+    const RayScene rays(s);
+    const PlasticMaterial truth{.kd = {0.55, 0.3, 0.15}, .alpha = 0.12, .eta = 1.6, .ks = 0.8};
+    const Target target{"t.exr", render(s, rays, truth), false};
+    FitOptions o;
+    o.model = PlasticMaterial{};
+    o.optimizer = "bobyqa";
+    o.local_tolerance = 0.05;
+    const fitting::FitSummary r = fitting::fit({.scene = s, .target = target, .scene_file = "sphere"}, o);
+    ASSERT_TRUE(r.polish.has_value());
+    ASSERT_TRUE(r.profile_polish.has_value());
+    const fitting::ProfilePolish& p = *r.profile_polish;
+    EXPECT_EQ(p.start_error, r.polish->best_error);  // where the search's local stage ended
+    EXPECT_LT(p.profile_error, p.start_error * (1 - 1e-3));
+    EXPECT_LE(r.final_error, p.profile_error);
+    EXPECT_EQ(r.final_error, p.final_error);
+    EXPECT_EQ(r.evaluations, r.polish->evaluations + p.evaluations);
+    ASSERT_TRUE(r.intervals.has_value());
+    EXPECT_GE(r.intervals->lowest_error, r.final_error * (1 - 1e-3));  // redone about the result
+
+    // The same search with the default tolerance ends at the minimum itself.
+    o.local_tolerance = FitOptions{}.local_tolerance;
+    const fitting::FitSummary tight = fitting::fit({.scene = s, .target = target, .scene_file = "sphere"}, o);
+    ASSERT_TRUE(tight.polish.has_value());
+    EXPECT_LT(tight.polish->best_error, 1e-8);
+}
+
 // The translucent model under ambient light: the absorption and the ambient radiance from a render
 // of a sphere in a room that also lights its far side (eta, g and the scattering fixed: one image
 // does not pin the medium's scale, issue 17).

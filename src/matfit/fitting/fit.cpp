@@ -304,6 +304,8 @@ std::string FitOptions::validate() const {
         os << "pixel-noise: " << pixel_noise << ": expected a standard deviation in [0, 1] (display units)";
     else if (!(model_error >= 0 && model_error <= 0.5))
         os << "model-error: " << model_error << ": expected a relative model-data difference in [0, 0.5]";
+    else if (!(local_tolerance > 0 && local_tolerance < 1))
+        os << "local-tolerance: " << local_tolerance << ": expected a fraction of the box width in (0, 1)";
     else if (progress_every < 0)
         os << "progress-every: " << progress_every << ": expected >= 0 (0 = never)";
     else if (threads < 0)
@@ -325,6 +327,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
     if (const std::string err = opt.validate(); !err.empty()) throw InputError("--" + err);
     Run run{in, opt, progress, space_for(opt, &in.scene, 1 + in.more_views.size()), {}, opt.render};
     run.plan = plan_search(opt.optimizer, run.space, opt.max_evaluations);
+    run.plan.local_tolerance = opt.local_tolerance;
     FitSummary summary = start_summary(in, opt, run.space, run.plan);
     const ParameterSpace& space = run.space;
 
@@ -487,6 +490,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
         lo.method = *run.plan.local;
         lo.max_evaluations = left;
         lo.initial_step = 0.01;  // a polish: the point is already close
+        lo.x_tolerance = run.plan.local_tolerance;
         final_objective.set_parallel_pixels(true);
         // Through the trace when the search's objective is the final one (trace.csv keeps counting).
         const optim::Objective& polished = fine_objective ? static_cast<const optim::Objective&>(final_objective)

@@ -40,6 +40,8 @@ struct FitOptions {
     std::string optimizer = "auto";   // auto, ga, cmaes, de, varpro, bobyqa, nelder-mead, or GLOBAL+LOCAL (plan.h)
     std::size_t max_evaluations = 0;  // all stages together; 0: "auto" 2,000, else each stage's default
     Init init = Init::paper;          // the GA's (and a lone local method's) start
+    double local_tolerance = 1e-5;    // the local stage stops when a step moves every coordinate by less
+                                      // than this fraction of its box width, in (0, 1) (NLopt's xtol)
     optim::GaOptions ga;  // the paper's GA settings (population 40, 50 generations, 0.8, 0.8, 0.8, 30%), seed
 
     // The objective.

@@ -32,6 +32,7 @@ struct SearchPlan {
     std::optional<optim::LocalMethod> local;
     std::size_t max_evaluations = 0;  // all stages together; 0: each stage's default
     bool automatic = false;           // chosen by "auto": may fall back (check_search)
+    double local_tolerance = 1e-5;    // the local stage's step tolerance (optim::LocalOptions::x_tolerance)
 
     // The global stage's share of `budget` evaluations: two thirds of it before a local stage
     // (integer division), all of it without one.

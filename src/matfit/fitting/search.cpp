@@ -312,6 +312,7 @@ SearchOutcome run_search(const SearchPlan& plan, ResidualObjective& objective, c
         if (plan.local) {
             optim::LocalOptions lo;
             lo.method = *plan.local;
+            lo.x_tolerance = plan.local_tolerance;
             const std::size_t used = result.evaluations;
             lo.max_evaluations = plan.max_evaluations > 0
                                      ? (plan.max_evaluations > used ? plan.max_evaluations - used : 0)
