@@ -311,18 +311,17 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
     m_pairs.resize(n * m_slots);  // pixel k's pairs at k * slots + sample * lights + light
     // Lights of one chromaticity (the usual case): each pair's weight carries its light's
     // magnitude (the sum of its channels), and a pixel's sums are scalars.
-    const std::optional<Rgb> chroma = shared_chromaticity(scene);
-    if (chroma) m_chroma = *chroma;
-    for (std::size_t slot = 0; slot < m_slots; ++slot) {
-        const Rgb c = light_colour(scene.lights[slot % scene.lights.size()]);
-        m_slot_colour.insert(m_slot_colour.end(), {float(c.r), float(c.g), float(c.b)});
-    }
-    m_one_chroma = chroma.has_value();
+    m_chroma = shared_chromaticity(scene);
     std::vector<double> magnitude;
     for (const Light& light : scene.lights) {
         const Rgb c = light_colour(light);
-        magnitude.push_back(chroma ? c.r + c.g + c.b : 1.0);
+        magnitude.push_back(m_chroma ? c.r + c.g + c.b : 1.0);
     }
+    if (!m_chroma)
+        for (std::size_t slot = 0; slot < m_slots; ++slot) {
+            const Rgb c = light_colour(scene.lights[slot % scene.lights.size()]);
+            m_slot_colour.insert(m_slot_colour.end(), {float(c.r), float(c.g), float(c.b)});
+        }
     m_coverage.assign(n, 0.0);
     std::vector<std::vector<AmbientSample>> local_ambient(ambient ? n : 0);
     parallel_for(
@@ -416,77 +415,65 @@ void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, f
     }
 }
 
-// Per pixel k of a block, the sums over its S pairs of weight x spec and weight x diff, per
-// channel with the slot's light colour (single precision: a pixel's few pairs, within 1e-7
-// relative), combined into its radiance ks spec + kd' diff / (pi eta^2) (`scale` = kd' / (pi
-// eta^2) per channel).
-template <int S>
-[[gnu::always_inline]] inline void sum_pairs(const float* __restrict colour, const float* __restrict sp,
-                                             const float* __restrict df, std::size_t count, int slots, double ks,
-                                             const double* scale, Rgb* __restrict out) {
+// Per pixel k of a block, the sums over its S pairs of its weighted spec and diff (the pair kernel
+// multiplied the weights in), combined into its radiance ks spec + kd' diff / (pi eta^2) (`scale` =
+// kd' / (pi eta^2) per channel), in single precision (a pixel's few pairs, within 1e-7 relative).
+// Lights of several colours: the sums per channel with the slot's light colour. Every light of one
+// chromaticity (`chroma`, its magnitudes in the weights): two scalar sums, then per channel chroma
+// (ks spec + scale diff).
+template <int S, bool kOneChroma>
+[[gnu::always_inline]] inline void sum_pairs(const float* __restrict colour, const double* chroma,
+                                             const float* __restrict sp, const float* __restrict df, std::size_t count,
+                                             int slots, double ks, const double* scale, Rgb* __restrict out) {
     const int n = S > 0 ? S : slots;
     for (std::size_t k = 0; k < count; ++k) {
-        float s[3] = {0, 0, 0}, d[3] = {0, 0, 0};
-        for (int l = 0; l < n; ++l) {
-            const std::size_t j = k * static_cast<std::size_t>(n) + static_cast<std::size_t>(l);
-            const float ws = sp[j], wd = df[j];
-            for (int c = 0; c < 3; ++c) {
-                s[c] += colour[3 * l + c] * ws;
-                d[c] += colour[3 * l + c] * wd;
+        const std::size_t j0 = k * static_cast<std::size_t>(n);
+        if constexpr (kOneChroma) {
+            float s = 0, d = 0;
+            for (int l = 0; l < n; ++l) {
+                s += sp[j0 + static_cast<std::size_t>(l)];
+                d += df[j0 + static_cast<std::size_t>(l)];
             }
+            out[k] = Rgb(chroma[0] * ks * s + chroma[0] * scale[0] * d, chroma[1] * ks * s + chroma[1] * scale[1] * d,
+                         chroma[2] * ks * s + chroma[2] * scale[2] * d);
+        } else {
+            float s[3] = {0, 0, 0}, d[3] = {0, 0, 0};
+            for (int l = 0; l < n; ++l) {
+                const std::size_t j = j0 + static_cast<std::size_t>(l);
+                for (int c = 0; c < 3; ++c) {
+                    s[c] += colour[3 * l + c] * sp[j];
+                    d[c] += colour[3 * l + c] * df[j];
+                }
+            }
+            out[k] = Rgb(s[0] * ks + scale[0] * d[0], s[1] * ks + scale[1] * d[1], s[2] * ks + scale[2] * d[2]);
         }
-        out[k] = Rgb(s[0] * ks + scale[0] * d[0], s[1] * ks + scale[1] * d[1], s[2] * ks + scale[2] * d[2]);
-    }
-}
-
-// The same with every light of one chromaticity (its magnitude in the pairs' weights): per pixel
-// the two scalar sums, then per channel chroma (ks spec + scale diff) (`scale` as above, `chroma`
-// the lights' chromaticity).
-template <int S>
-[[gnu::always_inline]] inline void sum_pairs_one_chroma(const float* __restrict sp, const float* __restrict df,
-                                                        std::size_t count, int slots, double ks, const double* scale,
-                                                        const double* chroma, Rgb* __restrict out) {
-    const int n = S > 0 ? S : slots;
-    const double ar = chroma[0] * scale[0], ag = chroma[1] * scale[1], ab = chroma[2] * scale[2];
-    const double sr = chroma[0] * ks, sg = chroma[1] * ks, sb = chroma[2] * ks;
-    for (std::size_t k = 0; k < count; ++k) {
-        float s = 0, d = 0;
-        for (int l = 0; l < n; ++l) {
-            const std::size_t j = k * static_cast<std::size_t>(n) + static_cast<std::size_t>(l);
-            s += sp[j];
-            d += df[j];
-        }
-        out[k] = Rgb(sr * s + ar * d, sg * s + ag * d, sb * s + ab * d);
     }
 }
 
 // Every pixel of a block, the pair count a constant for the usual ones (inlined into each clone).
-MATFIT_TARGET_CLONES
-void sum_block(const float* colour, const float* sp, const float* df, std::size_t count, int slots, double ks,
-               const double* scale, Rgb* out) {
+template <bool kOneChroma>
+[[gnu::always_inline]] inline void sum_slots(const float* colour, const double* chroma, const float* sp,
+                                             const float* df, std::size_t count, int slots, double ks,
+                                             const double* scale, Rgb* out) {
     // clang-format off
     switch (slots) {
-        case 1: sum_pairs<1>(colour, sp, df, count, slots, ks, scale, out); break;
-        case 2: sum_pairs<2>(colour, sp, df, count, slots, ks, scale, out); break;
-        case 3: sum_pairs<3>(colour, sp, df, count, slots, ks, scale, out); break;
-        case 4: sum_pairs<4>(colour, sp, df, count, slots, ks, scale, out); break;
-        default: sum_pairs<0>(colour, sp, df, count, slots, ks, scale, out); break;
+        case 1: sum_pairs<1, kOneChroma>(colour, chroma, sp, df, count, slots, ks, scale, out); break;
+        case 2: sum_pairs<2, kOneChroma>(colour, chroma, sp, df, count, slots, ks, scale, out); break;
+        case 3: sum_pairs<3, kOneChroma>(colour, chroma, sp, df, count, slots, ks, scale, out); break;
+        case 4: sum_pairs<4, kOneChroma>(colour, chroma, sp, df, count, slots, ks, scale, out); break;
+        default: sum_pairs<0, kOneChroma>(colour, chroma, sp, df, count, slots, ks, scale, out); break;
     }
     // clang-format on
 }
 
+// `chroma` null: per-channel sums with the slots' colours.
 MATFIT_TARGET_CLONES
-void sum_block_one_chroma(const float* sp, const float* df, std::size_t count, int slots, double ks,
-                          const double* scale, const double* chroma, Rgb* out) {
-    // clang-format off
-    switch (slots) {
-        case 1: sum_pairs_one_chroma<1>(sp, df, count, slots, ks, scale, chroma, out); break;
-        case 2: sum_pairs_one_chroma<2>(sp, df, count, slots, ks, scale, chroma, out); break;
-        case 3: sum_pairs_one_chroma<3>(sp, df, count, slots, ks, scale, chroma, out); break;
-        case 4: sum_pairs_one_chroma<4>(sp, df, count, slots, ks, scale, chroma, out); break;
-        default: sum_pairs_one_chroma<0>(sp, df, count, slots, ks, scale, chroma, out); break;
-    }
-    // clang-format on
+void sum_block(const float* colour, const double* chroma, const float* sp, const float* df, std::size_t count,
+               int slots, double ks, const double* scale, Rgb* out) {
+    if (chroma)
+        sum_slots<true>(colour, chroma, sp, df, count, slots, ks, scale, out);
+    else
+        sum_slots<false>(colour, chroma, sp, df, count, slots, ks, scale, out);
 }
 
 }  // namespace
@@ -510,14 +497,10 @@ void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMat
     shade_pairs(m_pairs, j0, j1, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_i.data(), t_o.data(),
                 spec.data(), diff.data());
     const double scale[3] = {base.r * diffuse_scale, base.g * diffuse_scale, base.b * diffuse_scale};
-    if (m_one_chroma) {
-        const double chroma[3] = {m_chroma.r, m_chroma.g, m_chroma.b};
-        sum_block_one_chroma(spec.data(), diff.data(), out.size(), static_cast<int>(m_slots), m.ks, scale, chroma,
-                             out.data());
-    } else {
-        sum_block(m_slot_colour.data(), spec.data(), diff.data(), out.size(), static_cast<int>(m_slots), m.ks, scale,
-                  out.data());
-    }
+    const Rgb ch = m_chroma.value_or(Rgb());
+    const double chroma[3] = {ch.r, ch.g, ch.b};
+    sum_block(m_slot_colour.data(), m_chroma ? chroma : nullptr, spec.data(), diff.data(), out.size(),
+              static_cast<int>(m_slots), m.ks, scale, out.data());
     if (!with_ambient) return;
     for (std::size_t k = 0; k < out.size(); ++k) {
         const std::size_t p = begin + k;

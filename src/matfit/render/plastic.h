@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -110,9 +111,10 @@ private:
     };
     std::vector<double> m_coverage;
     std::size_t m_slots = 0;           // pairs per pixel: samples x lights
-    std::vector<float> m_slot_colour;  // per slot, its light's RGB
-    bool m_one_chroma = false;         // every light of chromaticity m_chroma: weights carry the magnitudes
-    Rgb m_chroma;
+    // Every light of one chromaticity: it, the weights carrying the lights' magnitudes; else per
+    // slot its light's RGB.
+    std::optional<Rgb> m_chroma;
+    std::vector<float> m_slot_colour;
     Pairs m_pairs;
     std::vector<std::uint32_t> m_ambient_begin;  // CSR, empty without ambient terms
     std::vector<AmbientSample> m_ambient;
