@@ -172,9 +172,7 @@ std::vector<std::unique_ptr<ShadingCache>> refine(const Run& run, const std::vec
         [&](const auto& m) { return ModelTraits<std::decay_t<decltype(m)>>::refined_spacing_mm(m, run.render); },
         found);
     if (!want_mm) return {};
-    const std::size_t n = result.best.size(), max_evals = run.plan.max_evaluations;
-    const std::size_t left =
-        max_evals > 0 ? (max_evals > result.evaluations ? max_evals - result.evaluations : 0) : kLocalBudget;
+    const std::size_t n = result.best.size(), left = run.plan.local_budget(result.evaluations);
     if (left < 2 * n + 2) {
         run.say(Progress::Event::warning,
                 format("the fitted medium wants a point spacing of %.3g mm but the fit used %.3g mm and no evaluations "
@@ -197,9 +195,9 @@ std::vector<std::unique_ptr<ShadingCache>> refine(const Run& run, const std::vec
     fine_objective = std::make_unique<MultiViewObjective>(caches, targets, run.space);
     fine_objective->set_parallel_pixels(true);
     const double fine_setup_s = seconds_since(t_fine);
-    optim::LocalOptions lo;
-    lo.max_evaluations = left;
-    lo.initial_step = 0.01;  // a polish: the result is already close
+    // A polish (BOBYQA): the result is already close.
+    const optim::LocalOptions lo{
+        .max_evaluations = left, .initial_step = 0.01, .x_tolerance = run.plan.local_tolerance};
     const optim::LocalResult lr = refine_local(*fine_objective, run.space.free_bounds(), result.best, lo);
     result.best = lr.best;
     result.best_error = lr.best_error;
@@ -471,9 +469,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
                        iv.seconds),
                 summary);
         if (!(iv.lowest_error < result.best_error * (1 - 1e-3))) break;
-        const std::size_t n = result.best.size(), max_evals = run.plan.max_evaluations;
-        const std::size_t left =
-            max_evals > 0 ? (max_evals > result.evaluations ? max_evals - result.evaluations : 0) : kLocalBudget;
+        const std::size_t n = result.best.size(), left = run.plan.local_budget(result.evaluations);
         const char* why = round > 0         ? "even after a polish from the profiles' lowest point"
                           : !run.plan.local ? "(an --optimizer with a local stage, such as ga+bobyqa, polishes from it)"
                           : left < 2 * n + 2 ? "(no evaluations left to polish from it: raise --max-evaluations)"
@@ -486,11 +482,11 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
                     summary);
             break;
         }
-        optim::LocalOptions lo;
-        lo.method = *run.plan.local;
-        lo.max_evaluations = left;
-        lo.initial_step = 0.01;  // a polish: the point is already close
-        lo.x_tolerance = run.plan.local_tolerance;
+        // A polish with the plan's local method: the point is already close.
+        const optim::LocalOptions lo{.method = *run.plan.local,
+                                     .max_evaluations = left,
+                                     .initial_step = 0.01,
+                                     .x_tolerance = run.plan.local_tolerance};
         final_objective.set_parallel_pixels(true);
         // Through the trace when the search's objective is the final one (trace.csv keeps counting).
         const optim::Objective& polished = fine_objective ? static_cast<const optim::Objective&>(final_objective)

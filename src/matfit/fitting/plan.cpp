@@ -31,6 +31,11 @@ bool varpro_can_search(const ParameterSpace& space) {
 
 std::size_t SearchPlan::global_budget(std::size_t budget) const { return local ? budget * 2 / 3 : budget; }
 
+std::size_t SearchPlan::local_budget(std::size_t used) const {
+    if (max_evaluations == 0) return kLocalBudget;
+    return max_evaluations > used ? max_evaluations - used : 0;
+}
+
 SearchPlan plan_search(const std::string& requested, const ParameterSpace& space, std::size_t max_evaluations) {
     SearchPlan plan;
     const bool automatic = requested == "auto";

@@ -37,6 +37,9 @@ struct SearchPlan {
     // The global stage's share of `budget` evaluations: two thirds of it before a local stage
     // (integer division), all of it without one.
     std::size_t global_budget(std::size_t budget) const;
+    // The evaluations a local stage or polish has after `used`: the budget's rest, or kLocalBudget
+    // without a budget.
+    std::size_t local_budget(std::size_t used) const;
 };
 
 // --optimizer and --max-evaluations for the space's model; throws InputError for an unknown

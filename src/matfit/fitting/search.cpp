@@ -313,10 +313,7 @@ SearchOutcome run_search(const SearchPlan& plan, ResidualObjective& objective, c
             optim::LocalOptions lo;
             lo.method = *plan.local;
             lo.x_tolerance = plan.local_tolerance;
-            const std::size_t used = result.evaluations;
-            lo.max_evaluations = plan.max_evaluations > 0
-                                     ? (plan.max_evaluations > used ? plan.max_evaluations - used : 0)
-                                     : kLocalBudget;
+            lo.max_evaluations = plan.local_budget(result.evaluations);
             if (lo.max_evaluations > 0) {
                 objective.set_parallel_pixels(true);  // one candidate at a time: every core on its pixels
                 const char* name = optim::local_method_name(*plan.local);
