@@ -239,7 +239,7 @@ void PlasticTerms::Pairs::set(std::size_t j, double w, double ci, double co, dou
     i_dot_h[j] = float(i_h);
 }
 
-void PlasticTerms::Pairs::set_unlit(std::size_t j) { set(j, 0, 1, 1, 0, 1); }
+void PlasticTerms::Pairs::set_unlit(std::size_t j, double eye_cosine) { set(j, 0, eye_cosine, 1, 0, 1); }
 
 namespace plastic_kernels {
 
@@ -308,7 +308,8 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
     const std::size_t n = pixels.size();
     const CameraFrame frame = camera_frame(scene.camera);
     m_slots = static_cast<std::size_t>(n_samples) * scene.lights.size();
-    m_pairs.resize(n * m_slots);  // pixel k's pairs at k * slots + sample * lights + light
+    m_lights = scene.lights.size();
+    m_pairs.resize(n * m_slots);  // slot-major: pixel k's pair (sample s, light l) at (s * lights + l) * n + k
     // Lights of one chromaticity (the usual case): each pair's weight carries its light's
     // magnitude (the sum of its channels), and a pixel's sums are scalars.
     m_chroma = shared_chromaticity(scene);
@@ -329,30 +330,31 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
         [&](std::size_t k) {
             const std::uint32_t idx = pixels[k];
             const int x = static_cast<int>(idx % scene.camera.width), y = static_cast<int>(idx / scene.camera.width);
-            std::size_t j = k * m_slots;
             for (int s = 0; s < n_samples; ++s) {
+                auto pair = [&](std::size_t l) { return (static_cast<std::size_t>(s) * m_lights + l) * n + k; };
                 double dx, dy;
                 pixel_sample(s, n_samples, dx, dy);
                 const Ray ray = camera_ray(scene.camera, frame, x + dx, y + dy);
                 const auto hit = rays.intersect(ray);
                 if (!hit) {
-                    for (std::size_t l = 0; l < scene.lights.size(); ++l) m_pairs.set_unlit(j++);
+                    for (std::size_t l = 0; l < m_lights; ++l) m_pairs.set_unlit(pair(l), 1);
                     continue;
                 }
                 m_coverage[k] += w;
                 const Vec3 to_eye = -ray.direction;
                 const double cos_i = dot(hit->normal, to_eye);
-                for (std::size_t l = 0; l < scene.lights.size(); ++l) {
+                for (std::size_t l = 0; l < m_lights; ++l) {
                     const Light& light = scene.lights[l];
                     const Incidence inc = incidence(light, hit->position);
                     const double cos_o = dot(hit->normal, inc.to_light);
                     if (cos_i <= 0 || cos_o <= 0 || !visible(rays, *hit, inc)) {
-                        m_pairs.set_unlit(j++);
+                        // the sample's cos_i all the same: shade() looks t(cos_i) up once a sample
+                        m_pairs.set_unlit(pair(l), cos_i > 0 ? cos_i : 1);
                         continue;
                     }
                     const Vec3 h = normalize(to_eye + inc.to_light);
                     // sin^2 from the cross product: full precision for a half vector near the normal
-                    m_pairs.set(j++, w * light_falloff(light, inc) * magnitude[l], cos_i, cos_o,
+                    m_pairs.set(pair(l), w * light_falloff(light, inc) * magnitude[l], cos_i, cos_o,
                                 length_squared(cross(h, hit->normal)), dot(to_eye, h));
                 }
                 if (ambient && cos_i > 0) {
@@ -416,7 +418,7 @@ void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, f
 }
 
 // Per pixel k of a block, the sums over its S pairs of its weighted spec and diff (the pair kernel
-// multiplied the weights in), combined into its radiance ks spec + kd' diff / (pi eta^2) (`scale` =
+// multiplied the weights in; slot-major, pair l of pixel k at l * count + k: added down, vectorised), combined into its radiance ks spec + kd' diff / (pi eta^2) (`scale` =
 // kd' / (pi eta^2) per channel), in single precision (a pixel's few pairs, within 1e-7 relative).
 // Lights of several colours: the sums per channel with the slot's light colour. Every light of one
 // chromaticity (`chroma`, its magnitudes in the weights): two scalar sums, then per channel chroma
@@ -427,19 +429,18 @@ template <int S, bool kOneChroma>
                                              int slots, double ks, const double* scale, Rgb* __restrict out) {
     const int n = S > 0 ? S : slots;
     for (std::size_t k = 0; k < count; ++k) {
-        const std::size_t j0 = k * static_cast<std::size_t>(n);
         if constexpr (kOneChroma) {
             float s = 0, d = 0;
             for (int l = 0; l < n; ++l) {
-                s += sp[j0 + static_cast<std::size_t>(l)];
-                d += df[j0 + static_cast<std::size_t>(l)];
+                s += sp[static_cast<std::size_t>(l) * count + k];
+                d += df[static_cast<std::size_t>(l) * count + k];
             }
             out[k] = Rgb(chroma[0] * ks * s + chroma[0] * scale[0] * d, chroma[1] * ks * s + chroma[1] * scale[1] * d,
                          chroma[2] * ks * s + chroma[2] * scale[2] * d);
         } else {
             float s[3] = {0, 0, 0}, d[3] = {0, 0, 0};
             for (int l = 0; l < n; ++l) {
-                const std::size_t j = j0 + static_cast<std::size_t>(l);
+                const std::size_t j = static_cast<std::size_t>(l) * count + k;
                 for (int c = 0; c < 3; ++c) {
                     s[c] += colour[3 * l + c] * sp[j];
                     d[c] += colour[3 * l + c] * df[j];
@@ -489,13 +490,19 @@ void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMat
     for (int i = 0; i < PlasticCoating::kTable; ++i) t_table[i] = static_cast<float>(c.transmittance[i]);
     for (int i = 0; i + 1 < PlasticCoating::kTable; ++i) slope[i] = t_table[i + 1] - t_table[i];
     slope[PlasticCoating::kTable - 1] = 0;  // never read: k <= 62
-    const std::size_t j0 = begin * m_slots, j1 = (begin + out.size()) * m_slots, n = j1 - j0;
+    // Slot by slot (the pairs are slot-major): t(cos_i) once a sample (its lights share cos_i),
+    // t(cos_o) and the pair kernel per slot, into [slot][pixel] arrays that sum_block adds down.
+    const std::size_t count = out.size(), n_pixels = size();
     thread_local std::vector<float> spec, diff, t_i, t_o;
-    for (auto* v : {&spec, &diff, &t_i, &t_o}) v->resize(n);
-    plastic_kernels::lerp_table(t_table, slope, m_pairs.cos_i.data() + j0, n, t_i.data());
-    plastic_kernels::lerp_table(t_table, slope, m_pairs.cos_o.data() + j0, n, t_o.data());
-    shade_pairs(m_pairs, j0, j1, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_i.data(), t_o.data(),
-                spec.data(), diff.data());
+    for (auto* v : {&spec, &diff}) v->resize(m_slots * count);
+    for (auto* v : {&t_i, &t_o}) v->resize(count);
+    for (std::size_t slot = 0; slot < m_slots; ++slot) {
+        const std::size_t j0 = slot * n_pixels + begin;
+        if (slot % m_lights == 0) plastic_kernels::lerp_table(t_table, slope, m_pairs.cos_i.data() + j0, count, t_i.data());
+        plastic_kernels::lerp_table(t_table, slope, m_pairs.cos_o.data() + j0, count, t_o.data());
+        shade_pairs(m_pairs, j0, j0 + count, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_i.data(),
+                    t_o.data(), spec.data() + slot * count, diff.data() + slot * count);
+    }
     const double scale[3] = {base.r * diffuse_scale, base.g * diffuse_scale, base.b * diffuse_scale};
     const Rgb ch = m_chroma.value_or(Rgb());
     const double chroma[3] = {ch.r, ch.g, ch.b};

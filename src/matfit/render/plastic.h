@@ -98,7 +98,7 @@ public:
         std::vector<float> i_dot_h;  // eye to the half vector
         void resize(std::size_t n);
         void set(std::size_t j, double weight, double cos_i, double cos_o, double sin2_h, double i_dot_h);
-        void set_unlit(std::size_t j);  // weight 0, finite geometry
+        void set_unlit(std::size_t j, double eye_cosine);  // weight 0, finite geometry (cos_i in (0, 1])
         std::size_t size() const { return cos_o.size(); }
     };
 
@@ -111,6 +111,7 @@ private:
     };
     std::vector<double> m_coverage;
     std::size_t m_slots = 0;           // pairs per pixel: samples x lights
+    std::size_t m_lights = 0;
     // Every light of one chromaticity: it, the weights carrying the lights' magnitudes; else per
     // slot its light's RGB.
     std::optional<Rgb> m_chroma;
