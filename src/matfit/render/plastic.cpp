@@ -381,37 +381,48 @@ std::size_t PlasticTerms::bytes() const {
 
 namespace {
 
+// The eye's factor of the masking in shade_pairs, m_i = c_i + q_i with q_i = sqrt(c_i^2 + a^2 (1 -
+// c_i^2)), for n cosines: once a sample, its lights sharing it.
+MATFIT_TARGET_CLONES
+void eye_masking(const float* __restrict ci, std::size_t n, float alpha, float* __restrict out) {
+    const float a2 = alpha * alpha;
+    for (std::size_t k = 0; k < n; ++k) {
+        const float c_i = ci[k];
+        const float q_i = std::sqrt(c_i * c_i + a2 * std::max(0.0f, 1 - c_i * c_i));
+        out[k] = c_i + q_i;
+    }
+}
+
 // Per pair j in [j0, j1): the coating's reflection F D G1 G1 / (4 cos_i) into spec[j - j0] and
 // the base's t(cos_i) t(cos_o) cos_o into diff[j - j0] (t_i, t_o: the table at the pairs' cosines,
-// lerp_table), in single precision, branch-free. The forms of microfacet.h and bssrdf.h's exact
-// Fresnel: D = 1 / (pi a^2 (sin^2/a^2 + cos^2)^2), G1 = 2 / (1 + sqrt(1 + a^2 tan^2)); F from
-// cos_t = sqrt(1 - (1 - c^2) / eta^2) (no total internal reflection from outside).
+// lerp_table; t_i and m_i per pixel of the slot's sample), in single precision, branch-free. The
+// forms of microfacet.h and bssrdf.h's exact Fresnel: D = 1 / (pi a^2 (sin^2/a^2 + cos^2)^2),
+// G1 = 2 / (1 + sqrt(1 + a^2 tan^2)); F from cos_t = sqrt(1 - (1 - c^2) / eta^2) (no total
+// internal reflection from outside).
 MATFIT_TARGET_CLONES
 void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, float alpha, float eta,
-                 const float* __restrict t_i, const float* __restrict t_o, float* __restrict spec,
-                 float* __restrict diff) {
+                 const float* __restrict t_i, const float* __restrict m_i, const float* __restrict t_o,
+                 float* __restrict spec, float* __restrict diff) {
     const float* __restrict weight = q.weight.data();
     const float a2 = alpha * alpha, inv_a2 = 1 / a2, inv_pi_a2 = 1 / (3.14159265358979f * a2);
     const float inv_eta2 = 1 / (eta * eta);
     const float* __restrict sin2 = q.sin2_h.data();
-    const float* __restrict ci = q.cos_i.data();
     const float* __restrict co = q.cos_o.data();
     const float* __restrict ih = q.i_dot_h.data();
     for (std::size_t j = j0; j < j1; ++j) {
         // The same product with one division (divisions and square roots bounded the loop):
         // G1(c) = 2 / (1 + sqrt(1 + a^2 tan^2)) = 2 c / (c + sqrt(c^2 + a^2 (1 - c^2))), so
-        // D G1_i G1_o / (4 c_i) = c_o / (pi a^2 dt^2 (c_i + q_i) (c_o + q_o)), and
+        // D G1_i G1_o / (4 c_i) = c_o / (pi a^2 dt^2 (c_i + q_i) (c_o + q_o)) (m_i = c_i + q_i: eye_masking), and
         // F = (rs^2 + rp^2) / 2 = (Ns Dp^2 + Np Ds^2) / (2 Ds^2 Dp^2) with rs = (c - eta cos_t) / Ds,
         // Ds = c + eta cos_t, rp = (eta c - cos_t) / Dp, Dp = eta c + cos_t.
         const float s2 = sin2[j], dt = s2 * inv_a2 + (1 - s2);
-        const float c_i = ci[j], c_o = co[j];
-        const float q_i = std::sqrt(c_i * c_i + a2 * std::max(0.0f, 1 - c_i * c_i));
+        const float c_o = co[j];
         const float q_o = std::sqrt(c_o * c_o + a2 * std::max(0.0f, 1 - c_o * c_o));
         const float c = ih[j], cos_t = std::sqrt(1 - (1 - c * c) * inv_eta2);
         const float ns = c - eta * cos_t, ds = c + eta * cos_t, np = eta * c - cos_t, dp = eta * c + cos_t;
         const float ds2 = ds * ds, dp2 = dp * dp;
         const float num = 0.5f * (ns * ns * dp2 + np * np * ds2) * inv_pi_a2 * c_o;
-        const float den = ds2 * dp2 * (dt * dt) * ((c_i + q_i) * (c_o + q_o));
+        const float den = ds2 * dp2 * (dt * dt) * (m_i[j - j0] * (c_o + q_o));
         spec[j - j0] = weight[j] * (num / den);
         diff[j - j0] = weight[j] * (t_i[j - j0] * t_o[j - j0] * c_o);
     }
@@ -493,15 +504,19 @@ void PlasticTerms::shade(std::size_t begin, std::span<Rgb> out, const PlasticMat
     // Slot by slot (the pairs are slot-major): t(cos_i) once a sample (its lights share cos_i),
     // t(cos_o) and the pair kernel per slot, into [slot][pixel] arrays that sum_block adds down.
     const std::size_t count = out.size(), n_pixels = size();
-    thread_local std::vector<float> spec, diff, t_i, t_o;
+    thread_local std::vector<float> spec, diff, t_i, m_i, t_o;
     for (auto* v : {&spec, &diff}) v->resize(m_slots * count);
-    for (auto* v : {&t_i, &t_o}) v->resize(count);
+    for (auto* v : {&t_i, &m_i, &t_o}) v->resize(count);
+    const float alpha = static_cast<float>(m.alpha);
     for (std::size_t slot = 0; slot < m_slots; ++slot) {
         const std::size_t j0 = slot * n_pixels + begin;
-        if (slot % m_lights == 0) plastic_kernels::lerp_table(t_table, slope, m_pairs.cos_i.data() + j0, count, t_i.data());
+        if (slot % m_lights == 0) {
+            plastic_kernels::lerp_table(t_table, slope, m_pairs.cos_i.data() + j0, count, t_i.data());
+            eye_masking(m_pairs.cos_i.data() + j0, count, alpha, m_i.data());
+        }
         plastic_kernels::lerp_table(t_table, slope, m_pairs.cos_o.data() + j0, count, t_o.data());
-        shade_pairs(m_pairs, j0, j0 + count, static_cast<float>(m.alpha), static_cast<float>(m.eta), t_i.data(),
-                    t_o.data(), spec.data() + slot * count, diff.data() + slot * count);
+        shade_pairs(m_pairs, j0, j0 + count, alpha, static_cast<float>(m.eta), t_i.data(), m_i.data(), t_o.data(),
+                    spec.data() + slot * count, diff.data() + slot * count);
     }
     const double scale[3] = {base.r * diffuse_scale, base.g * diffuse_scale, base.b * diffuse_scale};
     const Rgb ch = m_chroma.value_or(Rgb());
