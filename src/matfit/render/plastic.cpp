@@ -412,7 +412,7 @@ void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, f
     for (std::size_t j = j0; j < j1; ++j) {
         // The same product with one division (divisions and square roots bounded the loop):
         // G1(c) = 2 / (1 + sqrt(1 + a^2 tan^2)) = 2 c / (c + sqrt(c^2 + a^2 (1 - c^2))), so
-        // D G1_i G1_o / (4 c_i) = c_o / (pi a^2 dt^2 (c_i + q_i) (c_o + q_o)) (m_i = c_i + q_i: eye_masking), and
+        // D G1_i G1_o / (4 c_i) = c_o / (pi a^2 dt^2 (c_i + q_i) (c_o + q_o)) (m_i = c_i + q_i), and
         // F = (rs^2 + rp^2) / 2 = (Ns Dp^2 + Np Ds^2) / (2 Ds^2 Dp^2) with rs = (c - eta cos_t) / Ds,
         // Ds = c + eta cos_t, rp = (eta c - cos_t) / Dp, Dp = eta c + cos_t.
         const float s2 = sin2[j], dt = s2 * inv_a2 + (1 - s2);
@@ -429,8 +429,9 @@ void shade_pairs(const PlasticTerms::Pairs& q, std::size_t j0, std::size_t j1, f
 }
 
 // Per pixel k of a block, the sums over its S pairs of its weighted spec and diff (the pair kernel
-// multiplied the weights in; slot-major, pair l of pixel k at l * count + k: added down, vectorised), combined into its radiance ks spec + kd' diff / (pi eta^2) (`scale` =
-// kd' / (pi eta^2) per channel), in single precision (a pixel's few pairs, within 1e-7 relative).
+// multiplied the weights in; slot-major, pair l of pixel k at l * count + k, so the sums add down
+// and vectorise), combined into its radiance ks spec + kd' diff / (pi eta^2) (`scale` = kd' / (pi
+// eta^2) per channel), in single precision (a pixel's few pairs, within 1e-7 relative).
 // Lights of several colours: the sums per channel with the slot's light colour. Every light of one
 // chromaticity (`chroma`, its magnitudes in the weights): two scalar sums, then per channel chroma
 // (ks spec + scale diff).

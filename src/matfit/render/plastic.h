@@ -76,9 +76,10 @@ void lerp_table_portable(const float* t, const float* d, const float* c, std::si
 
 // The fit path: per (sample, light) pair the geometry the material does not change, per sample the
 // ambient geometry (only when the scene or the fit has ambient light). Every pixel has the same
-// number of pairs (samples x lights; an unlit one weighs 0), kept as arrays of floats: a block's
-// pairs are shaded in one branch-free loop (vectorised, with x86-64-v3 and v4 clones picked at load
-// time), then summed per pixel with the pair count known to the compiler.
+// number of pairs (samples x lights; an unlit one weighs 0), kept as arrays of floats, slot-major
+// (a (sample, light) slot's pairs for every pixel together): a block's pairs are shaded slot by slot
+// in one branch-free loop (vectorised, with x86-64-v3 and v4 clones picked at load time), then
+// summed per pixel down the slots with the pair count known to the compiler.
 class PlasticTerms {
 public:
     PlasticTerms(const Scene& scene, const RayScene& rays, std::span<const std::uint32_t> pixels, int samples_per_pixel,
@@ -110,8 +111,8 @@ private:
         float cosine[PlasticCoating::kAmbientBins];
     };
     std::vector<double> m_coverage;
-    std::size_t m_slots = 0;           // pairs per pixel: samples x lights
-    std::size_t m_lights = 0;
+    std::size_t m_slots = 0;   // pairs per pixel: samples x lights
+    std::size_t m_lights = 0;  // lights (a sample's slots)
     // Every light of one chromaticity: it, the weights carrying the lights' magnitudes; else per
     // slot its light's RGB.
     std::optional<Rgb> m_chroma;
