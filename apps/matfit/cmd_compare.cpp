@@ -12,6 +12,7 @@
 #include "matfit/core/parallel.h"
 #include "matfit/fit/objective.h"
 #include "matfit/fitting/capture.h"
+#include "matfit/optim/scalar.h"
 #include "matfit/render/material_io.h"
 #include "matfit/scene/scene_io.h"
 
@@ -22,6 +23,43 @@ namespace {
 struct ViewResult {
     double error = 0, signal = 0;
 };
+
+// How much of a view's error is the render's overall brightness: the gain g of the render that
+// minimises the fit's error (the scale-invariant error of Grosse et al. 2009, "Ground truth dataset
+// and baseline evaluations for intrinsic image algorithms", here in the fit's own Y'CbCr metric:
+// a 1-D search over ln g), and the per-channel ratio of the target's linear sum to the render's.
+// A photograph whose light or exposure is calibrated a few percent off shows it as a gain away
+// from 1 whatever the material (docs/real-data.md).
+struct Brightness {
+    Rgb ratio;           // sum target / sum render per channel (0 where the render's sum is 0)
+    double gain = 1;     // the best gain of the render
+    double error = 0;    // the error at that gain
+};
+
+Brightness brightness(const ShadingCache& cache, const ParameterSpace& space, const Target& target,
+                      std::span<const std::uint32_t> pixels, std::span<const Rgb> shaded) {
+    Brightness b;
+    Rgb sum_target, sum_render;
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+        sum_target += target.linear(pixels[i]);
+        sum_render += shaded[i];
+    }
+    for (int c = 0; c < 3; ++c) b.ratio[c] = sum_render[c] > 0 ? sum_target[c] / sum_render[c] : 0.0;
+    ParameterSpace gain_space = space;
+    gain_space.add_exposure();  // the one free parameter, searched as its logarithm
+    const ImageObjective objective(cache, gain_space, target);
+    const double x[1] = {0};
+    const optim::ScalarResult r = optim::minimize_scalar(
+        [&](double ln_gain) {
+            const double v[1] = {ln_gain};
+            return objective(v);
+        },
+        std::log(0.05), std::log(20.0), false, 41, 200, 1e-7);
+    b.gain = std::exp(r.x);
+    b.error = r.value;
+    if (objective(x) < b.error) b.gain = 1, b.error = objective(x);  // (a gain of 1 is never worse)
+    return b;
+}
 
 // One view: prints its error line; with `outdir` writes render.png, target.png, diff.png and
 // compare.json there.
@@ -69,6 +107,10 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
     std::printf("%serror %.6e over %zu object pixels (%zu clipped left out%s), relative RMS %.3f%%  %s vs %s\n",
                 label.c_str(), result.error, pixels.size(), clipped, outside.c_str(), 100 * relative_rms,
                 args.material.c_str(), view.target.c_str());
+    const Brightness bright = brightness(cache, space, target, pixels, shaded);
+    std::printf("%sbrightness: target / render %.4f %.4f %.4f (R G B, linear sums); at the render's best gain, "
+                "%.4f, error %.6e\n",
+                label.c_str(), bright.ratio.r, bright.ratio.g, bright.ratio.b, bright.gain, bright.error);
 
     if (outdir.empty()) return result;
     const std::filesystem::path out(outdir);
@@ -98,6 +140,9 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
     Json res;
     res["error"] = result.error;
     res["relative_rms"] = relative_rms;
+    res["brightness_ratio"] = {bright.ratio.r, bright.ratio.g, bright.ratio.b};
+    res["best_gain"] = bright.gain;
+    res["error_at_best_gain"] = bright.error;
     res["pixels"] = pixels.size();
     res["clipped_pixels"] = clipped;
     if (!mask.empty()) res["masked_pixels"] = masked, res["mask"] = view.mask;

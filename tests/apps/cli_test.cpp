@@ -699,6 +699,52 @@ TEST_F(Cli, ImportDiligentSphereIsTheMasksSilhouette) {
         << sq.out;
 }
 
+// compare's brightness line against targets whose gains are known: rendered under the same lights
+// times (1.1, 1.2, 1.3) the target is the render times those per channel (the renderer is linear in
+// the lights), so the ratios are those gains, and the best grey gain lowers the error; under lights
+// 1.25 times brighter the best gain is 1.25 and the error at it the render's against itself.
+TEST_F(Cli, CompareReportsTheRendersBrightnessAgainstTheTarget) {
+    auto scene_times = [&](double r, double g, double b, const std::string& name) {
+        const std::string text = std::string(R"({
+  "camera": {"type": "perspective", "eye": [0, 0, 4], "look_at": [0, 0, 0], "fov_y_deg": 35, "width": 48, "height": 40},
+  "lights": [{"type": "point", "position": [3, 3, 4], "intensity": [)") +
+                                 std::to_string(14 * r) + ", " + std::to_string(14 * g) + ", " + std::to_string(14 * b) +
+                                 R"(]},
+             {"type": "directional", "direction": [1, 0, -1], "irradiance": [)" +
+                                 std::to_string(0.4 * r) + ", " + std::to_string(0.4 * g) + ", " +
+                                 std::to_string(0.4 * b) + R"(]}],
+  "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1}]
+})";
+        return testing::write_file(dir / name, text);
+    };
+    struct Case {
+        double r, g, b;
+    };
+    for (const Case c : {Case{1.1, 1.2, 1.3}, Case{1.25, 1.25, 1.25}, Case{1, 1, 1}}) {
+        const std::string target = (dir / "bright.exr").string();
+        ASSERT_EQ(run("render " + scene_times(c.r, c.g, c.b, "bright.json") + " --material " + truth + " -o " + target)
+                      .code,
+                  0);
+        const std::string out = (dir / "cmp").string();
+        const CliRun r = run("compare " + scene + " " + target + " --material " + truth + " -o " + out);
+        ASSERT_EQ(r.code, 0) << r.out;
+        EXPECT_NE(r.out.find("brightness: target / render"), std::string::npos) << r.out;
+        const Json res = Json::parse(read(std::filesystem::path(out) / "compare.json"));
+        const double gains[3] = {c.r, c.g, c.b};
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(res["brightness_ratio"][k].get<double>(), gains[k], 1e-4) << k;
+        const double gain = res["best_gain"], at_gain = res["error_at_best_gain"], error = res["error"];
+        EXPECT_LE(at_gain, error);
+        if (c.r == c.b) {  // grey: the gain itself, and the error at it the render's own (float rounding)
+            EXPECT_NEAR(gain, c.r, 1e-4);
+            EXPECT_LT(at_gain, 1e-9);
+        } else {  // tinted: a grey gain between the channels' removes part of the error
+            EXPECT_GT(gain, c.r);
+            EXPECT_LT(gain, c.b);
+            EXPECT_LT(at_gain, 0.5 * error);
+        }
+    }
+}
+
 // The issue's validation on real photographs: Phong fitted to one photograph of the DiLiGenT ball
 // predicts the five others (their own lights, never seen by the fit) better than a Lambertian
 // fit (ks = 0) does, photograph by photograph (docs/real-data.md; tools/relight.sh).
