@@ -42,10 +42,13 @@ plots:
 	/usr/bin/python3 tools/plot_study.py $(STUDY)
 
 # Relighting validation on the real DiLiGenT photographs (docs/real-data.md), into relight-out/:
-# on the folder's normal map, then on the sphere of the mask's silhouette (relight-out/sphere/).
+# on the folder's normal map, then on the sphere of the mask's silhouette (relight-out/sphere/); then
+# a fit to each photograph in turn predicting the others (relight-out/each/, each-sphere/).
 real-data: build
 	MATFIT=$(BUILD)/matfit tools/relight.sh scenes/diligent-ball 052 relight-out
 	MATFIT=$(BUILD)/matfit tools/relight.sh scenes/diligent-ball 052 relight-out/sphere 019,052,091 sphere
+	MATFIT=$(BUILD)/matfit tools/relight_each.sh scenes/diligent-ball relight-out/each
+	MATFIT=$(BUILD)/matfit tools/relight_each.sh scenes/diligent-ball relight-out/each-sphere sphere
 
 # The export's round trip through Blender's Cycles (docs/export.md), into export-out/: needs
 # blender (scripts/install-deps.sh --with-blender) and python3-matplotlib for the figure.

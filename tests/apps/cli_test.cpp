@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -916,6 +917,48 @@ TEST_F(Cli, TheMasksSphereOfTheBallPredictsUnseenPhotosBetter) {
         unseen.push_back(masked_error(sphere_scene(name), name, joint + "/material.json", ambient));
     std::sort(unseen.begin(), unseen.end());
     EXPECT_LE(unseen[1], 3 * 3e-5) << unseen[0] << " " << unseen[1] << " " << unseen[2];
+}
+
+// The ball's photographs against their calibrated lights (docs/real-data.md, "The lights'
+// brightness"): fitted to 019 on the sphere of the mask, plastic predicts the other five within
+// issue 16's goal (median <= 5e-5 per channel, 1.8x below the Lambertian fit of the same photo),
+// and compare's brightness line finds photograph 052 darker than its light says than the others:
+// for both models a best gain below 0.96 and at least 2% below each of the other four's, which lie
+// within 4% of 1 (019's own light 2% brighter than the six's mean, 052's 4% darker).
+TEST_F(Cli, FittedToAnotherPhotoPlasticMeetsTheGoalAndFindsTheDarkPhoto) {
+    const std::string mask = diligent + "/mask.png";
+    std::map<std::string, std::string> scenes;
+    for (const char* name : {"001", "019", "037", "052", "073", "091"}) {
+        scenes[name] = (dir / ("sphere-" + std::string(name) + ".json")).string();
+        ASSERT_EQ(run("import-diligent " + diligent + " --image " + name + " --shape sphere -o " + scenes[name]).code, 0);
+    }
+    std::map<std::string, std::vector<double>> errors;
+    std::map<std::string, double> gains;
+    for (const auto& [model, flags] : {std::pair{"lambertian", "--fix ks=0"}, std::pair{"plastic", "--model plastic"}}) {
+        const std::string out = (dir / model).string();
+        const CliRun f = run("fit " + scenes["019"] + " " + diligent + "/019.png --target-encoding linear --mask " + mask +
+                             " -q " + flags + " -o " + out);
+        ASSERT_EQ(f.code, 0) << f.out;
+        for (const char* name : {"001", "037", "052", "073", "091"}) {
+            const std::string cmp = (dir / (std::string(model) + "-" + name)).string();
+            const CliRun r = run("compare " + scenes[name] + " " + diligent + "/" + name +
+                                 ".png --target-encoding linear --mask " + mask + " --material " + out +
+                                 "/material.json -o " + cmp);
+            ASSERT_EQ(r.code, 0) << r.out;
+            const Json res = parse_json_file(cmp + "/compare.json");
+            errors[model].push_back(res["error"].get<double>());
+            gains[name] = res["best_gain"].get<double>();
+        }
+        EXPECT_LT(gains["052"], 0.96) << model;
+        for (const char* name : {"001", "037", "073", "091"}) {
+            EXPECT_NEAR(gains[name], 1, 0.04) << model << " " << name;
+            EXPECT_LT(gains["052"], gains[name] - 0.02) << model << " " << name;
+        }
+        std::sort(errors[model].begin(), errors[model].end());
+    }
+    const double plastic = errors["plastic"][2], lambertian = errors["lambertian"][2];
+    EXPECT_LE(plastic, 3 * 5e-5) << plastic;
+    EXPECT_GE(lambertian / plastic, 1.8) << plastic << " " << lambertian;
 }
 
 // --view SCENE TARGET: two renders of one Phong material under different lights recover it, the
