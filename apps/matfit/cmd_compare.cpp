@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include "commands.h"
 #include "matfit/core/error.h"
@@ -31,9 +32,9 @@ struct ViewResult {
 // A photograph whose light or exposure is calibrated a few percent off shows it as a gain away
 // from 1 whatever the material (docs/real-data.md).
 struct Brightness {
-    Rgb ratio;           // sum target / sum render per channel (0 where the render's sum is 0)
-    double gain = 1;     // the best gain of the render
-    double error = 0;    // the error at that gain
+    Rgb ratio;         // sum target / sum render per channel (NaN where the render's sum is 0)
+    double gain = 1;   // the best gain of the render
+    double error = 0;  // the error at that gain
 };
 
 Brightness brightness(const ShadingCache& cache, const ParameterSpace& space, const Target& target,
@@ -44,7 +45,8 @@ Brightness brightness(const ShadingCache& cache, const ParameterSpace& space, co
         sum_target += target.linear(pixels[i]);
         sum_render += shaded[i];
     }
-    for (int c = 0; c < 3; ++c) b.ratio[c] = sum_render[c] > 0 ? sum_target[c] / sum_render[c] : 0.0;
+    for (int c = 0; c < 3; ++c)
+        b.ratio[c] = sum_render[c] > 0 ? sum_target[c] / sum_render[c] : std::numeric_limits<double>::quiet_NaN();
     ParameterSpace gain_space = space;
     gain_space.add_exposure();  // the one free parameter, searched as its logarithm
     const ImageObjective objective(cache, gain_space, target);
@@ -57,7 +59,8 @@ Brightness brightness(const ShadingCache& cache, const ParameterSpace& space, co
         std::log(0.05), std::log(20.0), false, 41, 200, 1e-7);
     b.gain = std::exp(r.x);
     b.error = r.value;
-    if (objective(x) < b.error) b.gain = 1, b.error = objective(x);  // (a gain of 1 is never worse)
+    // A gain of 1 where it is as good (a black render: every gain alike).
+    if (const double at_one = objective(x); at_one <= b.error) b.gain = 1, b.error = at_one;
     return b;
 }
 
@@ -108,9 +111,10 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
                 label.c_str(), result.error, pixels.size(), clipped, outside.c_str(), 100 * relative_rms,
                 args.material.c_str(), view.target.c_str());
     const Brightness bright = brightness(cache, space, target, pixels, shaded);
-    std::printf("%sbrightness: target / render %.4f %.4f %.4f (R G B, linear sums); at the render's best gain, "
-                "%.4f, error %.6e\n",
-                label.c_str(), bright.ratio.r, bright.ratio.g, bright.ratio.b, bright.gain, bright.error);
+    std::printf(
+        "%sbrightness: target / render %.4f %.4f %.4f (R G B, linear sums); at the render's best gain, "
+        "%.4f, error %.6e\n",
+        label.c_str(), bright.ratio.r, bright.ratio.g, bright.ratio.b, bright.gain, bright.error);
 
     if (outdir.empty()) return result;
     const std::filesystem::path out(outdir);
@@ -140,7 +144,9 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
     Json res;
     res["error"] = result.error;
     res["relative_rms"] = relative_rms;
-    res["brightness_ratio"] = {bright.ratio.r, bright.ratio.g, bright.ratio.b};
+    res["brightness_ratio"] = Json::array();  // null for a channel the render leaves black
+    for (int c = 0; c < 3; ++c)
+        res["brightness_ratio"].push_back(std::isnan(bright.ratio[c]) ? Json(nullptr) : Json(bright.ratio[c]));
     res["best_gain"] = bright.gain;
     res["error_at_best_gain"] = bright.error;
     res["pixels"] = pixels.size();

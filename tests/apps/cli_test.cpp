@@ -704,6 +704,7 @@ TEST_F(Cli, ImportDiligentSphereIsTheMasksSilhouette) {
 // times (1.1, 1.2, 1.3) the target is the render times those per channel (the renderer is linear in
 // the lights), so the ratios are those gains, and the best grey gain lowers the error; under lights
 // 1.25 times brighter the best gain is 1.25 and the error at it the render's against itself.
+// A black render has no ratio and a gain of 1.
 TEST_F(Cli, CompareReportsTheRendersBrightnessAgainstTheTarget) {
     auto scene_times = [&](double r, double g, double b, const std::string& name) {
         const std::string text = std::string(R"({
@@ -744,6 +745,15 @@ TEST_F(Cli, CompareReportsTheRendersBrightnessAgainstTheTarget) {
             EXPECT_LT(at_gain, 0.5 * error);
         }
     }
+    // A black render: no ratio (null), and every gain alike, so 1.
+    const std::string black = R"({"model": "phong", "kd": [0, 0, 0], "ks": 0, "b_deg": 12})";
+    const std::string out = (dir / "black").string();
+    const CliRun r = run("compare " + scene + " " + (dir / "bright.exr").string() + " --material '" + black + "' -o " + out);
+    ASSERT_EQ(r.code, 0) << r.out;
+    const Json res = Json::parse(read(std::filesystem::path(out) / "compare.json"));
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(res["brightness_ratio"][k].is_null()) << k;
+    EXPECT_EQ(res["best_gain"].get<double>(), 1.0);
+    EXPECT_EQ(res["error_at_best_gain"].get<double>(), res["error"].get<double>());
 }
 
 // The issue's validation on real photographs: Phong fitted to one photograph of the DiLiGenT ball
