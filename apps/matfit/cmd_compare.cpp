@@ -37,14 +37,10 @@ struct Brightness {
     double error = 0;  // the error at that gain
 };
 
+// `sum_target`, `sum_render`: the linear sums over the compared pixels.
 Brightness brightness(const ShadingCache& cache, const ParameterSpace& space, const Target& target,
-                      std::span<const std::uint32_t> pixels, std::span<const Rgb> shaded) {
+                      const Rgb& sum_target, const Rgb& sum_render) {
     Brightness b;
-    Rgb sum_target, sum_render;
-    for (std::size_t i = 0; i < pixels.size(); ++i) {
-        sum_target += target.linear(pixels[i]);
-        sum_render += shaded[i];
-    }
     for (int c = 0; c < 3; ++c)
         b.ratio[c] = sum_render[c] > 0 ? sum_target[c] / sum_render[c] : std::numeric_limits<double>::quiet_NaN();
     ParameterSpace gain_space = space;
@@ -100,17 +96,20 @@ ViewResult compare_view(const CompareArgs& args, const Material& material, const
     std::vector<Rgb> shaded(pixels.size());
     cache.shade(material, shaded);
     double diff2 = 0, target2 = 0;
+    Rgb sum_target, sum_render;  // for the brightness line
     for (std::size_t i = 0; i < pixels.size(); ++i) {
         const Rgb t = target.linear(pixels[i]), d = shaded[i] - t;
         diff2 += d.r * d.r + d.g * d.g + d.b * d.b;
         target2 += t.r * t.r + t.g * t.g + t.b * t.b;
+        sum_target += t;
+        sum_render += shaded[i];
     }
     const double relative_rms = target2 > 0 ? std::sqrt(diff2 / target2) : 0;
     const std::string outside = mask.empty() ? "" : ", " + std::to_string(masked) + " outside the mask";
     std::printf("%serror %.6e over %zu object pixels (%zu clipped left out%s), relative RMS %.3f%%  %s vs %s\n",
                 label.c_str(), result.error, pixels.size(), clipped, outside.c_str(), 100 * relative_rms,
                 args.material.c_str(), view.target.c_str());
-    const Brightness bright = brightness(cache, space, target, pixels, shaded);
+    const Brightness bright = brightness(cache, space, target, sum_target, sum_render);
     std::printf(
         "%sbrightness: target / render %.4f %.4f %.4f (R G B, linear sums); at the render's best gain, "
         "%.4f, error %.6e\n",

@@ -320,7 +320,7 @@ PlasticTerms::PlasticTerms(const Scene& scene, const RayScene& rays, std::span<c
     }
     if (!m_chroma)
         for (std::size_t slot = 0; slot < m_slots; ++slot) {
-            const Rgb c = light_colour(scene.lights[slot % scene.lights.size()]);
+            const Rgb c = light_colour(scene.lights[slot % m_lights]);
             m_slot_colour.insert(m_slot_colour.end(), {float(c.r), float(c.g), float(c.b)});
         }
     m_coverage.assign(n, 0.0);
