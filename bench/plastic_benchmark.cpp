@@ -67,11 +67,21 @@ void BM_PlasticCandidate_Cached(benchmark::State& s) {
 // The same candidate again: its coating remembered (a GA child that inherits alpha and eta).
 void BM_PlasticCandidate_CachedSameCoating(benchmark::State& s) { bench::cached_candidate(s, fixture()); }
 
+// A new coating's tables: interpolated in the grid (plastic_grid.h) inside the search box; the
+// baseline, their quadrature at 24 x 24 nodes, is what a coating outside the box costs (and what
+// every coating cost before the grid).
 void BM_PlasticCoatingTables(benchmark::State& s) {
     double alpha = 0.1;
     for (auto _ : s) {
         alpha *= 1 + 1e-9;
         benchmark::DoNotOptimize(compute_plastic_coating(alpha, 1.5).internal_reflectance);
+    }
+}
+void BM_PlasticCoatingTables_Quadrature(benchmark::State& s) {
+    double alpha = 0.1;
+    for (auto _ : s) {
+        alpha *= 1 + 1e-9;
+        benchmark::DoNotOptimize(integrate_coating<24>(alpha, 1.5).internal_reflectance);
     }
 }
 
@@ -97,6 +107,7 @@ BENCHMARK(BM_PlasticCandidate_Cached)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlasticCandidate_CachedSameCoating)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlasticCandidate_VsPhong)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlasticCoatingTables)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlasticCoatingTables_Quadrature)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlasticSetup)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PlasticFit_PaperSettings)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PhongFit_PaperSettings_SameScene)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -20,10 +20,26 @@ matfit_module(scene
 
 matfit_module(render
   SOURCES render/ambient.cpp render/dipole.cpp render/dipole_cache.cpp render/dipole_kernels.cpp render/dipole_model.cpp render/dipole_terms.cpp render/fresnel_basis.cpp render/irradiance.cpp render/material_io.cpp
-          render/parameters.cpp render/phong.cpp render/phong_model.cpp render/plastic.cpp render/plastic_model.cpp render/presets.cpp
+          render/parameters.cpp render/phong.cpp render/phong_model.cpp render/plastic.cpp render/plastic_grid.cpp render/plastic_model.cpp render/plastic_quadrature.cpp render/presets.cpp
           render/ray_scene.cpp render/renderer.cpp render/single_scatter.cpp
   DEPS matfit::scene
   PRIVATE_DEPS embree Eigen3::Eigen)
+# The plastic coating's grid (render/plastic_grid.h), computed at build time by its own program
+# (the coating's quadrature alone, ~2 s on 2 cores) and compiled into plastic_grid.cpp.
+find_package(Threads REQUIRED)
+add_executable(matfit_plastic_grid_gen render/plastic_grid_gen.cpp render/plastic_quadrature.cpp)
+target_include_directories(matfit_plastic_grid_gen PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(matfit_plastic_grid_gen PRIVATE -fno-math-errno -fno-trapping-math)
+target_link_libraries(matfit_plastic_grid_gen PRIVATE matfit_warnings Threads::Threads)
+set(MATFIT_PLASTIC_GRID ${CMAKE_CURRENT_BINARY_DIR}/generated/plastic_grid.inc)
+add_custom_command(OUTPUT ${MATFIT_PLASTIC_GRID}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+  COMMAND matfit_plastic_grid_gen ${MATFIT_PLASTIC_GRID}
+  DEPENDS matfit_plastic_grid_gen
+  COMMENT "Computing the plastic coating's grid")
+target_sources(matfit_render PRIVATE ${MATFIT_PLASTIC_GRID})
+set_source_files_properties(render/plastic_grid.cpp PROPERTIES OBJECT_DEPENDS ${MATFIT_PLASTIC_GRID})
+target_include_directories(matfit_render PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # The fit path's float kernels (dipole_cache.cpp) vectorise only when sqrt needs no errno branch
 # and selects may be if-converted; matfit neither reads errno nor traps on floating-point
 # exceptions, so these change no result.

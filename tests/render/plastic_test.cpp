@@ -7,11 +7,14 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "matfit/core/rng.h"
 #include "matfit/render/microfacet.h"
 #include "matfit/render/plastic.h"
+#include "matfit/render/plastic_grid.h"
+#include "matfit/render/plastic_quadrature.h"
 #include "matfit/render/renderer.h"
 
 namespace matfit {
@@ -68,10 +71,11 @@ Scene sphere_scene(int w) {
 
 }  // namespace
 
-// The quadrature of compute_plastic_coating (24 x 24 nodes over the visible normals) against the
-// brute-force sum over normals: t within 1e-4, E within 1e-3, the accuracy docs/models.md quotes.
+// The tables of compute_plastic_coating (interpolated in the grid for alpha >= 0.02, by the 24 x 24
+// quadrature below: alpha 0.008) against the brute-force sum over normals: t within 1e-4, E within
+// 1e-3, the accuracy docs/models.md quotes.
 TEST(PlasticCoating, TablesMatchABruteForceIntegralOverTheMicrofacetNormals) {
-    for (double alpha : {0.02, 0.2, 0.7}) {
+    for (double alpha : {0.008, 0.02, 0.2, 0.7}) {
         for (double eta : {1.1, 1.5, 2.5}) {
             const PlasticCoating c = compute_plastic_coating(alpha, eta);
             for (int j : {3, 20, 45, 63}) {
@@ -80,6 +84,46 @@ TEST(PlasticCoating, TablesMatchABruteForceIntegralOverTheMicrofacetNormals) {
                 EXPECT_NEAR(c.reflectance[j], b.r_out, 1e-3) << alpha << " " << eta << " " << node(j);
             }
         }
+    }
+}
+
+// The grid (render/plastic_grid.h) against the quadrature it was computed by (96 x 96 nodes) at
+// random (alpha, eta) over its box, log-uniform in alpha and eta - 1: t within 1e-5, E within 3e-4
+// and Fdr_int within 6e-4 (measured at 400 points: 3.3e-6, 1.1e-4 and 2.9e-4; the 24 x 24
+// quadrature a candidate computed before is 5.1e-6, 1.2e-3 and 3.2e-3 from it). At the grid's
+// nodes it is the node's integrals to float rounding, and outside the box compute_plastic_coating
+// is the 24 x 24 quadrature.
+TEST(PlasticCoating, GridMatchesItsQuadratureInsideTheSearchBox) {
+    Rng rng(2024);
+    for (int trial = 0; trial < 60; ++trial) {
+        const double alpha =
+            plastic_grid::kAlphaMin * std::pow(plastic_grid::kAlphaMax / plastic_grid::kAlphaMin, rng.uniform());
+        const double eta = 1 + (plastic_grid::kEtaMin - 1) *
+                                   std::pow((plastic_grid::kEtaMax - 1) / (plastic_grid::kEtaMin - 1), rng.uniform());
+        ASSERT_TRUE(plastic_grid::contains(alpha, eta));
+        const PlasticCoating c = compute_plastic_coating(alpha, eta);
+        const CoatingIntegrals q = integrate_coating<96>(alpha, eta);
+        for (int j = 0; j < PlasticCoating::kTable; ++j) {
+            EXPECT_NEAR(c.transmittance[j], q.transmittance[j], 1e-5) << alpha << " " << eta << " " << j;
+            EXPECT_NEAR(c.reflectance[j], q.reflectance[j], 3e-4) << alpha << " " << eta << " " << j;
+        }
+        EXPECT_NEAR(c.internal_reflectance, q.internal_reflectance, 6e-4) << alpha << " " << eta;
+    }
+    for (const auto& [a, e] : {std::pair{0, 0}, {7, 31}, {44, 59}, {20, 0}, {44, 12}}) {
+        const double alpha = plastic_grid::node_alpha(a), eta = plastic_grid::node_eta(e);
+        const CoatingIntegrals g = plastic_grid::interpolate(alpha, eta), q = integrate_coating<96>(alpha, eta);
+        for (int j = 0; j < PlasticCoating::kTable; ++j) {
+            EXPECT_NEAR(g.transmittance[j], q.transmittance[j], 1e-6) << a << " " << e << " " << j;
+            EXPECT_NEAR(g.reflectance[j], q.reflectance[j], 1e-6) << a << " " << e << " " << j;
+        }
+        EXPECT_NEAR(g.internal_reflectance, q.internal_reflectance, 1e-6) << a << " " << e;
+    }
+    for (const auto& [alpha, eta] : {std::pair{0.0199, 1.5}, {0.3, 1.005}, {0.3, 3.2}}) {
+        ASSERT_FALSE(plastic_grid::contains(alpha, eta));
+        const PlasticCoating c = compute_plastic_coating(alpha, eta);
+        const CoatingIntegrals q = integrate_coating<24>(alpha, eta);
+        EXPECT_EQ(c.transmittance, q.transmittance) << alpha << " " << eta;
+        EXPECT_EQ(c.internal_reflectance, q.internal_reflectance) << alpha << " " << eta;
     }
 }
 

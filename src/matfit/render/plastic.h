@@ -22,6 +22,7 @@
 
 #include "matfit/render/ambient.h"
 #include "matfit/render/plastic_material.h"
+#include "matfit/render/plastic_quadrature.h"
 #include "matfit/render/ray_scene.h"
 #include "matfit/scene/scene.h"
 
@@ -29,7 +30,7 @@ namespace matfit {
 
 // The coating's tables for one (alpha, eta), shared by the reference renderer and the fit path.
 struct PlasticCoating {
-    static constexpr int kTable = 64;                          // cosines 0, 1/63, ..., 1 (Mitsuba: max(1e-6, mu))
+    static constexpr int kTable = kCoatingTable;               // cosines 0, 1/63, ..., 1 (Mitsuba: max(1e-6, mu))
     static constexpr int kAmbientBins = matfit::kAmbientBins;  // render/ambient.h
     double alpha = 0, eta = 0;
     std::array<double, kTable> transmittance{};  // t(mu_j)
