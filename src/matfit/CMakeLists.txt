@@ -31,6 +31,10 @@ add_executable(matfit_plastic_grid_gen render/plastic_grid_gen.cpp render/plasti
 target_include_directories(matfit_plastic_grid_gen PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(matfit_plastic_grid_gen PRIVATE -fno-math-errno -fno-trapping-math)
 target_link_libraries(matfit_plastic_grid_gen PRIVATE matfit_warnings Threads::Threads)
+# A build tool: not instrumented in sanitizer builds (56 s instead of 2 under ASan), whose tests
+# run the same quadrature instrumented in matfit_render.
+target_compile_options(matfit_plastic_grid_gen PRIVATE -fno-sanitize=all)
+target_link_options(matfit_plastic_grid_gen PRIVATE -fno-sanitize=all)
 set(MATFIT_PLASTIC_GRID ${CMAKE_CURRENT_BINARY_DIR}/generated/plastic_grid.inc)
 add_custom_command(OUTPUT ${MATFIT_PLASTIC_GRID}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
