@@ -47,9 +47,9 @@ struct PlasticCoating {
     Rgb base(const PlasticMaterial& m) const;
 };
 
-// Computes the tables: the transmittance, the reflectance from outside and from inside at each
-// tabulated cosine, as integrals over the visible GGX normals (Heitz 2018's sampling, integrated by
-// Gauss-Legendre in the disk radius and the midpoint rule in its angle).
+// Computes the tables: the transmittance, the reflectance from outside and Fdr_int, integrals over
+// the visible GGX normals (plastic_quadrature.h): interpolated in the grid that the build computes
+// (plastic_grid.h) for alpha in [0.02, 1] and eta in [1.01, 3], by the 24 x 24 quadrature elsewhere.
 PlasticCoating compute_plastic_coating(double alpha, double eta);
 // The same, remembered for the last few (alpha, eta) pairs (thread-safe): the GA's children often
 // inherit both from a parent.
