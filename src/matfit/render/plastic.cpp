@@ -1,7 +1,6 @@
 #include "matfit/render/plastic.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <deque>
 #include <mutex>
@@ -9,8 +8,6 @@
 #include "matfit/core/error.h"
 #include "matfit/core/fast_math.h"
 #include "matfit/core/parallel.h"
-#include "matfit/core/quadrature.h"
-#include "matfit/core/rng.h"
 #include "matfit/render/lighting.h"
 #include "matfit/render/microfacet.h"
 #include "matfit/render/plastic_grid.h"
