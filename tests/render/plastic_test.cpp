@@ -102,7 +102,7 @@ TEST(PlasticCoating, GridMatchesItsQuadratureInsideTheSearchBox) {
                                    std::pow((plastic_grid::kEtaMax - 1) / (plastic_grid::kEtaMin - 1), rng.uniform());
         ASSERT_TRUE(plastic_grid::contains(alpha, eta));
         const PlasticCoating c = compute_plastic_coating(alpha, eta);
-        const CoatingIntegrals q = integrate_coating<96>(alpha, eta);
+        const CoatingIntegrals q = integrate_coating<plastic_grid::kQuadratureNodes>(alpha, eta);
         for (int j = 0; j < PlasticCoating::kTable; ++j) {
             EXPECT_NEAR(c.transmittance[j], q.transmittance[j], 1e-5) << alpha << " " << eta << " " << j;
             EXPECT_NEAR(c.reflectance[j], q.reflectance[j], 3e-4) << alpha << " " << eta << " " << j;
@@ -111,7 +111,8 @@ TEST(PlasticCoating, GridMatchesItsQuadratureInsideTheSearchBox) {
     }
     for (const auto& [a, e] : {std::pair{0, 0}, {7, 31}, {44, 59}, {20, 0}, {44, 12}}) {
         const double alpha = plastic_grid::node_alpha(a), eta = plastic_grid::node_eta(e);
-        const CoatingIntegrals g = plastic_grid::interpolate(alpha, eta), q = integrate_coating<96>(alpha, eta);
+        const CoatingIntegrals g = plastic_grid::interpolate(alpha, eta),
+                               q = integrate_coating<plastic_grid::kQuadratureNodes>(alpha, eta);
         for (int j = 0; j < PlasticCoating::kTable; ++j) {
             EXPECT_NEAR(g.transmittance[j], q.transmittance[j], 1e-6) << a << " " << e << " " << j;
             EXPECT_NEAR(g.reflectance[j], q.reflectance[j], 1e-6) << a << " " << e << " " << j;

@@ -47,14 +47,11 @@ Rgb PlasticCoating::base(const PlasticMaterial& m) const {
 }
 
 PlasticCoating compute_plastic_coating(double alpha, double eta) {
-    const CoatingIntegrals in =
-        plastic_grid::contains(alpha, eta) ? plastic_grid::interpolate(alpha, eta) : integrate_coating<24>(alpha, eta);
     PlasticCoating c;
+    static_cast<CoatingIntegrals&>(c) =
+        plastic_grid::contains(alpha, eta) ? plastic_grid::interpolate(alpha, eta) : integrate_coating<24>(alpha, eta);
     c.alpha = alpha;
     c.eta = eta;
-    c.transmittance = in.transmittance;
-    c.reflectance = in.reflectance;
-    c.internal_reflectance = in.internal_reflectance;
     for (int b = 0; b < PlasticCoating::kAmbientBins; ++b) {
         const double lo = double(b) / PlasticCoating::kAmbientBins, hi = double(b + 1) / PlasticCoating::kAmbientBins;
         c.ambient_transmittance[b] = integrate_t_mu(c.transmittance, lo, hi) / (0.5 * (hi * hi - lo * lo));

@@ -28,14 +28,12 @@
 
 namespace matfit {
 
-// The coating's tables for one (alpha, eta), shared by the reference renderer and the fit path.
-struct PlasticCoating {
+// The coating's tables for one (alpha, eta), shared by the reference renderer and the fit path:
+// the integrals (t(mu_j), E(mu_j), Fdr_int: plastic_quadrature.h) and what is derived from them.
+struct PlasticCoating : CoatingIntegrals {
     static constexpr int kTable = kCoatingTable;               // cosines 0, 1/63, ..., 1 (Mitsuba: max(1e-6, mu))
     static constexpr int kAmbientBins = matfit::kAmbientBins;  // render/ambient.h
     double alpha = 0, eta = 0;
-    std::array<double, kTable> transmittance{};  // t(mu_j)
-    std::array<double, kTable> reflectance{};    // E(mu_j): the coating's albedo from outside
-    double internal_reflectance = 0;             // Fdr_int = 2 mean_j R_int(mu_j) mu_j (Mitsuba's estimate)
     // Per ambient bin, int t(mu) mu dmu / int mu dmu over the bin (the piecewise-linear t, exactly).
     std::array<double, kAmbientBins> ambient_transmittance{};
 

@@ -32,9 +32,10 @@ inline double node_alpha(int a) {
 inline double node_eta(int e) {
     return 1 + (kEtaMin - 1) * std::exp(std::log((kEtaMax - 1) / (kEtaMin - 1)) * e / (kEtaNodes - 1));
 }
-// Where a node's values start in kData.
+// Where a node's values start in kData: alpha-major, padding nodes included.
+constexpr int kNodes = (kAlphaNodes + 2) * (kEtaNodes + 2);
 constexpr int row(int a, int e) { return ((a + 1) * (kEtaNodes + 2) + (e + 1)) * kValues; }
-constexpr int kSize = row(kAlphaNodes, kEtaNodes) + kValues;
+constexpr int kSize = kNodes * kValues;
 
 bool contains(double alpha, double eta);
 // The integrals at (alpha, eta) inside the box, interpolated.

@@ -41,7 +41,8 @@ template <class Acc>
                                                   const float* __restrict r, const float* __restrict w,
                                                   const float* __restrict cos_b, const float* __restrict sin_b, int n,
                                                   double sums[3]) {
-    // In single precision (16 lanes in the AVX-512 clone): the tables' quadrature error is 1e-4 and more.
+    // In single precision (16 lanes in the AVX-512 clone): its rounding, 1e-7 relative a term, is
+    // below the quadrature's error (5e-6 in t at 24 nodes, above).
     const float sin_i = float(std::sqrt(std::max(0.0, 1 - mu * mu))), a2 = float(alpha * alpha),
                 inv_eta = float(1 / eta);
     const float mu_f = float(mu), alpha_f = float(alpha), eta_f = float(eta), fs = float(f.s);
