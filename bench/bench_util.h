@@ -114,7 +114,7 @@ inline void setup(benchmark::State& state, FitFixture& f) {
 
 // A fixed workload that is none of matfit's code, timed in the same process as a bound's
 // benchmark so that the figure can be read against the machine's speed at the time (this VM's
-// speed drifts by 10% within a session: docs/performance.md, session 23): three passes over 128
+// speed drifts by 10% within a session: docs/performance-history.md, session 23): three passes over 128
 // MiB of floats, each element read, a square root and a few multiply-adds, written back, on every
 // core (parallel_for). Seconds.
 inline double machine_reference_seconds() {

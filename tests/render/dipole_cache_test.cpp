@@ -479,7 +479,7 @@ namespace matfit {
 // MatchesTheReferenceRendererAcrossTheBounds against the reference renderer at random materials,
 // no more than 0.1% (RMS, relative) further from it than the tables traced record by record, and
 // within a fifth of that bound of them (their coarse-to-fine tracing is itself up to 0.24% from
-// tracing every node, docs/performance.md); the same bits with one thread as with two.
+// tracing every node, docs/performance-history.md); the same bits with one thread as with two.
 TEST(DipoleCache, SingleScatteringPredictedBetweenFinePixels) {
     // Pixels 0.2 mm apart, as the bunny's at 1024 x 1024: narrow views of each, the sphere's across
     // its rim.

@@ -8,7 +8,7 @@
 // Compile a hot kernel for the baseline, for x86-64-v3 (AVX2 + FMA) and for x86-64-v4 (AVX-512),
 // the loader picking what the CPU runs (GCC target_clones, through an ifunc resolver). The kernels
 // are elementwise (no reassociated sums), so the AVX2 and AVX-512 clones give the same bits
-// (checked with a build limited to the v3 clone: MATFIT_CLONE_TARGETS, docs/performance.md).
+// (checked with a build limited to the v3 clone: MATFIT_CLONE_TARGETS, docs/architecture.md).
 // ThreadSanitizer builds go without: the instrumented resolver runs during relocation, before
 // TSan's runtime, and crashes.
 #ifndef MATFIT_CLONE_TARGETS

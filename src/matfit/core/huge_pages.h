@@ -1,7 +1,7 @@
 // Large tables on transparent huge pages. A fit's tables (the translucent set-up's: 157 MiB at
 // 256x256, 2.5 GiB at 1024x1024) are written once, and the first write of each 4 KiB page is a
-// page fault: about 8 us each in the virtual machine measured (docs/performance.md, session
-// 20), 0.5 GB/s, serial where a table is zero-filled or resized on one thread. Allocations of at
+// page fault: about 8 us each in the virtual machine measured (docs/performance-history.md,
+// session 20), 0.5 GB/s, serial where a table is zero-filled or resized on one thread. Allocations of at
 // least kHugePage bytes are aligned to 2 MiB and marked MADV_HUGEPAGE, so that where the kernel's
 // transparent huge pages are in `madvise` mode (as on that machine) a fault maps 2 MiB; in
 // `always` mode it changes nothing, in `never` mode the advice is ignored.

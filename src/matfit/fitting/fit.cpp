@@ -371,7 +371,7 @@ FitSummary fit(const FitInputs& in, const FitOptions& opt, const ProgressCallbac
         vs.rays = std::make_unique<RayScene>(*vs.scene);
         fit_pixels(vs, label(v));
         std::visit([&](const auto& m) { ModelTraits<std::decay_t<decltype(m)>>::warn_about(*vs.scene); }, model_tag);
-        // The translucent model's tables take seconds (about half a minute at 1024 x 1024 on two
+        // The translucent model's tables take seconds (about 20 s at 1024 x 1024 on two
         // cores, docs/performance.md): say so before the wait.
         if (std::holds_alternative<DipoleMaterial>(model_tag))
             run.say(Progress::Event::note, format("%stabulating the translucent model for %zu pixels and %zu light%s",

@@ -57,11 +57,11 @@ struct DipoleCacheOptions {
     // its least extinguished channel (infinity: every node). Since s + s'_i >= s, what lies deeper
     // is at most exp(-20) = 2e-9 of the integrand's scale at the surface for the same light-path
     // factor, 30 times below single precision's 2^-24 (6e-8); a light whose nodes all have
-    // s + s'_i beyond it is skipped. 30 until session 24 (docs/performance.md).
+    // s + s'_i beyond it is skipped. 30 until session 24 (docs/performance-history.md).
     double single_depth_mfp = 20;
     // Consecutive records (at most 16) within this many point spacings of the first share one octree
     // descent, each binning the cut that serves them all (0: every record its own cut). 4: the
-    // bunny's set-up 0.85x at 256 x 256, 0.75x at 1024 x 1024 (docs/performance.md).
+    // bunny's set-up 0.85x at 256 x 256, 0.75x at 1024 x 1024 (docs/performance-history.md).
     double cut_group_radius = 4.0;
     // Multiple scattering's far field shared between neighbouring pixels where the pixels are finer
     // than the irradiance points (one record a pixel): a pixel not on an even row and column bins
