@@ -56,11 +56,11 @@ export-roundtrip: build
 	tools/blender_roundtrip.sh $(BUILD)/matfit export-out 1024
 	/usr/bin/python3 tools/plot_roundtrip.py export-out
 
-# The optimisers head to head (docs/optimizers.md); the whole matrix takes hours on 2 cores:
-# How a fit's cost grows with pixels, triangles, lights and views (docs/performance.md; ~5 min).
+# How a fit's cost grows with pixels, triangles, lights and views (docs/performance.md; about 1.5 min).
 scaling: build
 	/usr/bin/python3 tools/scaling.py $(BUILD)/matfit $(BUILD)/scaling $(ARGS)
 
+# The optimisers head to head (docs/optimizers.md); the whole matrix takes hours on 2 cores:
 # narrow it with ARGS, e.g. make bench-optimizers ARGS="--seeds 3 --cases marble-bunny".
 bench-optimizers: build
 	python3 tools/bench_optimizers.py $(ARGS)

@@ -8,10 +8,10 @@ variant (cheap at any size): the cost of a translucent fit's set-up and candidat
 on what the target shows. Writes OUTDIR/scaling.csv and OUTDIR/scaling.png (log-log, with the
 fitted slope of each series).
 
-  tools/scaling.py MATFIT OUTDIR [--quick]     (make scaling; about five minutes on 2 cores)
+  tools/scaling.py MATFIT OUTDIR [--quick]     (make scaling; about a minute and a half on 2 cores)
   tools/scaling.py --plot CSV PNG              (the figure again from a CSV)
 
---quick leaves out the 1024x1024 fits (the translucent one about two and a half minutes). The
+--quick leaves out the 1024x1024 fits (the translucent one about 20 seconds). The
 figure needs matplotlib (Debian's python3-matplotlib: /usr/bin/python3).
 """
 import csv
